@@ -1,0 +1,133 @@
+//! A minimal GLB writer for the generated assets: triangle meshes with normals and one UV set,
+//! each mesh with a material whose base color texture is an embedded PNG.
+
+use serde_json::{Value, json};
+
+/// One mesh of a generated model.
+pub struct MeshData {
+    /// Node and mesh name.
+    pub name: String,
+    /// Positions.
+    pub positions: Vec<[f32; 3]>,
+    /// Unit normals.
+    pub normals: Vec<[f32; 3]>,
+    /// Texture coordinates (glTF: v downward).
+    pub uvs: Vec<[f32; 2]>,
+    /// Triangles.
+    pub indices: Vec<u32>,
+    /// Index into the model's materials.
+    pub material: usize,
+}
+
+/// A material with an embedded PNG base color texture.
+pub struct MaterialData {
+    /// Name.
+    pub name: String,
+    /// PNG bytes.
+    pub png: Vec<u8>,
+}
+
+struct Bin {
+    bytes: Vec<u8>,
+    views: Vec<Value>,
+}
+
+impl Bin {
+    fn push(&mut self, data: &[u8], target: Option<u32>) -> usize {
+        while self.bytes.len() % 4 != 0 {
+            self.bytes.push(0);
+        }
+        let mut view = json!({ "buffer": 0, "byteOffset": self.bytes.len(), "byteLength": data.len() });
+        if let Some(t) = target {
+            view["target"] = json!(t);
+        }
+        self.bytes.extend_from_slice(data);
+        self.views.push(view);
+        self.views.len() - 1
+    }
+}
+
+fn floats<const N: usize>(v: &[[f32; N]]) -> Vec<u8> {
+    v.iter().flat_map(|a| a.iter().flat_map(|f| f.to_le_bytes())).collect()
+}
+
+/// The GLB bytes of a model.
+pub fn glb(meshes: &[MeshData], materials: &[MaterialData]) -> Vec<u8> {
+    let mut bin = Bin { bytes: Vec::new(), views: Vec::new() };
+    let mut accessors = Vec::new();
+    let mut gltf_meshes = Vec::new();
+    for m in meshes {
+        let (mut lo, mut hi) = ([f32::MAX; 3], [f32::MIN; 3]);
+        for p in &m.positions {
+            for k in 0..3 {
+                lo[k] = lo[k].min(p[k]);
+                hi[k] = hi[k].max(p[k]);
+            }
+        }
+        let n = m.positions.len();
+        let pv = bin.push(&floats(&m.positions), Some(34962));
+        accessors.push(json!({ "bufferView": pv, "componentType": 5126, "count": n, "type": "VEC3", "min": lo, "max": hi }));
+        let nv = bin.push(&floats(&m.normals), Some(34962));
+        accessors.push(json!({ "bufferView": nv, "componentType": 5126, "count": n, "type": "VEC3" }));
+        let tv = bin.push(&floats(&m.uvs), Some(34962));
+        accessors.push(json!({ "bufferView": tv, "componentType": 5126, "count": n, "type": "VEC2" }));
+        let idx: Vec<u8> = m.indices.iter().flat_map(|i| i.to_le_bytes()).collect();
+        let iv = bin.push(&idx, Some(34963));
+        accessors.push(json!({ "bufferView": iv, "componentType": 5125, "count": m.indices.len(), "type": "SCALAR" }));
+        let a = accessors.len() - 4;
+        gltf_meshes.push(json!({
+            "name": m.name,
+            "primitives": [{
+                "attributes": { "POSITION": a, "NORMAL": a + 1, "TEXCOORD_0": a + 2 },
+                "indices": a + 3,
+                "material": m.material,
+                "mode": 4
+            }]
+        }));
+    }
+    let mut images = Vec::new();
+    let mut gltf_materials = Vec::new();
+    for (i, mat) in materials.iter().enumerate() {
+        let v = bin.push(&mat.png, None);
+        images.push(json!({ "bufferView": v, "mimeType": "image/png" }));
+        gltf_materials.push(json!({
+            "name": mat.name,
+            "pbrMetallicRoughness": { "baseColorTexture": { "index": i }, "metallicFactor": 0.0, "roughnessFactor": 0.6 }
+        }));
+    }
+    while bin.bytes.len() % 4 != 0 {
+        bin.bytes.push(0);
+    }
+    let textures: Vec<Value> = (0..materials.len()).map(|i| json!({ "sampler": 0, "source": i })).collect();
+    let nodes: Vec<Value> = meshes.iter().enumerate().map(|(i, m)| json!({ "name": m.name, "mesh": i })).collect();
+    let doc = json!({
+        "asset": { "version": "2.0", "generator": "isodecal asset generator" },
+        "scene": 0,
+        "scenes": [{ "nodes": (0..meshes.len()).collect::<Vec<_>>() }],
+        "nodes": nodes,
+        "meshes": gltf_meshes,
+        "accessors": accessors,
+        "bufferViews": bin.views,
+        "buffers": [{ "byteLength": bin.bytes.len() }],
+        "materials": gltf_materials,
+        "textures": textures,
+        "images": images,
+        "samplers": [{ "magFilter": 9729, "minFilter": 9987, "wrapS": 10497, "wrapT": 10497 }]
+    });
+    let mut json_bytes = doc.to_string().into_bytes();
+    while json_bytes.len() % 4 != 0 {
+        json_bytes.push(b' ');
+    }
+    let total = 12 + 8 + json_bytes.len() + 8 + bin.bytes.len();
+    let mut out = Vec::with_capacity(total);
+    out.extend_from_slice(b"glTF");
+    out.extend_from_slice(&2u32.to_le_bytes());
+    out.extend_from_slice(&(total as u32).to_le_bytes());
+    out.extend_from_slice(&(json_bytes.len() as u32).to_le_bytes());
+    out.extend_from_slice(b"JSON");
+    out.extend_from_slice(&json_bytes);
+    out.extend_from_slice(&(bin.bytes.len() as u32).to_le_bytes());
+    out.extend_from_slice(b"BIN\0");
+    out.extend_from_slice(&bin.bytes);
+    out
+}

@@ -1,0 +1,176 @@
+//! `isodecal export`.
+
+use std::path::{Path, PathBuf};
+
+use clap::Args;
+
+use crate::engine::pipeline::Method;
+use crate::export::{ExportOptions, run_export};
+use crate::project::{self, DecalSpec, PROJECT_VERSION, Project};
+
+use super::Failure;
+
+/// Arguments of `export`.
+#[derive(Debug, Args)]
+pub struct ExportArgs {
+    /// The project to export (omit it to give one decal by flags).
+    pub project: Option<PathBuf>,
+    /// The output folder.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// The model (one-decal form).
+    #[arg(long)]
+    pub model: Option<PathBuf>,
+    /// The decal image (one-decal form).
+    #[arg(long)]
+    pub decal: Option<PathBuf>,
+    /// Frame center x,y,z.
+    #[arg(long, allow_hyphen_values = true)]
+    pub center: Option<String>,
+    /// Viewing direction dx,dy,dz.
+    #[arg(long, allow_hyphen_values = true)]
+    pub view: Option<String>,
+    /// Up vector ux,uy,uz.
+    #[arg(long, allow_hyphen_values = true)]
+    pub up: Option<String>,
+    /// Frame width,height in world units.
+    #[arg(long, allow_hyphen_values = true)]
+    pub size: Option<String>,
+    /// Guiding-curve network NxM.
+    #[arg(long)]
+    pub network: Option<String>,
+    /// warp or exact.
+    #[arg(long, value_parser = ["warp", "exact"])]
+    pub method: Option<String>,
+    /// Size of textures created for materials without one.
+    #[arg(long)]
+    pub resolution: Option<u32>,
+    /// Also write the project the flags describe.
+    #[arg(long)]
+    pub save_project: Option<PathBuf>,
+}
+
+fn bad(message: String) -> Failure {
+    Failure { status: 2, message }
+}
+
+fn numbers<const N: usize>(flag: &str, text: Option<&String>) -> Result<[f64; N], Failure> {
+    let text = text.ok_or_else(|| bad(format!("--{flag} is required with --model")))?;
+    let parts: Vec<&str> = text.split(',').collect();
+    let wrong = || bad(format!("--{flag} '{text}': expected {N} comma-separated numbers"));
+    if parts.len() != N {
+        return Err(wrong());
+    }
+    let mut out = [0.0f64; N];
+    for (o, p) in out.iter_mut().zip(parts) {
+        *o = p.trim().parse().map_err(|_| wrong())?;
+        if !o.is_finite() {
+            return Err(bad(format!("--{flag} '{text}': numbers must be finite")));
+        }
+    }
+    Ok(out)
+}
+
+fn absolute(p: &Path) -> PathBuf {
+    std::path::absolute(p).unwrap_or_else(|_| p.to_owned())
+}
+
+/// The project that the one-decal flags describe, with paths relative to `project_path`.
+fn flags_project(args: &ExportArgs, project_path: &Path) -> Result<Project, Failure> {
+    let model = args.model.as_ref().ok_or_else(|| bad("give a PROJECT.ron, or --model with --decal".into()))?;
+    let decal = args.decal.as_ref().ok_or_else(|| bad("--decal is required with --model".into()))?;
+    let base = absolute(project_path).parent().map(Path::to_owned).unwrap_or_default();
+    let rel = |p: &Path| relative_to(&absolute(p), &base);
+    Ok(Project {
+        version: PROJECT_VERSION,
+        model: rel(model),
+        resolution: args.resolution.unwrap_or(2048),
+        decals: vec![DecalSpec {
+            name: "decal".into(),
+            image: rel(decal),
+            center: numbers("center", args.center.as_ref())?,
+            view: numbers("view", args.view.as_ref())?,
+            up: numbers("up", args.up.as_ref())?,
+            size: numbers("size", args.size.as_ref())?,
+            network: args.network.clone().unwrap_or_else(|| "8x8".into()),
+            method: if args.method.as_deref() == Some("exact") { Method::Exact } else { Method::Warp },
+            opacity: 1.0,
+        }],
+    })
+}
+
+/// `target` written relative to `base` where they share a prefix, else absolute.
+fn relative_to(target: &Path, base: &Path) -> String {
+    let t: Vec<_> = target.components().collect();
+    let b: Vec<_> = base.components().collect();
+    let common = t.iter().zip(&b).take_while(|(x, y)| x == y).count();
+    if common == 0 {
+        return target.to_string_lossy().into_owned();
+    }
+    let mut out = PathBuf::new();
+    for _ in common..b.len() {
+        out.push("..");
+    }
+    for c in &t[common..] {
+        out.push(c);
+    }
+    out.to_string_lossy().replace('\\', "/")
+}
+
+/// Runs `export`.
+pub fn run(args: &ExportArgs) -> Result<(), Failure> {
+    let (project, project_path) = match &args.project {
+        Some(path) => {
+            if args.model.is_some() || args.decal.is_some() {
+                return Err(bad("give either PROJECT.ron or --model/--decal, not both".into()));
+            }
+            (project::load(path)?, path.clone())
+        }
+        None => {
+            let path = args.save_project.clone().unwrap_or_else(|| PathBuf::from("decal.ron"));
+            (flags_project(args, &path)?, path)
+        }
+    };
+    let options = ExportOptions { resolution: if args.project.is_some() { args.resolution } else { None } };
+    let export = run_export(&project, &project_path, &args.out, &options)?;
+    if let (None, Some(save)) = (&args.project, &args.save_project) {
+        project::save(&project, save)?;
+        println!("wrote project {}", save.display());
+    }
+    summary(&export, &args.out);
+    Ok(())
+}
+
+fn summary(export: &crate::export::Export, out: &Path) {
+    for d in &export.report.decals {
+        for m in &d.materials {
+            println!(
+                "decal '{}' on '{}': {} texels, {} {}, error max {:.2e} rms {:.2e} ({:.2} / {:.2} decal px)",
+                d.name, m.material, m.texels_covered, d.method, d.network, m.error.max, m.error.rms, m.error_px.max, m.error_px.rms
+            );
+            for w in &m.warnings {
+                eprintln!("warning: decal '{}' on '{}': {w}", d.name, m.material);
+            }
+        }
+    }
+    for w in &export.report.warnings {
+        eprintln!("warning: {w}");
+    }
+    println!("wrote {} files into {}", export.files.len(), out.display());
+}
+
+/// The built-in default project.
+pub fn default_project_path() -> PathBuf {
+    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/projects/wineglass.ron"))
+}
+
+/// `isodecal` with no arguments: the default project exported into `out/`.
+pub fn export_default() -> Result<(), Failure> {
+    let path = default_project_path();
+    let project = project::load(&path)?;
+    let out = PathBuf::from("out");
+    let export = run_export(&project, &path, &out, &ExportOptions::default())?;
+    println!("isodecal: exported the default project {}", path.display());
+    summary(&export, &out);
+    Ok(())
+}

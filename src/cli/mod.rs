@@ -1,0 +1,89 @@
+//! The command line (SPEC "Command line"): `export` of a project or of one decal given by flags,
+//! `bench`, and `generate-assets`. Exit status 0 success, 2 bad input, 1 anything else.
+
+mod bench;
+mod export_cmd;
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+pub use export_cmd::ExportArgs;
+
+/// isodecal: decals that look undistorted from a chosen view.
+#[derive(Debug, Parser)]
+#[command(name = "isodecal", version, about)]
+pub struct Cli {
+    /// What to do; with none, the built-in default project is exported into `out/`.
+    #[command(subcommand)]
+    pub command: Option<Command>,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Export every decal of a project, or one decal given by flags.
+    Export(Box<ExportArgs>),
+    /// Time every stage on the built-in models and print JSON.
+    Bench(bench::BenchArgs),
+    /// Regenerate the built-in assets (assets/, projects/wineglass.ron) from their sources.
+    GenerateAssets {
+        /// The repository root to write into.
+        #[arg(long, default_value = ".")]
+        root: std::path::PathBuf,
+    },
+}
+
+/// A failure with its exit status.
+#[derive(Debug)]
+pub struct Failure {
+    /// 2 for bad input, 1 otherwise.
+    pub status: u8,
+    /// One line.
+    pub message: String,
+}
+
+impl From<crate::engine::Error> for Failure {
+    fn from(e: crate::engine::Error) -> Self {
+        Self { status: if e.is_bad_input() { 2 } else { 1 }, message: e.to_string() }
+    }
+}
+
+/// Runs the command line; prints errors as one line on stderr.
+pub fn main_with_args(args: Vec<String>) -> ExitCode {
+    let cli = match Cli::try_parse_from(&args) {
+        Ok(cli) => cli,
+        Err(e) if e.use_stderr() => {
+            let text = e.to_string();
+            let line = text.lines().find(|l| !l.trim().is_empty()).unwrap_or("invalid arguments");
+            eprintln!("{line}");
+            return ExitCode::from(2);
+        }
+        Err(e) => {
+            e.print().ok();
+            return ExitCode::SUCCESS;
+        }
+    };
+    match run(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(f) => {
+            eprintln!("error: {}", f.message.replace('\n', " "));
+            ExitCode::from(f.status)
+        }
+    }
+}
+
+fn run(cli: Cli) -> Result<(), Failure> {
+    match cli.command {
+        None => export_cmd::export_default(),
+        Some(Command::Export(args)) => export_cmd::run(&args),
+        Some(Command::Bench(args)) => bench::run(&args),
+        Some(Command::GenerateAssets { root }) => {
+            let written = crate::assets_gen::generate(&root).map_err(|message| Failure { status: 1, message })?;
+            for w in written {
+                println!("wrote {}", root.join(w).display());
+            }
+            Ok(())
+        }
+    }
+}

@@ -1,0 +1,70 @@
+//! Typed errors of the engine. Each message names the file or field at fault.
+
+use std::path::PathBuf;
+
+/// Everything that can go wrong between a project and its textures.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// A file could not be read.
+    #[error("cannot read {path}: {source}")]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// The glTF file is malformed or uses something the loader does not support.
+    #[error("cannot load model {path}: {reason}")]
+    Model {
+        /// The model file.
+        path: PathBuf,
+        /// What is wrong.
+        reason: String,
+    },
+    /// An image could not be decoded.
+    #[error("cannot decode image {path}: {reason}")]
+    Image {
+        /// The image file.
+        path: PathBuf,
+        /// What is wrong.
+        reason: String,
+    },
+    /// A decal or project parameter is out of range.
+    #[error("invalid {field}: {reason}")]
+    InvalidParameter {
+        /// The parameter, as the user names it (`--size`, `decals[0].view` ...).
+        field: String,
+        /// What is wrong with it.
+        reason: String,
+    },
+    /// The frame, swept along the view, reaches no visible surface.
+    #[error("the decal frame hits nothing: no visible surface of the model lies inside it along the view direction")]
+    FrameHitsNothing,
+    /// Writing the export failed.
+    #[error("cannot write {path}: {reason}")]
+    Write {
+        /// The file or folder.
+        path: PathBuf,
+        /// What failed.
+        reason: String,
+    },
+    /// A project file is malformed.
+    #[error("cannot load project {path}: {reason}")]
+    Project {
+        /// The project file.
+        path: PathBuf,
+        /// What is wrong.
+        reason: String,
+    },
+}
+
+impl Error {
+    /// Whether the error is the user's input at fault (exit status 2) rather than the system.
+    pub fn is_bad_input(&self) -> bool {
+        !matches!(self, Error::Write { .. })
+    }
+}
+
+/// Result with the engine's error.
+pub type Result<T> = std::result::Result<T, Error>;

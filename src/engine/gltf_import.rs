@@ -1,0 +1,221 @@
+//! glTF import: the default scene's mesh primitives, node transforms applied, with the texture
+//! coordinate set their base color texture uses, and the materials' base color textures
+//! (embedded in a GLB, in a data URI or in an external file).
+
+use std::path::Path;
+
+use glam::{DMat3, DMat4, DVec2, DVec3};
+use gltf::mesh::Mode;
+
+use super::error::{Error, Result};
+use super::scene::{Material, Scene, Texture};
+
+/// Loads a `.gltf` or `.glb` file into a [`Scene`].
+///
+/// # Errors
+/// [`Error::Read`] when the file cannot be read, [`Error::Model`] when it is malformed, uses a
+/// required extension the loader lacks (Draco, meshopt ...), has no triangles, or a primitive has
+/// no texture coordinates.
+pub fn scene(path: &Path) -> Result<Scene> {
+    let bytes = std::fs::read(path).map_err(|source| Error::Read { path: path.to_owned(), source })?;
+    let model_err = |reason: String| Error::Model { path: path.to_owned(), reason };
+    let gltf = gltf::Gltf::from_slice(&bytes).map_err(|e| model_err(describe(&e)))?;
+    let base = path.parent();
+    let buffers = gltf::import_buffers(&gltf.document, base, gltf.blob.clone()).map_err(|e| model_err(describe(&e)))?;
+    let images = gltf::import_images(&gltf.document, base, &buffers).map_err(|e| model_err(describe(&e)))?;
+    let doc = &gltf.document;
+
+    let mut out = Scene::default();
+    out.materials = doc.materials().map(|m| material(&m, &images)).collect::<Result<_>>().map_err(|e| match e {
+        Error::Model { reason, .. } => model_err(reason),
+        e => e,
+    })?;
+    let default_material = out.materials.len() as u32;
+    let mut uses_default = false;
+
+    let Some(root) = doc.default_scene().or_else(|| doc.scenes().next()) else {
+        return Err(model_err("the file has no scene".into()));
+    };
+    let mut stack: Vec<(gltf::Node, DMat4)> = root.nodes().map(|n| (n, DMat4::IDENTITY)).collect();
+    let mut normals_complete = true;
+    while let Some((node, parent)) = stack.pop() {
+        let local = DMat4::from_cols_array_2d(&node.transform().matrix().map(|c| c.map(f64::from)));
+        let world = parent * local;
+        stack.extend(node.children().map(|c| (c, world)));
+        let Some(mesh) = node.mesh() else { continue };
+        let normal_matrix = DMat3::from_mat4(world).inverse().transpose();
+        for prim in mesh.primitives() {
+            let name = format!("mesh {} ('{}') primitive {}", mesh.index(), mesh.name().unwrap_or(""), prim.index());
+            let Some(tris) = primitive_triangles(&prim, &buffers, &name, &mut out.warnings).map_err(model_err)? else {
+                continue;
+            };
+            let info = prim.material().pbr_metallic_roughness().base_color_texture();
+            let set = info.as_ref().map_or(0, |i| i.tex_coord());
+            let reader = prim.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
+            let positions: Vec<DVec3> = reader
+                .read_positions()
+                .ok_or_else(|| model_err(format!("{name} has no POSITION attribute")))?
+                .map(|p| world.transform_point3(DVec3::from_array(p.map(f64::from))))
+                .collect();
+            let uvs: Vec<DVec2> = reader
+                .read_tex_coords(set)
+                .ok_or_else(|| {
+                    model_err(format!("{name} has no texture coordinates (TEXCOORD_{set}); a decal needs a UV layout"))
+                })?
+                .into_f32()
+                .map(|t| DVec2::new(f64::from(t[0]), f64::from(t[1])))
+                .collect();
+            if uvs.len() != positions.len() {
+                return Err(model_err(format!("{name}: TEXCOORD_{set} and POSITION differ in length")));
+            }
+            if let Some(i) = tris.iter().flatten().find(|&&i| i as usize >= positions.len()) {
+                return Err(model_err(format!("{name}: index {i} is out of range")));
+            }
+            match reader.read_normals() {
+                Some(ns) if normals_complete => {
+                    out.normals.extend(
+                        ns.map(|n| (normal_matrix * DVec3::from_array(n.map(f64::from))).normalize_or_zero()),
+                    );
+                }
+                _ => normals_complete = false,
+            }
+            let mat = prim.material().index().map_or_else(
+                || {
+                    uses_default = true;
+                    default_material
+                },
+                |i| i as u32,
+            );
+            out.push_mesh(&positions, &uvs, &tris, mat);
+        }
+    }
+    if uses_default {
+        out.materials.push(Material { name: "default".into(), base_color_factor: [1.0; 4], texture: None });
+    }
+    if out.triangles.is_empty() {
+        return Err(model_err("the default scene holds no triangles".into()));
+    }
+    if !normals_complete {
+        out.normals.clear();
+    }
+    out.compute_missing_normals();
+    Ok(out)
+}
+
+/// The triangles of a primitive (strips and fans converted); `None` for points and lines.
+fn primitive_triangles(
+    prim: &gltf::Primitive,
+    buffers: &[gltf::buffer::Data],
+    name: &str,
+    warnings: &mut Vec<String>,
+) -> std::result::Result<Option<Vec<[u32; 3]>>, String> {
+    let reader = prim.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
+    let count = prim.get(&gltf::Semantic::Positions).map_or(0, |a| a.count());
+    let indices: Vec<u32> = match reader.read_indices() {
+        Some(i) => i.into_u32().collect(),
+        None => (0..count as u32).collect(),
+    };
+    let tris = match prim.mode() {
+        Mode::Triangles => indices.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect(),
+        Mode::TriangleStrip => (2..indices.len())
+            .map(|i| {
+                if i % 2 == 0 {
+                    [indices[i - 2], indices[i - 1], indices[i]]
+                } else {
+                    [indices[i - 1], indices[i - 2], indices[i]]
+                }
+            })
+            .collect(),
+        Mode::TriangleFan => (2..indices.len()).map(|i| [indices[0], indices[i - 1], indices[i]]).collect(),
+        mode => {
+            warnings.push(format!("{name} is drawn as {mode:?}, not triangles: skipped"));
+            return Ok(None);
+        }
+    };
+    if count == 0 {
+        return Err(format!("{name} has no vertices"));
+    }
+    Ok(Some(tris))
+}
+
+fn material(m: &gltf::Material, images: &[gltf::image::Data]) -> Result<Material> {
+    let name = m.name().map_or_else(|| format!("material{}", m.index().unwrap_or(0)), str::to_owned);
+    let pbr = m.pbr_metallic_roughness();
+    let texture = match pbr.base_color_texture() {
+        Some(info) => {
+            let index = info.texture().source().index();
+            let data = images.get(index).ok_or_else(|| Error::Model {
+                path: Default::default(),
+                reason: format!("material '{name}' names image {index}, which does not exist"),
+            })?;
+            Some(texture(data).map_err(|reason| Error::Model {
+                path: Default::default(),
+                reason: format!("material '{name}': {reason}"),
+            })?)
+        }
+        None => None,
+    };
+    Ok(Material { name, base_color_factor: pbr.base_color_factor(), texture })
+}
+
+fn texture(d: &gltf::image::Data) -> std::result::Result<Texture, String> {
+    use gltf::image::Format as F;
+    let n = d.width as usize * d.height as usize;
+    let u8x = |v: u8| u16::from(v) * 257;
+    let u16_at = |i: usize| u16::from_ne_bytes([d.pixels[2 * i], d.pixels[2 * i + 1]]);
+    let f32_at = |i: usize| {
+        let b = &d.pixels[4 * i..4 * i + 4];
+        let v = f32::from_ne_bytes([b[0], b[1], b[2], b[3]]);
+        (super::color::linear_to_srgb(v) * 65535.0 + 0.5) as u16
+    };
+    let (channels, bytes) = match d.format {
+        F::R8 => (1, 1),
+        F::R8G8 => (2, 1),
+        F::R8G8B8 => (3, 1),
+        F::R8G8B8A8 => (4, 1),
+        F::R16 => (1, 2),
+        F::R16G16 => (2, 2),
+        F::R16G16B16 => (3, 2),
+        F::R16G16B16A16 => (4, 2),
+        F::R32G32B32FLOAT => (3, 4),
+        F::R32G32B32A32FLOAT => (4, 4),
+    };
+    if d.pixels.len() < n * channels * bytes {
+        return Err("image data is shorter than its size".into());
+    }
+    let texels = (0..n)
+        .map(|p| {
+            let c = |k: usize| match bytes {
+                1 => u8x(d.pixels[p * channels + k]),
+                2 => u16_at(p * channels + k),
+                _ => f32_at(p * channels + k),
+            };
+            match channels {
+                1 => [c(0), c(0), c(0), u16::MAX],
+                2 => [c(0), c(0), c(0), c(1)],
+                3 => [c(0), c(1), c(2), u16::MAX],
+                _ => [c(0), c(1), c(2), c(3)],
+            }
+        })
+        .collect();
+    Ok(Texture { width: d.width, height: d.height, texels, sixteen_bit: bytes > 1 })
+}
+
+/// A one-line description of a glTF error.
+fn describe(e: &gltf::Error) -> String {
+    match e {
+        gltf::Error::Validation(list) => {
+            let parts: Vec<String> = list
+                .iter()
+                .map(|(path, err)| match err {
+                    gltf::json::validation::Error::Unsupported => {
+                        format!("it requires an extension isodecal does not support ({path})")
+                    }
+                    other => format!("{path}: {other}"),
+                })
+                .collect();
+            parts.join("; ")
+        }
+        other => other.to_string(),
+    }
+}

@@ -1,0 +1,27 @@
+//! The geometry and warping core: no UI, no GPU.
+//!
+//! Stages, each a module: [`gltf_import`] (model → [`scene::Scene`]), [`footprint`] (the texels a
+//! frame sees, with the visibility rule), [`guiding_curves`] (the network's plane sections in
+//! UV space), [`warp`] (the biharmonic grid-distortion warp, solved by [`biharmonic`]),
+//! [`exact`] (per-texel projection, the reference), [`resample`] (the decal through the map into
+//! the texture) and [`pipeline`], which chains them.
+
+pub mod biharmonic;
+pub mod bvh;
+pub mod charts;
+pub mod color;
+pub mod decal_image;
+pub mod error;
+pub mod footprint;
+pub mod frame;
+pub mod gltf_import;
+pub mod guiding_curves;
+pub mod isometry;
+pub mod network;
+pub mod pipeline;
+pub mod resample;
+pub mod scene;
+pub mod uv_raster;
+pub mod warp;
+
+pub use error::{Error, Result};

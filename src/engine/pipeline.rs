@@ -1,0 +1,220 @@
+//! The whole method for one decal: footprint, guiding curves, warp (or exact projection) and the
+//! isometry error, per material the frame reaches. Compositing into textures is
+//! [`super::resample::composite`], called by the export so several decals can layer.
+
+use std::time::Instant;
+
+use glam::DVec2;
+use serde::{Deserialize, Serialize};
+
+use super::biharmonic::SolveOptions;
+use super::bvh::Bvh;
+use super::charts::{triangle_charts, welded_vertices};
+use super::error::{Error, Result};
+use super::footprint::{Footprint, Visibility, footprint};
+use super::frame::{Frame, inside_frame};
+use super::guiding_curves::{GuidingCurve, SectionInput, guiding_curves};
+use super::isometry::{ErrorStats, naive_affine_error};
+use super::network::Network;
+use super::scene::Scene;
+use super::warp::grid_warp;
+
+/// How the frame coordinates of texels are found.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Method {
+    /// The paper's biharmonic grid-distortion warp of the guiding curves.
+    #[default]
+    Warp,
+    /// Per texel, its 3D point projected into the frame (the reference).
+    Exact,
+}
+
+impl Method {
+    /// The name used on the command line and in reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Warp => "warp",
+            Method::Exact => "exact",
+        }
+    }
+}
+
+/// A scene with what every decal on it needs: the BVH, the UV charts, the welded vertices.
+pub struct PreparedScene {
+    /// The scene.
+    pub scene: Scene,
+    /// Triangles' BVH for visibility.
+    pub bvh: Bvh,
+    /// UV chart per triangle.
+    pub charts: Vec<u32>,
+    /// Welded vertex ids.
+    pub welded: Vec<u32>,
+    /// Scene scale.
+    pub diagonal: f64,
+}
+
+impl PreparedScene {
+    /// Builds the acceleration structures.
+    pub fn new(scene: Scene) -> Self {
+        let bvh = Bvh::new(&scene);
+        let charts = triangle_charts(&scene);
+        let welded = welded_vertices(&scene);
+        let diagonal = scene.diagonal();
+        Self { scene, bvh, charts, welded, diagonal }
+    }
+
+    /// Texture size of a material: its own texture's, else `resolution` square.
+    pub fn texture_size(&self, material: u32, resolution: u32) -> (u32, u32) {
+        match self.scene.materials.get(material as usize).and_then(|m| m.texture.as_ref()) {
+            Some(t) => (t.width, t.height),
+            None => (resolution, resolution),
+        }
+    }
+}
+
+/// Wall-clock time of each stage, milliseconds.
+#[derive(Clone, Copy, Debug, Default, Serialize)]
+pub struct Timings {
+    /// Plane sections, stitching and clipping of the guiding curves.
+    pub sections: f64,
+    /// Rasterising the footprint and the visibility rule per texel.
+    pub visibility: f64,
+    /// The warp solve (zero for the exact method).
+    pub warp: f64,
+    /// Resampling and compositing the decal.
+    pub resample: f64,
+    /// Encoding the output files.
+    pub encode: f64,
+}
+
+/// The decal on one material.
+pub struct MaterialBake {
+    /// Material index.
+    pub material: u32,
+    /// The footprint (texel samples).
+    pub footprint: Footprint,
+    /// Frame coordinates per footprint sample.
+    pub map: Vec<Option<DVec2>>,
+    /// Whether each sample takes the decal.
+    pub covered: Vec<bool>,
+    /// Number of covered texels.
+    pub texels_covered: usize,
+    /// Isometry error of the map against the exact projection.
+    pub error: ErrorStats,
+    /// The error of the naive mapping (the best affine placement in UV space, no pre-warp).
+    pub naive_error: ErrorStats,
+    /// Share of covered texels that other surface points use too.
+    pub shared_fraction: f64,
+    /// Texels held by guiding curves.
+    pub constrained: usize,
+    /// What the user should know.
+    pub warnings: Vec<String>,
+}
+
+/// One decal baked: its curves and its maps per material.
+pub struct DecalBake {
+    /// The guiding curves (all materials).
+    pub curves: Vec<GuidingCurve>,
+    /// Per material the frame reaches.
+    pub materials: Vec<MaterialBake>,
+    /// Stage timings (resample and encode are filled in by the caller).
+    pub timings: Timings,
+}
+
+fn ms(t: Instant) -> f64 {
+    t.elapsed().as_secs_f64() * 1e3
+}
+
+/// Bakes one decal's maps.
+///
+/// # Errors
+/// [`Error::FrameHitsNothing`] when no visible texel of any material lies inside the frame.
+pub fn bake_decal(prepared: &PreparedScene, frame: &Frame, network: &Network, method: Method, resolution: u32) -> Result<DecalBake> {
+    let mut timings = Timings::default();
+    let visibility = Visibility::new(&prepared.bvh, frame, prepared.diagonal);
+    let t = Instant::now();
+    let input = SectionInput { scene: &prepared.scene, charts: &prepared.charts, welded: &prepared.welded };
+    let curves = if method == Method::Warp { guiding_curves(&input, &visibility, frame, network) } else { Vec::new() };
+    timings.sections = ms(t);
+    let mut materials = Vec::new();
+    for m in 0..prepared.scene.materials.len() as u32 {
+        let (w, h) = prepared.texture_size(m, resolution);
+        let t = Instant::now();
+        let Some(fp) = footprint(&prepared.scene, &prepared.charts, &visibility, frame, m, w, h) else { continue };
+        timings.visibility += ms(t);
+        let t = Instant::now();
+        let bake = material_bake(fp, &curves, method);
+        timings.warp += ms(t);
+        if bake.texels_covered > 0 {
+            materials.push(bake);
+        }
+    }
+    if materials.is_empty() {
+        return Err(Error::FrameHitsNothing);
+    }
+    Ok(DecalBake { curves, materials, timings })
+}
+
+fn material_bake(fp: Footprint, curves: &[GuidingCurve], method: Method) -> MaterialBake {
+    let mut warnings = Vec::new();
+    let (map, constrained) = match method {
+        Method::Exact => (fp.samples.iter().map(|s| Some(s.exact)).collect::<Vec<_>>(), 0),
+        Method::Warp => {
+            let warp = grid_warp(&fp, curves, SolveOptions::default());
+            (warp.rs, warp.constrained)
+        }
+    };
+    let covered: Vec<bool> = map.iter().map(|m| m.is_some_and(inside_frame)).collect();
+    let mut distances = Vec::new();
+    let mut uv = Vec::new();
+    let mut exact = Vec::new();
+    let mut shared = 0usize;
+    for (k, s) in fp.samples.iter().enumerate() {
+        if !covered[k] {
+            continue;
+        }
+        distances.push((map[k].unwrap_or_default() - s.exact).length());
+        let (i, j) = fp.texel_xy(s.texel);
+        uv.push(DVec2::new(f64::from(i) + 0.5, f64::from(j) + 0.5));
+        exact.push(s.exact);
+        shared += usize::from(s.shared);
+    }
+    let texels_covered = distances.len();
+    let shared_fraction = if texels_covered > 0 { shared as f64 / texels_covered as f64 } else { 0.0 };
+    if shared_fraction > 0.01 {
+        warnings.push(format!(
+            "shared texels: {:.1}% of the texels under the decal are also used by other parts of the surface \
+             (mirrored, overlapping or tiled UVs), so the decal shows there too",
+            100.0 * shared_fraction
+        ));
+    }
+    if fp.skipped_triangles > 0 {
+        warnings.push(format!(
+            "{} triangles under the frame tile their UVs over the texture more than four times and were left undecorated",
+            fp.skipped_triangles
+        ));
+    }
+    let inside_exact = fp.inside_count();
+    if method == Method::Warp && inside_exact > 0 {
+        let missed = inside_exact.saturating_sub(texels_covered) as f64 / inside_exact as f64;
+        if missed > 0.02 {
+            warnings.push(format!(
+                "{:.1}% of the visible footprint is not reached by the guiding curves: refine the network",
+                100.0 * missed
+            ));
+        }
+    }
+    MaterialBake {
+        material: fp.material,
+        error: ErrorStats::of(distances),
+        naive_error: naive_affine_error(&uv, &exact),
+        footprint: fp,
+        map,
+        covered,
+        texels_covered,
+        shared_fraction,
+        constrained,
+        warnings,
+    }
+}

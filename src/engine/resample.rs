@@ -1,0 +1,93 @@
+//! Resampling (the paper's last step): the decal image through the per-texel frame coordinates
+//! into the texture, filtered where the map minifies the decal (mip levels and up to eight taps
+//! along the major axis of an anisotropic footprint), composited over the base texture in linear
+//! light.
+
+use glam::DVec2;
+use rayon::prelude::*;
+
+use super::color::{decode_srgb16, encode_srgb16};
+use super::decal_image::DecalImage;
+use super::footprint::{Footprint, NONE};
+use super::scene::Texture;
+
+/// Composites a decal into `texture` at the footprint's covered texels.
+///
+/// `map[k]` holds the frame coordinates of sample `k`; `covered[k]` whether it takes the decal.
+pub fn composite(fp: &Footprint, map: &[Option<DVec2>], covered: &[bool], decal: &DecalImage, opacity: f32, texture: &mut Texture) {
+    let scale = DVec2::new(f64::from(decal.width()), f64::from(decal.height()));
+    let updates: Vec<(u32, [u16; 4])> = (0..fp.samples.len())
+        .into_par_iter()
+        .filter(|&k| covered[k])
+        .filter_map(|k| {
+            let rs = map[k]?;
+            let (dx, dy) = derivatives(fp, map, k);
+            let c = filtered_sample(decal, rs * scale, dx * scale, dy * scale);
+            let texel = fp.samples[k].texel;
+            let base = decode_srgb16(texture.texels[texel as usize]);
+            Some((texel, encode_srgb16(over(c, opacity, base))))
+        })
+        .collect();
+    for (texel, value) in updates {
+        texture.texels[texel as usize] = value;
+    }
+}
+
+/// `c` (premultiplied) × opacity over `base` (straight alpha), both linear.
+fn over(c: [f32; 4], opacity: f32, base: [f32; 4]) -> [f32; 4] {
+    let ca = c[3] * opacity;
+    let out_a = ca + base[3] * (1.0 - ca);
+    if out_a <= 1e-8 {
+        return [0.0; 4];
+    }
+    let mut out = [0.0; 4];
+    for k in 0..3 {
+        out[k] = (c[k] * opacity + base[k] * base[3] * (1.0 - ca)) / out_a;
+    }
+    out[3] = out_a;
+    out
+}
+
+/// Derivatives of the map per texel step in x and y (central where both neighbours exist).
+fn derivatives(fp: &Footprint, map: &[Option<DVec2>], k: usize) -> (DVec2, DVec2) {
+    let s = fp.samples[k];
+    let (i, j) = fp.texel_xy(s.texel);
+    let at = |di: i64, dj: i64| -> Option<DVec2> {
+        let (x, y) = (i64::from(i) + di, i64::from(j) + dj);
+        if x < 0 || y < 0 || x >= i64::from(fp.width) || y >= i64::from(fp.height) {
+            return None;
+        }
+        let n = fp.lookup[(y as u32 * fp.width + x as u32) as usize];
+        if n == NONE || fp.samples[n as usize].chart != s.chart {
+            return None;
+        }
+        map[n as usize]
+    };
+    let center = map[k].unwrap_or_default();
+    let diff = |minus: Option<DVec2>, plus: Option<DVec2>| match (minus, plus) {
+        (Some(a), Some(b)) => (b - a) * 0.5,
+        (None, Some(b)) => b - center,
+        (Some(a), None) => center - a,
+        (None, None) => DVec2::ZERO,
+    };
+    (diff(at(-1, 0), at(1, 0)), diff(at(0, -1), at(0, 1)))
+}
+
+/// A sample of the decal over the parallelogram spanned by `dx`, `dy` (decal pixels).
+fn filtered_sample(decal: &DecalImage, center: DVec2, dx: DVec2, dy: DVec2) -> [f32; 4] {
+    let (lx, ly) = (dx.length(), dy.length());
+    let (major, minor, axis) = if lx >= ly { (lx, ly, dx) } else { (ly, lx, dy) };
+    let taps = if minor > 1e-12 { (major / minor).ceil().clamp(1.0, 8.0) } else { 8.0_f64.min(major.ceil().max(1.0)) };
+    let lod = (major / taps).max(1.0).log2();
+    let n = taps as usize;
+    let mut acc = [0.0f32; 4];
+    for t in 0..n {
+        let offset = if n == 1 { 0.0 } else { (t as f64 + 0.5) / taps - 0.5 };
+        let p = center + axis * offset;
+        let c = decal.sample(p.x, p.y, lod);
+        for k in 0..4 {
+            acc[k] += c[k];
+        }
+    }
+    acc.map(|v| v / n as f32)
+}

@@ -1,0 +1,114 @@
+//! The scene: every triangle of the model in world space with its texture coordinates and
+//! material, and the materials' base color textures.
+
+use glam::{DVec2, DVec3};
+
+/// A base color texture as stored in the file: sRGB-encoded RGBA, 16 bits per channel
+/// (8-bit sources are widened by ×257, so they round-trip exactly).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Texture {
+    /// Width in texels.
+    pub width: u32,
+    /// Height in texels.
+    pub height: u32,
+    /// Row-major texels, top row first (glTF: v downward).
+    pub texels: Vec<[u16; 4]>,
+    /// Whether the source had more than 8 bits per channel (exported as 16-bit PNG then).
+    pub sixteen_bit: bool,
+}
+
+impl Texture {
+    /// A texture filled with one linear-light colour (a material's base color factor).
+    pub fn filled(width: u32, height: u32, linear_rgba: [f32; 4]) -> Self {
+        let c = super::color::encode_srgb16(linear_rgba);
+        Self { width, height, texels: vec![c; width as usize * height as usize], sixteen_bit: false }
+    }
+}
+
+/// A material of the model.
+#[derive(Clone, Debug)]
+pub struct Material {
+    /// The glTF name, or `material<index>`.
+    pub name: String,
+    /// The base color factor (linear RGBA).
+    pub base_color_factor: [f32; 4],
+    /// The base color texture, when the material has one.
+    pub texture: Option<Texture>,
+}
+
+/// All triangles of the default scene, node transforms applied (world space).
+#[derive(Clone, Debug, Default)]
+pub struct Scene {
+    /// Vertex positions, world space.
+    pub positions: Vec<DVec3>,
+    /// Vertex normals, world space, unit (computed from faces when the file has none).
+    pub normals: Vec<DVec3>,
+    /// Vertex texture coordinates of the set the material's base color texture uses.
+    pub uvs: Vec<DVec2>,
+    /// Triangles as vertex indices.
+    pub triangles: Vec<[u32; 3]>,
+    /// Material index of each triangle.
+    pub triangle_material: Vec<u32>,
+    /// The materials; a primitive without a material gets a default one appended here.
+    pub materials: Vec<Material>,
+    /// What the import skipped or guessed (points and lines primitives, missing normals ...).
+    pub warnings: Vec<String>,
+}
+
+impl Scene {
+    /// The three corners of a triangle.
+    #[inline]
+    pub fn corners(&self, tri: usize) -> [DVec3; 3] {
+        let [a, b, c] = self.triangles[tri];
+        [self.positions[a as usize], self.positions[b as usize], self.positions[c as usize]]
+    }
+
+    /// The three texture coordinates of a triangle.
+    #[inline]
+    pub fn uv_corners(&self, tri: usize) -> [DVec2; 3] {
+        let [a, b, c] = self.triangles[tri];
+        [self.uvs[a as usize], self.uvs[b as usize], self.uvs[c as usize]]
+    }
+
+    /// The axis-aligned bounds of all vertices, `(min, max)`.
+    pub fn bounds(&self) -> (DVec3, DVec3) {
+        let mut lo = DVec3::splat(f64::INFINITY);
+        let mut hi = DVec3::splat(f64::NEG_INFINITY);
+        for p in &self.positions {
+            lo = lo.min(*p);
+            hi = hi.max(*p);
+        }
+        (lo, hi)
+    }
+
+    /// The length of the bounding box diagonal (the scene's scale).
+    pub fn diagonal(&self) -> f64 {
+        let (lo, hi) = self.bounds();
+        if self.positions.is_empty() { 0.0 } else { (hi - lo).length() }
+    }
+
+    /// Appends a mesh given in world space, with one material for all its triangles.
+    pub fn push_mesh(&mut self, positions: &[DVec3], uvs: &[DVec2], triangles: &[[u32; 3]], material: u32) {
+        let base = self.positions.len() as u32;
+        self.positions.extend_from_slice(positions);
+        self.uvs.extend_from_slice(uvs);
+        self.triangles.extend(triangles.iter().map(|t| [t[0] + base, t[1] + base, t[2] + base]));
+        self.triangle_material.extend(std::iter::repeat_n(material, triangles.len()));
+    }
+
+    /// Fills `normals` with area-weighted face normals where they are missing.
+    pub fn compute_missing_normals(&mut self) {
+        if self.normals.len() == self.positions.len() {
+            return;
+        }
+        let mut n = vec![DVec3::ZERO; self.positions.len()];
+        for t in 0..self.triangles.len() {
+            let [a, b, c] = self.corners(t);
+            let face = (b - a).cross(c - a);
+            for v in self.triangles[t] {
+                n[v as usize] += face;
+            }
+        }
+        self.normals = n.into_iter().map(|v| v.normalize_or_zero()).collect();
+    }
+}

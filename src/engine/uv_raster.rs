@@ -1,0 +1,84 @@
+//! Rasterisation of triangles into a texture's texel grid (SPEC: texel (i, j) has its center at
+//! UV ((i+0.5)/W, (j+0.5)/H)). UVs outside [0,1] wrap, as the REPEAT sampling of glTF does.
+
+use glam::DVec2;
+
+/// Calls `f(texel_index, barycentric)` for every texel center inside the triangle, with the
+/// triangle's corners given in texel units (`uv * (W, H)`). Texels are wrapped into the grid.
+/// Returns `false` without visiting anything when the triangle's bounding box spans more than
+/// `max_texels` texels (a triangle tiled over the texture many times).
+pub fn rasterize(corners_px: [DVec2; 3], width: u32, height: u32, max_texels: u64, mut f: impl FnMut(u32, [f64; 3])) -> bool {
+    let [a, b, c] = corners_px;
+    let lo = a.min(b).min(c);
+    let hi = a.max(b).max(c);
+    if !(lo.is_finite() && hi.is_finite()) {
+        return true;
+    }
+    let i0 = (lo.x - 0.5).ceil() as i64;
+    let i1 = (hi.x - 0.5).floor() as i64;
+    let j0 = (lo.y - 0.5).ceil() as i64;
+    let j1 = (hi.y - 0.5).floor() as i64;
+    if i1 < i0 || j1 < j0 {
+        return true;
+    }
+    if ((i1 - i0 + 1) as u64).saturating_mul((j1 - j0 + 1) as u64) > max_texels {
+        return false;
+    }
+    let area = (b - a).perp_dot(c - a);
+    if area.abs() < 1e-300 {
+        return true;
+    }
+    let inv = 1.0 / area;
+    let (w, h) = (i64::from(width), i64::from(height));
+    for j in j0..=j1 {
+        let y = j as f64 + 0.5;
+        for i in i0..=i1 {
+            let p = DVec2::new(i as f64 + 0.5, y);
+            let wa = (b - p).perp_dot(c - p) * inv;
+            let wb = (c - p).perp_dot(a - p) * inv;
+            let wc = 1.0 - wa - wb;
+            if wa >= 0.0 && wb >= 0.0 && wc >= 0.0 {
+                let ti = i.rem_euclid(w);
+                let tj = j.rem_euclid(h);
+                f((tj * w + ti) as u32, [wa, wb, wc]);
+            }
+        }
+    }
+    true
+}
+
+/// The area of a triangle given in UV units (1.0 = the whole texture once).
+pub fn uv_area(uv: [DVec2; 3]) -> f64 {
+    0.5 * (uv[1] - uv[0]).perp_dot(uv[2] - uv[0]).abs()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn two_halves_of_a_square_cover_each_texel_center() {
+        let (w, h) = (16, 8);
+        let mut count = vec![0; 16 * 8];
+        let q = [DVec2::new(0.0, 0.0), DVec2::new(16.0, 0.0), DVec2::new(16.0, 8.0), DVec2::new(0.0, 8.0)];
+        for tri in [[q[0], q[1], q[2]], [q[0], q[2], q[3]]] {
+            rasterize(tri, w, h, u64::MAX, |t, bary| {
+                assert!((bary.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+                count[t as usize] += 1;
+            });
+        }
+        // Every texel is covered; those on the diagonal by both triangles (deduplicated later by point).
+        assert!(count.iter().all(|&c| c >= 1));
+        assert_eq!(count.iter().filter(|&&c| c == 2).count(), 0, "no texel center lies on the diagonal of a 16x8 grid");
+    }
+
+    #[test]
+    fn wraps_outside_the_unit_square() {
+        let mut seen = Vec::new();
+        let tri = [DVec2::new(-1.0, -1.0), DVec2::new(1.0, -1.0), DVec2::new(-1.0, 1.0)];
+        rasterize(tri, 4, 4, u64::MAX, |t, _| seen.push(t));
+        // Centers (-0.5,-0.5), (0.5,-0.5) and (-0.5,0.5) wrap to texels (3,3), (0,3) and (3,0).
+        seen.sort_unstable();
+        assert_eq!(seen, vec![3, 12, 15]);
+    }
+}

@@ -1,0 +1,127 @@
+//! The grid-distortion warp (the paper's §4): frame coordinates for every texel of the
+//! footprint from the biharmonic interpolation of the guiding curves.
+//!
+//! The curves are rasterised into the texel grid: each texel a curve of the same UV chart passes
+//! through becomes a constraint holding the frame coordinates of its own surface point (the
+//! curve sampled at texel resolution, so constraints are exact to the texel and a plane is
+//! reproduced exactly). Between the constraints Δ²f = 0, on the footprint's texels, each chart
+//! separately ([`super::biharmonic`]). Parts of the footprint that no curve reaches are left
+//! uncovered.
+
+use glam::DVec2;
+
+use super::biharmonic::{GridProblem, SolveOptions, SolveStats, solve};
+use super::footprint::{Footprint, NONE};
+use super::guiding_curves::GuidingCurve;
+
+/// Frame coordinates per footprint sample (`None` where the warp does not reach).
+#[derive(Clone, Debug)]
+pub struct WarpMap {
+    /// Per sample of the footprint, in its order.
+    pub rs: Vec<Option<DVec2>>,
+    /// Texels held by the curves.
+    pub constrained: usize,
+    /// Solver statistics.
+    pub stats: SolveStats,
+}
+
+/// Texels of the footprint that curves of its material pass through (sample indices).
+pub fn constrained_samples(fp: &Footprint, curves: &[GuidingCurve]) -> Vec<bool> {
+    let mut fixed = vec![false; fp.samples.len()];
+    let (w, h) = (f64::from(fp.width), f64::from(fp.height));
+    let mark = |uv: DVec2, chart: u32, fixed: &mut [bool]| {
+        let i = (uv.x * w).floor().rem_euclid(w) as u32;
+        let j = (uv.y * h).floor().rem_euclid(h) as u32;
+        let k = fp.lookup[(j * fp.width + i) as usize];
+        if k != NONE && fp.samples[k as usize].chart == chart {
+            fixed[k as usize] = true;
+        }
+    };
+    for c in curves.iter().filter(|c| c.material == fp.material) {
+        for pair in c.points.windows(2) {
+            let (a, b) = (pair[0].uv, pair[1].uv);
+            let len_px = ((b - a) * DVec2::new(w, h)).length();
+            // Steps of a quarter texel touch every texel the segment crosses but corner cuts.
+            let steps = (len_px * 4.0).ceil().clamp(1.0, 1e7) as usize;
+            for k in 0..=steps {
+                mark(a.lerp(b, k as f64 / steps as f64), c.chart, &mut fixed);
+            }
+        }
+    }
+    fixed
+}
+
+/// The warp over a footprint.
+pub fn grid_warp(fp: &Footprint, curves: &[GuidingCurve], options: SolveOptions) -> WarpMap {
+    let fixed = constrained_samples(fp, curves);
+    let constrained = fixed.iter().filter(|&&f| f).count();
+    let mut rs = vec![None; fp.samples.len()];
+    if constrained == 0 {
+        return WarpMap { rs, constrained, stats: SolveStats::default() };
+    }
+    // The sub-grid: the samples' bounding box with a two-node inactive border.
+    let (mut i0, mut j0, mut i1, mut j1) = (u32::MAX, u32::MAX, 0, 0);
+    for s in &fp.samples {
+        let (i, j) = fp.texel_xy(s.texel);
+        i0 = i0.min(i);
+        j0 = j0.min(j);
+        i1 = i1.max(i);
+        j1 = j1.max(j);
+    }
+    let gw = (i1 - i0 + 5) as usize;
+    let gh = (j1 - j0 + 5) as usize;
+    let node = |texel: u32| {
+        let (i, j) = fp.texel_xy(texel);
+        (j - j0 + 2) as usize * gw + (i - i0 + 2) as usize
+    };
+    let n = gw * gh;
+    let mut p = GridProblem {
+        width: gw,
+        height: gh,
+        active: vec![false; n],
+        chart: vec![0; n],
+        fixed: vec![false; n],
+        values: [vec![0.0; n], vec![0.0; n]],
+    };
+    for (k, s) in fp.samples.iter().enumerate() {
+        let c = node(s.texel);
+        p.active[c] = true;
+        p.chart[c] = s.chart;
+        if fixed[k] {
+            p.fixed[c] = true;
+            p.values[0][c] = s.exact.x;
+            p.values[1][c] = s.exact.y;
+        }
+    }
+    let reached = reached_by_constraints(&p);
+    for c in 0..n {
+        p.active[c] &= reached[c];
+    }
+    let (x, stats) = solve(&p, options);
+    for (k, s) in fp.samples.iter().enumerate() {
+        let c = node(s.texel);
+        if p.active[c] {
+            rs[k] = Some(DVec2::new(x[0][c], x[1][c]));
+        }
+    }
+    WarpMap { rs, constrained, stats }
+}
+
+/// Active nodes connected (4-neighbours, one chart) to a fixed node.
+fn reached_by_constraints(p: &GridProblem) -> Vec<bool> {
+    let w = p.width;
+    let mut seen = vec![false; p.active.len()];
+    let mut stack: Vec<usize> = (0..p.active.len()).filter(|&c| p.fixed[c]).collect();
+    for &c in &stack {
+        seen[c] = true;
+    }
+    while let Some(c) = stack.pop() {
+        for d in [c - 1, c + 1, c - w, c + w] {
+            if p.active[d] && !seen[d] && p.chart[d] == p.chart[c] {
+                seen[d] = true;
+                stack.push(d);
+            }
+        }
+    }
+    seen
+}

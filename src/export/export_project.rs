@@ -1,0 +1,217 @@
+//! A project exported: every decal baked and composited in order into its materials' textures.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::time::Instant;
+
+use crate::engine::decal_image::DecalImage;
+use crate::engine::error::{Error, Result};
+use crate::engine::frame::Frame;
+use crate::engine::gltf_import;
+use crate::engine::pipeline::{DecalBake, PreparedScene, bake_decal};
+use crate::engine::resample::composite;
+use crate::engine::scene::Texture;
+use crate::project::Project;
+
+use super::encode;
+use super::report::{DecalReport, ExportTimings, MaterialReport, Report};
+
+/// Settings of an export beyond the project.
+#[derive(Clone, Debug, Default)]
+pub struct ExportOptions {
+    /// Overrides the project's resolution for materials without a texture.
+    pub resolution: Option<u32>,
+}
+
+/// An export in memory: the files and the report, before anything is written.
+pub struct Export {
+    /// File name and bytes, `report.json` last.
+    pub files: Vec<(String, Vec<u8>)>,
+    /// The report.
+    pub report: Report,
+    /// Each decal's bake (curves and maps), for callers that show them.
+    pub bakes: Vec<DecalBake>,
+}
+
+fn ms(t: Instant) -> f64 {
+    t.elapsed().as_secs_f64() * 1e3
+}
+
+/// A material name made safe for a file name.
+pub fn file_safe(name: &str) -> String {
+    let s: String = name.chars().map(|c| if c.is_ascii_alphanumeric() || c == '-' || c == '_' || c == '.' { c } else { '_' }).collect();
+    let s = s.trim_matches('.').to_owned();
+    if s.is_empty() { "unnamed".into() } else { s }
+}
+
+fn field(i: usize, e: Error) -> Error {
+    match e {
+        Error::InvalidParameter { field, reason } => Error::InvalidParameter { field: format!("decals[{i}].{field}"), reason },
+        other => other,
+    }
+}
+
+/// Bakes and encodes a project (paths relative to `project_path`) without writing anything.
+///
+/// # Errors
+/// Any [`Error`] of loading, parameters or a frame that hits nothing; nothing is written.
+pub fn export_project(project: &Project, project_path: &Path, options: &ExportOptions) -> Result<Export> {
+    let start = Instant::now();
+    let mut timings = ExportTimings::default();
+    if project.decals.is_empty() {
+        return Err(Error::Project { path: project_path.to_owned(), reason: "the project has no decals".into() });
+    }
+    let resolution = options.resolution.unwrap_or(project.resolution);
+    if resolution == 0 || resolution > 16384 {
+        return Err(Error::InvalidParameter { field: "resolution".into(), reason: format!("{resolution} must be between 1 and 16384") });
+    }
+    // Validate every parameter before the expensive work.
+    let mut setups = Vec::new();
+    for (i, d) in project.decals.iter().enumerate() {
+        let frame = Frame::new(&d.frame_spec()).map_err(|e| field(i, e))?;
+        let network = d.parsed_network().map_err(|e| field(i, e))?;
+        setups.push((frame, network));
+    }
+    let t = Instant::now();
+    let model_path = Project::resolve(project_path, &project.model);
+    let scene = gltf_import::scene(&model_path)?;
+    let images: Vec<DecalImage> =
+        project.decals.iter().map(|d| DecalImage::load(&Project::resolve(project_path, &d.image))).collect::<Result<_>>()?;
+    timings.load = ms(t);
+    let t = Instant::now();
+    let prepared = PreparedScene::new(scene);
+    timings.prepare = ms(t);
+
+    let names = material_names(&prepared);
+    let mut textures: BTreeMap<u32, Texture> = BTreeMap::new();
+    let mut bakes = Vec::new();
+    let mut decal_reports = Vec::new();
+    for (i, (d, (frame, network))) in project.decals.iter().zip(&setups).enumerate() {
+        let mut bake = bake_decal(&prepared, frame, network, d.method, resolution).map_err(|e| match e {
+            Error::FrameHitsNothing => Error::InvalidParameter {
+                field: format!("decals[{i}] ('{}')", d.name),
+                reason: Error::FrameHitsNothing.to_string(),
+            },
+            e => e,
+        })?;
+        let t = Instant::now();
+        for m in &bake.materials {
+            let texture = textures.entry(m.material).or_insert_with(|| base_texture(&prepared, m.material, resolution));
+            composite(&m.footprint, &m.map, &m.covered, &images[i], d.opacity, texture);
+        }
+        bake.timings.resample = ms(t);
+        bakes.push(bake);
+    }
+    // Maps are named per material, or per material and decal where several decals share one.
+    let mut decals_on: BTreeMap<u32, usize> = BTreeMap::new();
+    for b in &bakes {
+        for m in &b.materials {
+            *decals_on.entry(m.material).or_default() += 1;
+        }
+    }
+    let t = Instant::now();
+    let mut files = Vec::new();
+    for (&m, texture) in &textures {
+        files.push((format!("{}.png", names[m as usize]), encode::png(texture, &names[m as usize])?));
+    }
+    for ((d, bake), image) in project.decals.iter().zip(&bakes).zip(&images) {
+        let mut materials = Vec::new();
+        let te = Instant::now();
+        for m in &bake.materials {
+            let mat = &names[m.material as usize];
+            let map_name = if decals_on[&m.material] > 1 {
+                format!("{mat}.{}.map.exr", file_safe(&d.name))
+            } else {
+                format!("{mat}.map.exr")
+            };
+            let (w, h) = (m.footprint.width, m.footprint.height);
+            files.push((map_name.clone(), encode::exr(w, h, map_rgba(m), &map_name)?));
+            let decal_px = f64::from(image.width());
+            materials.push(MaterialReport {
+                material: mat.clone(),
+                material_index: m.material,
+                texture: format!("{mat}.png"),
+                map: map_name,
+                texture_size: [w, h],
+                texels_covered: m.texels_covered,
+                texels_constrained: m.constrained,
+                error: m.error,
+                error_px: m.error.scaled(decal_px),
+                naive_error: m.naive_error,
+                shared_texels_fraction: m.shared_fraction,
+                warnings: m.warnings.clone(),
+            });
+        }
+        let mut timings_ms = bake.timings;
+        timings_ms.encode = ms(te);
+        decal_reports.push(DecalReport {
+            name: d.name.clone(),
+            method: d.method.name().into(),
+            network: d.network.clone(),
+            curve_pieces: bake.curves.len(),
+            materials,
+            timings_ms,
+        });
+    }
+    timings.encode = ms(t);
+    timings.total = ms(start);
+    let report = Report {
+        isodecal: env!("CARGO_PKG_VERSION").into(),
+        model: project.model.clone(),
+        decals: decal_reports,
+        warnings: prepared.scene.warnings.clone(),
+        timings_ms: timings,
+    };
+    let json = serde_json::to_vec_pretty(&report).map_err(|e| Error::Write { path: "report.json".into(), reason: e.to_string() })?;
+    files.push(("report.json".into(), json));
+    Ok(Export { files, report, bakes })
+}
+
+/// Exports and writes into `out` (all files or none).
+///
+/// # Errors
+/// As [`export_project`], and [`Error::Write`].
+pub fn run_export(project: &Project, project_path: &Path, out: &Path, options: &ExportOptions) -> Result<Export> {
+    let export = export_project(project, project_path, options)?;
+    super::write_all_or_nothing(out, &export.files)?;
+    Ok(export)
+}
+
+fn base_texture(prepared: &PreparedScene, material: u32, resolution: u32) -> Texture {
+    let m = &prepared.scene.materials[material as usize];
+    m.texture.clone().unwrap_or_else(|| Texture::filled(resolution, resolution, m.base_color_factor))
+}
+
+/// File-safe material names, made unique.
+fn material_names(prepared: &PreparedScene) -> Vec<String> {
+    let mut seen = std::collections::HashSet::new();
+    prepared
+        .scene
+        .materials
+        .iter()
+        .enumerate()
+        .map(|(i, m)| {
+            let base = file_safe(&m.name);
+            let name = if seen.contains(&base) { format!("{base}_{i}") } else { base };
+            seen.insert(name.clone());
+            name
+        })
+        .collect()
+}
+
+fn map_rgba(m: &crate::engine::pipeline::MaterialBake) -> Vec<f32> {
+    let fp = &m.footprint;
+    let mut out = vec![0.0f32; fp.width as usize * fp.height as usize * 4];
+    for px in out.chunks_exact_mut(4) {
+        px[3] = 1.0;
+    }
+    for (k, s) in fp.samples.iter().enumerate() {
+        if let (true, Some(rs)) = (m.covered[k], m.map[k]) {
+            let o = s.texel as usize * 4;
+            out[o] = rs.x as f32;
+            out[o + 1] = rs.y as f32;
+            out[o + 2] = 1.0;
+        }
+    }
+    out
+}

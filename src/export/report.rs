@@ -1,0 +1,81 @@
+//! `report.json`: per decal and material, coverage, method, network, isometry error, warnings
+//! and stage timings (SPEC keys, plus a few more).
+
+use serde::Serialize;
+
+use crate::engine::isometry::ErrorStats;
+use crate::engine::pipeline::Timings;
+
+/// The whole report.
+#[derive(Clone, Debug, Serialize)]
+pub struct Report {
+    /// isodecal version that wrote it.
+    pub isodecal: String,
+    /// The model file.
+    pub model: String,
+    /// Per decal, in compositing order.
+    pub decals: Vec<DecalReport>,
+    /// Warnings of the model import.
+    pub warnings: Vec<String>,
+    /// Whole-export timings, milliseconds.
+    pub timings_ms: ExportTimings,
+}
+
+/// Timings of the whole export.
+#[derive(Clone, Copy, Debug, Default, Serialize)]
+pub struct ExportTimings {
+    /// Reading the model and images.
+    pub load: f64,
+    /// BVH, charts.
+    pub prepare: f64,
+    /// PNG and EXR encoding.
+    pub encode: f64,
+    /// Everything.
+    pub total: f64,
+}
+
+/// One decal.
+#[derive(Clone, Debug, Serialize)]
+pub struct DecalReport {
+    /// Its name.
+    pub name: String,
+    /// `warp` or `exact`.
+    pub method: String,
+    /// `NxM`.
+    pub network: String,
+    /// Number of guiding-curve pieces (after clipping and seam cuts).
+    pub curve_pieces: usize,
+    /// Per material it reaches.
+    pub materials: Vec<MaterialReport>,
+    /// Stage timings.
+    pub timings_ms: Timings,
+}
+
+/// One decal on one material.
+#[derive(Clone, Debug, Serialize)]
+pub struct MaterialReport {
+    /// The material's file-safe name.
+    pub material: String,
+    /// The material's index in the model.
+    pub material_index: u32,
+    /// The texture file.
+    pub texture: String,
+    /// The map file.
+    pub map: String,
+    /// Texture width × height.
+    pub texture_size: [u32; 2],
+    /// Texels that take the decal.
+    pub texels_covered: usize,
+    /// Texels held by guiding curves.
+    pub texels_constrained: usize,
+    /// Isometry error, frame fractions.
+    pub error: ErrorStats,
+    /// Isometry error, decal pixels.
+    pub error_px: ErrorStats,
+    /// The naive mapping's error (best affine placement in UV space, no pre-warp), frame fractions.
+    pub naive_error: ErrorStats,
+    /// Share of covered texels that other surface points also use.
+    pub shared_texels_fraction: f64,
+    /// What the user should know.
+    pub warnings: Vec<String>,
+}

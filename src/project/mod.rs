@@ -1,0 +1,6 @@
+//! The `.ron` project: a model, its decals and their parameters, paths relative to the project
+//! file. Versioned; [`load`] and [`save`] are the only readers and writers.
+
+mod project_file;
+
+pub use project_file::{DecalSpec, PROJECT_VERSION, Project, load, parse, save};

@@ -1,0 +1,190 @@
+//! Project file format, version 1.
+//!
+//! ```ron
+//! (
+//!     version: 1,
+//!     model: "../assets/wineglass.glb",
+//!     resolution: 2048,
+//!     decals: [
+//!         (
+//!             name: "label",
+//!             image: "../assets/decal-grid.png",
+//!             center: (0.0, 0.0, 1.0),
+//!             view: (0.0, 0.0, -1.0),
+//!             up: (0.0, 1.0, 0.0),
+//!             size: (1.0, 1.0),
+//!             network: "8x8",
+//!             method: warp,
+//!             opacity: 1.0,
+//!         ),
+//!     ],
+//! )
+//! ```
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::engine::error::{Error, Result};
+use crate::engine::frame::FrameSpec;
+use crate::engine::network::Network;
+use crate::engine::pipeline::Method;
+
+/// The format version this build writes and reads.
+pub const PROJECT_VERSION: u32 = 1;
+
+fn default_resolution() -> u32 {
+    2048
+}
+
+fn default_opacity() -> f32 {
+    1.0
+}
+
+fn default_network() -> String {
+    "8x8".into()
+}
+
+/// A project as stored.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Project {
+    /// Format version.
+    pub version: u32,
+    /// The glTF model, relative to the project file.
+    pub model: String,
+    /// Size of the textures created for materials that have none.
+    #[serde(default = "default_resolution")]
+    pub resolution: u32,
+    /// The decals, composited in order (later over earlier).
+    pub decals: Vec<DecalSpec>,
+}
+
+/// One decal's parameters.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct DecalSpec {
+    /// Name, used in reports and map file names.
+    pub name: String,
+    /// The decal image (PNG or JPEG), relative to the project file.
+    pub image: String,
+    /// Frame center C, world space.
+    pub center: [f64; 3],
+    /// Viewing direction V.
+    pub view: [f64; 3],
+    /// Up vector U.
+    pub up: [f64; 3],
+    /// Width and height, world units.
+    pub size: [f64; 2],
+    /// The guiding-curve network, `NxM`.
+    #[serde(default = "default_network")]
+    pub network: String,
+    /// Warp or exact projection.
+    #[serde(default)]
+    pub method: Method,
+    /// Opacity in [0, 1].
+    #[serde(default = "default_opacity")]
+    pub opacity: f32,
+}
+
+impl DecalSpec {
+    /// The frame part of the parameters.
+    pub fn frame_spec(&self) -> FrameSpec {
+        FrameSpec { center: self.center, view: self.view, up: self.up, size: self.size }
+    }
+
+    /// The parsed network.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] when it is not `NxM`.
+    pub fn parsed_network(&self) -> Result<Network> {
+        Network::parse(&self.network)
+    }
+}
+
+impl Project {
+    /// A path of the project resolved against the project file's folder.
+    pub fn resolve(project_path: &Path, relative: &str) -> PathBuf {
+        let base = project_path.parent().unwrap_or(Path::new("."));
+        base.join(relative)
+    }
+}
+
+/// Parses project text; `path` names the file in errors.
+///
+/// # Errors
+/// [`Error::Project`] with the line and column at fault, or a version this build cannot read.
+pub fn parse(text: &str, path: &Path) -> Result<Project> {
+    let err = |reason: String| Error::Project { path: path.to_owned(), reason };
+    let project: Project = ron::from_str(text).map_err(|e| err(e.to_string()))?;
+    if project.version != PROJECT_VERSION {
+        return Err(err(format!("format version {} is not supported (this build reads version {PROJECT_VERSION})", project.version)));
+    }
+    if project.resolution == 0 || project.resolution > 16384 {
+        return Err(err(format!("resolution {} must be between 1 and 16384", project.resolution)));
+    }
+    for (i, d) in project.decals.iter().enumerate() {
+        if !(0.0..=1.0).contains(&d.opacity) {
+            return Err(err(format!("decals[{i}].opacity {} must be between 0 and 1", d.opacity)));
+        }
+    }
+    Ok(project)
+}
+
+/// Loads a project file.
+///
+/// # Errors
+/// [`Error::Read`] or [`Error::Project`].
+pub fn load(path: &Path) -> Result<Project> {
+    let text = std::fs::read_to_string(path).map_err(|source| Error::Read { path: path.to_owned(), source })?;
+    parse(&text, path)
+}
+
+/// Saves a project atomically: a failed save leaves the previous file as it was.
+///
+/// # Errors
+/// [`Error::Write`].
+pub fn save(project: &Project, path: &Path) -> Result<()> {
+    let text = ron::ser::to_string_pretty(project, ron::ser::PrettyConfig::new().struct_names(false))
+        .map_err(|e| Error::Write { path: path.to_owned(), reason: e.to_string() })?;
+    crate::export::atomic_write(path, text.as_bytes())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample() -> Project {
+        Project {
+            version: 1,
+            model: "m.glb".into(),
+            resolution: 512,
+            decals: vec![DecalSpec {
+                name: "d".into(),
+                image: "d.png".into(),
+                center: [0.1, -2.0, 3.5],
+                view: [0.0, 0.0, -1.0],
+                up: [0.0, 1.0, 0.0],
+                size: [1.25, 0.5],
+                network: "4x32".into(),
+                method: Method::Exact,
+                opacity: 0.75,
+            }],
+        }
+    }
+
+    #[test]
+    fn save_then_load_is_equal() {
+        let dir = tempfile::tempdir().expect("temp dir");
+        let path = dir.path().join("p.ron");
+        save(&sample(), &path).expect("save");
+        assert_eq!(load(&path).expect("load"), sample());
+    }
+
+    #[test]
+    fn errors_name_the_file_and_place() {
+        let e = parse("(version: 1, model: 3)", Path::new("x.ron")).expect_err("malformed");
+        let text = e.to_string();
+        assert!(text.contains("x.ron") && text.contains("1:"), "{text}");
+        let e = parse("(version: 7, model: \"a\", decals: [])", Path::new("x.ron")).expect_err("version");
+        assert!(e.to_string().contains("version 7"));
+    }
+}
