@@ -2,7 +2,7 @@
 //! with UV = (angle, profile parameter).
 //!
 //! The profile is a clamped uniform cubic B-spline in (radius, height). u = angle / 2π grows
-//! left to right across the front (the +z side), with the seam at the back; v = 1 − t runs from
+//! left to right across the front (the +z side, seen looking along −z), with the seam at the back; v = 1 − t runs from
 //! the rim (top of the texture) down to the foot.
 
 use std::f64::consts::TAU;
@@ -52,9 +52,9 @@ pub fn profile(t: f64) -> (DVec2, DVec2) {
 pub fn surface(u: f64, v: f64) -> (DVec3, DVec3) {
     let (pr, dpr) = profile(1.0 - v);
     let (s, c) = (TAU * u).sin_cos();
-    let point = DVec3::new(pr.x * s, pr.y, -pr.x * c);
+    let point = DVec3::new(-pr.x * s, pr.y, -pr.x * c);
     // Outward: the profile's normal (dy, -dr) turned around the axis.
-    let radial = DVec3::new(s, 0.0, -c);
+    let radial = DVec3::new(-s, 0.0, -c);
     let normal = (radial * dpr.y - DVec3::Y * dpr.x).normalize_or_zero();
     (point, normal)
 }
