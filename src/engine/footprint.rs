@@ -46,6 +46,10 @@ pub struct TexelSample {
     pub tri: u32,
     /// UV chart of the triangle.
     pub chart: u32,
+    /// Which repetition of the texture the texel's unwrapped UV lies in.
+    pub tile: [i32; 2],
+    /// The connected piece of texture space it belongs to: chart and tile together (dense id).
+    pub patch: u32,
     /// World-space point.
     pub point: DVec3,
     /// Exact frame coordinates (projection of `point`).
@@ -84,6 +88,7 @@ impl<'a> Visibility<'a> {
 
 struct RawSample {
     texel: u32,
+    tile: [i32; 2],
     tri: u32,
     point: DVec3,
 }
@@ -129,8 +134,8 @@ pub fn footprint(
         .map(|&t| {
             let c = scene.corners(t);
             let mut out = Vec::new();
-            let ok = rasterize(texel_corners(scene, t, w, h), w, h, 4 * tile, |texel, bary| {
-                out.push(RawSample { texel, tri: t as u32, point: barycentric_point(c, bary) });
+            let ok = rasterize(texel_corners(scene, t, w, h), w, h, 4 * tile, |texel, tile, bary| {
+                out.push(RawSample { texel, tile, tri: t as u32, point: barycentric_point(c, bary) });
             });
             (out, ok)
         })
@@ -149,6 +154,7 @@ pub fn footprint(
     let same_eps = 1e-5 * scene.diagonal();
     let mut lookup = vec![NONE; (w as usize) * (h as usize)];
     let mut samples: Vec<TexelSample> = Vec::new();
+    let mut patches: std::collections::HashMap<(u32, [i32; 2]), u32> = std::collections::HashMap::new();
     let mut start = 0;
     while start < raw.len() {
         let texel = raw[start].texel;
@@ -165,10 +171,15 @@ pub fn footprint(
             let p = group[k].point;
             let shared = group.iter().any(|o| (o.point - p).length() > same_eps);
             lookup[texel as usize] = samples.len() as u32;
+            let chart = charts[group[k].tri as usize];
+            let next = patches.len() as u32;
+            let patch = *patches.entry((chart, group[k].tile)).or_insert(next);
             samples.push(TexelSample {
                 texel,
                 tri: group[k].tri,
-                chart: charts[group[k].tri as usize],
+                chart,
+                tile: group[k].tile,
+                patch,
                 point: p,
                 exact: frame.frame_coords(p),
                 shared,
@@ -188,7 +199,7 @@ pub fn footprint(
             let mut out = Vec::new();
             let huge = uv_area(scene.uv_corners(t)) >= 1.0;
             let ok = !huge
-                && rasterize(texel_corners(scene, t, w, h), w, h, tile, |texel, bary| {
+                && rasterize(texel_corners(scene, t, w, h), w, h, tile, |texel, _, bary| {
                     let k = lookup[texel as usize];
                     if k != NONE && (samples[k as usize].point - barycentric_point(c, bary)).length() > same_eps {
                         out.push(k);

@@ -58,7 +58,7 @@ fn derivatives(fp: &Footprint, map: &[Option<DVec2>], k: usize) -> (DVec2, DVec2
             return None;
         }
         let n = fp.lookup[(y as u32 * fp.width + x as u32) as usize];
-        if n == NONE || fp.samples[n as usize].chart != s.chart {
+        if n == NONE || fp.samples[n as usize].patch != s.patch {
             return None;
         }
         map[n as usize]

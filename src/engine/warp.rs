@@ -5,7 +5,7 @@
 //! through becomes a constraint holding the frame coordinates of its own surface point (the
 //! curve sampled at texel resolution, so constraints are exact to the texel and a plane is
 //! reproduced exactly). Between the constraints Δ²f = 0, on the footprint's texels, each chart
-//! separately ([`super::biharmonic`]). Parts of the footprint that no curve reaches are left
+//! (and each repetition of a tiled chart) separately ([`super::biharmonic`]). Parts of the footprint that no curve reaches are left
 //! uncovered.
 
 use glam::DVec2;
@@ -30,10 +30,12 @@ pub fn constrained_samples(fp: &Footprint, curves: &[GuidingCurve]) -> Vec<bool>
     let mut fixed = vec![false; fp.samples.len()];
     let (w, h) = (f64::from(fp.width), f64::from(fp.height));
     let mark = |uv: DVec2, chart: u32, fixed: &mut [bool]| {
-        let i = (uv.x * w).floor().rem_euclid(w) as u32;
-        let j = (uv.y * h).floor().rem_euclid(h) as u32;
+        let (x, y) = ((uv.x * w).floor(), (uv.y * h).floor());
+        let tile = [x.div_euclid(w) as i32, y.div_euclid(h) as i32];
+        let i = x.rem_euclid(w) as u32;
+        let j = y.rem_euclid(h) as u32;
         let k = fp.lookup[(j * fp.width + i) as usize];
-        if k != NONE && fp.samples[k as usize].chart == chart {
+        if k != NONE && fp.samples[k as usize].chart == chart && fp.samples[k as usize].tile == tile {
             fixed[k as usize] = true;
         }
     };
@@ -86,14 +88,14 @@ pub fn grid_warp(fp: &Footprint, curves: &[GuidingCurve], options: SolveOptions)
     for (k, s) in fp.samples.iter().enumerate() {
         let c = node(s.texel);
         p.active[c] = true;
-        p.chart[c] = s.chart;
+        p.chart[c] = s.patch;
         if fixed[k] {
             p.fixed[c] = true;
             p.values[0][c] = s.exact.x;
             p.values[1][c] = s.exact.y;
         }
     }
-    let reached = reached_by_constraints(&p);
+    let reached = reached_by_constraints(&p, &pinned_patches(&p));
     for c in 0..n {
         p.active[c] &= reached[c];
     }
@@ -107,11 +109,37 @@ pub fn grid_warp(fp: &Footprint, curves: &[GuidingCurve], options: SolveOptions)
     WarpMap { rs, constrained, stats }
 }
 
-/// Active nodes connected (4-neighbours, one chart) to a fixed node.
-fn reached_by_constraints(p: &GridProblem) -> Vec<bool> {
+/// Patches whose constrained nodes pin an affine map: not all on one line (the smaller principal
+/// spread of their positions at least two texels). A patch crossed by a single curve would leave
+/// the slope across it free.
+fn pinned_patches(p: &GridProblem) -> std::collections::HashSet<u32> {
+    let mut moments: std::collections::HashMap<u32, [f64; 6]> = std::collections::HashMap::new();
+    for c in (0..p.active.len()).filter(|&c| p.fixed[c]) {
+        let (x, y) = ((c % p.width) as f64, (c / p.width) as f64);
+        let m = moments.entry(p.chart[c]).or_default();
+        for (k, v) in [1.0, x, y, x * x, x * y, y * y].into_iter().enumerate() {
+            m[k] += v;
+        }
+    }
+    moments
+        .into_iter()
+        .filter(|(_, m)| {
+            let n = m[0];
+            let (mx, my) = (m[1] / n, m[2] / n);
+            let (sxx, sxy, syy) = (m[3] / n - mx * mx, m[4] / n - mx * my, m[5] / n - my * my);
+            let half_trace = 0.5 * (sxx + syy);
+            let smaller = half_trace - (0.25 * (sxx - syy).powi(2) + sxy * sxy).sqrt();
+            smaller >= 4.0
+        })
+        .map(|(patch, _)| patch)
+        .collect()
+}
+
+/// Active nodes connected (4-neighbours, one patch) to a fixed node of a pinned patch.
+fn reached_by_constraints(p: &GridProblem, pinned: &std::collections::HashSet<u32>) -> Vec<bool> {
     let w = p.width;
     let mut seen = vec![false; p.active.len()];
-    let mut stack: Vec<usize> = (0..p.active.len()).filter(|&c| p.fixed[c]).collect();
+    let mut stack: Vec<usize> = (0..p.active.len()).filter(|&c| p.fixed[c] && pinned.contains(&p.chart[c])).collect();
     for &c in &stack {
         seen[c] = true;
     }
