@@ -19,7 +19,7 @@ use super::scene::{Material, Scene, Texture};
 pub fn scene(path: &Path) -> Result<Scene> {
     let bytes = std::fs::read(path).map_err(|source| Error::Read { path: path.to_owned(), source })?;
     let model_err = |reason: String| Error::Model { path: path.to_owned(), reason };
-    let gltf = gltf::Gltf::from_slice(&bytes).map_err(|e| model_err(describe(&e)))?;
+    let gltf = gltf::Gltf::from_slice(&bytes).map_err(|e| model_err(describe_invalid(&bytes, &e)))?;
     let base = path.parent();
     let buffers = gltf::import_buffers(&gltf.document, base, gltf.blob.clone()).map_err(|e| model_err(describe(&e)))?;
     let images = gltf::import_images(&gltf.document, base, &buffers).map_err(|e| model_err(describe(&e)))?;
@@ -199,6 +199,26 @@ fn texture(d: &gltf::image::Data) -> std::result::Result<Texture, String> {
         })
         .collect();
     Ok(Texture { width: d.width, height: d.height, texels, sixteen_bit: bytes > 1 })
+}
+
+/// A one-line description of a file that failed validation: the unsupported required
+/// extensions by name and primitives without texture coordinates, else the validator's list.
+fn describe_invalid(bytes: &[u8], e: &gltf::Error) -> String {
+    let Ok(raw) = gltf::Gltf::from_slice_without_validation(bytes) else { return describe(e) };
+    let unsupported: Vec<&str> =
+        raw.extensions_required().filter(|x| !gltf::json::extensions::ENABLED_EXTENSIONS.contains(x)).collect();
+    if unsupported.is_empty() {
+        return describe(e);
+    }
+    let mut parts = vec![format!("it requires the extension {}, which isodecal does not support", unsupported.join(", "))];
+    for mesh in raw.meshes() {
+        for prim in mesh.primitives() {
+            if prim.get(&gltf::Semantic::TexCoords(0)).is_none() {
+                parts.push(format!("mesh {} primitive {} has no texture coordinates", mesh.index(), prim.index()));
+            }
+        }
+    }
+    parts.join("; ")
 }
 
 /// A one-line description of a glTF error.
