@@ -1,6 +1,21 @@
-//! `isodecal bench`: stage timings on the built-in and shared models, as JSON.
+//! `isodecal bench`: per-stage medians (ms) on the wine glass, the duck and the can, at 1024²
+//! and 4096², 8×8 and 4×32, the exact method, and a ~1M-triangle wine glass; printed as JSON.
+
+use std::path::Path;
+use std::time::Instant;
 
 use clap::Args;
+use glam::{DVec2, DVec3};
+use serde_json::{Value, json};
+
+use crate::assets_gen::{default_project, wineglass};
+use crate::engine::decal_image::DecalImage;
+use crate::engine::frame::Frame;
+use crate::engine::gltf_import;
+use crate::engine::network::Network;
+use crate::engine::pipeline::{Method, PreparedScene, bake_decal};
+use crate::engine::resample::composite;
+use crate::engine::scene::{Material, Scene, Texture};
 
 use super::Failure;
 
@@ -10,9 +25,140 @@ pub struct BenchArgs {
     /// Repetitions per case (the median is reported).
     #[arg(long, default_value_t = 5)]
     pub repeat: usize,
+    /// Only the 1024² cases (quicker).
+    #[arg(long)]
+    pub quick: bool,
+}
+
+fn fail(message: String) -> Failure {
+    Failure { status: 1, message }
+}
+
+/// The wine glass tessellated `around × along`, with a texture of `texels²`.
+fn glass_scene(around: usize, along: usize, texels: u32) -> Scene {
+    let m = wineglass::mesh(around, along);
+    let mut scene = Scene::default();
+    scene.materials.push(Material { name: "glass".into(), base_color_factor: [1.0; 4], texture: Some(Texture::filled(texels, texels, [0.8, 0.82, 0.85, 1.0])) });
+    let positions: Vec<DVec3> = m.positions.iter().map(|p| DVec3::from_array(p.map(f64::from))).collect();
+    let uvs: Vec<DVec2> = m.uvs.iter().map(|t| DVec2::new(f64::from(t[0]), f64::from(t[1]))).collect();
+    let tris: Vec<[u32; 3]> = m.indices.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
+    scene.push_mesh(&positions, &uvs, &tris, 0);
+    scene.compute_missing_normals();
+    scene
+}
+
+fn with_texture_size(mut scene: Scene, texels: u32) -> Scene {
+    for m in &mut scene.materials {
+        m.texture = Some(Texture::filled(texels, texels, [0.8, 0.8, 0.8, 1.0]));
+    }
+    scene
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    if v.is_empty() { 0.0 } else { v[v.len() / 2] }
+}
+
+struct Case<'a> {
+    name: String,
+    prepared: &'a PreparedScene,
+    frame: Frame,
+    network: &'a str,
+    method: Method,
+}
+
+fn run_case(case: &Case, decal: &DecalImage, repeat: usize) -> Result<Value, Failure> {
+    let network = Network::parse(case.network).map_err(|e| fail(e.to_string()))?;
+    let mut stages: [Vec<f64>; 6] = Default::default();
+    let mut texels = 0;
+    let mut error = 0.0;
+    for _ in 0..repeat.max(1) {
+        let t = Instant::now();
+        let bake = bake_decal(case.prepared, &case.frame, &network, case.method, 1024).map_err(|e| fail(format!("{}: {e}", case.name)))?;
+        let t_resample = Instant::now();
+        let mut textures = Vec::new();
+        for m in &bake.materials {
+            let mut tex = case.prepared.scene.materials[m.material as usize].texture.clone().unwrap_or_else(|| Texture::filled(1024, 1024, [1.0; 4]));
+            composite(&m.footprint, &m.map, &m.covered, decal, 1.0, &mut tex);
+            textures.push(tex);
+        }
+        let resample = t_resample.elapsed().as_secs_f64() * 1e3;
+        let before_encode = t.elapsed().as_secs_f64() * 1e3;
+        let t_encode = Instant::now();
+        for tex in &textures {
+            let mut out = Vec::new();
+            let enc = image::codecs::png::PngEncoder::new_with_quality(&mut out, image::codecs::png::CompressionType::Fast, image::codecs::png::FilterType::Adaptive);
+            let bytes: Vec<u8> = tex.texels.iter().flat_map(|t| t.map(|c| (c >> 8) as u8)).collect();
+            image::ImageEncoder::write_image(enc, &bytes, tex.width, tex.height, image::ExtendedColorType::Rgba8).map_err(|e| fail(e.to_string()))?;
+        }
+        let encode = t_encode.elapsed().as_secs_f64() * 1e3;
+        let tm = bake.timings;
+        for (k, v) in [tm.sections, tm.visibility, tm.warp, resample, encode, before_encode].into_iter().enumerate() {
+            stages[k].push(v);
+        }
+        texels = bake.materials.iter().map(|m| m.texels_covered).sum::<usize>();
+        error = bake.materials.iter().map(|m| m.error.max).fold(0.0, f64::max);
+    }
+    let [sections, visibility, warp, resample, encode, pipeline] = stages.map(median);
+    Ok(json!({
+        "case": case.name, "network": case.network, "method": case.method.name(),
+        "triangles": case.prepared.scene.triangles.len(), "texels_covered": texels, "error_max": error,
+        "median_ms": { "sections": sections, "visibility": visibility, "warp_solve": warp, "resample": resample,
+                        "encode": encode, "pipeline_before_encode": pipeline }
+    }))
+}
+
+fn peak_memory_mib() -> Option<f64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kib: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib / 1024.0)
 }
 
 /// Runs the benchmark.
-pub fn run(_args: &BenchArgs) -> Result<(), Failure> {
-    Err(Failure { status: 1, message: "bench: not built yet".into() })
+pub fn run(args: &BenchArgs) -> Result<(), Failure> {
+    let decal = DecalImage::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/decal-grid.png")).map_err(|e| fail(e.to_string()))?;
+    let glass_frame = Frame::new(&default_project().decals[0].frame_spec()).map_err(|e| fail(e.to_string()))?;
+    let sizes: &[u32] = if args.quick { &[1024] } else { &[1024, 4096] };
+    let mut results = Vec::new();
+    for &size in sizes {
+        let glass = PreparedScene::new(glass_scene(crate::assets_gen::WINEGLASS_AROUND, crate::assets_gen::WINEGLASS_ALONG, size));
+        for (network, method) in [("8x8", Method::Warp), ("4x32", Method::Warp), ("8x8", Method::Exact)] {
+            let case = Case { name: format!("wineglass {size}"), prepared: &glass, frame: glass_frame, network, method };
+            let r = run_case(&case, &decal, args.repeat)?;
+            println!("{r}");
+            results.push(r);
+        }
+        let shared = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/models");
+        for (file, fraction) in [("duck.glb", 0.3), ("can.glb", 0.25)] {
+            let Ok(scene) = gltf_import::scene(&shared.join(file)) else { continue };
+            let prepared = PreparedScene::new(with_texture_size(scene, size));
+            let (lo, hi) = prepared.scene.bounds();
+            let extent = (hi - lo).length();
+            let view = DVec3::NEG_Z;
+            let spec = crate::engine::frame::FrameSpec {
+                center: ((lo + hi) * 0.5 - view * extent).to_array(),
+                view: view.to_array(),
+                up: [0.0, 1.0, 0.0],
+                size: [fraction * extent; 2],
+            };
+            let frame = Frame::new(&spec).map_err(|e| fail(e.to_string()))?;
+            for network in ["8x8", "4x32"] {
+                let case = Case { name: format!("{file} {size}"), prepared: &prepared, frame, network, method: Method::Warp };
+                let r = run_case(&case, &decal, args.repeat)?;
+                println!("{r}");
+                results.push(r);
+            }
+        }
+    }
+    // About a million triangles: 708 × 708 quads.
+    let t = Instant::now();
+    let big = PreparedScene::new(glass_scene(708, 708, 1024));
+    let prepare_ms = t.elapsed().as_secs_f64() * 1e3;
+    let case = Case { name: "wineglass 1M triangles 1024".into(), prepared: &big, frame: glass_frame, network: "8x8", method: Method::Warp };
+    let mut r = run_case(&case, &decal, args.repeat)?;
+    r["prepare_ms"] = json!(prepare_ms);
+    println!("{r}");
+    println!("{}", json!({ "peak_memory_mib": peak_memory_mib() }));
+    Ok(())
 }
