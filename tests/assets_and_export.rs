@@ -10,12 +10,18 @@ fn committed_assets_equal_the_generator_output() {
     let repo = common::repo();
     for (rel, bytes) in isodecal::assets_gen::files(&repo).expect("generate") {
         let committed = std::fs::read(repo.join(&rel)).unwrap_or_default();
-        assert!(committed == bytes, "{rel} differs from the generator's output: run `isodecal generate-assets`");
+        assert!(
+            committed == bytes,
+            "{rel} differs from the generator's output: run `isodecal generate-assets`"
+        );
     }
 }
 
 fn isodecal(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_isodecal")).args(args).output().expect("runs")
+    Command::new(env!("CARGO_BIN_EXE_isodecal"))
+        .args(args)
+        .output()
+        .expect("runs")
 }
 
 #[test]
@@ -28,19 +34,55 @@ fn flags_export_equals_the_project_it_saves() {
     let saved = d.join("saved.ron");
     let a = d.join("a");
     let out = isodecal(&[
-        "export", "--model", &model.to_string_lossy(), "--decal", &decal.to_string_lossy(),
-        "--center", "0,1.35,2", "--view=0,0,-1", "--up", "0,1,0", "--size", "1.1,1.1",
-        "--network", "4x32", "--save-project", &saved.to_string_lossy(), "--out", &a.to_string_lossy(),
+        "export",
+        "--model",
+        &model.to_string_lossy(),
+        "--decal",
+        &decal.to_string_lossy(),
+        "--center",
+        "0,1.35,2",
+        "--view=0,0,-1",
+        "--up",
+        "0,1,0",
+        "--size",
+        "1.1,1.1",
+        "--network",
+        "4x32",
+        "--save-project",
+        &saved.to_string_lossy(),
+        "--out",
+        &a.to_string_lossy(),
     ]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let b = d.join("b");
-    let out = isodecal(&["export", &saved.to_string_lossy(), "--out", &b.to_string_lossy()]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = isodecal(&[
+        "export",
+        &saved.to_string_lossy(),
+        "--out",
+        &b.to_string_lossy(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     for f in ["glass.png", "glass.map.exr"] {
-        let (x, y) = (std::fs::read(a.join(f)).expect("a"), std::fs::read(b.join(f)).expect("b"));
-        assert!(x == y, "{f} differs between the flag export and its saved project");
+        let (x, y) = (
+            std::fs::read(a.join(f)).expect("a"),
+            std::fs::read(b.join(f)).expect("b"),
+        );
+        assert!(
+            x == y,
+            "{f} differs between the flag export and its saved project"
+        );
     }
-    let report: serde_json::Value = serde_json::from_slice(&std::fs::read(b.join("report.json")).expect("report")).expect("json");
+    let report: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(b.join("report.json")).expect("report"))
+            .expect("json");
     let m = &report["decals"][0]["materials"][0];
     assert_eq!(report["decals"][0]["name"], "decal");
     assert_eq!(report["decals"][0]["network"], "4x32");
@@ -48,15 +90,24 @@ fn flags_export_equals_the_project_it_saves() {
     for key in ["max", "p99", "rms"] {
         let v = m["error"][key].as_f64().expect("error");
         let px = m["error_px"][key].as_f64().expect("error px");
-        assert!(v.is_finite() && v < 1e-3 && (px - v * 512.0).abs() < 1e-9, "{key}: {v} {px}");
+        assert!(
+            v.is_finite() && v < 1e-3 && (px - v * 512.0).abs() < 1e-9,
+            "{key}: {v} {px}"
+        );
     }
     for key in ["sections", "warp", "resample"] {
         assert!(report["decals"][0]["timings_ms"][key].as_f64().is_some());
     }
     // The EXR map holds r, s and coverage: decode it and compare with the texture's size.
-    let map = image::open(b.join("glass.map.exr")).expect("exr").to_rgba32f();
+    let map = image::open(b.join("glass.map.exr"))
+        .expect("exr")
+        .to_rgba32f();
     assert_eq!(map.dimensions(), (1024, 1024));
     let covered = map.pixels().filter(|p| p.0[2] == 1.0).count() as u64;
     assert_eq!(covered, m["texels_covered"].as_u64().expect("count"));
-    assert!(map.pixels().filter(|p| p.0[2] == 1.0).all(|p| (0.0..=1.0).contains(&p.0[0]) && (0.0..=1.0).contains(&p.0[1])));
+    assert!(
+        map.pixels()
+            .filter(|p| p.0[2] == 1.0)
+            .all(|p| (0.0..=1.0).contains(&p.0[0]) && (0.0..=1.0).contains(&p.0[1]))
+    );
 }

@@ -21,7 +21,11 @@ fn export(args: &[&str], dir: &Path) -> Run {
         .arg(&out)
         .output()
         .expect("runs");
-    Run { status: output.status.code(), stderr: String::from_utf8_lossy(&output.stderr).into_owned(), out_exists: out.exists() }
+    Run {
+        status: output.status.code(),
+        stderr: String::from_utf8_lossy(&output.stderr).into_owned(),
+        out_exists: out.exists(),
+    }
 }
 
 fn one_decal(model: &Path, center: &str, view: &str, up: &str, size: &str) -> Vec<String> {
@@ -51,7 +55,11 @@ fn assert_bad(run: &Run, mentions: &str) {
     assert_eq!(run.status, Some(2), "stderr: {}", run.stderr);
     let lines: Vec<&str> = run.stderr.lines().collect();
     assert_eq!(lines.len(), 1, "one line: {:?}", run.stderr);
-    assert!(run.stderr.to_lowercase().contains(&mentions.to_lowercase()), "'{}' should mention '{mentions}'", run.stderr);
+    assert!(
+        run.stderr.to_lowercase().contains(&mentions.to_lowercase()),
+        "'{}' should mention '{mentions}'",
+        run.stderr
+    );
     assert!(!run.stderr.contains("panicked"));
     assert!(!run.out_exists, "nothing may be written");
 }
@@ -69,7 +77,14 @@ fn glass() -> std::path::PathBuf {
 
 #[test]
 fn missing_model() {
-    check(Path::new("/nonexistent/model.glb"), "0,1.35,2", "0,0,-1", "0,1,0", "1,1", "model.glb");
+    check(
+        Path::new("/nonexistent/model.glb"),
+        "0,1.35,2",
+        "0,0,-1",
+        "0,1,0",
+        "1,1",
+        "model.glb",
+    );
 }
 
 #[test]
@@ -82,19 +97,30 @@ fn corrupt_glb() {
 
 #[test]
 fn draco_compressed_mesh() {
-    let Some(m) = common::shared_model("box-draco.glb") else { return };
+    let Some(m) = common::shared_model("box-draco.glb") else {
+        return;
+    };
     check(&m, "0,0,2", "0,0,-1", "0,1,0", "1,1", "extension");
 }
 
 #[test]
 fn model_without_texture_coordinates() {
-    let Some(m) = common::shared_model("box-no-uv.glb") else { return };
+    let Some(m) = common::shared_model("box-no-uv.glb") else {
+        return;
+    };
     check(&m, "0,0,2", "0,0,-1", "0,1,0", "1,1", "texture coordinates");
 }
 
 #[test]
 fn frame_that_hits_nothing() {
-    check(&glass(), "50,50,2", "0,0,-1", "0,1,0", "1,1", "hits nothing");
+    check(
+        &glass(),
+        "50,50,2",
+        "0,0,-1",
+        "0,1,0",
+        "1,1",
+        "hits nothing",
+    );
 }
 
 #[test]
@@ -119,8 +145,21 @@ fn corrupt_decal_image() {
     let dir = tempfile::tempdir().expect("temp dir");
     let bad = dir.path().join("decal.png");
     std::fs::write(&bad, b"\x89PNG\r\n\x1a\nnot really").expect("write");
-    let args = ["--model", &glass().to_string_lossy(), "--decal", &bad.to_string_lossy(), "--center", "0,1.35,2", "--view", "0,0,-1", "--up", "0,1,0", "--size", "1,1"]
-        .map(|s| s.to_owned());
+    let args = [
+        "--model",
+        &glass().to_string_lossy(),
+        "--decal",
+        &bad.to_string_lossy(),
+        "--center",
+        "0,1.35,2",
+        "--view",
+        "0,0,-1",
+        "--up",
+        "0,1,0",
+        "--size",
+        "1,1",
+    ]
+    .map(|s| s.to_owned());
     let refs: Vec<&str> = args.iter().map(String::as_str).collect();
     assert_bad(&export(&refs, dir.path()), "decal.png");
 }

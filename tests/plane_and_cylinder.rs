@@ -21,12 +21,35 @@ fn plane_is_reproduced_exactly_with_a_2x2_network() {
     let center = o + a * 0.5 + b * 0.5;
     let normal = a.cross(b).normalize();
     let view = (-normal + DVec3::new(0.25, -0.1, 0.05)).normalize();
-    let frame = common::frame((center - view * 2.0).to_array(), view.to_array(), b.normalize().to_array(), [1.1, 0.9]);
-    let bake = bake_decal(&prepared, &frame, &Network::uniform(2, 2).expect("network"), Method::Warp, 256).expect("bake");
+    let frame = common::frame(
+        (center - view * 2.0).to_array(),
+        view.to_array(),
+        b.normalize().to_array(),
+        [1.1, 0.9],
+    );
+    let bake = bake_decal(
+        &prepared,
+        &frame,
+        &Network::uniform(2, 2).expect("network"),
+        Method::Warp,
+        256,
+    )
+    .expect("bake");
     let m = &bake.materials[0];
-    println!("plane 2x2: {} texels, error max {:.3e} rms {:.3e}", m.texels_covered, m.error.max, m.error.rms);
-    assert!(m.texels_covered > 5000, "covers {} texels", m.texels_covered);
-    assert!(m.error.max <= 1e-4, "max isometry error {:.3e}", m.error.max);
+    println!(
+        "plane 2x2: {} texels, error max {:.3e} rms {:.3e}",
+        m.texels_covered, m.error.max, m.error.rms
+    );
+    assert!(
+        m.texels_covered > 5000,
+        "covers {} texels",
+        m.texels_covered
+    );
+    assert!(
+        m.error.max <= 1e-4,
+        "max isometry error {:.3e}",
+        m.error.max
+    );
     // The naive placement is exact too on an affine layout: both must agree it is a plane.
     assert!(m.naive_error.max < 1e-9);
 }
@@ -45,7 +68,12 @@ fn cylinder() -> PreparedScene {
 }
 
 fn side_frame() -> isodecal::engine::frame::Frame {
-    common::frame([0.0, 0.0, 3.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0], [1.6, 1.2])
+    common::frame(
+        [0.0, 0.0, 3.0],
+        [0.0, 0.0, -1.0],
+        [0.0, 1.0, 0.0],
+        [1.6, 1.2],
+    )
 }
 
 #[test]
@@ -54,20 +82,43 @@ fn cylinder_error_falls_as_the_network_refines() {
     let frame = side_frame();
     let mut errors = Vec::new();
     for n in [4, 8, 16] {
-        let bake = bake_decal(&prepared, &frame, &Network::uniform(n, n).expect("network"), Method::Warp, TEXELS).expect("bake");
+        let bake = bake_decal(
+            &prepared,
+            &frame,
+            &Network::uniform(n, n).expect("network"),
+            Method::Warp,
+            TEXELS,
+        )
+        .expect("bake");
         let m = &bake.materials[0];
-        println!("cylinder {n}x{n}: {} texels, max {:.3e} p99 {:.3e} rms {:.3e}", m.texels_covered, m.error.max, m.error.p99, m.error.rms);
+        println!(
+            "cylinder {n}x{n}: {} texels, max {:.3e} p99 {:.3e} rms {:.3e}",
+            m.texels_covered, m.error.max, m.error.p99, m.error.rms
+        );
         errors.push(m.error);
     }
-    assert!(errors[0].max > errors[1].max && errors[1].max > errors[2].max, "{errors:?}");
-    assert!(errors[0].rms > errors[1].rms && errors[1].rms > errors[2].rms, "{errors:?}");
+    assert!(
+        errors[0].max > errors[1].max && errors[1].max > errors[2].max,
+        "{errors:?}"
+    );
+    assert!(
+        errors[0].rms > errors[1].rms && errors[1].rms > errors[2].rms,
+        "{errors:?}"
+    );
 }
 
 #[test]
 fn exact_method_matches_the_analytic_cylinder_within_half_a_texel() {
     let prepared = cylinder();
     let frame = side_frame();
-    let bake = bake_decal(&prepared, &frame, &Network::uniform(2, 2).expect("network"), Method::Exact, TEXELS).expect("bake");
+    let bake = bake_decal(
+        &prepared,
+        &frame,
+        &Network::uniform(2, 2).expect("network"),
+        Method::Exact,
+        TEXELS,
+    )
+    .expect("bake");
     let m = &bake.materials[0];
     let fp = &m.footprint;
     let mut worst_texels: f64 = 0.0;
@@ -76,7 +127,10 @@ fn exact_method_matches_the_analytic_cylinder_within_half_a_texel() {
             continue;
         }
         let (i, j) = fp.texel_xy(s.texel);
-        let (u, v) = ((f64::from(i) + 0.5) / f64::from(TEXELS), (f64::from(j) + 0.5) / f64::from(TEXELS));
+        let (u, v) = (
+            (f64::from(i) + 0.5) / f64::from(TEXELS),
+            (f64::from(j) + 0.5) / f64::from(TEXELS),
+        );
         let analytic = frame.frame_coords(cylinder_point(u, v));
         let d = m.map[k].expect("mapped") - analytic;
         // In texels: world distance over the world size of one texel along each axis.
@@ -84,7 +138,10 @@ fn exact_method_matches_the_analytic_cylinder_within_half_a_texel() {
         let dv = d.y * frame.height / (HEIGHT / f64::from(TEXELS));
         worst_texels = worst_texels.max(du.hypot(dv));
     }
-    println!("exact vs analytic cylinder: {} texels, worst {worst_texels:.3} texel", m.texels_covered);
+    println!(
+        "exact vs analytic cylinder: {} texels, worst {worst_texels:.3} texel",
+        m.texels_covered
+    );
     assert!(m.texels_covered > 10_000);
     assert!(worst_texels <= 0.5, "worst {worst_texels} texel");
 }

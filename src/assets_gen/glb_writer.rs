@@ -37,7 +37,8 @@ impl Bin {
         while self.bytes.len() % 4 != 0 {
             self.bytes.push(0);
         }
-        let mut view = json!({ "buffer": 0, "byteOffset": self.bytes.len(), "byteLength": data.len() });
+        let mut view =
+            json!({ "buffer": 0, "byteOffset": self.bytes.len(), "byteLength": data.len() });
         if let Some(t) = target {
             view["target"] = json!(t);
         }
@@ -48,12 +49,17 @@ impl Bin {
 }
 
 fn floats<const N: usize>(v: &[[f32; N]]) -> Vec<u8> {
-    v.iter().flat_map(|a| a.iter().flat_map(|f| f.to_le_bytes())).collect()
+    v.iter()
+        .flat_map(|a| a.iter().flat_map(|f| f.to_le_bytes()))
+        .collect()
 }
 
 /// The GLB bytes of a model.
 pub fn glb(meshes: &[MeshData], materials: &[MaterialData]) -> Vec<u8> {
-    let mut bin = Bin { bytes: Vec::new(), views: Vec::new() };
+    let mut bin = Bin {
+        bytes: Vec::new(),
+        views: Vec::new(),
+    };
     let mut accessors = Vec::new();
     let mut gltf_meshes = Vec::new();
     for m in meshes {
@@ -68,9 +74,11 @@ pub fn glb(meshes: &[MeshData], materials: &[MaterialData]) -> Vec<u8> {
         let pv = bin.push(&floats(&m.positions), Some(34962));
         accessors.push(json!({ "bufferView": pv, "componentType": 5126, "count": n, "type": "VEC3", "min": lo, "max": hi }));
         let nv = bin.push(&floats(&m.normals), Some(34962));
-        accessors.push(json!({ "bufferView": nv, "componentType": 5126, "count": n, "type": "VEC3" }));
+        accessors
+            .push(json!({ "bufferView": nv, "componentType": 5126, "count": n, "type": "VEC3" }));
         let tv = bin.push(&floats(&m.uvs), Some(34962));
-        accessors.push(json!({ "bufferView": tv, "componentType": 5126, "count": n, "type": "VEC2" }));
+        accessors
+            .push(json!({ "bufferView": tv, "componentType": 5126, "count": n, "type": "VEC2" }));
         let idx: Vec<u8> = m.indices.iter().flat_map(|i| i.to_le_bytes()).collect();
         let iv = bin.push(&idx, Some(34963));
         accessors.push(json!({ "bufferView": iv, "componentType": 5125, "count": m.indices.len(), "type": "SCALAR" }));
@@ -98,8 +106,14 @@ pub fn glb(meshes: &[MeshData], materials: &[MaterialData]) -> Vec<u8> {
     while bin.bytes.len() % 4 != 0 {
         bin.bytes.push(0);
     }
-    let textures: Vec<Value> = (0..materials.len()).map(|i| json!({ "sampler": 0, "source": i })).collect();
-    let nodes: Vec<Value> = meshes.iter().enumerate().map(|(i, m)| json!({ "name": m.name, "mesh": i })).collect();
+    let textures: Vec<Value> = (0..materials.len())
+        .map(|i| json!({ "sampler": 0, "source": i }))
+        .collect();
+    let nodes: Vec<Value> = meshes
+        .iter()
+        .enumerate()
+        .map(|(i, m)| json!({ "name": m.name, "mesh": i }))
+        .collect();
     let doc = json!({
         "asset": { "version": "2.0", "generator": "isodecal asset generator" },
         "scene": 0,

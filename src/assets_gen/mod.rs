@@ -48,18 +48,32 @@ pub fn files(repo: &Path) -> Result<Vec<(String, Vec<u8>)>, String> {
 
     let glass_tex = pictures::png_bytes(&pictures::parameter_grid(1024, [232, 236, 242]))?;
     let glass = wineglass::mesh(WINEGLASS_AROUND, WINEGLASS_ALONG);
-    let glass_mat = glb_writer::MaterialData { name: "glass".into(), png: glass_tex };
-    out.push(("assets/wineglass.glb".into(), glb_writer::glb(&[glass], &[glass_mat])));
+    let glass_mat = glb_writer::MaterialData {
+        name: "glass".into(),
+        png: glass_tex,
+    };
+    out.push((
+        "assets/wineglass.glb".into(),
+        glb_writer::glb(&[glass], &[glass_mat]),
+    ));
 
     let bpt_path = repo.join("assets/teapot.bpt");
-    let bpt = std::fs::read_to_string(&bpt_path).map_err(|e| format!("{}: {e}", bpt_path.display()))?;
+    let bpt =
+        std::fs::read_to_string(&bpt_path).map_err(|e| format!("{}: {e}", bpt_path.display()))?;
     let patches = teapot::parse_bpt(&bpt).map_err(|e| format!("{}: {e}", bpt_path.display()))?;
     let teapot_tex = pictures::png_bytes(&pictures::parameter_grid(1024, [240, 232, 220]))?;
     let parts = teapot::meshes(&patches, 16)?;
-    let teapot_mat = glb_writer::MaterialData { name: "porcelain".into(), png: teapot_tex };
-    out.push(("assets/teapot.glb".into(), glb_writer::glb(&parts, &[teapot_mat])));
+    let teapot_mat = glb_writer::MaterialData {
+        name: "porcelain".into(),
+        png: teapot_tex,
+    };
+    out.push((
+        "assets/teapot.glb".into(),
+        glb_writer::glb(&parts, &[teapot_mat]),
+    ));
 
-    let project = ron::ser::to_string_pretty(&default_project(), ron::ser::PrettyConfig::new()).map_err(|e| e.to_string())?;
+    let project = ron::ser::to_string_pretty(&default_project(), ron::ser::PrettyConfig::new())
+        .map_err(|e| e.to_string())?;
     out.push(("projects/wineglass.ron".into(), project.into_bytes()));
     Ok(out)
 }

@@ -12,7 +12,10 @@ pub fn decal_grid(size: u32) -> RgbaImage {
     RgbaImage::from_fn(size, size, |x, y| {
         let (cx, cy) = (x / cell, y / cell);
         let (fx, fy) = (x % cell, y % cell);
-        let on_line = fx < line / 2 || fx >= cell - line.div_ceil(2) || fy < line / 2 || fy >= cell - line.div_ceil(2);
+        let on_line = fx < line / 2
+            || fx >= cell - line.div_ceil(2)
+            || fy < line / 2
+            || fy >= cell - line.div_ceil(2);
         let d = |a: u32| (f64::from(a) + 0.5 - f64::from(size) / 2.0) / f64::from(size);
         let disc = d(x).hypot(d(y)) < 0.16;
         if x < border || y < border || x >= size - border || y >= size - border {
@@ -48,6 +51,7 @@ pub fn parameter_grid(size: u32, tint: [u8; 3]) -> RgbaImage {
 /// The encoder's message.
 pub fn png_bytes(img: &RgbaImage) -> Result<Vec<u8>, String> {
     let mut out = std::io::Cursor::new(Vec::new());
-    img.write_to(&mut out, image::ImageFormat::Png).map_err(|e| e.to_string())?;
+    img.write_to(&mut out, image::ImageFormat::Png)
+        .map_err(|e| e.to_string())?;
     Ok(out.into_inner())
 }

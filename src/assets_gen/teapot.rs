@@ -18,11 +18,41 @@ struct Part {
 }
 
 const PARTS: [Part; 5] = [
-    Part { name: "body", first: 0, rings: 3, per_ring: 4, rect: [0.0, 0.0, 0.5, 0.75] },
-    Part { name: "handle", first: 12, rings: 2, per_ring: 2, rect: [0.5, 0.0, 0.75, 0.5] },
-    Part { name: "spout", first: 16, rings: 2, per_ring: 2, rect: [0.75, 0.0, 1.0, 0.5] },
-    Part { name: "lid", first: 20, rings: 2, per_ring: 4, rect: [0.5, 0.5, 1.0, 0.75] },
-    Part { name: "bottom", first: 28, rings: 1, per_ring: 4, rect: [0.0, 0.75, 0.5, 1.0] },
+    Part {
+        name: "body",
+        first: 0,
+        rings: 3,
+        per_ring: 4,
+        rect: [0.0, 0.0, 0.5, 0.75],
+    },
+    Part {
+        name: "handle",
+        first: 12,
+        rings: 2,
+        per_ring: 2,
+        rect: [0.5, 0.0, 0.75, 0.5],
+    },
+    Part {
+        name: "spout",
+        first: 16,
+        rings: 2,
+        per_ring: 2,
+        rect: [0.75, 0.0, 1.0, 0.5],
+    },
+    Part {
+        name: "lid",
+        first: 20,
+        rings: 2,
+        per_ring: 4,
+        rect: [0.5, 0.5, 1.0, 0.75],
+    },
+    Part {
+        name: "bottom",
+        first: 28,
+        rings: 1,
+        per_ring: 4,
+        rect: [0.0, 0.75, 0.5, 1.0],
+    },
 ];
 
 /// Parses the BPT text: patch count, then per patch `3 3` and 16 points.
@@ -30,8 +60,16 @@ const PARTS: [Part; 5] = [
 /// # Errors
 /// A message naming the line at fault.
 pub fn parse_bpt(text: &str) -> Result<Vec<[DVec3; 16]>, String> {
-    let mut numbers = text.split_whitespace().map(|w| w.parse::<f64>().map_err(|_| format!("'{w}' is not a number")));
-    let mut next = || numbers.next().ok_or_else(|| "the data ends early".to_owned()).and_then(|r| r);
+    let mut numbers = text.split_whitespace().map(|w| {
+        w.parse::<f64>()
+            .map_err(|_| format!("'{w}' is not a number"))
+    });
+    let mut next = || {
+        numbers
+            .next()
+            .ok_or_else(|| "the data ends early".to_owned())
+            .and_then(|r| r)
+    };
     let count = next()? as usize;
     let mut patches = Vec::with_capacity(count);
     for p in 0..count {
@@ -51,7 +89,15 @@ pub fn parse_bpt(text: &str) -> Result<Vec<[DVec3; 16]>, String> {
 
 fn bernstein(t: f64) -> ([f64; 4], [f64; 4]) {
     let s = 1.0 - t;
-    ([s * s * s, 3.0 * t * s * s, 3.0 * t * t * s, t * t * t], [-3.0 * s * s, 3.0 * s * s - 6.0 * t * s, 6.0 * t * s - 3.0 * t * t, 3.0 * t * t])
+    (
+        [s * s * s, 3.0 * t * s * s, 3.0 * t * t * s, t * t * t],
+        [
+            -3.0 * s * s,
+            3.0 * s * s - 6.0 * t * s,
+            6.0 * t * s - 3.0 * t * t,
+            3.0 * t * t,
+        ],
+    )
 }
 
 /// Point and partials of a patch at (a along a row, b across rows).
@@ -80,7 +126,14 @@ pub fn meshes(patches: &[[DVec3; 16]], n: usize) -> Result<Vec<MeshData>, String
     }
     let mut out = Vec::new();
     for part in &PARTS {
-        let mut m = MeshData { name: part.name.into(), positions: vec![], normals: vec![], uvs: vec![], indices: vec![], material: 0 };
+        let mut m = MeshData {
+            name: part.name.into(),
+            positions: vec![],
+            normals: vec![],
+            uvs: vec![],
+            indices: vec![],
+            material: 0,
+        };
         for ring in 0..part.rings {
             for k in 0..part.per_ring {
                 let patch = &patches[part.first + ring * part.per_ring + k];
@@ -94,7 +147,8 @@ pub fn meshes(patches: &[[DVec3; 16]], n: usize) -> Result<Vec<MeshData>, String
                         let mut normal = sb.cross(sa).normalize_or_zero();
                         if normal == DVec3::ZERO {
                             // A collapsed edge (lid knob, bottom center): step inside the patch.
-                            let (_, sa2, sb2) = eval(patch, a.clamp(0.01, 0.99), b.clamp(0.01, 0.99));
+                            let (_, sa2, sb2) =
+                                eval(patch, a.clamp(0.01, 0.99), b.clamp(0.01, 0.99));
                             normal = sb2.cross(sa2).normalize_or_zero();
                         }
                         let u = u0 + (u1 - u0) * (k as f64 + a) / part.per_ring as f64;
@@ -108,7 +162,14 @@ pub fn meshes(patches: &[[DVec3; 16]], n: usize) -> Result<Vec<MeshData>, String
                 for jb in 0..n as u32 {
                     for ia in 0..n as u32 {
                         let a = base + jb * row + ia;
-                        m.indices.extend_from_slice(&[a, a + 1, a + row, a + 1, a + row + 1, a + row]);
+                        m.indices.extend_from_slice(&[
+                            a,
+                            a + 1,
+                            a + row,
+                            a + 1,
+                            a + row + 1,
+                            a + row,
+                        ]);
                     }
                 }
             }

@@ -41,8 +41,18 @@ pub fn profile(t: f64) -> (DVec2, DVec2) {
     };
     let ki = k as isize;
     let (p0, p1, p2, p3) = (p(ki), p(ki + 1), p(ki + 2), p(ki + 3));
-    let b = [(1.0 - f).powi(3) / 6.0, (3.0 * f.powi(3) - 6.0 * f * f + 4.0) / 6.0, (-3.0 * f.powi(3) + 3.0 * f * f + 3.0 * f + 1.0) / 6.0, f.powi(3) / 6.0];
-    let db = [-(1.0 - f).powi(2) / 2.0, (3.0 * f * f - 4.0 * f) / 2.0, (-3.0 * f * f + 2.0 * f + 1.0) / 2.0, f * f / 2.0];
+    let b = [
+        (1.0 - f).powi(3) / 6.0,
+        (3.0 * f.powi(3) - 6.0 * f * f + 4.0) / 6.0,
+        (-3.0 * f.powi(3) + 3.0 * f * f + 3.0 * f + 1.0) / 6.0,
+        f.powi(3) / 6.0,
+    ];
+    let db = [
+        -(1.0 - f).powi(2) / 2.0,
+        (3.0 * f * f - 4.0 * f) / 2.0,
+        (-3.0 * f * f + 2.0 * f + 1.0) / 2.0,
+        f * f / 2.0,
+    ];
     let point = p0 * b[0] + p1 * b[1] + p2 * b[2] + p3 * b[3];
     let deriv = (p0 * db[0] + p1 * db[1] + p2 * db[2] + p3 * db[3]) * spans;
     (point, deriv)
@@ -83,5 +93,12 @@ pub fn mesh(around: usize, along: usize) -> MeshData {
             indices.extend_from_slice(&[a, c, b, b, c, d]);
         }
     }
-    MeshData { name: "wineglass".into(), positions, normals, uvs, indices, material: 0 }
+    MeshData {
+        name: "wineglass".into(),
+        positions,
+        normals,
+        uvs,
+        indices,
+        material: 0,
+    }
 }

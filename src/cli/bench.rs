@@ -38,10 +38,26 @@ fn fail(message: String) -> Failure {
 fn glass_scene(around: usize, along: usize, texels: u32) -> Scene {
     let m = wineglass::mesh(around, along);
     let mut scene = Scene::default();
-    scene.materials.push(Material { name: "glass".into(), base_color_factor: [1.0; 4], texture: Some(Texture::filled(texels, texels, [0.8, 0.82, 0.85, 1.0])) });
-    let positions: Vec<DVec3> = m.positions.iter().map(|p| DVec3::from_array(p.map(f64::from))).collect();
-    let uvs: Vec<DVec2> = m.uvs.iter().map(|t| DVec2::new(f64::from(t[0]), f64::from(t[1]))).collect();
-    let tris: Vec<[u32; 3]> = m.indices.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
+    scene.materials.push(Material {
+        name: "glass".into(),
+        base_color_factor: [1.0; 4],
+        texture: Some(Texture::filled(texels, texels, [0.8, 0.82, 0.85, 1.0])),
+    });
+    let positions: Vec<DVec3> = m
+        .positions
+        .iter()
+        .map(|p| DVec3::from_array(p.map(f64::from)))
+        .collect();
+    let uvs: Vec<DVec2> = m
+        .uvs
+        .iter()
+        .map(|t| DVec2::new(f64::from(t[0]), f64::from(t[1])))
+        .collect();
+    let tris: Vec<[u32; 3]> = m
+        .indices
+        .chunks_exact(3)
+        .map(|c| [c[0], c[1], c[2]])
+        .collect();
     scene.push_mesh(&positions, &uvs, &tris, 0);
     scene.compute_missing_normals();
     scene
@@ -74,11 +90,15 @@ fn run_case(case: &Case, decal: &DecalImage, repeat: usize) -> Result<Value, Fai
     let mut error = 0.0;
     for _ in 0..repeat.max(1) {
         let t = Instant::now();
-        let bake = bake_decal(case.prepared, &case.frame, &network, case.method, 1024).map_err(|e| fail(format!("{}: {e}", case.name)))?;
+        let bake = bake_decal(case.prepared, &case.frame, &network, case.method, 1024)
+            .map_err(|e| fail(format!("{}: {e}", case.name)))?;
         let t_resample = Instant::now();
         let mut textures = Vec::new();
         for m in &bake.materials {
-            let mut tex = case.prepared.scene.materials[m.material as usize].texture.clone().unwrap_or_else(|| Texture::filled(1024, 1024, [1.0; 4]));
+            let mut tex = case.prepared.scene.materials[m.material as usize]
+                .texture
+                .clone()
+                .unwrap_or_else(|| Texture::filled(1024, 1024, [1.0; 4]));
             composite(&m.footprint, &m.map, &m.covered, decal, 1.0, &mut tex);
             textures.push(tex);
         }
@@ -87,17 +107,50 @@ fn run_case(case: &Case, decal: &DecalImage, repeat: usize) -> Result<Value, Fai
         let t_encode = Instant::now();
         for tex in &textures {
             let mut out = Vec::new();
-            let enc = image::codecs::png::PngEncoder::new_with_quality(&mut out, image::codecs::png::CompressionType::Fast, image::codecs::png::FilterType::Adaptive);
-            let bytes: Vec<u8> = tex.texels.iter().flat_map(|t| t.map(|c| (c >> 8) as u8)).collect();
-            image::ImageEncoder::write_image(enc, &bytes, tex.width, tex.height, image::ExtendedColorType::Rgba8).map_err(|e| fail(e.to_string()))?;
+            let enc = image::codecs::png::PngEncoder::new_with_quality(
+                &mut out,
+                image::codecs::png::CompressionType::Fast,
+                image::codecs::png::FilterType::Adaptive,
+            );
+            let bytes: Vec<u8> = tex
+                .texels
+                .iter()
+                .flat_map(|t| t.map(|c| (c >> 8) as u8))
+                .collect();
+            image::ImageEncoder::write_image(
+                enc,
+                &bytes,
+                tex.width,
+                tex.height,
+                image::ExtendedColorType::Rgba8,
+            )
+            .map_err(|e| fail(e.to_string()))?;
         }
         let encode = t_encode.elapsed().as_secs_f64() * 1e3;
         let tm = bake.timings;
-        for (k, v) in [tm.sections, tm.visibility, tm.warp, resample, encode, before_encode].into_iter().enumerate() {
+        for (k, v) in [
+            tm.sections,
+            tm.visibility,
+            tm.warp,
+            resample,
+            encode,
+            before_encode,
+        ]
+        .into_iter()
+        .enumerate()
+        {
             stages[k].push(v);
         }
-        texels = bake.materials.iter().map(|m| m.texels_covered).sum::<usize>();
-        error = bake.materials.iter().map(|m| m.error.max).fold(0.0, f64::max);
+        texels = bake
+            .materials
+            .iter()
+            .map(|m| m.texels_covered)
+            .sum::<usize>();
+        error = bake
+            .materials
+            .iter()
+            .map(|m| m.error.max)
+            .fold(0.0, f64::max);
     }
     let [sections, visibility, warp, resample, encode, pipeline] = stages.map(median);
     Ok(json!({
@@ -117,21 +170,40 @@ fn peak_memory_mib() -> Option<f64> {
 
 /// Runs the benchmark.
 pub fn run(args: &BenchArgs) -> Result<(), Failure> {
-    let decal = DecalImage::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/decal-grid.png")).map_err(|e| fail(e.to_string()))?;
-    let glass_frame = Frame::new(&default_project().decals[0].frame_spec()).map_err(|e| fail(e.to_string()))?;
+    let decal =
+        DecalImage::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/decal-grid.png"))
+            .map_err(|e| fail(e.to_string()))?;
+    let glass_frame =
+        Frame::new(&default_project().decals[0].frame_spec()).map_err(|e| fail(e.to_string()))?;
     let sizes: &[u32] = if args.quick { &[1024] } else { &[1024, 4096] };
     let mut results = Vec::new();
     for &size in sizes {
-        let glass = PreparedScene::new(glass_scene(crate::assets_gen::WINEGLASS_AROUND, crate::assets_gen::WINEGLASS_ALONG, size));
-        for (network, method) in [("8x8", Method::Warp), ("4x32", Method::Warp), ("8x8", Method::Exact)] {
-            let case = Case { name: format!("wineglass {size}"), prepared: &glass, frame: glass_frame, network, method };
+        let glass = PreparedScene::new(glass_scene(
+            crate::assets_gen::WINEGLASS_AROUND,
+            crate::assets_gen::WINEGLASS_ALONG,
+            size,
+        ));
+        for (network, method) in [
+            ("8x8", Method::Warp),
+            ("4x32", Method::Warp),
+            ("8x8", Method::Exact),
+        ] {
+            let case = Case {
+                name: format!("wineglass {size}"),
+                prepared: &glass,
+                frame: glass_frame,
+                network,
+                method,
+            };
             let r = run_case(&case, &decal, args.repeat)?;
             println!("{r}");
             results.push(r);
         }
         let shared = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/models");
         for (file, fraction) in [("duck.glb", 0.3), ("can.glb", 0.25)] {
-            let Ok(scene) = gltf_import::scene(&shared.join(file)) else { continue };
+            let Ok(scene) = gltf_import::scene(&shared.join(file)) else {
+                continue;
+            };
             let prepared = PreparedScene::new(with_texture_size(scene, size));
             let (lo, hi) = prepared.scene.bounds();
             let extent = (hi - lo).length();
@@ -144,7 +216,13 @@ pub fn run(args: &BenchArgs) -> Result<(), Failure> {
             };
             let frame = Frame::new(&spec).map_err(|e| fail(e.to_string()))?;
             for network in ["8x8", "4x32"] {
-                let case = Case { name: format!("{file} {size}"), prepared: &prepared, frame, network, method: Method::Warp };
+                let case = Case {
+                    name: format!("{file} {size}"),
+                    prepared: &prepared,
+                    frame,
+                    network,
+                    method: Method::Warp,
+                };
                 let r = run_case(&case, &decal, args.repeat)?;
                 println!("{r}");
                 results.push(r);
@@ -155,7 +233,13 @@ pub fn run(args: &BenchArgs) -> Result<(), Failure> {
     let t = Instant::now();
     let big = PreparedScene::new(glass_scene(708, 708, 1024));
     let prepare_ms = t.elapsed().as_secs_f64() * 1e3;
-    let case = Case { name: "wineglass 1M triangles 1024".into(), prepared: &big, frame: glass_frame, network: "8x8", method: Method::Warp };
+    let case = Case {
+        name: "wineglass 1M triangles 1024".into(),
+        prepared: &big,
+        frame: glass_frame,
+        network: "8x8",
+        method: Method::Warp,
+    };
     let mut r = run_case(&case, &decal, args.repeat)?;
     r["prepare_ms"] = json!(prepare_ms);
     println!("{r}");

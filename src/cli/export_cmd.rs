@@ -57,7 +57,11 @@ fn bad(message: String) -> Failure {
 fn numbers<const N: usize>(flag: &str, text: Option<&String>) -> Result<[f64; N], Failure> {
     let text = text.ok_or_else(|| bad(format!("--{flag} is required with --model")))?;
     let parts: Vec<&str> = text.split(',').collect();
-    let wrong = || bad(format!("--{flag} '{text}': expected {N} comma-separated numbers"));
+    let wrong = || {
+        bad(format!(
+            "--{flag} '{text}': expected {N} comma-separated numbers"
+        ))
+    };
     if parts.len() != N {
         return Err(wrong());
     }
@@ -77,9 +81,18 @@ fn absolute(p: &Path) -> PathBuf {
 
 /// The project that the one-decal flags describe, with paths relative to `project_path`.
 fn flags_project(args: &ExportArgs, project_path: &Path) -> Result<Project, Failure> {
-    let model = args.model.as_ref().ok_or_else(|| bad("give a PROJECT.ron, or --model with --decal".into()))?;
-    let decal = args.decal.as_ref().ok_or_else(|| bad("--decal is required with --model".into()))?;
-    let base = absolute(project_path).parent().map(Path::to_owned).unwrap_or_default();
+    let model = args
+        .model
+        .as_ref()
+        .ok_or_else(|| bad("give a PROJECT.ron, or --model with --decal".into()))?;
+    let decal = args
+        .decal
+        .as_ref()
+        .ok_or_else(|| bad("--decal is required with --model".into()))?;
+    let base = absolute(project_path)
+        .parent()
+        .map(Path::to_owned)
+        .unwrap_or_default();
     let rel = |p: &Path| relative_to(&absolute(p), &base);
     Ok(Project {
         version: PROJECT_VERSION,
@@ -93,7 +106,11 @@ fn flags_project(args: &ExportArgs, project_path: &Path) -> Result<Project, Fail
             up: numbers("up", args.up.as_ref())?,
             size: numbers("size", args.size.as_ref())?,
             network: args.network.clone().unwrap_or_else(|| "8x8".into()),
-            method: if args.method.as_deref() == Some("exact") { Method::Exact } else { Method::Warp },
+            method: if args.method.as_deref() == Some("exact") {
+                Method::Exact
+            } else {
+                Method::Warp
+            },
             opacity: 1.0,
         }],
     })
@@ -122,16 +139,27 @@ pub fn run(args: &ExportArgs) -> Result<(), Failure> {
     let (project, project_path) = match &args.project {
         Some(path) => {
             if args.model.is_some() || args.decal.is_some() {
-                return Err(bad("give either PROJECT.ron or --model/--decal, not both".into()));
+                return Err(bad(
+                    "give either PROJECT.ron or --model/--decal, not both".into()
+                ));
             }
             (project::load(path)?, path.clone())
         }
         None => {
-            let path = args.save_project.clone().unwrap_or_else(|| PathBuf::from("decal.ron"));
+            let path = args
+                .save_project
+                .clone()
+                .unwrap_or_else(|| PathBuf::from("decal.ron"));
             (flags_project(args, &path)?, path)
         }
     };
-    let options = ExportOptions { resolution: if args.project.is_some() { args.resolution } else { None } };
+    let options = ExportOptions {
+        resolution: if args.project.is_some() {
+            args.resolution
+        } else {
+            None
+        },
+    };
     let export = run_export(&project, &project_path, &args.out, &options)?;
     if let (None, Some(save)) = (&args.project, &args.save_project) {
         project::save(&project, save)?;
@@ -146,7 +174,15 @@ fn summary(export: &crate::export::Export, out: &Path) {
         for m in &d.materials {
             println!(
                 "decal '{}' on '{}': {} texels, {} {}, error max {:.2e} rms {:.2e} ({:.2} / {:.2} decal px)",
-                d.name, m.material, m.texels_covered, d.method, d.network, m.error.max, m.error.rms, m.error_px.max, m.error_px.rms
+                d.name,
+                m.material,
+                m.texels_covered,
+                d.method,
+                d.network,
+                m.error.max,
+                m.error.rms,
+                m.error_px.max,
+                m.error_px.rms
             );
             for w in &m.warnings {
                 eprintln!("warning: decal '{}' on '{}': {w}", d.name, m.material);
@@ -161,7 +197,10 @@ fn summary(export: &crate::export::Export, out: &Path) {
 
 /// The built-in default project.
 pub fn default_project_path() -> PathBuf {
-    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/projects/wineglass.ron"))
+    PathBuf::from(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/projects/wineglass.ron"
+    ))
 }
 
 /// `isodecal` with no arguments: the default project exported into `out/`.

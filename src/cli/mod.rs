@@ -45,7 +45,10 @@ pub struct Failure {
 
 impl From<crate::engine::Error> for Failure {
     fn from(e: crate::engine::Error) -> Self {
-        Self { status: if e.is_bad_input() { 2 } else { 1 }, message: e.to_string() }
+        Self {
+            status: if e.is_bad_input() { 2 } else { 1 },
+            message: e.to_string(),
+        }
     }
 }
 
@@ -55,7 +58,10 @@ pub fn main_with_args(args: Vec<String>) -> ExitCode {
         Ok(cli) => cli,
         Err(e) if e.use_stderr() => {
             let text = e.to_string();
-            let line = text.lines().find(|l| !l.trim().is_empty()).unwrap_or("invalid arguments");
+            let line = text
+                .lines()
+                .find(|l| !l.trim().is_empty())
+                .unwrap_or("invalid arguments");
             eprintln!("{line}");
             return ExitCode::from(2);
         }
@@ -79,7 +85,8 @@ fn run(cli: Cli) -> Result<(), Failure> {
         Some(Command::Export(args)) => export_cmd::run(&args),
         Some(Command::Bench(args)) => bench::run(&args),
         Some(Command::GenerateAssets { root }) => {
-            let written = crate::assets_gen::generate(&root).map_err(|message| Failure { status: 1, message })?;
+            let written = crate::assets_gen::generate(&root)
+                .map_err(|message| Failure { status: 1, message })?;
             for w in written {
                 println!("wrote {}", root.join(w).display());
             }

@@ -32,7 +32,10 @@ impl Bvh {
     pub fn new(scene: &Scene) -> Self {
         let n = scene.triangles.len();
         let corners: Vec<[DVec3; 3]> = (0..n).into_par_iter().map(|t| scene.corners(t)).collect();
-        let centroids: Vec<DVec3> = corners.par_iter().map(|c| (c[0] + c[1] + c[2]) / 3.0).collect();
+        let centroids: Vec<DVec3> = corners
+            .par_iter()
+            .map(|c| (c[0] + c[1] + c[2]) / 3.0)
+            .collect();
         let mut order: Vec<u32> = (0..n as u32).collect();
         let mut nodes = Vec::with_capacity(2 * n / LEAF_SIZE + 1);
         build(&mut nodes, &mut order, 0, &corners, &centroids);
@@ -57,7 +60,10 @@ impl Bvh {
             }
             if node.count > 0 {
                 let range = node.start as usize..(node.start + node.count) as usize;
-                if self.tris[range].iter().any(|tri| hit(tri, origin, dir, t_min, t_max)) {
+                if self.tris[range]
+                    .iter()
+                    .any(|tri| hit(tri, origin, dir, t_min, t_max))
+                {
                     return true;
                 }
             } else {
@@ -71,7 +77,13 @@ impl Bvh {
     }
 }
 
-fn build(nodes: &mut Vec<Node>, order: &mut [u32], offset: usize, corners: &[[DVec3; 3]], centroids: &[DVec3]) -> u32 {
+fn build(
+    nodes: &mut Vec<Node>,
+    order: &mut [u32],
+    offset: usize,
+    corners: &[[DVec3; 3]],
+    centroids: &[DVec3],
+) -> u32 {
     let mut lo = DVec3::splat(f64::INFINITY);
     let mut hi = DVec3::splat(f64::NEG_INFINITY);
     let mut clo = lo;
@@ -85,7 +97,12 @@ fn build(nodes: &mut Vec<Node>, order: &mut [u32], offset: usize, corners: &[[DV
         chi = chi.max(centroids[t as usize]);
     }
     let index = nodes.len() as u32;
-    nodes.push(Node { lo, hi, start: offset as u32, count: order.len() as u32 });
+    nodes.push(Node {
+        lo,
+        hi,
+        start: offset as u32,
+        count: order.len() as u32,
+    });
     if order.len() <= LEAF_SIZE {
         return index;
     }
@@ -104,7 +121,12 @@ fn build(nodes: &mut Vec<Node>, order: &mut [u32], offset: usize, corners: &[[DV
     let (left, right) = order.split_at_mut(mid);
     build(nodes, left, offset, corners, centroids);
     let second = build(nodes, right, offset + mid, corners, centroids);
-    nodes[index as usize] = Node { lo, hi, start: second, count: 0 };
+    nodes[index as usize] = Node {
+        lo,
+        hi,
+        start: second,
+        count: 0,
+    };
     index
 }
 

@@ -11,7 +11,13 @@ pub fn triangle_charts(scene: &Scene) -> Vec<u32> {
     let key = |v: u32| {
         let p = scene.positions[v as usize] / scale * 1e7;
         let t = scene.uvs[v as usize] * 1e7;
-        [p.x.round() as i64, p.y.round() as i64, p.z.round() as i64, t.x.round() as i64, t.y.round() as i64]
+        [
+            p.x.round() as i64,
+            p.y.round() as i64,
+            p.z.round() as i64,
+            t.x.round() as i64,
+            t.y.round() as i64,
+        ]
     };
     let n = scene.triangles.len();
     let mut parent: Vec<u32> = (0..n as u32).collect();
@@ -63,7 +69,8 @@ pub fn welded_vertices(scene: &Scene) -> Vec<u32> {
         .map(|p| {
             let q = *p / scale * 1e7;
             let next = ids.len() as u32;
-            *ids.entry([q.x.round() as i64, q.y.round() as i64, q.z.round() as i64]).or_insert(next)
+            *ids.entry([q.x.round() as i64, q.y.round() as i64, q.z.round() as i64])
+                .or_insert(next)
         })
         .collect()
 }

@@ -30,14 +30,26 @@ impl DecalImage {
     /// # Errors
     /// [`Error::Read`] when it cannot be read, [`Error::Image`] when it cannot be decoded.
     pub fn load(path: &Path) -> Result<Self> {
-        let bytes = std::fs::read(path).map_err(|source| Error::Read { path: path.to_owned(), source })?;
-        let img = image::load_from_memory(&bytes)
-            .map_err(|e| Error::Image { path: path.to_owned(), reason: e.to_string() })?;
+        let bytes = std::fs::read(path).map_err(|source| Error::Read {
+            path: path.to_owned(),
+            source,
+        })?;
+        let img = image::load_from_memory(&bytes).map_err(|e| Error::Image {
+            path: path.to_owned(),
+            reason: e.to_string(),
+        })?;
         if img.width() == 0 || img.height() == 0 {
-            return Err(Error::Image { path: path.to_owned(), reason: "the image is empty".into() });
+            return Err(Error::Image {
+                path: path.to_owned(),
+                reason: "the image is empty".into(),
+            });
         }
         let rgba = img.to_rgba32f();
-        Ok(Self::from_srgb_rgba(rgba.width(), rgba.height(), rgba.pixels().map(|p| p.0).collect()))
+        Ok(Self::from_srgb_rgba(
+            rgba.width(),
+            rgba.height(),
+            rgba.pixels().map(|p| p.0).collect(),
+        ))
     }
 
     /// A decal from sRGB-encoded straight-alpha RGBA in [0,1].
@@ -46,10 +58,19 @@ impl DecalImage {
             .into_iter()
             .map(|[r, g, b, a]| {
                 let a = a.clamp(0.0, 1.0);
-                [srgb_to_linear(r) * a, srgb_to_linear(g) * a, srgb_to_linear(b) * a, a]
+                [
+                    srgb_to_linear(r) * a,
+                    srgb_to_linear(g) * a,
+                    srgb_to_linear(b) * a,
+                    a,
+                ]
             })
             .collect();
-        let mut levels = vec![MipLevel { width, height, pixels }];
+        let mut levels = vec![MipLevel {
+            width,
+            height,
+            pixels,
+        }];
         while let Some(last) = levels.last() {
             if last.width == 1 && last.height == 1 {
                 break;
@@ -113,7 +134,10 @@ fn half(m: &MipLevel) -> MipLevel {
             let mut acc = [0.0f32; 4];
             let mut n = 0.0;
             for (di, dj) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
-                let (x, y) = ((2 * i + di).min(m.width - 1), (2 * j + dj).min(m.height - 1));
+                let (x, y) = (
+                    (2 * i + di).min(m.width - 1),
+                    (2 * j + dj).min(m.height - 1),
+                );
                 let p = m.pixels[(y * m.width + x) as usize];
                 for k in 0..4 {
                     acc[k] += p[k];
@@ -123,5 +147,9 @@ fn half(m: &MipLevel) -> MipLevel {
             pixels.push(acc.map(|v| v / n));
         }
     }
-    MipLevel { width: w, height: h, pixels }
+    MipLevel {
+        width: w,
+        height: h,
+        pixels,
+    }
 }

@@ -39,7 +39,9 @@ pub enum Error {
         reason: String,
     },
     /// The frame, swept along the view, reaches no visible surface.
-    #[error("the decal frame hits nothing: no visible surface of the model lies inside it along the view direction")]
+    #[error(
+        "the decal frame hits nothing: no visible surface of the model lies inside it along the view direction"
+    )]
     FrameHitsNothing,
     /// Writing the export failed.
     #[error("cannot write {path}: {reason}")]

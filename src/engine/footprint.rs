@@ -76,7 +76,12 @@ pub struct Visibility<'a> {
 impl<'a> Visibility<'a> {
     /// Visibility for the frame's view direction.
     pub fn new(bvh: &'a Bvh, frame: &Frame, scene_diagonal: f64) -> Self {
-        Self { bvh, toward_viewer: -frame.view, eps: 1e-6 * scene_diagonal, far: 4.0 * scene_diagonal + 1.0 }
+        Self {
+            bvh,
+            toward_viewer: -frame.view,
+            eps: 1e-6 * scene_diagonal,
+            far: 4.0 * scene_diagonal + 1.0,
+        }
     }
 
     /// Whether a surface point is the front-most one on its viewing line.
@@ -115,7 +120,9 @@ pub fn footprint(
 ) -> Option<Footprint> {
     let (w, h) = (width, height);
     let tile = u64::from(w) * u64::from(h);
-    let tris: Vec<usize> = (0..scene.triangles.len()).filter(|&t| scene.triangle_material[t] == material).collect();
+    let tris: Vec<usize> = (0..scene.triangles.len())
+        .filter(|&t| scene.triangle_material[t] == material)
+        .collect();
     let lo = -FRAME_MARGIN;
     let hi = 1.0 + FRAME_MARGIN;
     let near_frame = |t: usize| {
@@ -124,7 +131,8 @@ pub fn footprint(
         let mx = rs[0].max(rs[1]).max(rs[2]);
         mx.x >= lo && mn.x <= hi && mx.y >= lo && mn.y <= hi
     };
-    let (candidates, others): (Vec<usize>, Vec<usize>) = tris.par_iter().partition(|&&t| near_frame(t));
+    let (candidates, others): (Vec<usize>, Vec<usize>) =
+        tris.par_iter().partition(|&&t| near_frame(t));
     if candidates.is_empty() {
         return None;
     }
@@ -134,9 +142,20 @@ pub fn footprint(
         .map(|&t| {
             let c = scene.corners(t);
             let mut out = Vec::new();
-            let ok = rasterize(texel_corners(scene, t, w, h), w, h, 4 * tile, |texel, tile, bary| {
-                out.push(RawSample { texel, tile, tri: t as u32, point: barycentric_point(c, bary) });
-            });
+            let ok = rasterize(
+                texel_corners(scene, t, w, h),
+                w,
+                h,
+                4 * tile,
+                |texel, tile, bary| {
+                    out.push(RawSample {
+                        texel,
+                        tile,
+                        tri: t as u32,
+                        point: barycentric_point(c, bary),
+                    });
+                },
+            );
             (out, ok)
         })
         .collect();
@@ -154,7 +173,8 @@ pub fn footprint(
     let same_eps = 1e-5 * scene.diagonal();
     let mut lookup = vec![NONE; (w as usize) * (h as usize)];
     let mut samples: Vec<TexelSample> = Vec::new();
-    let mut patches: std::collections::HashMap<(u32, [i32; 2]), u32> = std::collections::HashMap::new();
+    let mut patches: std::collections::HashMap<(u32, [i32; 2]), u32> =
+        std::collections::HashMap::new();
     let mut start = 0;
     while start < raw.len() {
         let texel = raw[start].texel;
@@ -166,7 +186,11 @@ pub fn footprint(
         let flags = &keep[start..end];
         let chosen = (0..group.len())
             .filter(|&k| flags[k] == Some(true))
-            .min_by(|&a, &b| frame.depth(group[a].point).total_cmp(&frame.depth(group[b].point)));
+            .min_by(|&a, &b| {
+                frame
+                    .depth(group[a].point)
+                    .total_cmp(&frame.depth(group[b].point))
+            });
         if let Some(k) = chosen {
             let p = group[k].point;
             let shared = group.iter().any(|o| (o.point - p).length() > same_eps);
@@ -199,12 +223,21 @@ pub fn footprint(
             let mut out = Vec::new();
             let huge = uv_area(scene.uv_corners(t)) >= 1.0;
             let ok = !huge
-                && rasterize(texel_corners(scene, t, w, h), w, h, tile, |texel, _, bary| {
-                    let k = lookup[texel as usize];
-                    if k != NONE && (samples[k as usize].point - barycentric_point(c, bary)).length() > same_eps {
-                        out.push(k);
-                    }
-                });
+                && rasterize(
+                    texel_corners(scene, t, w, h),
+                    w,
+                    h,
+                    tile,
+                    |texel, _, bary| {
+                        let k = lookup[texel as usize];
+                        if k != NONE
+                            && (samples[k as usize].point - barycentric_point(c, bary)).length()
+                                > same_eps
+                        {
+                            out.push(k);
+                        }
+                    },
+                );
             (out, !ok)
         })
         .collect();
@@ -217,7 +250,15 @@ pub fn footprint(
     if tiled {
         samples.iter_mut().for_each(|s| s.shared = true);
     }
-    Some(Footprint { material, width: w, height: h, lookup, samples, skipped_triangles, tiled })
+    Some(Footprint {
+        material,
+        width: w,
+        height: h,
+        lookup,
+        samples,
+        skipped_triangles,
+        tiled,
+    })
 }
 
 impl Footprint {

@@ -40,12 +40,18 @@ fn finite(v: &[f64], field: &str) -> Result<()> {
     if v.iter().all(|x| x.is_finite()) {
         Ok(())
     } else {
-        Err(invalid(field, "must be finite numbers (no NaN or infinity)"))
+        Err(invalid(
+            field,
+            "must be finite numbers (no NaN or infinity)",
+        ))
     }
 }
 
 fn invalid(field: &str, reason: &str) -> Error {
-    Error::InvalidParameter { field: field.to_owned(), reason: reason.to_owned() }
+    Error::InvalidParameter {
+        field: field.to_owned(),
+        reason: reason.to_owned(),
+    }
 }
 
 impl Frame {
@@ -73,17 +79,30 @@ impl Frame {
         }
         let [width, height] = spec.size;
         if width <= 0.0 || height <= 0.0 {
-            return Err(invalid("size", "width and height must be greater than zero"));
+            return Err(invalid(
+                "size",
+                "width and height must be greater than zero",
+            ));
         }
         let up = up_ortho.normalize();
-        Ok(Self { center: DVec3::from_array(spec.center), view, up, right: view.cross(up), width, height })
+        Ok(Self {
+            center: DVec3::from_array(spec.center),
+            view,
+            up,
+            right: view.cross(up),
+            width,
+            height,
+        })
     }
 
     /// Frame coordinates (r, s) of a world point: r to the right, s downward from the top edge.
     #[inline]
     pub fn frame_coords(&self, p: DVec3) -> DVec2 {
         let d = p - self.center;
-        DVec2::new(d.dot(self.right) / self.width + 0.5, 0.5 - d.dot(self.up) / self.height)
+        DVec2::new(
+            d.dot(self.right) / self.width + 0.5,
+            0.5 - d.dot(self.up) / self.height,
+        )
     }
 
     /// Depth of a world point along V, measured from the frame's plane.
@@ -94,7 +113,9 @@ impl Frame {
 
     /// The world point on the frame's plane with frame coordinates (r, s).
     pub fn point_at(&self, rs: DVec2) -> DVec3 {
-        self.center + self.right * ((rs.x - 0.5) * self.width) + self.up * ((0.5 - rs.y) * self.height)
+        self.center
+            + self.right * ((rs.x - 0.5) * self.width)
+            + self.up * ((0.5 - rs.y) * self.height)
     }
 }
 
@@ -109,7 +130,12 @@ mod tests {
     use super::*;
 
     fn spec(view: [f64; 3], up: [f64; 3], size: [f64; 2]) -> FrameSpec {
-        FrameSpec { center: [0.0; 3], view, up, size }
+        FrameSpec {
+            center: [0.0; 3],
+            view,
+            up,
+            size,
+        }
     }
 
     #[test]
@@ -119,7 +145,10 @@ mod tests {
         // The top-left corner of the decal is at C - R w/2 + U h/2.
         let tl = f.frame_coords(DVec3::new(-1.0, 0.5, 0.0));
         assert!(tl.length() < 1e-15);
-        assert!((f.frame_coords(f.point_at(DVec2::new(0.3, 0.8))) - DVec2::new(0.3, 0.8)).length() < 1e-12);
+        assert!(
+            (f.frame_coords(f.point_at(DVec2::new(0.3, 0.8))) - DVec2::new(0.3, 0.8)).length()
+                < 1e-12
+        );
     }
 
     #[test]

@@ -17,19 +17,32 @@ use super::scene::{Material, Scene, Texture};
 /// required extension the loader lacks (Draco, meshopt ...), has no triangles, or a primitive has
 /// no texture coordinates.
 pub fn scene(path: &Path) -> Result<Scene> {
-    let bytes = std::fs::read(path).map_err(|source| Error::Read { path: path.to_owned(), source })?;
-    let model_err = |reason: String| Error::Model { path: path.to_owned(), reason };
-    let gltf = gltf::Gltf::from_slice(&bytes).map_err(|e| model_err(describe_invalid(&bytes, &e)))?;
+    let bytes = std::fs::read(path).map_err(|source| Error::Read {
+        path: path.to_owned(),
+        source,
+    })?;
+    let model_err = |reason: String| Error::Model {
+        path: path.to_owned(),
+        reason,
+    };
+    let gltf =
+        gltf::Gltf::from_slice(&bytes).map_err(|e| model_err(describe_invalid(&bytes, &e)))?;
     let base = path.parent();
-    let buffers = gltf::import_buffers(&gltf.document, base, gltf.blob.clone()).map_err(|e| model_err(describe(&e)))?;
-    let images = gltf::import_images(&gltf.document, base, &buffers).map_err(|e| model_err(describe(&e)))?;
+    let buffers = gltf::import_buffers(&gltf.document, base, gltf.blob.clone())
+        .map_err(|e| model_err(describe(&e)))?;
+    let images =
+        gltf::import_images(&gltf.document, base, &buffers).map_err(|e| model_err(describe(&e)))?;
     let doc = &gltf.document;
 
     let mut out = Scene::default();
-    out.materials = doc.materials().map(|m| material(&m, &images)).collect::<Result<_>>().map_err(|e| match e {
-        Error::Model { reason, .. } => model_err(reason),
-        e => e,
-    })?;
+    out.materials = doc
+        .materials()
+        .map(|m| material(&m, &images))
+        .collect::<Result<_>>()
+        .map_err(|e| match e {
+            Error::Model { reason, .. } => model_err(reason),
+            e => e,
+        })?;
     let default_material = out.materials.len() as u32;
     let mut uses_default = false;
 
@@ -45,11 +58,21 @@ pub fn scene(path: &Path) -> Result<Scene> {
         let Some(mesh) = node.mesh() else { continue };
         let normal_matrix = DMat3::from_mat4(world).inverse().transpose();
         for prim in mesh.primitives() {
-            let name = format!("mesh {} ('{}') primitive {}", mesh.index(), mesh.name().unwrap_or(""), prim.index());
-            let Some(tris) = primitive_triangles(&prim, &buffers, &name, &mut out.warnings).map_err(model_err)? else {
+            let name = format!(
+                "mesh {} ('{}') primitive {}",
+                mesh.index(),
+                mesh.name().unwrap_or(""),
+                prim.index()
+            );
+            let Some(tris) = primitive_triangles(&prim, &buffers, &name, &mut out.warnings)
+                .map_err(model_err)?
+            else {
                 continue;
             };
-            let info = prim.material().pbr_metallic_roughness().base_color_texture();
+            let info = prim
+                .material()
+                .pbr_metallic_roughness()
+                .base_color_texture();
             let set = info.as_ref().map_or(0, |i| i.tex_coord());
             let reader = prim.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
             let positions: Vec<DVec3> = reader
@@ -66,16 +89,22 @@ pub fn scene(path: &Path) -> Result<Scene> {
                 .map(|t| DVec2::new(f64::from(t[0]), f64::from(t[1])))
                 .collect();
             if uvs.len() != positions.len() {
-                return Err(model_err(format!("{name}: TEXCOORD_{set} and POSITION differ in length")));
+                return Err(model_err(format!(
+                    "{name}: TEXCOORD_{set} and POSITION differ in length"
+                )));
             }
-            if let Some(i) = tris.iter().flatten().find(|&&i| i as usize >= positions.len()) {
+            if let Some(i) = tris
+                .iter()
+                .flatten()
+                .find(|&&i| i as usize >= positions.len())
+            {
                 return Err(model_err(format!("{name}: index {i} is out of range")));
             }
             match reader.read_normals() {
                 Some(ns) if normals_complete => {
-                    out.normals.extend(
-                        ns.map(|n| (normal_matrix * DVec3::from_array(n.map(f64::from))).normalize_or_zero()),
-                    );
+                    out.normals.extend(ns.map(|n| {
+                        (normal_matrix * DVec3::from_array(n.map(f64::from))).normalize_or_zero()
+                    }));
                 }
                 _ => normals_complete = false,
             }
@@ -90,7 +119,11 @@ pub fn scene(path: &Path) -> Result<Scene> {
         }
     }
     if uses_default {
-        out.materials.push(Material { name: "default".into(), base_color_factor: [1.0; 4], texture: None });
+        out.materials.push(Material {
+            name: "default".into(),
+            base_color_factor: [1.0; 4],
+            texture: None,
+        });
     }
     if out.triangles.is_empty() {
         return Err(model_err("the default scene holds no triangles".into()));
@@ -110,13 +143,18 @@ fn primitive_triangles(
     warnings: &mut Vec<String>,
 ) -> std::result::Result<Option<Vec<[u32; 3]>>, String> {
     let reader = prim.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
-    let count = prim.get(&gltf::Semantic::Positions).map_or(0, |a| a.count());
+    let count = prim
+        .get(&gltf::Semantic::Positions)
+        .map_or(0, |a| a.count());
     let indices: Vec<u32> = match reader.read_indices() {
         Some(i) => i.into_u32().collect(),
         None => (0..count as u32).collect(),
     };
     let tris = match prim.mode() {
-        Mode::Triangles => indices.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect(),
+        Mode::Triangles => indices
+            .chunks_exact(3)
+            .map(|c| [c[0], c[1], c[2]])
+            .collect(),
         Mode::TriangleStrip => (2..indices.len())
             .map(|i| {
                 if i % 2 == 0 {
@@ -126,9 +164,13 @@ fn primitive_triangles(
                 }
             })
             .collect(),
-        Mode::TriangleFan => (2..indices.len()).map(|i| [indices[0], indices[i - 1], indices[i]]).collect(),
+        Mode::TriangleFan => (2..indices.len())
+            .map(|i| [indices[0], indices[i - 1], indices[i]])
+            .collect(),
         mode => {
-            warnings.push(format!("{name} is drawn as {mode:?}, not triangles: skipped"));
+            warnings.push(format!(
+                "{name} is drawn as {mode:?}, not triangles: skipped"
+            ));
             return Ok(None);
         }
     };
@@ -139,7 +181,10 @@ fn primitive_triangles(
 }
 
 fn material(m: &gltf::Material, images: &[gltf::image::Data]) -> Result<Material> {
-    let name = m.name().map_or_else(|| format!("material{}", m.index().unwrap_or(0)), str::to_owned);
+    let name = m.name().map_or_else(
+        || format!("material{}", m.index().unwrap_or(0)),
+        str::to_owned,
+    );
     let pbr = m.pbr_metallic_roughness();
     let texture = match pbr.base_color_texture() {
         Some(info) => {
@@ -155,7 +200,11 @@ fn material(m: &gltf::Material, images: &[gltf::image::Data]) -> Result<Material
         }
         None => None,
     };
-    Ok(Material { name, base_color_factor: pbr.base_color_factor(), texture })
+    Ok(Material {
+        name,
+        base_color_factor: pbr.base_color_factor(),
+        texture,
+    })
 }
 
 fn texture(d: &gltf::image::Data) -> std::result::Result<Texture, String> {
@@ -198,23 +247,39 @@ fn texture(d: &gltf::image::Data) -> std::result::Result<Texture, String> {
             }
         })
         .collect();
-    Ok(Texture { width: d.width, height: d.height, texels, sixteen_bit: bytes > 1 })
+    Ok(Texture {
+        width: d.width,
+        height: d.height,
+        texels,
+        sixteen_bit: bytes > 1,
+    })
 }
 
 /// A one-line description of a file that failed validation: the unsupported required
 /// extensions by name and primitives without texture coordinates, else the validator's list.
 fn describe_invalid(bytes: &[u8], e: &gltf::Error) -> String {
-    let Ok(raw) = gltf::Gltf::from_slice_without_validation(bytes) else { return describe(e) };
-    let unsupported: Vec<&str> =
-        raw.extensions_required().filter(|x| !gltf::json::extensions::ENABLED_EXTENSIONS.contains(x)).collect();
+    let Ok(raw) = gltf::Gltf::from_slice_without_validation(bytes) else {
+        return describe(e);
+    };
+    let unsupported: Vec<&str> = raw
+        .extensions_required()
+        .filter(|x| !gltf::json::extensions::ENABLED_EXTENSIONS.contains(x))
+        .collect();
     if unsupported.is_empty() {
         return describe(e);
     }
-    let mut parts = vec![format!("it requires the extension {}, which isodecal does not support", unsupported.join(", "))];
+    let mut parts = vec![format!(
+        "it requires the extension {}, which isodecal does not support",
+        unsupported.join(", ")
+    )];
     for mesh in raw.meshes() {
         for prim in mesh.primitives() {
             if prim.get(&gltf::Semantic::TexCoords(0)).is_none() {
-                parts.push(format!("mesh {} primitive {} has no texture coordinates", mesh.index(), prim.index()));
+                parts.push(format!(
+                    "mesh {} primitive {} has no texture coordinates",
+                    mesh.index(),
+                    prim.index()
+                ));
             }
         }
     }

@@ -73,9 +73,15 @@ pub struct SectionInput<'a> {
 }
 
 /// All guiding curves of a network.
-pub fn guiding_curves(input: &SectionInput, visibility: &Visibility, frame: &Frame, network: &Network) -> Vec<GuidingCurve> {
+pub fn guiding_curves(
+    input: &SectionInput,
+    visibility: &Visibility,
+    frame: &Frame,
+    network: &Network,
+) -> Vec<GuidingCurve> {
     let segments = sections(input, frame, network);
-    let mut by_line: Vec<Vec<Segment>> = vec![Vec::new(); network.r_lines.len() + network.s_lines.len()];
+    let mut by_line: Vec<Vec<Segment>> =
+        vec![Vec::new(); network.r_lines.len() + network.s_lines.len()];
     for s in segments {
         by_line[s.line as usize].push(s);
     }
@@ -95,13 +101,21 @@ pub fn guiding_curves(input: &SectionInput, visibility: &Visibility, frame: &Fra
 
 fn line_of(network: &Network, line: usize) -> (Family, f64) {
     let nr = network.r_lines.len();
-    if line < nr { (Family::Vertical, network.r_lines[line]) } else { (Family::Horizontal, network.s_lines[line - nr]) }
+    if line < nr {
+        (Family::Vertical, network.r_lines[line])
+    } else {
+        (Family::Horizontal, network.s_lines[line - nr])
+    }
 }
 
 /// Plane sections: every triangle against the lines whose value its range spans.
 fn sections(input: &SectionInput, frame: &Frame, network: &Network) -> Vec<Segment> {
     let scene = input.scene;
-    let rs: Vec<DVec2> = scene.positions.par_iter().map(|p| frame.frame_coords(*p)).collect();
+    let rs: Vec<DVec2> = scene
+        .positions
+        .par_iter()
+        .map(|p| frame.frame_coords(*p))
+        .collect();
     let nr = network.r_lines.len();
     (0..scene.triangles.len())
         .into_par_iter()
@@ -113,14 +127,20 @@ fn sections(input: &SectionInput, frame: &Frame, network: &Network) -> Vec<Segme
             if hi.x < 0.0 || lo.x > 1.0 || hi.y < 0.0 || lo.y > 1.0 {
                 return out;
             }
-            for (axis, lines, offset) in [(0usize, &network.r_lines, 0usize), (1, &network.s_lines, nr)] {
+            for (axis, lines, offset) in [
+                (0usize, &network.r_lines, 0usize),
+                (1, &network.s_lines, nr),
+            ] {
                 let first = lines.partition_point(|&v| v < lo[axis]);
                 for (k, &value) in lines.iter().enumerate().skip(first) {
                     if value > hi[axis] {
                         break;
                     }
                     if let Some(seg) = triangle_section(input, t, &c, axis, value) {
-                        out.push(Segment { line: (offset + k) as u32, ..seg });
+                        out.push(Segment {
+                            line: (offset + k) as u32,
+                            ..seg
+                        });
                     }
                 }
             }
@@ -132,7 +152,13 @@ fn sections(input: &SectionInput, frame: &Frame, network: &Network) -> Vec<Segme
         })
 }
 
-fn triangle_section(input: &SectionInput, t: usize, rs: &[DVec2; 3], axis: usize, value: f64) -> Option<Segment> {
+fn triangle_section(
+    input: &SectionInput,
+    t: usize,
+    rs: &[DVec2; 3],
+    axis: usize,
+    value: f64,
+) -> Option<Segment> {
     let scene = input.scene;
     let tri = scene.triangles[t];
     let d = rs.map(|c| c[axis] - value);
@@ -152,13 +178,21 @@ fn triangle_section(input: &SectionInput, t: usize, rs: &[DVec2; 3], axis: usize
             // The edge's key and the crossing are stated from the lower welded id, so the two
             // triangles of an edge agree on them.
             if n < 2 {
-                ends[n] = Some(End { key: (wi.min(wj), wi.max(wj)), p });
+                ends[n] = Some(End {
+                    key: (wi.min(wj), wi.max(wj)),
+                    p,
+                });
                 n += 1;
             }
         }
     }
     match ends {
-        [Some(a), Some(b)] => Some(Segment { line: 0, tri: t as u32, a, b }),
+        [Some(a), Some(b)] => Some(Segment {
+            line: 0,
+            tri: t as u32,
+            a,
+            b,
+        }),
         _ => None,
     }
 }
@@ -172,7 +206,8 @@ fn stitch(segs: &[Segment]) -> Vec<Vec<(u32, End, End)>> {
     }
     let mut used = vec![false; segs.len()];
     let next = |key: (u32, u32), from: usize, used: &[bool]| {
-        at.get(&key).and_then(|v| v.iter().copied().find(|&j| j != from && !used[j]))
+        at.get(&key)
+            .and_then(|v| v.iter().copied().find(|&j| j != from && !used[j]))
     };
     let mut chains = Vec::new();
     for start in 0..segs.len() {
@@ -186,7 +221,11 @@ fn stitch(segs: &[Segment]) -> Vec<Vec<(u32, End, End)>> {
         while let Some(j) = next(key, from, &used) {
             used[j] = true;
             let n = segs[j];
-            let (a, b) = if n.a.key == key { (n.a, n.b) } else { (n.b, n.a) };
+            let (a, b) = if n.a.key == key {
+                (n.a, n.b)
+            } else {
+                (n.b, n.a)
+            };
             forward.push((n.tri, a, b));
             key = b.key;
             from = j;
@@ -196,7 +235,11 @@ fn stitch(segs: &[Segment]) -> Vec<Vec<(u32, End, End)>> {
         while let Some(j) = next(key, from, &used) {
             used[j] = true;
             let n = segs[j];
-            let (a, b) = if n.b.key == key { (n.a, n.b) } else { (n.b, n.a) };
+            let (a, b) = if n.b.key == key {
+                (n.a, n.b)
+            } else {
+                (n.b, n.a)
+            };
             backward.push((n.tri, a, b));
             key = a.key;
             from = j;
@@ -227,11 +270,19 @@ fn pieces(
         let material = input.scene.triangle_material[tri as usize];
         for (p, q) in visible_parts(visibility, clip(a.p, b.p, other)) {
             let continues = current.as_ref().is_some_and(|c| {
-                c.chart == chart && c.material == material && c.points.last().is_some_and(|l| close(l, &p))
+                c.chart == chart
+                    && c.material == material
+                    && c.points.last().is_some_and(|l| close(l, &p))
             });
             if !continues {
                 out.extend(current.take());
-                current = Some(GuidingCurve { family, value, material, chart, points: vec![p] });
+                current = Some(GuidingCurve {
+                    family,
+                    value,
+                    material,
+                    chart,
+                    points: vec![p],
+                });
             }
             if let Some(c) = current.as_mut() {
                 c.points.push(q);
@@ -248,7 +299,11 @@ fn close(a: &CurvePoint, b: &CurvePoint) -> bool {
 }
 
 fn lerp_point(a: CurvePoint, b: CurvePoint, t: f64) -> CurvePoint {
-    CurvePoint { point: a.point.lerp(b.point, t), uv: a.uv.lerp(b.uv, t), rs: a.rs.lerp(b.rs, t) }
+    CurvePoint {
+        point: a.point.lerp(b.point, t),
+        uv: a.uv.lerp(b.uv, t),
+        rs: a.rs.lerp(b.rs, t),
+    }
 }
 
 /// The part of a segment whose other frame coordinate lies in [0, 1].
@@ -263,13 +318,20 @@ fn clip(a: CurvePoint, b: CurvePoint, axis: usize) -> Option<(CurvePoint, CurveP
     for bound in [0.0, 1.0] {
         let t = (bound - va) / dv;
         let entering = (bound == 0.0) == (dv > 0.0);
-        if entering { t0 = t0.max(t) } else { t1 = t1.min(t) }
+        if entering {
+            t0 = t0.max(t)
+        } else {
+            t1 = t1.min(t)
+        }
     }
     (t0 < t1).then(|| (lerp_point(a, b, t0), lerp_point(a, b, t1)))
 }
 
 /// The visible parts of a segment; a change of visibility is located by bisection.
-fn visible_parts(visibility: &Visibility, seg: Option<(CurvePoint, CurvePoint)>) -> Vec<(CurvePoint, CurvePoint)> {
+fn visible_parts(
+    visibility: &Visibility,
+    seg: Option<(CurvePoint, CurvePoint)>,
+) -> Vec<(CurvePoint, CurvePoint)> {
     let Some((a, b)) = seg else { return Vec::new() };
     let (va, vb) = (visibility.visible(a.point), visibility.visible(b.point));
     match (va, vb) {
@@ -279,9 +341,17 @@ fn visible_parts(visibility: &Visibility, seg: Option<(CurvePoint, CurvePoint)>)
             let (mut lo, mut hi) = (0.0, 1.0);
             for _ in 0..16 {
                 let mid = 0.5 * (lo + hi);
-                if visibility.visible(lerp_point(a, b, mid).point) == va { lo = mid } else { hi = mid }
+                if visibility.visible(lerp_point(a, b, mid).point) == va {
+                    lo = mid
+                } else {
+                    hi = mid
+                }
             }
-            if va { vec![(a, lerp_point(a, b, lo))] } else { vec![(lerp_point(a, b, hi), b)] }
+            if va {
+                vec![(a, lerp_point(a, b, lo))]
+            } else {
+                vec![(lerp_point(a, b, hi), b)]
+            }
         }
     }
 }

@@ -31,7 +31,11 @@ impl ErrorStats {
 
     /// The same statistics scaled (frame fractions to decal pixels).
     pub fn scaled(self, k: f64) -> Self {
-        Self { max: self.max * k, p99: self.p99 * k, rms: self.rms * k }
+        Self {
+            max: self.max * k,
+            p99: self.p99 * k,
+            rms: self.rms * k,
+        }
     }
 }
 
@@ -89,8 +93,13 @@ mod tests {
 
     #[test]
     fn naive_error_vanishes_for_affine_data() {
-        let uv: Vec<DVec2> = (0..50).map(|k| DVec2::new((k % 7) as f64, (k / 7) as f64)).collect();
-        let rs: Vec<DVec2> = uv.iter().map(|p| DVec2::new(0.3 * p.x - 0.1 * p.y + 0.2, 0.05 * p.x + 0.4 * p.y)).collect();
+        let uv: Vec<DVec2> = (0..50)
+            .map(|k| DVec2::new((k % 7) as f64, (k / 7) as f64))
+            .collect();
+        let rs: Vec<DVec2> = uv
+            .iter()
+            .map(|p| DVec2::new(0.3 * p.x - 0.1 * p.y + 0.2, 0.05 * p.x + 0.4 * p.y))
+            .collect();
         assert!(naive_affine_error(&uv, &rs).max < 1e-12);
     }
 }

@@ -17,6 +17,7 @@ pub mod frame;
 pub mod gltf_import;
 pub mod guiding_curves;
 pub mod isometry;
+pub mod multigrid;
 pub mod network;
 pub mod pipeline;
 pub mod resample;

@@ -23,11 +23,16 @@ impl Network {
         if !(2..=1024).contains(&n_r) || !(2..=1024).contains(&n_s) {
             return Err(Error::InvalidParameter {
                 field: "network".into(),
-                reason: format!("{n_r}x{n_s}: each count must be between 2 and 1024 (boundaries included)"),
+                reason: format!(
+                    "{n_r}x{n_s}: each count must be between 2 and 1024 (boundaries included)"
+                ),
             });
         }
         let lines = |n: usize| (0..n).map(|i| i as f64 / (n - 1) as f64).collect();
-        Ok(Self { r_lines: lines(n_r), s_lines: lines(n_s) })
+        Ok(Self {
+            r_lines: lines(n_r),
+            s_lines: lines(n_s),
+        })
     }
 
     /// Parses `"8x8"` or `"4x32"`.

@@ -61,12 +61,23 @@ impl PreparedScene {
         let charts = triangle_charts(&scene);
         let welded = welded_vertices(&scene);
         let diagonal = scene.diagonal();
-        Self { scene, bvh, charts, welded, diagonal }
+        Self {
+            scene,
+            bvh,
+            charts,
+            welded,
+            diagonal,
+        }
     }
 
     /// Texture size of a material: its own texture's, else `resolution` square.
     pub fn texture_size(&self, material: u32, resolution: u32) -> (u32, u32) {
-        match self.scene.materials.get(material as usize).and_then(|m| m.texture.as_ref()) {
+        match self
+            .scene
+            .materials
+            .get(material as usize)
+            .and_then(|m| m.texture.as_ref())
+        {
             Some(t) => (t.width, t.height),
             None => (resolution, resolution),
         }
@@ -130,18 +141,42 @@ fn ms(t: Instant) -> f64 {
 ///
 /// # Errors
 /// [`Error::FrameHitsNothing`] when no visible texel of any material lies inside the frame.
-pub fn bake_decal(prepared: &PreparedScene, frame: &Frame, network: &Network, method: Method, resolution: u32) -> Result<DecalBake> {
+pub fn bake_decal(
+    prepared: &PreparedScene,
+    frame: &Frame,
+    network: &Network,
+    method: Method,
+    resolution: u32,
+) -> Result<DecalBake> {
     let mut timings = Timings::default();
     let visibility = Visibility::new(&prepared.bvh, frame, prepared.diagonal);
     let t = Instant::now();
-    let input = SectionInput { scene: &prepared.scene, charts: &prepared.charts, welded: &prepared.welded };
-    let curves = if method == Method::Warp { guiding_curves(&input, &visibility, frame, network) } else { Vec::new() };
+    let input = SectionInput {
+        scene: &prepared.scene,
+        charts: &prepared.charts,
+        welded: &prepared.welded,
+    };
+    let curves = if method == Method::Warp {
+        guiding_curves(&input, &visibility, frame, network)
+    } else {
+        Vec::new()
+    };
     timings.sections = ms(t);
     let mut materials = Vec::new();
     for m in 0..prepared.scene.materials.len() as u32 {
         let (w, h) = prepared.texture_size(m, resolution);
         let t = Instant::now();
-        let Some(fp) = footprint(&prepared.scene, &prepared.charts, &visibility, frame, m, w, h) else { continue };
+        let Some(fp) = footprint(
+            &prepared.scene,
+            &prepared.charts,
+            &visibility,
+            frame,
+            m,
+            w,
+            h,
+        ) else {
+            continue;
+        };
         timings.visibility += ms(t);
         let t = Instant::now();
         let bake = material_bake(fp, &curves, method);
@@ -153,13 +188,20 @@ pub fn bake_decal(prepared: &PreparedScene, frame: &Frame, network: &Network, me
     if materials.is_empty() {
         return Err(Error::FrameHitsNothing);
     }
-    Ok(DecalBake { curves, materials, timings })
+    Ok(DecalBake {
+        curves,
+        materials,
+        timings,
+    })
 }
 
 fn material_bake(fp: Footprint, curves: &[GuidingCurve], method: Method) -> MaterialBake {
     let mut warnings = Vec::new();
     let (map, constrained) = match method {
-        Method::Exact => (fp.samples.iter().map(|s| Some(s.exact)).collect::<Vec<_>>(), 0),
+        Method::Exact => (
+            fp.samples.iter().map(|s| Some(s.exact)).collect::<Vec<_>>(),
+            0,
+        ),
         Method::Warp => {
             let warp = grid_warp(&fp, curves, SolveOptions::default());
             (warp.rs, warp.constrained)
@@ -181,7 +223,11 @@ fn material_bake(fp: Footprint, curves: &[GuidingCurve], method: Method) -> Mate
         shared += usize::from(s.shared);
     }
     let texels_covered = distances.len();
-    let shared_fraction = if texels_covered > 0 { shared as f64 / texels_covered as f64 } else { 0.0 };
+    let shared_fraction = if texels_covered > 0 {
+        shared as f64 / texels_covered as f64
+    } else {
+        0.0
+    };
     if shared_fraction > 0.01 {
         warnings.push(format!(
             "shared texels: {:.1}% of the texels under the decal are also used by other parts of the surface \

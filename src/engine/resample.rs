@@ -14,7 +14,14 @@ use super::scene::Texture;
 /// Composites a decal into `texture` at the footprint's covered texels.
 ///
 /// `map[k]` holds the frame coordinates of sample `k`; `covered[k]` whether it takes the decal.
-pub fn composite(fp: &Footprint, map: &[Option<DVec2>], covered: &[bool], decal: &DecalImage, opacity: f32, texture: &mut Texture) {
+pub fn composite(
+    fp: &Footprint,
+    map: &[Option<DVec2>],
+    covered: &[bool],
+    decal: &DecalImage,
+    opacity: f32,
+    texture: &mut Texture,
+) {
     let scale = DVec2::new(f64::from(decal.width()), f64::from(decal.height()));
     let updates: Vec<(u32, [u16; 4])> = (0..fp.samples.len())
         .into_par_iter()
@@ -77,12 +84,20 @@ fn derivatives(fp: &Footprint, map: &[Option<DVec2>], k: usize) -> (DVec2, DVec2
 fn filtered_sample(decal: &DecalImage, center: DVec2, dx: DVec2, dy: DVec2) -> [f32; 4] {
     let (lx, ly) = (dx.length(), dy.length());
     let (major, minor, axis) = if lx >= ly { (lx, ly, dx) } else { (ly, lx, dy) };
-    let taps = if minor > 1e-12 { (major / minor).ceil().clamp(1.0, 8.0) } else { 8.0_f64.min(major.ceil().max(1.0)) };
+    let taps = if minor > 1e-12 {
+        (major / minor).ceil().clamp(1.0, 8.0)
+    } else {
+        8.0_f64.min(major.ceil().max(1.0))
+    };
     let lod = (major / taps).max(1.0).log2();
     let n = taps as usize;
     let mut acc = [0.0f32; 4];
     for t in 0..n {
-        let offset = if n == 1 { 0.0 } else { (t as f64 + 0.5) / taps - 0.5 };
+        let offset = if n == 1 {
+            0.0
+        } else {
+            (t as f64 + 0.5) / taps - 0.5
+        };
         let p = center + axis * offset;
         let c = decal.sample(p.x, p.y, lod);
         for k in 0..4 {

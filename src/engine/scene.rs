@@ -21,7 +21,12 @@ impl Texture {
     /// A texture filled with one linear-light colour (a material's base color factor).
     pub fn filled(width: u32, height: u32, linear_rgba: [f32; 4]) -> Self {
         let c = super::color::encode_srgb16(linear_rgba);
-        Self { width, height, texels: vec![c; width as usize * height as usize], sixteen_bit: false }
+        Self {
+            width,
+            height,
+            texels: vec![c; width as usize * height as usize],
+            sixteen_bit: false,
+        }
     }
 }
 
@@ -60,14 +65,22 @@ impl Scene {
     #[inline]
     pub fn corners(&self, tri: usize) -> [DVec3; 3] {
         let [a, b, c] = self.triangles[tri];
-        [self.positions[a as usize], self.positions[b as usize], self.positions[c as usize]]
+        [
+            self.positions[a as usize],
+            self.positions[b as usize],
+            self.positions[c as usize],
+        ]
     }
 
     /// The three texture coordinates of a triangle.
     #[inline]
     pub fn uv_corners(&self, tri: usize) -> [DVec2; 3] {
         let [a, b, c] = self.triangles[tri];
-        [self.uvs[a as usize], self.uvs[b as usize], self.uvs[c as usize]]
+        [
+            self.uvs[a as usize],
+            self.uvs[b as usize],
+            self.uvs[c as usize],
+        ]
     }
 
     /// The axis-aligned bounds of all vertices, `(min, max)`.
@@ -84,16 +97,31 @@ impl Scene {
     /// The length of the bounding box diagonal (the scene's scale).
     pub fn diagonal(&self) -> f64 {
         let (lo, hi) = self.bounds();
-        if self.positions.is_empty() { 0.0 } else { (hi - lo).length() }
+        if self.positions.is_empty() {
+            0.0
+        } else {
+            (hi - lo).length()
+        }
     }
 
     /// Appends a mesh given in world space, with one material for all its triangles.
-    pub fn push_mesh(&mut self, positions: &[DVec3], uvs: &[DVec2], triangles: &[[u32; 3]], material: u32) {
+    pub fn push_mesh(
+        &mut self,
+        positions: &[DVec3],
+        uvs: &[DVec2],
+        triangles: &[[u32; 3]],
+        material: u32,
+    ) {
         let base = self.positions.len() as u32;
         self.positions.extend_from_slice(positions);
         self.uvs.extend_from_slice(uvs);
-        self.triangles.extend(triangles.iter().map(|t| [t[0] + base, t[1] + base, t[2] + base]));
-        self.triangle_material.extend(std::iter::repeat_n(material, triangles.len()));
+        self.triangles.extend(
+            triangles
+                .iter()
+                .map(|t| [t[0] + base, t[1] + base, t[2] + base]),
+        );
+        self.triangle_material
+            .extend(std::iter::repeat_n(material, triangles.len()));
     }
 
     /// Fills `normals` with area-weighted face normals where they are missing.

@@ -8,7 +8,13 @@ use glam::DVec2;
 /// `tile` says which repetition of the texture the unwrapped texel lies in.
 /// Returns `false` without visiting anything when the triangle's bounding box spans more than
 /// `max_texels` texels (a triangle tiled over the texture many times).
-pub fn rasterize(corners_px: [DVec2; 3], width: u32, height: u32, max_texels: u64, mut f: impl FnMut(u32, [i32; 2], [f64; 3])) -> bool {
+pub fn rasterize(
+    corners_px: [DVec2; 3],
+    width: u32,
+    height: u32,
+    max_texels: u64,
+    mut f: impl FnMut(u32, [i32; 2], [f64; 3]),
+) -> bool {
     let [a, b, c] = corners_px;
     let lo = a.min(b).min(c);
     let hi = a.max(b).max(c);
@@ -41,7 +47,11 @@ pub fn rasterize(corners_px: [DVec2; 3], width: u32, height: u32, max_texels: u6
             if wa >= 0.0 && wb >= 0.0 && wc >= 0.0 {
                 let ti = i.rem_euclid(w);
                 let tj = j.rem_euclid(h);
-                f((tj * w + ti) as u32, [i.div_euclid(w) as i32, j.div_euclid(h) as i32], [wa, wb, wc]);
+                f(
+                    (tj * w + ti) as u32,
+                    [i.div_euclid(w) as i32, j.div_euclid(h) as i32],
+                    [wa, wb, wc],
+                );
             }
         }
     }
@@ -61,7 +71,12 @@ mod tests {
     fn two_halves_of_a_square_cover_each_texel_center() {
         let (w, h) = (16, 8);
         let mut count = vec![0; 16 * 8];
-        let q = [DVec2::new(0.0, 0.0), DVec2::new(16.0, 0.0), DVec2::new(16.0, 8.0), DVec2::new(0.0, 8.0)];
+        let q = [
+            DVec2::new(0.0, 0.0),
+            DVec2::new(16.0, 0.0),
+            DVec2::new(16.0, 8.0),
+            DVec2::new(0.0, 8.0),
+        ];
         for tri in [[q[0], q[1], q[2]], [q[0], q[2], q[3]]] {
             rasterize(tri, w, h, u64::MAX, |t, _, bary| {
                 assert!((bary.iter().sum::<f64>() - 1.0).abs() < 1e-12);
@@ -70,13 +85,21 @@ mod tests {
         }
         // Every texel is covered; those on the diagonal by both triangles (deduplicated later by point).
         assert!(count.iter().all(|&c| c >= 1));
-        assert_eq!(count.iter().filter(|&&c| c == 2).count(), 0, "no texel center lies on the diagonal of a 16x8 grid");
+        assert_eq!(
+            count.iter().filter(|&&c| c == 2).count(),
+            0,
+            "no texel center lies on the diagonal of a 16x8 grid"
+        );
     }
 
     #[test]
     fn wraps_outside_the_unit_square() {
         let mut seen = Vec::new();
-        let tri = [DVec2::new(-1.0, -1.0), DVec2::new(1.0, -1.0), DVec2::new(-1.0, 1.0)];
+        let tri = [
+            DVec2::new(-1.0, -1.0),
+            DVec2::new(1.0, -1.0),
+            DVec2::new(-1.0, 1.0),
+        ];
         rasterize(tri, 4, 4, u64::MAX, |t, _, _| seen.push(t));
         // Centers (-0.5,-0.5), (0.5,-0.5) and (-0.5,0.5) wrap to texels (3,3), (0,3) and (3,0).
         seen.sort_unstable();

@@ -35,7 +35,8 @@ pub fn constrained_samples(fp: &Footprint, curves: &[GuidingCurve]) -> Vec<bool>
         let i = x.rem_euclid(w) as u32;
         let j = y.rem_euclid(h) as u32;
         let k = fp.lookup[(j * fp.width + i) as usize];
-        if k != NONE && fp.samples[k as usize].chart == chart && fp.samples[k as usize].tile == tile {
+        if k != NONE && fp.samples[k as usize].chart == chart && fp.samples[k as usize].tile == tile
+        {
             fixed[k as usize] = true;
         }
     };
@@ -59,7 +60,11 @@ pub fn grid_warp(fp: &Footprint, curves: &[GuidingCurve], options: SolveOptions)
     let constrained = fixed.iter().filter(|&&f| f).count();
     let mut rs = vec![None; fp.samples.len()];
     if constrained == 0 {
-        return WarpMap { rs, constrained, stats: SolveStats::default() };
+        return WarpMap {
+            rs,
+            constrained,
+            stats: SolveStats::default(),
+        };
     }
     // The sub-grid: the samples' bounding box with a two-node inactive border.
     let (mut i0, mut j0, mut i1, mut j1) = (u32::MAX, u32::MAX, 0, 0);
@@ -106,7 +111,11 @@ pub fn grid_warp(fp: &Footprint, curves: &[GuidingCurve], options: SolveOptions)
             rs[k] = Some(DVec2::new(x[0][c], x[1][c]));
         }
     }
-    WarpMap { rs, constrained, stats }
+    WarpMap {
+        rs,
+        constrained,
+        stats,
+    }
 }
 
 /// Patches whose constrained nodes pin an affine map: not all on one line (the smaller principal
@@ -139,7 +148,9 @@ fn pinned_patches(p: &GridProblem) -> std::collections::HashSet<u32> {
 fn reached_by_constraints(p: &GridProblem, pinned: &std::collections::HashSet<u32>) -> Vec<bool> {
     let w = p.width;
     let mut seen = vec![false; p.active.len()];
-    let mut stack: Vec<usize> = (0..p.active.len()).filter(|&c| p.fixed[c] && pinned.contains(&p.chart[c])).collect();
+    let mut stack: Vec<usize> = (0..p.active.len())
+        .filter(|&c| p.fixed[c] && pinned.contains(&p.chart[c]))
+        .collect();
     for &c in &stack {
         seen[c] = true;
     }

@@ -6,12 +6,18 @@ use std::path::{Path, PathBuf};
 use crate::engine::error::{Error, Result};
 
 fn temp_path(path: &Path) -> PathBuf {
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
     path.with_file_name(format!(".{name}.isodecal-{}.tmp", std::process::id()))
 }
 
 fn write_temp(path: &Path, bytes: &[u8]) -> Result<PathBuf> {
-    let err = |e: std::io::Error| Error::Write { path: path.to_owned(), reason: e.to_string() };
+    let err = |e: std::io::Error| Error::Write {
+        path: path.to_owned(),
+        reason: e.to_string(),
+    };
     let tmp = temp_path(path);
     let result = (|| {
         let mut f = std::fs::File::create(&tmp)?;
@@ -33,7 +39,10 @@ pub fn atomic_write(path: &Path, bytes: &[u8]) -> Result<()> {
     let tmp = write_temp(path, bytes)?;
     std::fs::rename(&tmp, path).map_err(|e| {
         std::fs::remove_file(&tmp).ok();
-        Error::Write { path: path.to_owned(), reason: e.to_string() }
+        Error::Write {
+            path: path.to_owned(),
+            reason: e.to_string(),
+        }
     })
 }
 
@@ -45,7 +54,10 @@ pub fn atomic_write(path: &Path, bytes: &[u8]) -> Result<()> {
 /// [`Error::Write`] naming the file or folder.
 pub fn write_all_or_nothing(dir: &Path, files: &[(String, Vec<u8>)]) -> Result<()> {
     let created = !dir.exists();
-    std::fs::create_dir_all(dir).map_err(|e| Error::Write { path: dir.to_owned(), reason: e.to_string() })?;
+    std::fs::create_dir_all(dir).map_err(|e| Error::Write {
+        path: dir.to_owned(),
+        reason: e.to_string(),
+    })?;
     let mut temps = Vec::new();
     for (name, bytes) in files {
         match write_temp(&dir.join(name), bytes) {
@@ -62,7 +74,10 @@ pub fn write_all_or_nothing(dir: &Path, files: &[(String, Vec<u8>)]) -> Result<(
         }
     }
     for (tmp, path) in temps {
-        std::fs::rename(&tmp, &path).map_err(|e| Error::Write { path: path.clone(), reason: e.to_string() })?;
+        std::fs::rename(&tmp, &path).map_err(|e| Error::Write {
+            path: path.clone(),
+            reason: e.to_string(),
+        })?;
     }
     Ok(())
 }

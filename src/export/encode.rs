@@ -9,30 +9,48 @@ use crate::engine::error::{Error, Result};
 use crate::engine::scene::Texture;
 
 fn encode_error(name: &str, e: &image::ImageError) -> Error {
-    Error::Write { path: name.into(), reason: e.to_string() }
+    Error::Write {
+        path: name.into(),
+        reason: e.to_string(),
+    }
 }
 
 /// A texture as PNG: 16-bit where the source was, else 8-bit RGBA.
 pub fn png(texture: &Texture, name: &str) -> Result<Vec<u8>> {
     let mut out = Vec::new();
-    let encoder = PngEncoder::new_with_quality(&mut out, CompressionType::Fast, FilterType::Adaptive);
+    let encoder =
+        PngEncoder::new_with_quality(&mut out, CompressionType::Fast, FilterType::Adaptive);
     let (w, h) = (texture.width, texture.height);
     if texture.sixteen_bit {
-        let bytes: Vec<u8> = texture.texels.iter().flat_map(|t| t.iter().flat_map(|c| c.to_be_bytes())).collect();
-        encoder.write_image(&bytes, w, h, ExtendedColorType::Rgba16).map_err(|e| encode_error(name, &e))?;
+        let bytes: Vec<u8> = texture
+            .texels
+            .iter()
+            .flat_map(|t| t.iter().flat_map(|c| c.to_be_bytes()))
+            .collect();
+        encoder
+            .write_image(&bytes, w, h, ExtendedColorType::Rgba16)
+            .map_err(|e| encode_error(name, &e))?;
     } else {
-        let bytes: Vec<u8> =
-            texture.texels.iter().flat_map(|t| t.map(|c| ((u32::from(c) + 128) / 257) as u8)).collect();
-        encoder.write_image(&bytes, w, h, ExtendedColorType::Rgba8).map_err(|e| encode_error(name, &e))?;
+        let bytes: Vec<u8> = texture
+            .texels
+            .iter()
+            .flat_map(|t| t.map(|c| ((u32::from(c) + 128) / 257) as u8))
+            .collect();
+        encoder
+            .write_image(&bytes, w, h, ExtendedColorType::Rgba8)
+            .map_err(|e| encode_error(name, &e))?;
     }
     Ok(out)
 }
 
 /// A warp map as OpenEXR: R = r, G = s, B = coverage, A = 1.
 pub fn exr(width: u32, height: u32, rgba: Vec<f32>, name: &str) -> Result<Vec<u8>> {
-    let img = image::Rgba32FImage::from_raw(width, height, rgba)
-        .ok_or_else(|| Error::Write { path: name.into(), reason: "map size mismatch".into() })?;
+    let img = image::Rgba32FImage::from_raw(width, height, rgba).ok_or_else(|| Error::Write {
+        path: name.into(),
+        reason: "map size mismatch".into(),
+    })?;
     let mut out = Cursor::new(Vec::new());
-    img.write_to(&mut out, image::ImageFormat::OpenExr).map_err(|e| encode_error(name, &e))?;
+    img.write_to(&mut out, image::ImageFormat::OpenExr)
+        .map_err(|e| encode_error(name, &e))?;
     Ok(out.into_inner())
 }

@@ -39,14 +39,26 @@ fn ms(t: Instant) -> f64 {
 
 /// A material name made safe for a file name.
 pub fn file_safe(name: &str) -> String {
-    let s: String = name.chars().map(|c| if c.is_ascii_alphanumeric() || c == '-' || c == '_' || c == '.' { c } else { '_' }).collect();
+    let s: String = name
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' || c == '_' || c == '.' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
     let s = s.trim_matches('.').to_owned();
     if s.is_empty() { "unnamed".into() } else { s }
 }
 
 fn field(i: usize, e: Error) -> Error {
     match e {
-        Error::InvalidParameter { field, reason } => Error::InvalidParameter { field: format!("decals[{i}].{field}"), reason },
+        Error::InvalidParameter { field, reason } => Error::InvalidParameter {
+            field: format!("decals[{i}].{field}"),
+            reason,
+        },
         other => other,
     }
 }
@@ -55,15 +67,25 @@ fn field(i: usize, e: Error) -> Error {
 ///
 /// # Errors
 /// Any [`Error`] of loading, parameters or a frame that hits nothing; nothing is written.
-pub fn export_project(project: &Project, project_path: &Path, options: &ExportOptions) -> Result<Export> {
+pub fn export_project(
+    project: &Project,
+    project_path: &Path,
+    options: &ExportOptions,
+) -> Result<Export> {
     let start = Instant::now();
     let mut timings = ExportTimings::default();
     if project.decals.is_empty() {
-        return Err(Error::Project { path: project_path.to_owned(), reason: "the project has no decals".into() });
+        return Err(Error::Project {
+            path: project_path.to_owned(),
+            reason: "the project has no decals".into(),
+        });
     }
     let resolution = options.resolution.unwrap_or(project.resolution);
     if resolution == 0 || resolution > 16384 {
-        return Err(Error::InvalidParameter { field: "resolution".into(), reason: format!("{resolution} must be between 1 and 16384") });
+        return Err(Error::InvalidParameter {
+            field: "resolution".into(),
+            reason: format!("{resolution} must be between 1 and 16384"),
+        });
     }
     // Validate every parameter before the expensive work.
     let mut setups = Vec::new();
@@ -75,8 +97,11 @@ pub fn export_project(project: &Project, project_path: &Path, options: &ExportOp
     let t = Instant::now();
     let model_path = Project::resolve(project_path, &project.model);
     let scene = gltf_import::scene(&model_path)?;
-    let images: Vec<DecalImage> =
-        project.decals.iter().map(|d| DecalImage::load(&Project::resolve(project_path, &d.image))).collect::<Result<_>>()?;
+    let images: Vec<DecalImage> = project
+        .decals
+        .iter()
+        .map(|d| DecalImage::load(&Project::resolve(project_path, &d.image)))
+        .collect::<Result<_>>()?;
     timings.load = ms(t);
     let t = Instant::now();
     let prepared = PreparedScene::new(scene);
@@ -87,17 +112,27 @@ pub fn export_project(project: &Project, project_path: &Path, options: &ExportOp
     let mut bakes = Vec::new();
     let mut decal_reports = Vec::new();
     for (i, (d, (frame, network))) in project.decals.iter().zip(&setups).enumerate() {
-        let mut bake = bake_decal(&prepared, frame, network, d.method, resolution).map_err(|e| match e {
-            Error::FrameHitsNothing => Error::InvalidParameter {
-                field: format!("decals[{i}] ('{}')", d.name),
-                reason: Error::FrameHitsNothing.to_string(),
-            },
-            e => e,
-        })?;
+        let mut bake =
+            bake_decal(&prepared, frame, network, d.method, resolution).map_err(|e| match e {
+                Error::FrameHitsNothing => Error::InvalidParameter {
+                    field: format!("decals[{i}] ('{}')", d.name),
+                    reason: Error::FrameHitsNothing.to_string(),
+                },
+                e => e,
+            })?;
         let t = Instant::now();
         for m in &bake.materials {
-            let texture = textures.entry(m.material).or_insert_with(|| base_texture(&prepared, m.material, resolution));
-            composite(&m.footprint, &m.map, &m.covered, &images[i], d.opacity, texture);
+            let texture = textures
+                .entry(m.material)
+                .or_insert_with(|| base_texture(&prepared, m.material, resolution));
+            composite(
+                &m.footprint,
+                &m.map,
+                &m.covered,
+                &images[i],
+                d.opacity,
+                texture,
+            );
         }
         bake.timings.resample = ms(t);
         bakes.push(bake);
@@ -112,7 +147,10 @@ pub fn export_project(project: &Project, project_path: &Path, options: &ExportOp
     let t = Instant::now();
     let mut files = Vec::new();
     for (&m, texture) in &textures {
-        files.push((format!("{}.png", names[m as usize]), encode::png(texture, &names[m as usize])?));
+        files.push((
+            format!("{}.png", names[m as usize]),
+            encode::png(texture, &names[m as usize])?,
+        ));
     }
     for ((d, bake), image) in project.decals.iter().zip(&bakes).zip(&images) {
         let mut materials = Vec::new();
@@ -162,16 +200,28 @@ pub fn export_project(project: &Project, project_path: &Path, options: &ExportOp
         warnings: prepared.scene.warnings.clone(),
         timings_ms: timings,
     };
-    let json = serde_json::to_vec_pretty(&report).map_err(|e| Error::Write { path: "report.json".into(), reason: e.to_string() })?;
+    let json = serde_json::to_vec_pretty(&report).map_err(|e| Error::Write {
+        path: "report.json".into(),
+        reason: e.to_string(),
+    })?;
     files.push(("report.json".into(), json));
-    Ok(Export { files, report, bakes })
+    Ok(Export {
+        files,
+        report,
+        bakes,
+    })
 }
 
 /// Exports and writes into `out` (all files or none).
 ///
 /// # Errors
 /// As [`export_project`], and [`Error::Write`].
-pub fn run_export(project: &Project, project_path: &Path, out: &Path, options: &ExportOptions) -> Result<Export> {
+pub fn run_export(
+    project: &Project,
+    project_path: &Path,
+    out: &Path,
+    options: &ExportOptions,
+) -> Result<Export> {
     let export = export_project(project, project_path, options)?;
     super::write_all_or_nothing(out, &export.files)?;
     Ok(export)
@@ -179,7 +229,9 @@ pub fn run_export(project: &Project, project_path: &Path, out: &Path, options: &
 
 fn base_texture(prepared: &PreparedScene, material: u32, resolution: u32) -> Texture {
     let m = &prepared.scene.materials[material as usize];
-    m.texture.clone().unwrap_or_else(|| Texture::filled(resolution, resolution, m.base_color_factor))
+    m.texture
+        .clone()
+        .unwrap_or_else(|| Texture::filled(resolution, resolution, m.base_color_factor))
 }
 
 /// File-safe material names, made unique.
@@ -192,7 +244,11 @@ fn material_names(prepared: &PreparedScene) -> Vec<String> {
         .enumerate()
         .map(|(i, m)| {
             let base = file_safe(&m.name);
-            let name = if seen.contains(&base) { format!("{base}_{i}") } else { base };
+            let name = if seen.contains(&base) {
+                format!("{base}_{i}")
+            } else {
+                base
+            };
             seen.insert(name.clone());
             name
         })

@@ -88,7 +88,12 @@ pub struct DecalSpec {
 impl DecalSpec {
     /// The frame part of the parameters.
     pub fn frame_spec(&self) -> FrameSpec {
-        FrameSpec { center: self.center, view: self.view, up: self.up, size: self.size }
+        FrameSpec {
+            center: self.center,
+            view: self.view,
+            up: self.up,
+            size: self.size,
+        }
     }
 
     /// The parsed network.
@@ -113,17 +118,29 @@ impl Project {
 /// # Errors
 /// [`Error::Project`] with the line and column at fault, or a version this build cannot read.
 pub fn parse(text: &str, path: &Path) -> Result<Project> {
-    let err = |reason: String| Error::Project { path: path.to_owned(), reason };
+    let err = |reason: String| Error::Project {
+        path: path.to_owned(),
+        reason,
+    };
     let project: Project = ron::from_str(text).map_err(|e| err(e.to_string()))?;
     if project.version != PROJECT_VERSION {
-        return Err(err(format!("format version {} is not supported (this build reads version {PROJECT_VERSION})", project.version)));
+        return Err(err(format!(
+            "format version {} is not supported (this build reads version {PROJECT_VERSION})",
+            project.version
+        )));
     }
     if project.resolution == 0 || project.resolution > 16384 {
-        return Err(err(format!("resolution {} must be between 1 and 16384", project.resolution)));
+        return Err(err(format!(
+            "resolution {} must be between 1 and 16384",
+            project.resolution
+        )));
     }
     for (i, d) in project.decals.iter().enumerate() {
         if !(0.0..=1.0).contains(&d.opacity) {
-            return Err(err(format!("decals[{i}].opacity {} must be between 0 and 1", d.opacity)));
+            return Err(err(format!(
+                "decals[{i}].opacity {} must be between 0 and 1",
+                d.opacity
+            )));
         }
     }
     Ok(project)
@@ -134,7 +151,10 @@ pub fn parse(text: &str, path: &Path) -> Result<Project> {
 /// # Errors
 /// [`Error::Read`] or [`Error::Project`].
 pub fn load(path: &Path) -> Result<Project> {
-    let text = std::fs::read_to_string(path).map_err(|source| Error::Read { path: path.to_owned(), source })?;
+    let text = std::fs::read_to_string(path).map_err(|source| Error::Read {
+        path: path.to_owned(),
+        source,
+    })?;
     parse(&text, path)
 }
 
@@ -143,8 +163,12 @@ pub fn load(path: &Path) -> Result<Project> {
 /// # Errors
 /// [`Error::Write`].
 pub fn save(project: &Project, path: &Path) -> Result<()> {
-    let text = ron::ser::to_string_pretty(project, ron::ser::PrettyConfig::new().struct_names(false))
-        .map_err(|e| Error::Write { path: path.to_owned(), reason: e.to_string() })?;
+    let text =
+        ron::ser::to_string_pretty(project, ron::ser::PrettyConfig::new().struct_names(false))
+            .map_err(|e| Error::Write {
+                path: path.to_owned(),
+                reason: e.to_string(),
+            })?;
     crate::export::atomic_write(path, text.as_bytes())
 }
 
@@ -184,7 +208,8 @@ mod tests {
         let e = parse("(version: 1, model: 3)", Path::new("x.ron")).expect_err("malformed");
         let text = e.to_string();
         assert!(text.contains("x.ron") && text.contains("1:"), "{text}");
-        let e = parse("(version: 7, model: \"a\", decals: [])", Path::new("x.ron")).expect_err("version");
+        let e = parse("(version: 7, model: \"a\", decals: [])", Path::new("x.ron"))
+            .expect_err("version");
         assert!(e.to_string().contains("version 7"));
     }
 }

@@ -51,5 +51,11 @@ pub fn grid_scene(nu: usize, nv: usize, texture: u32, point: impl Fn(f64, f64) -
 
 /// A frame from its parts.
 pub fn frame(center: [f64; 3], view: [f64; 3], up: [f64; 3], size: [f64; 2]) -> Frame {
-    Frame::new(&FrameSpec { center, view, up, size }).expect("valid frame")
+    Frame::new(&FrameSpec {
+        center,
+        view,
+        up,
+        size,
+    })
+    .expect("valid frame")
 }

@@ -1,0 +1,469 @@
+//! A multigrid-preconditioned conjugate gradient solver for symmetric positive definite systems
+//! whose unknowns sit on a 2D grid with couplings at most two nodes apart (the biharmonic
+//! operator's reach).
+//!
+//! Coarse grids halve the resolution (cell-centred: each fine node has four bilinear parents);
+//! coarse operators are Galerkin products PᵀAP, so masks, free boundaries and constraints are
+//! inherited without special cases; the smoother is Gauss–Seidel, forward before the coarse
+//! correction and backward after it, which keeps the V-cycle symmetric; the coarsest grid is
+//! solved by a dense Cholesky factorisation.
+
+/// A sparse symmetric matrix over grid-embedded unknowns (compressed rows).
+#[derive(Clone, Debug, Default)]
+pub struct GridMatrix {
+    /// Grid position (column, row) of each unknown.
+    pub pos: Vec<[i32; 2]>,
+    /// Row starts into `cols`/`vals`, one more than the unknowns.
+    pub row_ptr: Vec<u32>,
+    /// Column of each stored entry.
+    pub cols: Vec<u32>,
+    /// Value of each stored entry.
+    pub vals: Vec<f64>,
+    /// Diagonal of each row.
+    pub diag: Vec<f64>,
+}
+
+/// Row stencils within a 5×5 window, accumulated densely then compressed.
+pub struct StencilRows {
+    pos: Vec<[i32; 2]>,
+    index: Vec<u32>,
+    origin: [i32; 2],
+    width: usize,
+    acc: Vec<[f64; 25]>,
+}
+
+const NONE: u32 = u32::MAX;
+
+impl StencilRows {
+    /// Rows for unknowns at `pos` (distinct positions).
+    pub fn new(pos: Vec<[i32; 2]>) -> Self {
+        let (mut lo, mut hi) = ([i32::MAX; 2], [i32::MIN; 2]);
+        for p in &pos {
+            for k in 0..2 {
+                lo[k] = lo[k].min(p[k]);
+                hi[k] = hi[k].max(p[k]);
+            }
+        }
+        if pos.is_empty() {
+            lo = [0, 0];
+            hi = [0, 0];
+        }
+        let width = (hi[0] - lo[0] + 1) as usize;
+        let height = (hi[1] - lo[1] + 1) as usize;
+        let mut index = vec![NONE; width * height];
+        for (k, p) in pos.iter().enumerate() {
+            index[(p[1] - lo[1]) as usize * width + (p[0] - lo[0]) as usize] = k as u32;
+        }
+        let acc = vec![[0.0; 25]; pos.len()];
+        Self {
+            pos,
+            index,
+            origin: lo,
+            width,
+            acc,
+        }
+    }
+
+    /// The unknown at a grid position, if any.
+    #[inline]
+    pub fn at(&self, p: [i32; 2]) -> Option<u32> {
+        let x = p[0] - self.origin[0];
+        let y = p[1] - self.origin[1];
+        if x < 0 || y < 0 || x as usize >= self.width {
+            return None;
+        }
+        let k = *self.index.get(y as usize * self.width + x as usize)?;
+        (k != NONE).then_some(k)
+    }
+
+    /// Adds `v` to entry (row, col); the two must lie within two nodes of each other.
+    #[inline]
+    pub fn add(&mut self, row: u32, col: u32, v: f64) {
+        let (a, b) = (self.pos[row as usize], self.pos[col as usize]);
+        let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+        debug_assert!(dx.abs() <= 2 && dy.abs() <= 2, "stencil reach exceeded");
+        self.acc[row as usize][((dy + 2) * 5 + dx + 2) as usize] += v;
+    }
+
+    /// The compressed matrix.
+    pub fn finish(self) -> GridMatrix {
+        let n = self.pos.len();
+        let mut m = GridMatrix {
+            row_ptr: Vec::with_capacity(n + 1),
+            diag: vec![0.0; n],
+            ..Default::default()
+        };
+        m.row_ptr.push(0);
+        for (r, row) in self.acc.iter().enumerate() {
+            let p = self.pos[r];
+            for (o, &v) in row.iter().enumerate() {
+                if v == 0.0 {
+                    continue;
+                }
+                let q = [p[0] + (o % 5) as i32 - 2, p[1] + (o / 5) as i32 - 2];
+                if let Some(c) = self.at(q) {
+                    m.cols.push(c);
+                    m.vals.push(v);
+                    if c as usize == r {
+                        m.diag[r] = v;
+                    }
+                }
+            }
+            m.row_ptr.push(m.cols.len() as u32);
+        }
+        m.pos = self.pos;
+        m
+    }
+}
+
+impl GridMatrix {
+    /// Number of unknowns.
+    pub fn len(&self) -> usize {
+        self.pos.len()
+    }
+
+    /// Whether there are no unknowns.
+    pub fn is_empty(&self) -> bool {
+        self.pos.is_empty()
+    }
+
+    #[inline]
+    fn row_dot(&self, r: usize, x: &[f64]) -> f64 {
+        let (a, b) = (self.row_ptr[r] as usize, self.row_ptr[r + 1] as usize);
+        self.cols[a..b]
+            .iter()
+            .zip(&self.vals[a..b])
+            .map(|(&c, &v)| v * x[c as usize])
+            .sum()
+    }
+
+    /// `out = A x`.
+    pub fn apply(&self, x: &[f64], out: &mut [f64]) {
+        for (r, o) in out.iter_mut().enumerate() {
+            *o = self.row_dot(r, x);
+        }
+    }
+
+    fn gauss_seidel(&self, x: &mut [f64], b: &[f64], forward: bool) {
+        let n = self.len();
+        for k in 0..n {
+            let r = if forward { k } else { n - 1 - k };
+            let d = self.diag[r];
+            if d > 0.0 {
+                x[r] += (b[r] - self.row_dot(r, x)) / d;
+            }
+        }
+    }
+}
+
+/// One grid of the hierarchy and its link to the next coarser one.
+struct Level {
+    a: GridMatrix,
+    /// Per unknown, its four coarse parents and their bilinear weights.
+    parents: Vec<[(u32, f64); 4]>,
+}
+
+/// The dense Cholesky factor of the coarsest operator.
+struct Dense {
+    n: usize,
+    lower: Vec<f64>,
+}
+
+impl Dense {
+    fn new(a: &GridMatrix) -> Self {
+        let n = a.len();
+        let mut l = vec![0.0; n * n];
+        for r in 0..n {
+            for k in a.row_ptr[r] as usize..a.row_ptr[r + 1] as usize {
+                l[r * n + a.cols[k] as usize] = a.vals[k];
+            }
+        }
+        // A tiny shift keeps a semi-definite operator (a patch held by few constraints) factorable.
+        let scale = a.diag.iter().copied().fold(0.0, f64::max);
+        for j in 0..n {
+            let mut d = l[j * n + j] + 1e-12 * scale;
+            for k in 0..j {
+                d -= l[j * n + k] * l[j * n + k];
+            }
+            let d = d.max(1e-300).sqrt();
+            l[j * n + j] = d;
+            for i in j + 1..n {
+                let mut v = l[i * n + j];
+                for k in 0..j {
+                    v -= l[i * n + k] * l[j * n + k];
+                }
+                l[i * n + j] = v / d;
+            }
+        }
+        Self { n, lower: l }
+    }
+
+    fn solve(&self, b: &[f64], x: &mut [f64]) {
+        let (n, l) = (self.n, &self.lower);
+        x.copy_from_slice(b);
+        for i in 0..n {
+            let mut v = x[i];
+            for k in 0..i {
+                v -= l[i * n + k] * x[k];
+            }
+            x[i] = v / l[i * n + i];
+        }
+        for i in (0..n).rev() {
+            let mut v = x[i];
+            for k in i + 1..n {
+                v -= l[k * n + i] * x[k];
+            }
+            x[i] = v / l[i * n + i];
+        }
+    }
+}
+
+/// Coarsest grids with at most this many unknowns are solved directly.
+const DIRECT_LIMIT: usize = 400;
+/// Gauss–Seidel sweeps before and after each coarse correction.
+const SWEEPS: usize = 1;
+
+/// The hierarchy, built once per operator, reusable for any right-hand side.
+pub struct MultigridSolver {
+    levels: Vec<Level>,
+    coarsest: GridMatrix,
+    dense: Dense,
+}
+
+/// Scratch vectors of one solve.
+struct Work {
+    x: Vec<f64>,
+    b: Vec<f64>,
+    r: Vec<f64>,
+}
+
+/// The next coarser operator PᵀAP and the prolongation weights.
+fn coarsen(a: &GridMatrix) -> (GridMatrix, Vec<[(u32, f64); 4]>) {
+    // Fine node i sits at coarse coordinate (i − 0.5) / 2: parents floor of that and the next.
+    let corner = |p: [i32; 2]| [(p[0] - 1).div_euclid(2), (p[1] - 1).div_euclid(2)];
+    let mut coarse_pos: Vec<[i32; 2]> = Vec::new();
+    {
+        let mut seen = std::collections::HashSet::new();
+        for p in &a.pos {
+            let c = corner(*p);
+            for d in [[0, 0], [1, 0], [0, 1], [1, 1]] {
+                let q = [c[0] + d[0], c[1] + d[1]];
+                if seen.insert(q) {
+                    coarse_pos.push(q);
+                }
+            }
+        }
+    }
+    coarse_pos.sort_by_key(|p| (p[1], p[0]));
+    let mut rows = StencilRows::new(coarse_pos);
+    let parents: Vec<[(u32, f64); 4]> = a
+        .pos
+        .iter()
+        .map(|p| {
+            let c = corner(*p);
+            // Odd fine coordinates sit a quarter cell past their corner parent, even ones three quarters.
+            let tx = if p[0].rem_euclid(2) == 1 { 0.25 } else { 0.75 };
+            let ty = if p[1].rem_euclid(2) == 1 { 0.25 } else { 0.75 };
+            let w = [
+                (1.0 - tx) * (1.0 - ty),
+                tx * (1.0 - ty),
+                (1.0 - tx) * ty,
+                tx * ty,
+            ];
+            let mut out = [(0u32, 0.0); 4];
+            for (k, d) in [[0, 0], [1, 0], [0, 1], [1, 1]].into_iter().enumerate() {
+                let idx = rows.at([c[0] + d[0], c[1] + d[1]]).unwrap_or(0);
+                out[k] = (idx, w[k]);
+            }
+            out
+        })
+        .collect();
+    for r in 0..a.len() {
+        for k in a.row_ptr[r] as usize..a.row_ptr[r + 1] as usize {
+            let (c, v) = (a.cols[k] as usize, a.vals[k]);
+            for &(pi, wi) in &parents[r] {
+                for &(pj, wj) in &parents[c] {
+                    rows.add(pi, pj, wi * v * wj);
+                }
+            }
+        }
+    }
+    (rows.finish(), parents)
+}
+
+impl MultigridSolver {
+    /// Builds the hierarchy of an SPD operator.
+    pub fn new(a: GridMatrix) -> Self {
+        let mut levels = Vec::new();
+        let mut current = a;
+        while current.len() > DIRECT_LIMIT && levels.len() < 16 {
+            let (coarse, parents) = coarsen(&current);
+            if coarse.len() * 10 > current.len() * 9 {
+                break;
+            }
+            levels.push(Level {
+                a: current,
+                parents,
+            });
+            current = coarse;
+        }
+        let dense = Dense::new(&current);
+        Self {
+            levels,
+            coarsest: current,
+            dense,
+        }
+    }
+
+    /// Number of grids, the coarsest included.
+    pub fn depth(&self) -> usize {
+        self.levels.len() + 1
+    }
+
+    fn fine(&self) -> &GridMatrix {
+        self.levels.first().map_or(&self.coarsest, |l| &l.a)
+    }
+
+    fn work(&self) -> Vec<Work> {
+        let sizes = self
+            .levels
+            .iter()
+            .map(|l| l.a.len())
+            .chain(std::iter::once(self.coarsest.len()));
+        sizes
+            .map(|n| Work {
+                x: vec![0.0; n],
+                b: vec![0.0; n],
+                r: vec![0.0; n],
+            })
+            .collect()
+    }
+
+    /// One V-cycle from level `l`: `work[l].x ≈ A⁻¹ work[l].b`.
+    fn v_cycle(&self, l: usize, work: &mut [Work]) {
+        let (here, below) = work.split_at_mut(l + 1);
+        let w = &mut here[l];
+        let Some(level) = self.levels.get(l) else {
+            self.dense.solve(&w.b, &mut w.x);
+            return;
+        };
+        w.x.iter_mut().for_each(|v| *v = 0.0);
+        for _ in 0..SWEEPS {
+            level.a.gauss_seidel(&mut w.x, &w.b, true);
+        }
+        level.a.apply(&w.x, &mut w.r);
+        let next = &mut below[0];
+        next.b.iter_mut().for_each(|v| *v = 0.0);
+        for (i, ps) in level.parents.iter().enumerate() {
+            let r = w.b[i] - w.r[i];
+            for &(p, wt) in ps {
+                next.b[p as usize] += wt * r;
+            }
+        }
+        self.v_cycle(l + 1, work);
+        let (here, below) = work.split_at_mut(l + 1);
+        let (w, next) = (&mut here[l], &below[0]);
+        for (i, ps) in level.parents.iter().enumerate() {
+            w.x[i] += ps
+                .iter()
+                .map(|&(p, wt)| wt * next.x[p as usize])
+                .sum::<f64>();
+        }
+        for _ in 0..SWEEPS {
+            level.a.gauss_seidel(&mut w.x, &w.b, false);
+        }
+    }
+
+    fn precondition(&self, r: &[f64], z: &mut [f64], work: &mut [Work]) {
+        work[0].b.copy_from_slice(r);
+        self.v_cycle(0, work);
+        z.copy_from_slice(&work[0].x);
+    }
+
+    /// Solves `A x = b` from the initial `x` until the preconditioned residual falls by
+    /// `tolerance`; returns the iterations used.
+    pub fn solve(&self, b: &[f64], x: &mut [f64], tolerance: f64, max_iterations: usize) -> usize {
+        let a = self.fine();
+        let n = a.len();
+        if n == 0 {
+            return 0;
+        }
+        let mut work = self.work();
+        let mut r = vec![0.0; n];
+        a.apply(x, &mut r);
+        for (ri, bi) in r.iter_mut().zip(b) {
+            *ri = bi - *ri;
+        }
+        let mut z = vec![0.0; n];
+        self.precondition(&r, &mut z, &mut work);
+        let mut p = z.clone();
+        let mut rz: f64 = r.iter().zip(&z).map(|(a, b)| a * b).sum();
+        let r0 = rz.abs().sqrt();
+        let mut ap = vec![0.0; n];
+        let mut it = 0;
+        while it < max_iterations && rz.abs().sqrt() > tolerance * r0 && rz.abs() > 1e-300 {
+            a.apply(&p, &mut ap);
+            let pap: f64 = p.iter().zip(&ap).map(|(a, b)| a * b).sum();
+            if pap <= 0.0 {
+                break;
+            }
+            let alpha = rz / pap;
+            for k in 0..n {
+                x[k] += alpha * p[k];
+                r[k] -= alpha * ap[k];
+            }
+            self.precondition(&r, &mut z, &mut work);
+            let rz_next: f64 = r.iter().zip(&z).map(|(a, b)| a * b).sum();
+            let beta = rz_next / rz;
+            rz = rz_next;
+            for k in 0..n {
+                p[k] = z[k] + beta * p[k];
+            }
+            it += 1;
+        }
+        it
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The 5-point Laplacian plus a small mass term on an n×n grid (SPD).
+    fn laplacian(n: i32) -> GridMatrix {
+        let pos: Vec<[i32; 2]> = (0..n * n).map(|k| [k % n, k / n]).collect();
+        let mut rows = StencilRows::new(pos.clone());
+        for (k, p) in pos.iter().enumerate() {
+            rows.add(k as u32, k as u32, 4.01);
+            for d in [[1, 0], [-1, 0], [0, 1], [0, -1]] {
+                if let Some(c) = rows.at([p[0] + d[0], p[1] + d[1]]) {
+                    rows.add(k as u32, c, -1.0);
+                }
+            }
+        }
+        rows.finish()
+    }
+
+    #[test]
+    fn converges_in_few_iterations_independent_of_size() {
+        for n in [40, 160] {
+            let a = laplacian(n);
+            let x_true: Vec<f64> = (0..a.len())
+                .map(|k| ((k * 7919) % 101) as f64 / 101.0)
+                .collect();
+            let mut b = vec![0.0; a.len()];
+            a.apply(&x_true, &mut b);
+            let solver = MultigridSolver::new(a);
+            let mut x = vec![0.0; b.len()];
+            let it = solver.solve(&b, &mut x, 1e-10, 100);
+            let err = x
+                .iter()
+                .zip(&x_true)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max);
+            println!("{n}x{n}: {it} iterations, error {err:.2e}");
+            assert!(it < 30, "{n}: {it} iterations");
+            assert!(err < 1e-7, "{n}: error {err}");
+        }
+    }
+}
