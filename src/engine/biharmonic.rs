@@ -28,7 +28,7 @@ pub struct GridProblem {
     pub values: [Vec<f64>; 2],
 }
 
-use super::multigrid::{GridMatrix, MultigridSolver, StencilRows};
+use super::multigrid::{MultigridSolver, StencilOperator};
 
 /// How hard the solver works.
 #[derive(Clone, Copy, Debug)]
@@ -42,7 +42,7 @@ pub struct SolveOptions {
 impl Default for SolveOptions {
     fn default() -> Self {
         Self {
-            tolerance: 1e-7,
+            tolerance: 1e-6,
             max_iterations: 300,
         }
     }
@@ -57,120 +57,204 @@ pub struct SolveStats {
     pub fine_iterations: usize,
 }
 
-/// The thin-plate terms: second differences along x, along y, and the mixed difference (weight
-/// 2), each where all its nodes are active and in one chart.
-fn terms(p: &GridProblem, mut f: impl FnMut(&[usize], &[f64], f64)) {
+const XX: u8 = 1;
+const YY: u8 = 2;
+const XY: u8 = 4;
+
+/// Which thin-plate terms exist at each node: the second difference along x centred there (XX),
+/// along y (YY), and the mixed difference of the cell whose top-left node it is (XY, weight 2);
+/// each where all its nodes are active and in one chart.
+fn valid_terms(p: &GridProblem) -> Vec<u8> {
     let w = p.width;
     let same = |a: usize, b: usize| p.active[a] && p.active[b] && p.chart[a] == p.chart[b];
+    let mut valid = vec![0u8; p.active.len()];
     for j in 1..p.height.saturating_sub(1) {
         for i in 1..w - 1 {
             let c = j * w + i;
             if !p.active[c] {
                 continue;
             }
+            let mut v = 0;
             if same(c, c - 1) && same(c, c + 1) {
-                f(&[c - 1, c, c + 1], &[1.0, -2.0, 1.0], 1.0);
+                v |= XX;
             }
             if same(c, c - w) && same(c, c + w) {
-                f(&[c - w, c, c + w], &[1.0, -2.0, 1.0], 1.0);
+                v |= YY;
             }
             if same(c, c + 1) && same(c, c + w) && same(c, c + w + 1) {
-                f(&[c, c + 1, c + w, c + w + 1], &[1.0, -1.0, -1.0, 1.0], 2.0);
+                v |= XY;
             }
+            valid[c] = v;
         }
+    }
+    valid
+}
+
+/// The ten terms that can touch a node: (which term, its anchor relative to the node).
+const TOUCHING: [(u8, [i32; 2]); 10] = [
+    (XX, [-1, 0]),
+    (XX, [0, 0]),
+    (XX, [1, 0]),
+    (YY, [0, -1]),
+    (YY, [0, 0]),
+    (YY, [0, 1]),
+    (XY, [0, 0]),
+    (XY, [-1, 0]),
+    (XY, [0, -1]),
+    (XY, [-1, -1]),
+];
+
+/// A term's nodes relative to its anchor, their coefficients and its weight.
+fn term_shape(kind: u8) -> (&'static [[i32; 2]], &'static [f64], f64) {
+    match kind {
+        XX => (&[[-1, 0], [0, 0], [1, 0]], &[1.0, -2.0, 1.0], 1.0),
+        YY => (&[[0, -1], [0, 0], [0, 1]], &[1.0, -2.0, 1.0], 1.0),
+        _ => (
+            &[[0, 0], [1, 0], [0, 1], [1, 1]],
+            &[1.0, -1.0, -1.0, 1.0],
+            2.0,
+        ),
     }
 }
 
-/// The normal equations restricted to the free nodes: the matrix, the right-hand sides (fixed
-/// values moved across) and the node of each unknown.
-fn normal_equations(p: &GridProblem) -> (GridMatrix, [Vec<f64>; 2], Vec<usize>) {
-    let w = p.width;
-    let nodes: Vec<usize> = (0..p.active.len())
-        .filter(|&c| p.active[c] && !p.fixed[c])
-        .collect();
-    let mut unknown = vec![u32::MAX; p.active.len()];
-    for (k, &c) in nodes.iter().enumerate() {
-        unknown[c] = k as u32;
-    }
-    let pos = nodes
-        .iter()
-        .map(|&c| [(c % w) as i32, (c / w) as i32])
-        .collect();
-    let mut rows = StencilRows::new(pos);
-    let mut rhs = [vec![0.0; nodes.len()], vec![0.0; nodes.len()]];
-    terms(p, |idx, d, weight| {
-        for (a, &na) in idx.iter().enumerate() {
-            let ua = unknown[na];
-            if ua == u32::MAX {
-                continue;
-            }
-            for (b, &nb) in idx.iter().enumerate() {
-                let v = weight * d[a] * d[b];
-                match unknown[nb] {
-                    u32::MAX => {
-                        rhs[0][ua as usize] -= v * p.values[0][nb];
-                        rhs[1][ua as usize] -= v * p.values[1][nb];
+/// The row stencil of a node for each of the 1024 patterns of touching terms.
+fn pattern_stencils() -> Vec<Vec<([i32; 2], f64)>> {
+    (0..1024u16)
+        .map(|pattern| {
+            let mut acc: Vec<([i32; 2], f64)> = Vec::new();
+            for (bit, &(kind, anchor)) in TOUCHING.iter().enumerate() {
+                if pattern & (1 << bit) == 0 {
+                    continue;
+                }
+                let (nodes, d, weight) = term_shape(kind);
+                // The node's place in the term: anchor + nodes[me] = 0.
+                let Some(me) = nodes
+                    .iter()
+                    .position(|n| n[0] + anchor[0] == 0 && n[1] + anchor[1] == 0)
+                else {
+                    continue;
+                };
+                for (j, n) in nodes.iter().enumerate() {
+                    let off = [n[0] + anchor[0], n[1] + anchor[1]];
+                    let v = weight * d[me] * d[j];
+                    match acc.iter_mut().find(|e| e.0 == off) {
+                        Some(e) => e.1 += v,
+                        None => acc.push((off, v)),
                     }
-                    ub => rows.add(ua, ub, v),
                 }
             }
+            acc
+        })
+        .collect()
+}
+
+fn pattern_of(valid: &[u8], c: usize, w: usize) -> u16 {
+    let mut pattern = 0u16;
+    for (bit, &(kind, [dx, dy])) in TOUCHING.iter().enumerate() {
+        let q = (c as isize + dy as isize * w as isize + dx as isize) as usize;
+        if valid[q] & kind != 0 {
+            pattern |= 1 << bit;
         }
-    });
-    (rows.finish(), rhs, nodes)
+    }
+    pattern
+}
+
+/// The normal equations restricted to the free nodes, matrix-free on the grid, and their
+/// right-hand sides (the fixed values moved across), grid-sized.
+fn normal_equations(p: &GridProblem) -> (StencilOperator, [Vec<f64>; 2]) {
+    let w = p.width;
+    let n = p.active.len();
+    let valid = valid_terms(p);
+    let stencils = pattern_stencils();
+    let nodes: Vec<u32> = (0..n)
+        .filter(|&c| p.active[c] && !p.fixed[c])
+        .map(|c| c as u32)
+        .collect();
+    let patterns: Vec<u16> = nodes
+        .iter()
+        .map(|&c| pattern_of(&valid, c as usize, w))
+        .collect();
+    let mut rhs = [vec![0.0; n], vec![0.0; n]];
+    for (&c, &pattern) in nodes.iter().zip(&patterns) {
+        for &([dx, dy], v) in &stencils[pattern as usize] {
+            let q = (c as isize + dy as isize * w as isize + dx as isize) as usize;
+            if p.fixed[q] {
+                rhs[0][c as usize] -= v * p.values[0][q];
+                rhs[1][c as usize] -= v * p.values[1][q];
+            }
+        }
+    }
+    (StencilOperator::new(w, n, nodes, patterns, &stencils), rhs)
+}
+
+/// Least-squares affine fit `a + b i + c j` of one coordinate's fixed values (the mean where
+/// the fixed nodes are collinear).
+fn affine_fit(p: &GridProblem, k: usize) -> [f64; 3] {
+    let mut m = [0.0f64; 9];
+    let mut rhs = [0.0f64; 3];
+    let mut count = 0.0;
+    for c in (0..p.active.len()).filter(|&c| p.fixed[c]) {
+        let row = [1.0, (c % p.width) as f64, (c / p.width) as f64];
+        for a in 0..3 {
+            for b in 0..3 {
+                m[a * 3 + b] += row[a] * row[b];
+            }
+            rhs[a] += row[a] * p.values[k][c];
+        }
+        count += 1.0;
+    }
+    if count == 0.0 {
+        return [0.0; 3];
+    }
+    let det = |m: &[f64; 9]| {
+        m[0] * (m[4] * m[8] - m[5] * m[7]) - m[1] * (m[3] * m[8] - m[5] * m[6])
+            + m[2] * (m[3] * m[7] - m[4] * m[6])
+    };
+    let d = det(&m);
+    if d.abs() < 1e-9 * m[0].powi(3).max(1.0) {
+        return [rhs[0] / count, 0.0, 0.0];
+    }
+    // Cramer's rule.
+    std::array::from_fn(|col| {
+        let mut mc = m;
+        for r in 0..3 {
+            mc[r * 3 + col] = rhs[r];
+        }
+        det(&mc) / d
+    })
 }
 
 /// Solves both coordinates; returns them per node (inactive nodes hold 0, fixed their value).
 pub fn solve(problem: &GridProblem, options: SolveOptions) -> ([Vec<f64>; 2], SolveStats) {
-    let t0 = std::time::Instant::now();
-    let (a, rhs, nodes) = normal_equations(problem);
-    let t1 = std::time::Instant::now();
-    let solver = MultigridSolver::new(a);
-    let t2 = std::time::Instant::now();
-    // Start from the mean of the fixed values: the solve then only has to find the shape.
-    let mean = |k: usize| {
-        let (s, n) = problem
-            .fixed
-            .iter()
-            .zip(&problem.values[k])
-            .filter(|(f, _)| **f)
-            .fold((0.0, 0.0), |(s, n), (_, v)| (s + v, n + 1.0));
-        if n > 0.0 { s / n } else { 0.0 }
+    let free: Vec<usize> = (0..problem.active.len())
+        .filter(|&c| problem.active[c] && !problem.fixed[c])
+        .collect();
+    let (a, rhs) = normal_equations(problem);
+    let solver = MultigridSolver::with_stencils(a);
+    // Start from the affine map that fits the constraints best: exact on a plane, close elsewhere.
+    let start = |k: usize| {
+        let fit = affine_fit(problem, k);
+        let mut x = vec![0.0; problem.active.len()];
+        for &c in &free {
+            let (i, j) = ((c % problem.width) as f64, (c / problem.width) as f64);
+            x[c] = fit[0] + fit[1] * i + fit[2] * j;
+        }
+        x
     };
     let [b0, b1] = &rhs;
-    let mut x0 = vec![mean(0); nodes.len()];
-    let mut x1 = vec![mean(1); nodes.len()];
+    let (mut x0, mut x1) = (start(0), start(1));
     let (it0, it1) = rayon::join(
         || solver.solve(b0, &mut x0, options.tolerance, options.max_iterations),
         || solver.solve(b1, &mut x1, options.tolerance, options.max_iterations),
     );
-    if std::env::var_os("ISODECAL_DEBUG_SOLVE").is_some() {
-        eprintln!(
-            "assemble {:?} hierarchy {:?} ({} levels) solve {:?} ({it0}, {it1} iterations), {} unknowns, grid {}x{}",
-            t1 - t0,
-            t2 - t1,
-            solver.depth(),
-            t2.elapsed(),
-            nodes.len(),
-            problem.width,
-            problem.height
-        );
-    }
-    let mut out = [
-        vec![0.0; problem.active.len()],
-        vec![0.0; problem.active.len()],
-    ];
     for c in 0..problem.active.len() {
         if problem.fixed[c] {
-            out[0][c] = problem.values[0][c];
-            out[1][c] = problem.values[1][c];
+            x0[c] = problem.values[0][c];
+            x1[c] = problem.values[1][c];
         }
     }
-    for (k, &c) in nodes.iter().enumerate() {
-        out[0][c] = x0[k];
-        out[1][c] = x1[k];
-    }
     (
-        out,
+        [x0, x1],
         SolveStats {
             levels: solver.depth(),
             fine_iterations: it0.max(it1),
@@ -203,16 +287,23 @@ mod tests {
     #[test]
     fn operator_annihilates_affine_functions() {
         let p = square(20);
-        let (a, _, nodes) = normal_equations(&p);
-        let x: Vec<f64> = nodes
-            .iter()
-            .map(|&c| 0.3 * (c % p.width) as f64 - 0.7 * (c / p.width) as f64 + 2.0)
-            .collect();
-        let mut out = vec![0.0; x.len()];
-        a.apply(&x, &mut out);
-        assert!(out.iter().all(|v| v.abs() < 1e-9));
-        // And the operator is the 13-point biharmonic stencil inside: 20 on the diagonal.
-        assert!(a.diag.iter().any(|&d| d == 20.0));
+        let stencils = pattern_stencils();
+        let valid = valid_terms(&p);
+        let w = p.width;
+        let f = |c: usize| 0.3 * (c % w) as f64 - 0.7 * (c / w) as f64 + 2.0;
+        let mut full_rows = 0;
+        for c in (0..p.active.len()).filter(|&c| p.active[c]) {
+            let st = &stencils[pattern_of(&valid, c, w) as usize];
+            let at =
+                |dx: i32, dy: i32| (c as isize + dy as isize * w as isize + dx as isize) as usize;
+            let sum: f64 = st.iter().map(|&([dx, dy], v)| v * f(at(dx, dy))).sum();
+            assert!(sum.abs() < 1e-9, "row {c}: {sum}");
+            // Inside, the row is the 13-point biharmonic stencil: 20 on the diagonal.
+            if st.len() == 13 && st.iter().any(|&(o, v)| o == [0, 0] && v == 20.0) {
+                full_rows += 1;
+            }
+        }
+        assert!(full_rows > 200, "{full_rows} full rows");
     }
 
     #[test]

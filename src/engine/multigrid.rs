@@ -156,9 +156,163 @@ impl GridMatrix {
     }
 }
 
+/// What the V-cycle needs of a level's operator. Vectors are indexed by `slot(k)` for unknown
+/// `k`; entries at other indices stay zero.
+trait LevelOperator: Sync {
+    /// Length of the level's vectors.
+    fn vector_len(&self) -> usize;
+    /// Number of unknowns.
+    fn unknowns(&self) -> usize;
+    /// Vector index of unknown `k`.
+    fn slot(&self, k: usize) -> usize;
+    /// `out = A x` at the unknowns.
+    fn apply(&self, x: &[f64], out: &mut [f64]);
+    /// One Gauss–Seidel sweep.
+    fn gauss_seidel(&self, x: &mut [f64], b: &[f64], forward: bool);
+    /// The stored entries of row `r` as (column, value), unknown indices.
+    fn row_entries(&self, r: usize, out: &mut Vec<(u32, f64)>);
+    /// Grid position of unknown `k`.
+    fn position(&self, k: usize) -> [i32; 2];
+}
+
+impl LevelOperator for GridMatrix {
+    fn vector_len(&self) -> usize {
+        self.len()
+    }
+    fn unknowns(&self) -> usize {
+        self.len()
+    }
+    fn slot(&self, k: usize) -> usize {
+        k
+    }
+    fn apply(&self, x: &[f64], out: &mut [f64]) {
+        GridMatrix::apply(self, x, out);
+    }
+    fn gauss_seidel(&self, x: &mut [f64], b: &[f64], forward: bool) {
+        GridMatrix::gauss_seidel(self, x, b, forward);
+    }
+    fn row_entries(&self, r: usize, out: &mut Vec<(u32, f64)>) {
+        out.clear();
+        let range = self.row_ptr[r] as usize..self.row_ptr[r + 1] as usize;
+        out.extend(
+            self.cols[range.clone()]
+                .iter()
+                .copied()
+                .zip(self.vals[range].iter().copied()),
+        );
+    }
+    fn position(&self, k: usize) -> [i32; 2] {
+        self.pos[k]
+    }
+}
+
+/// A matrix-free operator on a full grid: each unknown's row is one of a few stencils, chosen
+/// by a pattern number, so only the vectors travel through memory. Vectors are grid-sized.
+pub struct StencilOperator {
+    width: usize,
+    /// Grid index of each unknown, in increasing order.
+    nodes: Vec<u32>,
+    /// Stencil pattern of each unknown.
+    pattern: Vec<u16>,
+    /// Per pattern: (grid offset, coefficient), the diagonal first.
+    table: Vec<Vec<(isize, f64)>>,
+    /// Grid index to unknown, or `u32::MAX`.
+    unknown: Vec<u32>,
+}
+
+impl StencilOperator {
+    /// An operator from per-unknown patterns and per-pattern stencils given as
+    /// ((dx, dy), coefficient) lists; every neighbour outside the unknowns must meet zeros.
+    pub fn new(
+        width: usize,
+        len: usize,
+        nodes: Vec<u32>,
+        pattern: Vec<u16>,
+        stencils: &[Vec<([i32; 2], f64)>],
+    ) -> Self {
+        let table = stencils
+            .iter()
+            .map(|st| {
+                let mut t: Vec<(isize, f64)> = st
+                    .iter()
+                    .map(|&([dx, dy], v)| (dy as isize * width as isize + dx as isize, v))
+                    .collect();
+                t.sort_by_key(|&(o, _)| (o != 0, o));
+                t
+            })
+            .collect();
+        let mut unknown = vec![u32::MAX; len];
+        for (k, &g) in nodes.iter().enumerate() {
+            unknown[g as usize] = k as u32;
+        }
+        Self {
+            width,
+            nodes,
+            pattern,
+            table,
+            unknown,
+        }
+    }
+
+    #[inline]
+    fn row(&self, k: usize, x: &[f64]) -> (f64, f64) {
+        let g = self.nodes[k] as isize;
+        let t = &self.table[self.pattern[k] as usize];
+        let mut sum = 0.0;
+        for &(o, v) in t {
+            sum += v * x[(g + o) as usize];
+        }
+        (sum, t.first().map_or(0.0, |e| e.1))
+    }
+}
+
+impl LevelOperator for StencilOperator {
+    fn vector_len(&self) -> usize {
+        self.unknown.len()
+    }
+    fn unknowns(&self) -> usize {
+        self.nodes.len()
+    }
+    fn slot(&self, k: usize) -> usize {
+        self.nodes[k] as usize
+    }
+    fn apply(&self, x: &[f64], out: &mut [f64]) {
+        for k in 0..self.nodes.len() {
+            out[self.nodes[k] as usize] = self.row(k, x).0;
+        }
+    }
+    fn gauss_seidel(&self, x: &mut [f64], b: &[f64], forward: bool) {
+        let n = self.nodes.len();
+        for i in 0..n {
+            let k = if forward { i } else { n - 1 - i };
+            let (sum, d) = self.row(k, x);
+            if d > 0.0 {
+                let g = self.nodes[k] as usize;
+                x[g] += (b[g] - sum) / d;
+            }
+        }
+    }
+    fn row_entries(&self, k: usize, out: &mut Vec<(u32, f64)>) {
+        out.clear();
+        let g = self.nodes[k] as isize;
+        for &(o, v) in &self.table[self.pattern[k] as usize] {
+            let c = self.unknown[(g + o) as usize];
+            if c != u32::MAX {
+                out.push((c, v));
+            }
+        }
+    }
+    fn position(&self, k: usize) -> [i32; 2] {
+        let g = self.nodes[k] as usize;
+        [(g % self.width) as i32, (g / self.width) as i32]
+    }
+}
+
 /// One grid of the hierarchy and its link to the next coarser one.
 struct Level {
-    a: GridMatrix,
+    a: Box<dyn LevelOperator>,
+    /// Vector index of each unknown.
+    slots: Vec<u32>,
     /// Per unknown, its four coarse parents and their bilinear weights.
     parents: Vec<[(u32, f64); 4]>,
 }
@@ -220,6 +374,8 @@ impl Dense {
 
 /// Coarsest grids with at most this many unknowns are solved directly.
 const DIRECT_LIMIT: usize = 400;
+/// The largest coarsest grid factored densely.
+const DENSE_LIMIT: usize = 2000;
 /// Gauss–Seidel sweeps before and after each coarse correction.
 const SWEEPS: usize = 1;
 
@@ -227,7 +383,7 @@ const SWEEPS: usize = 1;
 pub struct MultigridSolver {
     levels: Vec<Level>,
     coarsest: GridMatrix,
-    dense: Dense,
+    dense: Option<Dense>,
 }
 
 /// Scratch vectors of one solve.
@@ -238,14 +394,14 @@ struct Work {
 }
 
 /// The next coarser operator PᵀAP and the prolongation weights.
-fn coarsen(a: &GridMatrix) -> (GridMatrix, Vec<[(u32, f64); 4]>) {
+fn coarsen(a: &dyn LevelOperator) -> (GridMatrix, Vec<[(u32, f64); 4]>) {
     // Fine node i sits at coarse coordinate (i − 0.5) / 2: parents floor of that and the next.
     let corner = |p: [i32; 2]| [(p[0] - 1).div_euclid(2), (p[1] - 1).div_euclid(2)];
     let mut coarse_pos: Vec<[i32; 2]> = Vec::new();
     {
         let mut seen = std::collections::HashSet::new();
-        for p in &a.pos {
-            let c = corner(*p);
+        for k in 0..a.unknowns() {
+            let c = corner(a.position(k));
             for d in [[0, 0], [1, 0], [0, 1], [1, 1]] {
                 let q = [c[0] + d[0], c[1] + d[1]];
                 if seen.insert(q) {
@@ -256,11 +412,10 @@ fn coarsen(a: &GridMatrix) -> (GridMatrix, Vec<[(u32, f64); 4]>) {
     }
     coarse_pos.sort_by_key(|p| (p[1], p[0]));
     let mut rows = StencilRows::new(coarse_pos);
-    let parents: Vec<[(u32, f64); 4]> = a
-        .pos
-        .iter()
+    let parents: Vec<[(u32, f64); 4]> = (0..a.unknowns())
+        .map(|k| a.position(k))
         .map(|p| {
-            let c = corner(*p);
+            let c = corner(p);
             // Odd fine coordinates sit a quarter cell past their corner parent, even ones three quarters.
             let tx = if p[0].rem_euclid(2) == 1 { 0.25 } else { 0.75 };
             let ty = if p[1].rem_euclid(2) == 1 { 0.25 } else { 0.75 };
@@ -278,13 +433,23 @@ fn coarsen(a: &GridMatrix) -> (GridMatrix, Vec<[(u32, f64); 4]>) {
             out
         })
         .collect();
-    for r in 0..a.len() {
-        for k in a.row_ptr[r] as usize..a.row_ptr[r + 1] as usize {
-            let (c, v) = (a.cols[k] as usize, a.vals[k]);
-            for &(pi, wi) in &parents[r] {
-                for &(pj, wj) in &parents[c] {
-                    rows.add(pi, pj, wi * v * wj);
+    // Row by row: (A P) first, merged over the at most 16 coarse columns it reaches, then Pᵀ.
+    let mut row = Vec::new();
+    let mut ap: Vec<(u32, f64)> = Vec::with_capacity(36);
+    for r in 0..a.unknowns() {
+        a.row_entries(r, &mut row);
+        ap.clear();
+        for &(c, v) in &row {
+            for &(pj, wj) in &parents[c as usize] {
+                match ap.iter_mut().find(|e| e.0 == pj) {
+                    Some(e) => e.1 += v * wj,
+                    None => ap.push((pj, v * wj)),
                 }
+            }
+        }
+        for &(pi, wi) in &parents[r] {
+            for &(pj, v) in &ap {
+                rows.add(pi, pj, wi * v);
             }
         }
     }
@@ -292,22 +457,39 @@ fn coarsen(a: &GridMatrix) -> (GridMatrix, Vec<[(u32, f64); 4]>) {
 }
 
 impl MultigridSolver {
-    /// Builds the hierarchy of an SPD operator.
+    /// Builds the hierarchy of an SPD matrix.
     pub fn new(a: GridMatrix) -> Self {
-        let mut levels = Vec::new();
-        let mut current = a;
+        Self::build(Box::new(a))
+    }
+
+    /// Builds the hierarchy of a matrix-free SPD operator (its vectors are grid-sized).
+    pub fn with_stencils(a: StencilOperator) -> Self {
+        Self::build(Box::new(a))
+    }
+
+    fn build(fine: Box<dyn LevelOperator>) -> Self {
+        // The fine operator always stays level 0, so vectors keep its layout.
+        let (first, parents) = coarsen(fine.as_ref());
+        let slots = (0..fine.unknowns()).map(|k| fine.slot(k) as u32).collect();
+        let mut levels = vec![Level {
+            a: fine,
+            slots,
+            parents,
+        }];
+        let mut current = first;
         while current.len() > DIRECT_LIMIT && levels.len() < 16 {
             let (coarse, parents) = coarsen(&current);
             if coarse.len() * 10 > current.len() * 9 {
                 break;
             }
+            let slots = (0..current.len() as u32).collect();
             levels.push(Level {
-                a: current,
+                a: Box::new(std::mem::replace(&mut current, coarse)),
+                slots,
                 parents,
             });
-            current = coarse;
         }
-        let dense = Dense::new(&current);
+        let dense = (current.len() <= DENSE_LIMIT).then(|| Dense::new(&current));
         Self {
             levels,
             coarsest: current,
@@ -320,15 +502,20 @@ impl MultigridSolver {
         self.levels.len() + 1
     }
 
-    fn fine(&self) -> &GridMatrix {
-        self.levels.first().map_or(&self.coarsest, |l| &l.a)
+    fn fine(&self) -> &dyn LevelOperator {
+        self.levels[0].a.as_ref()
+    }
+
+    /// Length of the vectors `solve` takes: grid-sized for a matrix-free fine operator.
+    pub fn vector_len(&self) -> usize {
+        self.fine().vector_len()
     }
 
     fn work(&self) -> Vec<Work> {
         let sizes = self
             .levels
             .iter()
-            .map(|l| l.a.len())
+            .map(|l| l.a.vector_len())
             .chain(std::iter::once(self.coarsest.len()));
         sizes
             .map(|n| Work {
@@ -339,12 +526,26 @@ impl MultigridSolver {
             .collect()
     }
 
+    fn coarsest_solve(&self, b: &[f64], x: &mut [f64]) {
+        match &self.dense {
+            Some(d) => d.solve(b, x),
+            None => {
+                // A coarsest grid too large to factor (coarsening stalled): symmetric sweeps.
+                x.iter_mut().for_each(|v| *v = 0.0);
+                for _ in 0..20 {
+                    self.coarsest.gauss_seidel(x, b, true);
+                    self.coarsest.gauss_seidel(x, b, false);
+                }
+            }
+        }
+    }
+
     /// One V-cycle from level `l`: `work[l].x ≈ A⁻¹ work[l].b`.
     fn v_cycle(&self, l: usize, work: &mut [Work]) {
         let (here, below) = work.split_at_mut(l + 1);
         let w = &mut here[l];
         let Some(level) = self.levels.get(l) else {
-            self.dense.solve(&w.b, &mut w.x);
+            self.coarsest_solve(&w.b, &mut w.x);
             return;
         };
         w.x.iter_mut().for_each(|v| *v = 0.0);
@@ -354,8 +555,9 @@ impl MultigridSolver {
         level.a.apply(&w.x, &mut w.r);
         let next = &mut below[0];
         next.b.iter_mut().for_each(|v| *v = 0.0);
-        for (i, ps) in level.parents.iter().enumerate() {
-            let r = w.b[i] - w.r[i];
+        for (ps, &si) in level.parents.iter().zip(&level.slots) {
+            let si = si as usize;
+            let r = w.b[si] - w.r[si];
             for &(p, wt) in ps {
                 next.b[p as usize] += wt * r;
             }
@@ -363,8 +565,8 @@ impl MultigridSolver {
         self.v_cycle(l + 1, work);
         let (here, below) = work.split_at_mut(l + 1);
         let (w, next) = (&mut here[l], &below[0]);
-        for (i, ps) in level.parents.iter().enumerate() {
-            w.x[i] += ps
+        for (ps, &si) in level.parents.iter().zip(&level.slots) {
+            w.x[si as usize] += ps
                 .iter()
                 .map(|&(p, wt)| wt * next.x[p as usize])
                 .sum::<f64>();
@@ -380,12 +582,13 @@ impl MultigridSolver {
         z.copy_from_slice(&work[0].x);
     }
 
-    /// Solves `A x = b` from the initial `x` until the preconditioned residual falls by
-    /// `tolerance`; returns the iterations used.
+    /// Solves `A x = b` from the initial `x` until the preconditioned residual is `tolerance`
+    /// times that of the zero vector; returns the iterations used. Vectors have [`Self::vector_len`] entries and
+    /// must be zero away from the unknowns.
     pub fn solve(&self, b: &[f64], x: &mut [f64], tolerance: f64, max_iterations: usize) -> usize {
         let a = self.fine();
-        let n = a.len();
-        if n == 0 {
+        let n = a.vector_len();
+        if a.unknowns() == 0 {
             return 0;
         }
         let mut work = self.work();
@@ -395,10 +598,18 @@ impl MultigridSolver {
             *ri = bi - *ri;
         }
         let mut z = vec![0.0; n];
+        // The scale: the preconditioned residual of the zero vector, so a good start saves work.
+        self.precondition(b, &mut z, &mut work);
+        let r0 = b
+            .iter()
+            .zip(&z)
+            .map(|(a, b)| a * b)
+            .sum::<f64>()
+            .abs()
+            .sqrt();
         self.precondition(&r, &mut z, &mut work);
         let mut p = z.clone();
         let mut rz: f64 = r.iter().zip(&z).map(|(a, b)| a * b).sum();
-        let r0 = rz.abs().sqrt();
         let mut ap = vec![0.0; n];
         let mut it = 0;
         while it < max_iterations && rz.abs().sqrt() > tolerance * r0 && rz.abs() > 1e-300 {
