@@ -16,42 +16,39 @@ fn plane_is_reproduced_exactly_with_a_2x2_network() {
     let o = DVec3::new(0.2, -0.1, 0.3);
     let a = DVec3::new(2.0, 0.3, -0.4);
     let b = DVec3::new(0.5, 1.8, 0.6);
-    let scene = common::grid_scene(6, 5, 256, |u, v| o + a * u + b * v);
-    let prepared = PreparedScene::new(scene);
-    let center = o + a * 0.5 + b * 0.5;
-    let normal = a.cross(b).normalize();
-    let view = (-normal + DVec3::new(0.25, -0.1, 0.05)).normalize();
-    let frame = common::frame(
-        (center - view * 2.0).to_array(),
-        view.to_array(),
-        b.normalize().to_array(),
-        [1.1, 0.9],
-    );
-    let bake = bake_decal(
-        &prepared,
-        &frame,
-        &Network::uniform(2, 2).expect("network"),
-        Method::Warp,
-        256,
-    )
-    .expect("bake");
-    let m = &bake.materials[0];
-    println!(
-        "plane 2x2: {} texels, error max {:.3e} rms {:.3e}",
-        m.texels_covered, m.error.max, m.error.rms
-    );
-    assert!(
-        m.texels_covered > 5000,
-        "covers {} texels",
-        m.texels_covered
-    );
-    assert!(
-        m.error.max <= 1e-4,
-        "max isometry error {:.3e}",
-        m.error.max
-    );
-    // The naive placement is exact too on an affine layout: both must agree it is a plane.
-    assert!(m.naive_error.max < 1e-9);
+    // 256² is solved texel by texel; 2048² on every third texel, interpolated.
+    for texels in [256, 2048] {
+        let scene = common::grid_scene(6, 5, texels, |u, v| o + a * u + b * v);
+        let prepared = PreparedScene::new(scene);
+        let center = o + a * 0.5 + b * 0.5;
+        let normal = a.cross(b).normalize();
+        let view = (-normal + DVec3::new(0.25, -0.1, 0.05)).normalize();
+        let frame = common::frame(
+            (center - view * 2.0).to_array(),
+            view.to_array(),
+            b.normalize().to_array(),
+            [1.1, 0.9],
+        );
+        let network = Network::uniform(2, 2).expect("network");
+        let bake = bake_decal(&prepared, &frame, &network, Method::Warp, texels).expect("bake");
+        let m = &bake.materials[0];
+        println!(
+            "plane 2x2 at {texels}²: {} texels, error max {:.3e} rms {:.3e}",
+            m.texels_covered, m.error.max, m.error.rms
+        );
+        assert!(
+            m.texels_covered as f64 > 0.08 * f64::from(texels * texels),
+            "covers {} texels",
+            m.texels_covered
+        );
+        assert!(
+            m.error.max <= 1e-4,
+            "max isometry error {:.3e}",
+            m.error.max
+        );
+        // The naive placement is exact too on an affine layout: both must agree it is a plane.
+        assert!(m.naive_error.max < 1e-9);
+    }
 }
 
 const RADIUS: f64 = 1.0;

@@ -28,6 +28,9 @@ pub struct BenchArgs {
     /// Only the 1024² cases (quicker).
     #[arg(long)]
     pub quick: bool,
+    /// Only cases whose name contains this text.
+    #[arg(long, default_value = "")]
+    pub only: String,
 }
 
 fn fail(message: String) -> Failure {
@@ -84,6 +87,9 @@ struct Case<'a> {
 }
 
 fn run_case(case: &Case, decal: &DecalImage, repeat: usize) -> Result<Value, Failure> {
+    if !case.name.contains(ONLY.get().map_or("", String::as_str)) {
+        return Ok(Value::Null);
+    }
     let network = Network::parse(case.network).map_err(|e| fail(e.to_string()))?;
     let mut stages: [Vec<f64>; 6] = Default::default();
     let mut texels = 0;
@@ -161,6 +167,12 @@ fn run_case(case: &Case, decal: &DecalImage, repeat: usize) -> Result<Value, Fai
     }))
 }
 
+fn print_case(r: Value) {
+    if !r.is_null() {
+        println!("{r}");
+    }
+}
+
 fn peak_memory_mib() -> Option<f64> {
     let status = std::fs::read_to_string("/proc/self/status").ok()?;
     let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
@@ -168,15 +180,17 @@ fn peak_memory_mib() -> Option<f64> {
     Some(kib / 1024.0)
 }
 
+static ONLY: std::sync::OnceLock<String> = std::sync::OnceLock::new();
+
 /// Runs the benchmark.
 pub fn run(args: &BenchArgs) -> Result<(), Failure> {
+    ONLY.set(args.only.clone()).ok();
     let decal =
         DecalImage::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/decal-grid.png"))
             .map_err(|e| fail(e.to_string()))?;
     let glass_frame =
         Frame::new(&default_project().decals[0].frame_spec()).map_err(|e| fail(e.to_string()))?;
     let sizes: &[u32] = if args.quick { &[1024] } else { &[1024, 4096] };
-    let mut results = Vec::new();
     for &size in sizes {
         let glass = PreparedScene::new(glass_scene(
             crate::assets_gen::WINEGLASS_AROUND,
@@ -195,9 +209,7 @@ pub fn run(args: &BenchArgs) -> Result<(), Failure> {
                 network,
                 method,
             };
-            let r = run_case(&case, &decal, args.repeat)?;
-            println!("{r}");
-            results.push(r);
+            print_case(run_case(&case, &decal, args.repeat)?);
         }
         let shared = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/models");
         for (file, fraction) in [("duck.glb", 0.3), ("can.glb", 0.25)] {
@@ -223,13 +235,15 @@ pub fn run(args: &BenchArgs) -> Result<(), Failure> {
                     network,
                     method: Method::Warp,
                 };
-                let r = run_case(&case, &decal, args.repeat)?;
-                println!("{r}");
-                results.push(r);
+                print_case(run_case(&case, &decal, args.repeat)?);
             }
         }
     }
     // About a million triangles: 708 × 708 quads.
+    if !"wineglass 1M triangles 1024".contains(args.only.as_str()) {
+        println!("{}", json!({ "peak_memory_mib": peak_memory_mib() }));
+        return Ok(());
+    }
     let t = Instant::now();
     let big = PreparedScene::new(glass_scene(708, 708, 1024));
     let prepare_ms = t.elapsed().as_secs_f64() * 1e3;
@@ -242,7 +256,7 @@ pub fn run(args: &BenchArgs) -> Result<(), Failure> {
     };
     let mut r = run_case(&case, &decal, args.repeat)?;
     r["prepare_ms"] = json!(prepare_ms);
-    println!("{r}");
+    print_case(r);
     println!("{}", json!({ "peak_memory_mib": peak_memory_mib() }));
     Ok(())
 }

@@ -25,6 +25,11 @@ pub struct WarpMap {
     pub stats: SolveStats,
 }
 
+/// The most solve-grid nodes across the footprint: larger textures are solved on every k-th
+/// texel and interpolated bilinearly (exact for affine maps), which keeps 4096² textures as fast
+/// as 1024² ones at an interpolation error far below the warp's own.
+const MAX_SOLVE_NODES: u32 = 640;
+
 /// Texels of the footprint that curves of its material pass through (sample indices).
 pub fn constrained_samples(fp: &Footprint, curves: &[GuidingCurve]) -> Vec<bool> {
     let mut fixed = vec![false; fp.samples.len()];
@@ -66,7 +71,8 @@ pub fn grid_warp(fp: &Footprint, curves: &[GuidingCurve], options: SolveOptions)
             stats: SolveStats::default(),
         };
     }
-    // The sub-grid: the samples' bounding box with a two-node inactive border.
+    // The solve grid: every k-th texel of the samples' bounding box (k = 1 up to
+    // MAX_SOLVE_NODES texels across), with a two-node inactive border.
     let (mut i0, mut j0, mut i1, mut j1) = (u32::MAX, u32::MAX, 0, 0);
     for s in &fp.samples {
         let (i, j) = fp.texel_xy(s.texel);
@@ -75,12 +81,14 @@ pub fn grid_warp(fp: &Footprint, curves: &[GuidingCurve], options: SolveOptions)
         i1 = i1.max(i);
         j1 = j1.max(j);
     }
-    let gw = (i1 - i0 + 5) as usize;
-    let gh = (j1 - j0 + 5) as usize;
-    let node = |texel: u32| {
-        let (i, j) = fp.texel_xy(texel);
-        (j - j0 + 2) as usize * gw + (i - i0 + 2) as usize
-    };
+    let k = (i1 - i0 + 1)
+        .max(j1 - j0 + 1)
+        .div_ceil(MAX_SOLVE_NODES)
+        .max(1);
+    let half = k / 2;
+    let gw = ((i1 - i0 + 1).div_ceil(k) + 4) as usize;
+    let gh = ((j1 - j0 + 1).div_ceil(k) + 4) as usize;
+    let block = |i: u32, j: u32| ((j - j0) / k + 2) as usize * gw + ((i - i0) / k + 2) as usize;
     let n = gw * gh;
     let mut p = GridProblem {
         width: gw,
@@ -90,14 +98,23 @@ pub fn grid_warp(fp: &Footprint, curves: &[GuidingCurve], options: SolveOptions)
         fixed: vec![false; n],
         values: [vec![0.0; n], vec![0.0; n]],
     };
-    for (k, s) in fp.samples.iter().enumerate() {
-        let c = node(s.texel);
-        p.active[c] = true;
-        p.chart[c] = s.patch;
-        if fixed[k] {
-            p.fixed[c] = true;
+    // A node is the texel at its block's centre; it is held when a curve crosses its block
+    // (in its patch), at the exact frame coordinates of its own surface point.
+    for s in &fp.samples {
+        let (i, j) = fp.texel_xy(s.texel);
+        if (i - i0) % k == half && (j - j0) % k == half {
+            let c = block(i, j);
+            p.active[c] = true;
+            p.chart[c] = s.patch;
             p.values[0][c] = s.exact.x;
             p.values[1][c] = s.exact.y;
+        }
+    }
+    for (idx, s) in fp.samples.iter().enumerate() {
+        let (i, j) = fp.texel_xy(s.texel);
+        let c = block(i, j);
+        if fixed[idx] && p.active[c] && p.chart[c] == s.patch {
+            p.fixed[c] = true;
         }
     }
     let reached = reached_by_constraints(&p, &pinned_patches(&p));
@@ -105,10 +122,30 @@ pub fn grid_warp(fp: &Footprint, curves: &[GuidingCurve], options: SolveOptions)
         p.active[c] &= reached[c];
     }
     let (x, stats) = solve(&p, options);
-    for (k, s) in fp.samples.iter().enumerate() {
-        let c = node(s.texel);
-        if p.active[c] {
-            rs[k] = Some(DVec2::new(x[0][c], x[1][c]));
+    // Back to the texels: bilinear between the nodes of the texel's own patch.
+    let kf = f64::from(k);
+    for (idx, s) in fp.samples.iter().enumerate() {
+        let (i, j) = fp.texel_xy(s.texel);
+        let gx = (f64::from(i - i0) - f64::from(half)) / kf + 2.0;
+        let gy = (f64::from(j - j0) - f64::from(half)) / kf + 2.0;
+        let (x0, y0) = (gx.floor(), gy.floor());
+        let (tx, ty) = (gx - x0, gy - y0);
+        let mut sum = DVec2::ZERO;
+        let mut wsum = 0.0;
+        for (dx, dy, w) in [
+            (0, 0, (1.0 - tx) * (1.0 - ty)),
+            (1, 0, tx * (1.0 - ty)),
+            (0, 1, (1.0 - tx) * ty),
+            (1, 1, tx * ty),
+        ] {
+            let c = (y0 as usize + dy) * gw + x0 as usize + dx;
+            if w > 1e-12 && p.active[c] && p.chart[c] == s.patch {
+                sum += DVec2::new(x[0][c], x[1][c]) * w;
+                wsum += w;
+            }
+        }
+        if wsum > 1e-9 {
+            rs[idx] = Some(sum / wsum);
         }
     }
     WarpMap {
