@@ -13,3 +13,5 @@ pub mod cli;
 pub mod engine;
 pub mod export;
 pub mod project;
+#[cfg(feature = "gui")]
+pub mod render;

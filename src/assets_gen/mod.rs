@@ -34,6 +34,7 @@ pub fn default_project() -> Project {
             method: Method::Warp,
             opacity: 1.0,
         }],
+        camera: None,
     }
 }
 

@@ -40,7 +40,7 @@ pub struct ExportArgs {
     #[arg(long)]
     pub network: Option<String>,
     /// warp or exact.
-    #[arg(long, value_parser = ["warp", "exact"])]
+    #[arg(long, value_parser = ["warp", "exact", "naive"])]
     pub method: Option<String>,
     /// Size of textures created for materials without one.
     #[arg(long)]
@@ -106,13 +106,14 @@ fn flags_project(args: &ExportArgs, project_path: &Path) -> Result<Project, Fail
             up: numbers("up", args.up.as_ref())?,
             size: numbers("size", args.size.as_ref())?,
             network: args.network.clone().unwrap_or_else(|| "8x8".into()),
-            method: if args.method.as_deref() == Some("exact") {
-                Method::Exact
-            } else {
-                Method::Warp
+            method: match args.method.as_deref() {
+                Some("exact") => Method::Exact,
+                Some("naive") => Method::Naive,
+                _ => Method::Warp,
             },
             opacity: 1.0,
         }],
+        camera: None,
     })
 }
 

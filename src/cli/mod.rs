@@ -3,6 +3,8 @@
 
 mod bench;
 mod export_cmd;
+#[cfg(feature = "gui")]
+mod render_cmd;
 
 use std::process::ExitCode;
 
@@ -26,6 +28,9 @@ pub enum Command {
     Export(Box<ExportArgs>),
     /// Time every stage on the built-in models and print JSON.
     Bench(bench::BenchArgs),
+    /// Render a project through the editor's renderer, offscreen.
+    #[cfg(feature = "gui")]
+    Render(render_cmd::RenderArgs),
     /// Regenerate the built-in assets (assets/, projects/wineglass.ron) from their sources.
     GenerateAssets {
         /// The repository root to write into.
@@ -84,6 +89,8 @@ fn run(cli: Cli) -> Result<(), Failure> {
         None => export_cmd::export_default(),
         Some(Command::Export(args)) => export_cmd::run(&args),
         Some(Command::Bench(args)) => bench::run(&args),
+        #[cfg(feature = "gui")]
+        Some(Command::Render(args)) => render_cmd::run(&args),
         Some(Command::GenerateAssets { root }) => {
             let written = crate::assets_gen::generate(&root)
                 .map_err(|message| Failure { status: 1, message })?;

@@ -39,20 +39,38 @@ impl ErrorStats {
     }
 }
 
-/// The best affine map from texel UV to frame coordinates over the given texels (least
-/// squares): the naive mapping, where the decal is simply placed in parameter space.
-pub fn naive_affine_error(uv: &[DVec2], exact: &[DVec2]) -> ErrorStats {
-    if uv.len() < 3 {
-        return ErrorStats::default();
+/// An affine map from texel coordinates to frame coordinates.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AffineMap {
+    uv_mean: DVec2,
+    rs_mean: DVec2,
+    grad_r: DVec2,
+    grad_s: DVec2,
+}
+
+impl AffineMap {
+    /// The frame coordinates at a texel position.
+    pub fn eval(&self, uv: DVec2) -> DVec2 {
+        let q = uv - self.uv_mean;
+        self.rs_mean + DVec2::new(self.grad_r.dot(q), self.grad_s.dot(q))
     }
-    // Normal equations of [u v 1] · [a b]ᵀ = [r s], centred for conditioning.
+}
+
+/// The best affine map from texel positions to frame coordinates over the given texels (least
+/// squares): the naive mapping, where the decal is simply placed in parameter space. `None` for
+/// fewer than three texels or collinear ones.
+pub fn naive_affine_fit(uv: &[DVec2], exact: &[DVec2]) -> Option<AffineMap> {
+    if uv.len() < 3 {
+        return None;
+    }
+    // Normal equations, centred for conditioning.
     let n = uv.len() as f64;
-    let mu = uv.iter().copied().sum::<DVec2>() / n;
-    let me = exact.iter().copied().sum::<DVec2>() / n;
+    let uv_mean = uv.iter().copied().sum::<DVec2>() / n;
+    let rs_mean = exact.iter().copied().sum::<DVec2>() / n;
     let (mut suu, mut suv, mut svv) = (0.0, 0.0, 0.0);
     let (mut sur, mut svr, mut sus, mut svs) = (0.0, 0.0, 0.0, 0.0);
     for (p, e) in uv.iter().zip(exact) {
-        let (d, f) = (*p - mu, *e - me);
+        let (d, f) = (*p - uv_mean, *e - rs_mean);
         suu += d.x * d.x;
         suv += d.x * d.y;
         svv += d.y * d.y;
@@ -63,20 +81,28 @@ pub fn naive_affine_error(uv: &[DVec2], exact: &[DVec2]) -> ErrorStats {
     }
     let det = suu * svv - suv * suv;
     if det.abs() < 1e-300 {
-        return ErrorStats::default();
+        return None;
     }
     let solve = |a: f64, b: f64| DVec2::new((a * svv - b * suv) / det, (b * suu - a * suv) / det);
-    let gr = solve(sur, svr);
-    let gs = solve(sus, svs);
-    let d = uv
-        .iter()
-        .zip(exact)
-        .map(|(p, e)| {
-            let q = *p - mu;
-            (me + DVec2::new(gr.dot(q), gs.dot(q)) - *e).length()
-        })
-        .collect();
-    ErrorStats::of(d)
+    Some(AffineMap {
+        uv_mean,
+        rs_mean,
+        grad_r: solve(sur, svr),
+        grad_s: solve(sus, svs),
+    })
+}
+
+/// The error of the naive mapping over the given texels.
+pub fn naive_affine_error(uv: &[DVec2], exact: &[DVec2]) -> ErrorStats {
+    let Some(fit) = naive_affine_fit(uv, exact) else {
+        return ErrorStats::default();
+    };
+    ErrorStats::of(
+        uv.iter()
+            .zip(exact)
+            .map(|(p, e)| (fit.eval(*p) - *e).length())
+            .collect(),
+    )
 }
 
 #[cfg(test)]

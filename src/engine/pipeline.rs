@@ -14,7 +14,7 @@ use super::error::{Error, Result};
 use super::footprint::{Footprint, Visibility, footprint};
 use super::frame::{Frame, inside_frame};
 use super::guiding_curves::{GuidingCurve, SectionInput, guiding_curves};
-use super::isometry::{ErrorStats, naive_affine_error};
+use super::isometry::{ErrorStats, naive_affine_error, naive_affine_fit};
 use super::network::Network;
 use super::scene::Scene;
 use super::warp::grid_warp;
@@ -28,6 +28,9 @@ pub enum Method {
     Warp,
     /// Per texel, its 3D point projected into the frame (the reference).
     Exact,
+    /// No pre-warp: the decal placed in parameter space by the best affine map (a UV-space
+    /// decal, the baseline the paper improves on).
+    Naive,
 }
 
 impl Method {
@@ -36,6 +39,7 @@ impl Method {
         match self {
             Method::Warp => "warp",
             Method::Exact => "exact",
+            Method::Naive => "naive",
         }
     }
 }
@@ -195,6 +199,25 @@ pub fn bake_decal(
     })
 }
 
+/// The naive map: the affine fit of the exact coordinates over the texels inside the frame.
+fn naive_map(fp: &Footprint) -> Vec<Option<DVec2>> {
+    let texel_pos = |texel: u32| {
+        let (i, j) = fp.texel_xy(texel);
+        DVec2::new(f64::from(i) + 0.5, f64::from(j) + 0.5)
+    };
+    let inside: Vec<_> = fp.samples.iter().filter(|s| s.inside()).collect();
+    let uv: Vec<DVec2> = inside.iter().map(|s| texel_pos(s.texel)).collect();
+    let exact: Vec<DVec2> = inside.iter().map(|s| s.exact).collect();
+    match naive_affine_fit(&uv, &exact) {
+        Some(fit) => fp
+            .samples
+            .iter()
+            .map(|s| Some(fit.eval(texel_pos(s.texel))))
+            .collect(),
+        None => vec![None; fp.samples.len()],
+    }
+}
+
 fn material_bake(fp: Footprint, curves: &[GuidingCurve], method: Method) -> MaterialBake {
     let mut warnings = Vec::new();
     let (map, constrained) = match method {
@@ -206,6 +229,7 @@ fn material_bake(fp: Footprint, curves: &[GuidingCurve], method: Method) -> Mate
             let warp = grid_warp(&fp, curves, SolveOptions::default());
             (warp.rs, warp.constrained)
         }
+        Method::Naive => (naive_map(&fp), 0),
     };
     let covered: Vec<bool> = map.iter().map(|m| m.is_some_and(inside_frame)).collect();
     let mut distances = Vec::new();

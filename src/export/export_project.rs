@@ -31,6 +31,10 @@ pub struct Export {
     pub report: Report,
     /// Each decal's bake (curves and maps), for callers that show them.
     pub bakes: Vec<DecalBake>,
+    /// The scene the decals were baked on.
+    pub prepared: PreparedScene,
+    /// The composited texture of every material a decal reached.
+    pub textures: BTreeMap<u32, Texture>,
 }
 
 fn ms(t: Instant) -> f64 {
@@ -206,6 +210,8 @@ pub fn export_project(
     })?;
     files.push(("report.json".into(), json));
     Ok(Export {
+        prepared,
+        textures,
         files,
         report,
         bakes,

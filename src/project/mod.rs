@@ -1,6 +1,9 @@
 //! The `.ron` project: a model, its decals and their parameters, paths relative to the project
 //! file. Versioned; [`load`] and [`save`] are the only readers and writers.
 
+mod camera;
 mod project_file;
+
+pub use camera::OrbitCamera;
 
 pub use project_file::{DecalSpec, PROJECT_VERSION, Project, load, parse, save};

@@ -57,6 +57,9 @@ pub struct Project {
     pub resolution: u32,
     /// The decals, composited in order (later over earlier).
     pub decals: Vec<DecalSpec>,
+    /// The camera of the 3D view when the project was saved.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub camera: Option<super::OrbitCamera>,
 }
 
 /// One decal's parameters.
@@ -192,6 +195,7 @@ mod tests {
                 method: Method::Exact,
                 opacity: 0.75,
             }],
+            camera: None,
         }
     }
 

@@ -1,0 +1,131 @@
+//! `isodecal render`: the project through the editor's own renderer, offscreen.
+
+use std::path::PathBuf;
+
+use clap::Args;
+
+use crate::engine::frame::Frame;
+use crate::engine::scene::Texture;
+use crate::export::{ExportOptions, export_project};
+use crate::project::{self, OrbitCamera};
+use crate::render::camera::along_decal;
+use crate::render::offscreen::Headless;
+
+use super::Failure;
+
+/// Arguments of `render`.
+#[derive(Debug, Args)]
+pub struct RenderArgs {
+    /// The project.
+    pub project: PathBuf,
+    /// The PNG to write.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Image size WxH.
+    #[arg(long, default_value = "1024x1024")]
+    pub size: String,
+    /// Look along this decal's V with its up, spanning exactly its frame (orthographic).
+    #[arg(long)]
+    pub along_decal: Option<String>,
+    /// Texture colours without lighting.
+    #[arg(long)]
+    pub unlit: bool,
+}
+
+fn bad(message: String) -> Failure {
+    Failure { status: 2, message }
+}
+
+fn parse_size(text: &str) -> Result<[u32; 2], Failure> {
+    let wrong = || {
+        bad(format!(
+            "--size '{text}': expected WxH, for example 1024x1024"
+        ))
+    };
+    let (w, h) = text.split_once(['x', 'X']).ok_or_else(wrong)?;
+    let (w, h): (u32, u32) = (
+        w.parse().map_err(|_| wrong())?,
+        h.parse().map_err(|_| wrong())?,
+    );
+    if !(1..=8192).contains(&w) || !(1..=8192).contains(&h) {
+        return Err(bad(format!(
+            "--size '{text}': each side must be between 1 and 8192"
+        )));
+    }
+    Ok([w, h])
+}
+
+/// Runs `render`.
+pub fn run(args: &RenderArgs) -> Result<(), Failure> {
+    let size = parse_size(&args.size)?;
+    let project = project::load(&args.project)?;
+    let frame = match &args.along_decal {
+        Some(name) => {
+            let d = project
+                .decals
+                .iter()
+                .find(|d| &d.name == name)
+                .ok_or_else(|| {
+                    bad(format!(
+                        "--along-decal '{name}': the project has no decal of that name"
+                    ))
+                })?;
+            Some(Frame::new(&d.frame_spec())?)
+        }
+        None => None,
+    };
+    let export = export_project(&project, &args.project, &ExportOptions::default())?;
+    let scene = &export.prepared.scene;
+    let textures: Vec<Texture> = (0..scene.materials.len() as u32)
+        .map(|m| {
+            export.textures.get(&m).cloned().unwrap_or_else(|| {
+                let mat = &scene.materials[m as usize];
+                mat.texture
+                    .clone()
+                    .unwrap_or_else(|| Texture::filled(4, 4, mat.base_color_factor))
+            })
+        })
+        .collect();
+    let gpu = Headless::new().map_err(|message| Failure { status: 1, message })?;
+    let aspect = f64::from(size[0]) / f64::from(size[1]);
+    let (lo, hi) = scene.bounds();
+    let camera = project
+        .camera
+        .unwrap_or_else(|| OrbitCamera::framing(lo, hi));
+    let diagonal = export.prepared.diagonal;
+    let light = match &frame {
+        Some(f) => f.view.as_vec3(),
+        None => camera.forward().as_vec3(),
+    };
+    let image = gpu
+        .render(
+            scene,
+            &textures,
+            &[],
+            size,
+            |origin| match &frame {
+                Some(f) => along_decal(f, diagonal, origin),
+                None => camera.clip_from_world(aspect, origin),
+            },
+            light,
+            args.unlit,
+        )
+        .map_err(|message| Failure { status: 1, message })?;
+    let mut png = std::io::Cursor::new(Vec::new());
+    image
+        .write_to(&mut png, image::ImageFormat::Png)
+        .map_err(|e| Failure {
+            status: 1,
+            message: format!("cannot encode {}: {e}", args.out.display()),
+        })?;
+    crate::export::atomic_write(&args.out, png.get_ref())?;
+    println!(
+        "rendered {} ({}x{}, {}) on {}",
+        args.out.display(),
+        size[0],
+        size[1],
+        if args.unlit { "unlit" } else { "lit" },
+        gpu.adapter
+    );
+    Ok(())
+}

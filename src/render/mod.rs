@@ -1,0 +1,7 @@
+//! The renderer (wgpu): the model with its pre-warped textures, overlays, cameras; used
+//! offscreen by `isodecal render` and inside the editor's viewport.
+
+pub mod camera;
+pub mod offscreen;
+pub mod overlays;
+pub mod scene_renderer;

@@ -1,0 +1,141 @@
+//! Rendering without a window (`isodecal render`): a headless device, the scene renderer, and
+//! the offscreen target read back into an image.
+
+use std::sync::mpsc::channel;
+use std::time::Duration;
+
+use eframe::wgpu;
+use glam::{Mat4, Vec3};
+use image::RgbaImage;
+
+use super::scene_renderer::{LineVertex, SceneRenderer};
+use crate::engine::scene::{Scene, Texture};
+
+/// A headless GPU device (on machines without a GPU, a software Vulkan driver such as lavapipe).
+pub struct Headless {
+    device: wgpu::Device,
+    queue: wgpu::Queue,
+    /// The adapter's name, for reports.
+    pub adapter: String,
+}
+
+impl Headless {
+    /// Opens the first adapter that can render offscreen.
+    ///
+    /// # Errors
+    /// A message when no adapter or device is available.
+    pub fn new() -> Result<Self, String> {
+        let instance = wgpu::Instance::new(wgpu::InstanceDescriptor {
+            backends: wgpu::Backends::PRIMARY,
+            ..wgpu::InstanceDescriptor::new_without_display_handle()
+        });
+        let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
+            compatible_surface: None,
+            ..Default::default()
+        }))
+        .map_err(|e| format!("no graphics adapter for offscreen rendering ({e}); install a Vulkan driver such as mesa-vulkan-drivers"))?;
+        let info = adapter.get_info();
+        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some("isodecal offscreen"),
+            required_limits: wgpu::Limits::downlevel_defaults().using_resolution(adapter.limits()),
+            ..Default::default()
+        }))
+        .map_err(|e| format!("cannot open the graphics device {}: {e}", info.name))?;
+        Ok(Self {
+            device,
+            queue,
+            adapter: format!("{} ({:?})", info.name, info.backend),
+        })
+    }
+
+    /// Renders a scene with its textures into a `width × height` image.
+    pub fn render(
+        &self,
+        scene: &Scene,
+        textures: &[Texture],
+        lines: &[LineVertex],
+        size: [u32; 2],
+        clip_from_world: impl FnOnce(glam::DVec3) -> Mat4,
+        light_dir: Vec3,
+        unlit: bool,
+    ) -> Result<RgbaImage, String> {
+        let mut renderer = SceneRenderer::new(&self.device);
+        renderer.set_scene(&self.device, &self.queue, scene, textures);
+        renderer.set_lines(&self.device, lines);
+        let clip = clip_from_world(renderer.origin);
+        let mut encoder = self
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("render"),
+            });
+        renderer.render(
+            &self.device,
+            &self.queue,
+            &mut encoder,
+            size,
+            clip,
+            light_dir,
+            unlit,
+        );
+        self.queue.submit(std::iter::once(encoder.finish()));
+        let texture = renderer.color_texture().ok_or("nothing was rendered")?;
+        read_back(&self.device, &self.queue, texture)
+    }
+}
+
+/// Copies an RGBA8 texture into an image.
+fn read_back(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    texture: &wgpu::Texture,
+) -> Result<RgbaImage, String> {
+    let (w, h) = (texture.width(), texture.height());
+    let align = wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+    let row = (4 * w).div_ceil(align) * align;
+    let buffer = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("read back"),
+        size: u64::from(row) * u64::from(h),
+        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+        label: Some("read back"),
+    });
+    encoder.copy_texture_to_buffer(
+        texture.as_image_copy(),
+        wgpu::TexelCopyBufferInfo {
+            buffer: &buffer,
+            layout: wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(row),
+                rows_per_image: None,
+            },
+        },
+        wgpu::Extent3d {
+            width: w,
+            height: h,
+            depth_or_array_layers: 1,
+        },
+    );
+    let index = queue.submit(std::iter::once(encoder.finish()));
+    let slice = buffer.slice(..);
+    let (tx, rx) = channel();
+    slice.map_async(wgpu::MapMode::Read, move |r| {
+        tx.send(r).ok();
+    });
+    device
+        .poll(wgpu::PollType::Wait {
+            submission_index: Some(index),
+            timeout: Some(Duration::from_secs(60)),
+        })
+        .map_err(|e| format!("the graphics device did not finish: {e}"))?;
+    rx.recv()
+        .map_err(|e| e.to_string())?
+        .map_err(|e| e.to_string())?;
+    let data = slice.get_mapped_range().map_err(|e| format!("{e:?}"))?;
+    let pixels: Vec<u8> = data
+        .chunks_exact(row as usize)
+        .flat_map(|r| r[..(4 * w) as usize].iter().copied())
+        .collect();
+    RgbaImage::from_raw(w, h, pixels).ok_or_else(|| "read back size mismatch".into())
+}
