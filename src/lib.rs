@@ -8,6 +8,8 @@
 //!               ─▶ export (PNG, EXR map, report.json)
 //! ```
 
+#[cfg(feature = "gui")]
+pub mod app;
 pub mod assets_gen;
 pub mod cli;
 pub mod engine;

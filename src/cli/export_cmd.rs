@@ -160,6 +160,7 @@ pub fn run(args: &ExportArgs) -> Result<(), Failure> {
         } else {
             None
         },
+        bake_only: false,
     };
     let export = run_export(&project, &project_path, &args.out, &options)?;
     if let (None, Some(save)) = (&args.project, &args.save_project) {
@@ -204,7 +205,9 @@ pub fn default_project_path() -> PathBuf {
     ))
 }
 
-/// `isodecal` with no arguments: the default project exported into `out/`.
+/// `isodecal` with no arguments when built without the editor: the default project exported
+/// into `out/`.
+#[cfg(not(feature = "gui"))]
 pub fn export_default() -> Result<(), Failure> {
     let path = default_project_path();
     let project = project::load(&path)?;

@@ -16,7 +16,7 @@ pub use export_cmd::ExportArgs;
 #[derive(Debug, Parser)]
 #[command(name = "isodecal", version, about)]
 pub struct Cli {
-    /// What to do; with none, the built-in default project is exported into `out/`.
+    /// What to do; with none, the editor opens on the built-in default project.
     #[command(subcommand)]
     pub command: Option<Command>,
 }
@@ -24,6 +24,12 @@ pub struct Cli {
 /// The subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
+    /// Open the editor on a project (the built-in default when none is given).
+    #[cfg(feature = "gui")]
+    Edit {
+        /// The project file.
+        project: Option<std::path::PathBuf>,
+    },
     /// Export every decal of a project, or one decal given by flags.
     Export(Box<ExportArgs>),
     /// Time every stage on the built-in models and print JSON.
@@ -57,6 +63,15 @@ impl From<crate::engine::Error> for Failure {
     }
 }
 
+#[cfg(feature = "gui")]
+fn edit(project: Option<std::path::PathBuf>) -> Result<(), Failure> {
+    let path = project.unwrap_or_else(export_cmd::default_project_path);
+    crate::app::run(path).map_err(|e| Failure {
+        status: 1,
+        message: format!("{e} (without a display, `isodecal export projects/wineglass.ron --out out` exports the default project)"),
+    })
+}
+
 /// Runs the command line; prints errors as one line on stderr.
 pub fn main_with_args(args: Vec<String>) -> ExitCode {
     let cli = match Cli::try_parse_from(&args) {
@@ -86,7 +101,12 @@ pub fn main_with_args(args: Vec<String>) -> ExitCode {
 
 fn run(cli: Cli) -> Result<(), Failure> {
     match cli.command {
+        #[cfg(feature = "gui")]
+        None => edit(None),
+        #[cfg(not(feature = "gui"))]
         None => export_cmd::export_default(),
+        #[cfg(feature = "gui")]
+        Some(Command::Edit { project }) => edit(project),
         Some(Command::Export(args)) => export_cmd::run(&args),
         Some(Command::Bench(args)) => bench::run(&args),
         #[cfg(feature = "gui")]

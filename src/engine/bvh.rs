@@ -62,7 +62,7 @@ impl Bvh {
                 let range = node.start as usize..(node.start + node.count) as usize;
                 if self.tris[range]
                     .iter()
-                    .any(|tri| hit(tri, origin, dir, t_min, t_max))
+                    .any(|tri| hit(tri, origin, dir, t_min, t_max).is_some())
                 {
                     return true;
                 }
@@ -74,6 +74,36 @@ impl Bvh {
             }
         }
         false
+    }
+
+    /// The nearest triangle the ray `origin + t·dir`, `t > 0`, meets: `(t, triangle index)`.
+    pub fn first_hit(&self, origin: DVec3, dir: DVec3) -> Option<(f64, u32)> {
+        if self.nodes.is_empty() {
+            return None;
+        }
+        let inv = DVec3::ONE / dir;
+        let mut best: Option<(f64, u32)> = None;
+        let mut stack = vec![0u32];
+        while let Some(index) = stack.pop() {
+            let node = self.nodes[index as usize];
+            let t_max = best.map_or(f64::INFINITY, |b| b.0);
+            if !slab(node.lo, node.hi, origin, inv, 0.0, t_max) {
+                continue;
+            }
+            if node.count > 0 {
+                for k in node.start..node.start + node.count {
+                    if let Some(t) = hit(&self.tris[k as usize], origin, dir, 0.0, t_max) {
+                        if best.is_none_or(|b| t < b.0) {
+                            best = Some((t, self.order[k as usize]));
+                        }
+                    }
+                }
+            } else {
+                stack.push(index + 1);
+                stack.push(node.start);
+            }
+        }
+        best
     }
 }
 
@@ -141,25 +171,25 @@ fn slab(lo: DVec3, hi: DVec3, o: DVec3, inv: DVec3, t_min: f64, t_max: f64) -> b
 
 /// Möller–Trumbore, both sides of the triangle.
 #[inline]
-fn hit(tri: &[DVec3; 3], o: DVec3, d: DVec3, t_min: f64, t_max: f64) -> bool {
+fn hit(tri: &[DVec3; 3], o: DVec3, d: DVec3, t_min: f64, t_max: f64) -> Option<f64> {
     let e1 = tri[1] - tri[0];
     let e2 = tri[2] - tri[0];
     let p = d.cross(e2);
     let det = e1.dot(p);
     if det.abs() < 1e-300 {
-        return false;
+        return None;
     }
     let inv = 1.0 / det;
     let s = o - tri[0];
     let u = s.dot(p) * inv;
     if !(0.0..=1.0).contains(&u) {
-        return false;
+        return None;
     }
     let q = s.cross(e1);
     let v = d.dot(q) * inv;
     if v < 0.0 || u + v > 1.0 {
-        return false;
+        return None;
     }
     let t = e2.dot(q) * inv;
-    t > t_min && t < t_max
+    (t > t_min && t < t_max).then_some(t)
 }

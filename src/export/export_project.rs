@@ -21,6 +21,8 @@ use super::report::{DecalReport, ExportTimings, MaterialReport, Report};
 pub struct ExportOptions {
     /// Overrides the project's resolution for materials without a texture.
     pub resolution: Option<u32>,
+    /// Bake only: no PNG or EXR encoding (the editor's live preview).
+    pub bake_only: bool,
 }
 
 /// An export in memory: the files and the report, before anything is written.
@@ -150,7 +152,7 @@ pub fn export_project(
     }
     let t = Instant::now();
     let mut files = Vec::new();
-    for (&m, texture) in &textures {
+    for (&m, texture) in textures.iter().filter(|_| !options.bake_only) {
         files.push((
             format!("{}.png", names[m as usize]),
             encode::png(texture, &names[m as usize])?,
@@ -167,7 +169,9 @@ pub fn export_project(
                 format!("{mat}.map.exr")
             };
             let (w, h) = (m.footprint.width, m.footprint.height);
-            files.push((map_name.clone(), encode::exr(w, h, map_rgba(m), &map_name)?));
+            if !options.bake_only {
+                files.push((map_name.clone(), encode::exr(w, h, map_rgba(m), &map_name)?));
+            }
             let decal_px = f64::from(image.width());
             materials.push(MaterialReport {
                 material: mat.clone(),

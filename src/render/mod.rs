@@ -2,6 +2,7 @@
 //! offscreen by `isodecal render` and inside the editor's viewport.
 
 pub mod camera;
+pub mod egui_callback;
 pub mod offscreen;
 pub mod overlays;
 pub mod scene_renderer;

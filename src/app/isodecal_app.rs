@@ -1,0 +1,809 @@
+//! The editor: a 3D viewport in the middle, the decal's properties on the left, parameter
+//! space and the pre-warped texture on the right. Every edit is undoable; baking runs on a
+//! background thread with the same code as `isodecal export`.
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use eframe::egui::{self, Key, Modifiers, Rect};
+use eframe::egui_wgpu;
+use glam::DVec3;
+
+use super::history::History;
+use super::uv_view::UvImages;
+use super::worker::Worker;
+use crate::engine::frame::Frame;
+use crate::engine::pipeline::Method;
+use crate::engine::scene::Texture;
+use crate::export::{Export, ExportOptions, run_export};
+use crate::project::{self, OrbitCamera, Project};
+use crate::render::egui_callback::{
+    SceneUpload, TextureUpdate, ViewportCallback, ViewportResources,
+};
+use crate::render::overlays::{curve_lines, frame_lines};
+use crate::render::scene_renderer::LineVertex;
+
+/// Which file a path field asks for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum PathKind {
+    OpenProject,
+    SaveProjectAs,
+    Model,
+    DecalImage,
+    ExportFolder,
+}
+
+impl PathKind {
+    fn title(self) -> &'static str {
+        match self {
+            PathKind::OpenProject => "Open project",
+            PathKind::SaveProjectAs => "Save project as",
+            PathKind::Model => "Open model",
+            PathKind::DecalImage => "Choose decal image",
+            PathKind::ExportFolder => "Export into folder",
+        }
+    }
+}
+
+/// The editor's state.
+pub struct IsodecalApp {
+    /// The document.
+    pub project: Project,
+    /// Where it lives (paths in it are relative to this file).
+    pub project_path: PathBuf,
+    history: History,
+    worker: Worker,
+    generation: u64,
+    requested: Option<Project>,
+    /// The newest bake shown.
+    pub baked: Option<Arc<Export>>,
+    baked_generation: u64,
+    /// The last error, shown until dismissed.
+    pub error: Option<String>,
+    /// One line of status.
+    pub status: String,
+    camera: OrbitCamera,
+    scene_upload: Option<Arc<SceneUpload>>,
+    scene_model: Option<String>,
+    texture_update: Option<Arc<TextureUpdate>>,
+    lines: Arc<Vec<LineVertex>>,
+    show_curves: bool,
+    show_tube: bool,
+    uv: Option<UvImages>,
+    uv_rects: [Rect; 2],
+    path_field: Option<(PathKind, String)>,
+    gpu: bool,
+    last_bake_ms: f64,
+}
+
+fn load_or_default(path: &Path) -> (Project, Option<String>) {
+    match project::load(path) {
+        Ok(p) => (p, None),
+        Err(e) => (crate::assets_gen::default_project(), Some(e.to_string())),
+    }
+}
+
+impl IsodecalApp {
+    /// The editor on a project file.
+    pub fn new(cc: &eframe::CreationContext<'_>, project_path: PathBuf) -> Self {
+        let gpu = match &cc.wgpu_render_state {
+            Some(state) => {
+                ViewportResources::install(state);
+                true
+            }
+            None => false,
+        };
+        let (project, error) = load_or_default(&project_path);
+        let ctx = cc.egui_ctx.clone();
+        let mut app = Self {
+            history: History::new(&project, error.is_none()),
+            project,
+            project_path,
+            worker: Worker::new(move || ctx.request_repaint()),
+            generation: 0,
+            requested: None,
+            baked: None,
+            baked_generation: 0,
+            error,
+            status: String::new(),
+            camera: OrbitCamera::framing(DVec3::splat(-1.0), DVec3::splat(1.0)),
+            scene_upload: None,
+            scene_model: None,
+            texture_update: None,
+            lines: Arc::new(Vec::new()),
+            show_curves: true,
+            show_tube: true,
+            uv: None,
+            uv_rects: [Rect::ZERO; 2],
+            path_field: None,
+            gpu,
+            last_bake_ms: 0.0,
+        };
+        if let Some(c) = app.project.camera {
+            app.camera = c;
+        }
+        app.request_bake();
+        app
+    }
+
+    /// Whether a bake is under way.
+    pub fn busy(&self) -> bool {
+        self.baked_generation < self.generation
+    }
+
+    fn request_bake(&mut self) {
+        self.generation += 1;
+        self.requested = Some(self.project.clone());
+        self.worker
+            .request(self.generation, &self.project, self.project_path.clone());
+    }
+
+    /// Whether the document has unsaved changes.
+    pub fn unsaved(&self) -> bool {
+        self.history.unsaved(&self.project)
+    }
+
+    /// Sets the selected decal's network (what the network fields do).
+    pub fn set_network(&mut self, n_r: usize, n_s: usize) {
+        if let Some(d) = self.project.decals.first_mut() {
+            d.network = format!("{n_r}x{n_s}");
+        }
+    }
+
+    /// Undo one step.
+    pub fn undo(&mut self) {
+        if let Some(p) = self.history.undo(&self.project) {
+            self.project = p;
+        }
+    }
+
+    /// Redo one step.
+    pub fn redo(&mut self) {
+        if let Some(p) = self.history.redo() {
+            self.project = p;
+        }
+    }
+
+    /// Saves the project to `path` atomically; on failure the previous file is untouched.
+    pub fn save_to(&mut self, path: &Path) -> Result<(), String> {
+        let mut project = self.project.clone();
+        project.camera = Some(self.camera);
+        // Paths stay valid relative to the new location.
+        if path != self.project_path {
+            rebase_paths(&mut project, &self.project_path, path);
+        }
+        project::save(&project, path).map_err(|e| e.to_string())?;
+        self.project = project;
+        self.project_path = path.to_owned();
+        self.history.commit(&self.project);
+        self.history.mark_saved(&self.project);
+        self.status = format!("saved {}", path.display());
+        Ok(())
+    }
+
+    /// Opens a project; on failure the current one stays.
+    pub fn open(&mut self, path: &Path) -> Result<(), String> {
+        let p = project::load(path).map_err(|e| e.to_string())?;
+        self.project = p;
+        self.project_path = path.to_owned();
+        self.history = History::new(&self.project, true);
+        if let Some(c) = self.project.camera {
+            self.camera = c;
+        }
+        self.scene_model = None;
+        self.request_bake();
+        Ok(())
+    }
+
+    /// Exports into `dir` with the same code and output as `isodecal export`.
+    pub fn export_to(&mut self, dir: &Path) -> Result<(), String> {
+        let options = ExportOptions {
+            resolution: None,
+            bake_only: false,
+        };
+        let export = run_export(&self.project, &self.project_path, dir, &options)
+            .map_err(|e| e.to_string())?;
+        self.status = format!(
+            "exported {} files into {}",
+            export.files.len(),
+            dir.display()
+        );
+        Ok(())
+    }
+
+    fn receive(&mut self, ctx: &egui::Context) {
+        let Some(result) = self.worker.poll() else {
+            return;
+        };
+        self.baked_generation = self.baked_generation.max(result.generation);
+        self.last_bake_ms = result.elapsed_ms;
+        match result.result {
+            Ok(export) => {
+                if result.generation == self.generation {
+                    self.error = None;
+                }
+                self.show(ctx, export);
+            }
+            Err(e) => self.error = Some(e),
+        }
+    }
+
+    fn show(&mut self, ctx: &egui::Context, export: Arc<Export>) {
+        let scene = &export.prepared.scene;
+        let textures: Vec<Arc<Texture>> = (0..scene.materials.len() as u32)
+            .map(|m| {
+                Arc::new(export.textures.get(&m).cloned().unwrap_or_else(|| {
+                    let mat = &scene.materials[m as usize];
+                    mat.texture.clone().unwrap_or_else(|| {
+                        let (w, h) = export.prepared.texture_size(m, self.project.resolution);
+                        Texture::filled(w, h, mat.base_color_factor)
+                    })
+                }))
+            })
+            .collect();
+        if self.scene_model.as_deref() != Some(&self.project.model) {
+            let (lo, hi) = scene.bounds();
+            if self.project.camera.is_none() {
+                self.camera = OrbitCamera::framing(lo, hi);
+            }
+            self.scene_upload = Some(Arc::new(SceneUpload {
+                generation: self.generation,
+                scene: Arc::new(scene.clone()),
+                textures: textures.clone(),
+            }));
+            self.scene_model = Some(self.project.model.clone());
+        }
+        self.texture_update = Some(Arc::new(TextureUpdate {
+            generation: self.generation,
+            textures: textures.into_iter().enumerate().collect(),
+        }));
+        self.uv = UvImages::new(ctx, &export, 0);
+        if let Some(uv) = &self.uv {
+            // Start each view on the whole texture.
+            let whole = Rect::from_min_size(
+                egui::Pos2::ZERO,
+                egui::vec2(uv.size[0] as f32, uv.size[1] as f32),
+            );
+            for r in &mut self.uv_rects {
+                if *r == Rect::ZERO {
+                    *r = whole;
+                }
+            }
+        }
+        self.baked = Some(export);
+        self.update_lines();
+        let report = &self.baked.as_ref().map(|b| b.report.clone());
+        if let Some(d) = report.as_ref().and_then(|r| r.decals.first()) {
+            if let Some(m) = d.materials.first() {
+                self.status = format!(
+                    "{} texels, error max {:.2} px, rms {:.2} px, baked in {:.0} ms",
+                    m.texels_covered, m.error_px.max, m.error_px.rms, self.last_bake_ms
+                );
+            }
+        }
+    }
+
+    fn origin(&self) -> DVec3 {
+        self.baked.as_ref().map_or(DVec3::ZERO, |b| {
+            let (lo, hi) = b.prepared.scene.bounds();
+            (lo + hi) * 0.5
+        })
+    }
+
+    fn update_lines(&mut self) {
+        let origin = self.origin();
+        let mut lines = Vec::new();
+        if let Some(frame) = self.frame() {
+            let depth = if self.show_tube {
+                self.baked.as_ref().map_or(0.0, |b| b.prepared.diagonal)
+            } else {
+                0.0
+            };
+            lines.extend(frame_lines(&frame, depth, origin));
+        }
+        if self.show_curves {
+            if let Some(bake) = self.baked.as_ref().and_then(|b| b.bakes.first()) {
+                lines.extend(curve_lines(&bake.curves, origin));
+            }
+        }
+        self.lines = Arc::new(lines);
+    }
+
+    fn frame(&self) -> Option<Frame> {
+        Frame::new(&self.project.decals.first()?.frame_spec()).ok()
+    }
+
+    /// Puts the frame where the ray meets the model, looking straight at the surface.
+    fn place(&mut self, origin: DVec3, dir: DVec3) {
+        let Some(b) = self.baked.clone() else { return };
+        let Some((t, tri)) = b.prepared.bvh.first_hit(origin, dir) else {
+            return;
+        };
+        let hit = origin + dir * t;
+        let [a, bb, c] = b.prepared.scene.corners(tri as usize);
+        let mut normal = (bb - a).cross(c - a).normalize_or_zero();
+        if normal.dot(dir) > 0.0 {
+            normal = -normal;
+        }
+        let Some(d) = self.project.decals.first_mut() else {
+            return;
+        };
+        let view = -normal;
+        let up = if view.y.abs() > 0.95 {
+            DVec3::Z
+        } else {
+            DVec3::Y
+        };
+        let standoff = 0.5 * d.size[0].max(d.size[1]);
+        d.center = (hit - view * standoff).to_array();
+        d.view = view.to_array();
+        d.up = up.to_array();
+    }
+
+    fn shortcuts(&mut self, ctx: &egui::Context) {
+        let (undo, redo, save) = ctx.input_mut(|i| {
+            let redo = i.consume_key(Modifiers::COMMAND | Modifiers::SHIFT, Key::Z)
+                || i.consume_key(Modifiers::COMMAND, Key::Y);
+            let undo = i.consume_key(Modifiers::COMMAND, Key::Z);
+            let save = i.consume_key(Modifiers::COMMAND, Key::S);
+            (undo, redo, save)
+        });
+        if redo {
+            self.redo();
+        } else if undo {
+            self.undo();
+        }
+        if save {
+            let path = self.project_path.clone();
+            if let Err(e) = self.save_to(&path) {
+                self.error = Some(e);
+            }
+        }
+        // Arrow keys nudge the frame when no text field has focus.
+        if !ctx.egui_wants_keyboard_input() {
+            let (dx, dy) = ctx.input(|i| {
+                let x = f64::from(i.key_pressed(Key::ArrowRight))
+                    - f64::from(i.key_pressed(Key::ArrowLeft));
+                let y = f64::from(i.key_pressed(Key::ArrowUp))
+                    - f64::from(i.key_pressed(Key::ArrowDown));
+                (x, y)
+            });
+            if dx != 0.0 || dy != 0.0 {
+                if let (Some(f), Some(d)) = (self.frame(), self.project.decals.first_mut()) {
+                    let c =
+                        f.center + f.right * (dx * 0.02 * f.width) + f.up * (dy * 0.02 * f.height);
+                    d.center = c.to_array();
+                }
+            }
+        }
+    }
+
+    fn menu_ui(&mut self, ui: &mut egui::Ui) {
+        egui::MenuBar::new().ui(ui, |ui| {
+            ui.menu_button("File", |ui| {
+                for kind in [PathKind::OpenProject, PathKind::Model, PathKind::DecalImage] {
+                    if ui.button(format!("{}…", kind.title())).clicked() {
+                        self.ask_path(kind);
+                    }
+                }
+                if ui.button("Save").clicked() {
+                    let path = self.project_path.clone();
+                    if let Err(e) = self.save_to(&path) {
+                        self.error = Some(e);
+                    }
+                }
+                for kind in [PathKind::SaveProjectAs, PathKind::ExportFolder] {
+                    if ui.button(format!("{}…", kind.title())).clicked() {
+                        self.ask_path(kind);
+                    }
+                }
+            });
+            ui.menu_button("Edit", |ui| {
+                if ui
+                    .add_enabled(
+                        self.history.can_undo(&self.project),
+                        egui::Button::new("Undo"),
+                    )
+                    .clicked()
+                {
+                    self.undo();
+                }
+                if ui
+                    .add_enabled(self.history.can_redo(), egui::Button::new("Redo"))
+                    .clicked()
+                {
+                    self.redo();
+                }
+            });
+            ui.menu_button("View", |ui| {
+                ui.checkbox(&mut self.show_curves, "Guiding curves");
+                ui.checkbox(&mut self.show_tube, "Swept tube");
+                ui.checkbox(&mut self.camera.orthographic, "Orthographic");
+                if ui.button("Look along V").clicked() {
+                    self.look_along_v();
+                }
+            });
+        });
+    }
+
+    /// An orthographic camera on the decal's viewing direction.
+    pub fn look_along_v(&mut self) {
+        if let Some(f) = self.frame() {
+            self.camera.orthographic = true;
+            self.camera.target = f.center.to_array();
+            let back = -f.view;
+            self.camera.yaw = back.x.atan2(back.z);
+            self.camera.pitch = back.y.clamp(-1.0, 1.0).asin();
+            self.camera.distance = 0.5 * f.height.max(f.width) / (self.camera.fov_y * 0.5).tan();
+        }
+    }
+
+    fn ask_path(&mut self, kind: PathKind) {
+        // Native dialogs through the desktop portal; where none answers (a bare X server), a path field.
+        let picked = match kind {
+            PathKind::ExportFolder => rfd::FileDialog::new().set_title(kind.title()).pick_folder(),
+            PathKind::SaveProjectAs => rfd::FileDialog::new()
+                .set_title(kind.title())
+                .add_filter("isodecal project", &["ron"])
+                .save_file(),
+            PathKind::OpenProject => rfd::FileDialog::new()
+                .set_title(kind.title())
+                .add_filter("isodecal project", &["ron"])
+                .pick_file(),
+            PathKind::Model => rfd::FileDialog::new()
+                .set_title(kind.title())
+                .add_filter("glTF", &["glb", "gltf"])
+                .pick_file(),
+            PathKind::DecalImage => rfd::FileDialog::new()
+                .set_title(kind.title())
+                .add_filter("image", &["png", "jpg", "jpeg"])
+                .pick_file(),
+        };
+        match picked {
+            Some(p) => self.use_path(kind, &p),
+            None => self.path_field = Some((kind, String::new())),
+        }
+    }
+
+    fn use_path(&mut self, kind: PathKind, path: &Path) {
+        let base = self
+            .project_path
+            .parent()
+            .map(Path::to_owned)
+            .unwrap_or_default();
+        let rel = |p: &Path| pathdiff(p, &base);
+        let result = match kind {
+            PathKind::OpenProject => self.open(path),
+            PathKind::SaveProjectAs => self.save_to(path),
+            PathKind::ExportFolder => self.export_to(path),
+            PathKind::Model => {
+                self.project.model = rel(path);
+                Ok(())
+            }
+            PathKind::DecalImage => {
+                if let Some(d) = self.project.decals.first_mut() {
+                    d.image = rel(path);
+                }
+                Ok(())
+            }
+        };
+        if let Err(e) = result {
+            self.error = Some(e);
+        }
+    }
+
+    fn path_field_ui(&mut self, ctx: &egui::Context) {
+        let Some((kind, mut text)) = self.path_field.take() else {
+            return;
+        };
+        let mut open = true;
+        let mut chosen = None;
+        egui::Window::new(kind.title())
+            .collapsible(false)
+            .open(&mut open)
+            .show(ctx, |ui| {
+                ui.label("No file dialog is available here: type a path");
+                let r = ui.add(egui::TextEdit::singleline(&mut text).desired_width(360.0));
+                if ui.button("OK").clicked()
+                    || (r.lost_focus() && ui.input(|i| i.key_pressed(Key::Enter)))
+                {
+                    chosen = Some(PathBuf::from(text.trim()));
+                }
+            });
+        match chosen {
+            Some(p) => self.use_path(kind, &p),
+            None if open => self.path_field = Some((kind, text)),
+            None => {}
+        }
+    }
+
+    fn properties_ui(&mut self, ui: &mut egui::Ui) {
+        ui.heading("Decal");
+        let Some(d) = self.project.decals.first_mut() else {
+            ui.label("The project has no decal");
+            return;
+        };
+        egui::Grid::new("decal properties")
+            .num_columns(2)
+            .spacing([8.0, 6.0])
+            .show(ui, |ui| {
+                ui.label("Name");
+                ui.text_edit_singleline(&mut d.name);
+                ui.end_row();
+                ui.label("Image");
+                ui.label(&d.image);
+                ui.end_row();
+                for (label, v, speed) in [
+                    ("Center", &mut d.center, 0.01),
+                    ("View", &mut d.view, 0.01),
+                    ("Up", &mut d.up, 0.01),
+                ] {
+                    ui.label(label);
+                    ui.horizontal(|ui| {
+                        for c in v.iter_mut() {
+                            ui.add(egui::DragValue::new(c).speed(speed).max_decimals(3));
+                        }
+                    });
+                    ui.end_row();
+                }
+                // The view as azimuth and elevation.
+                let v = DVec3::from_array(d.view).normalize_or(DVec3::NEG_Z);
+                let (mut az, mut el) = (
+                    v.x.atan2(-v.z).to_degrees(),
+                    v.y.clamp(-1.0, 1.0).asin().to_degrees(),
+                );
+                ui.label("Azimuth, elevation");
+                ui.horizontal(|ui| {
+                    let a = ui.add(
+                        egui::DragValue::new(&mut az)
+                            .speed(0.5)
+                            .suffix("°")
+                            .max_decimals(1),
+                    );
+                    let e = ui.add(
+                        egui::DragValue::new(&mut el)
+                            .range(-89.9..=89.9)
+                            .speed(0.5)
+                            .suffix("°")
+                            .max_decimals(1),
+                    );
+                    if a.changed() || e.changed() {
+                        let (az, el) = (az.to_radians(), el.to_radians());
+                        d.view = [az.sin() * el.cos(), el.sin(), -az.cos() * el.cos()];
+                    }
+                });
+                ui.end_row();
+                ui.label("Width, height");
+                ui.horizontal(|ui| {
+                    for c in d.size.iter_mut() {
+                        ui.add(
+                            egui::DragValue::new(c)
+                                .speed(0.01)
+                                .range(1e-6..=1e9)
+                                .max_decimals(3),
+                        );
+                    }
+                });
+                ui.end_row();
+                let (mut n_r, mut n_s) = d.network.split_once('x').map_or((8, 8), |(a, b)| {
+                    (a.parse().unwrap_or(8), b.parse().unwrap_or(8))
+                });
+                ui.label("Network");
+                ui.horizontal(|ui| {
+                    let a = ui
+                        .add(egui::DragValue::new(&mut n_r).range(2..=256))
+                        .on_hover_text("Network rows: vertical lines");
+                    ui.label("×");
+                    let b = ui
+                        .add(egui::DragValue::new(&mut n_s).range(2..=256))
+                        .on_hover_text("Network columns: horizontal lines");
+                    if a.changed() || b.changed() {
+                        d.network = format!("{n_r}x{n_s}");
+                    }
+                });
+                ui.end_row();
+                ui.label("Method");
+                egui::ComboBox::from_id_salt("method")
+                    .selected_text(d.method.name())
+                    .show_ui(ui, |ui| {
+                        for m in [Method::Warp, Method::Exact, Method::Naive] {
+                            ui.selectable_value(&mut d.method, m, m.name());
+                        }
+                    });
+                ui.end_row();
+                ui.label("Opacity");
+                ui.add(egui::Slider::new(&mut d.opacity, 0.0..=1.0));
+                ui.end_row();
+            });
+        ui.separator();
+        ui.label(
+            "Click the model to place the frame there; Shift-drag moves it, arrow keys nudge it.",
+        );
+        ui.label("Drag to orbit, right-drag to pan, scroll to zoom.");
+        if ui.button("Look along V").clicked() {
+            self.look_along_v();
+        }
+    }
+
+    fn viewport_ui(&mut self, ui: &mut egui::Ui) {
+        let (rect, response) =
+            ui.allocate_exact_size(ui.available_size(), egui::Sense::click_and_drag());
+        let aspect = f64::from(rect.width().max(1.0)) / f64::from(rect.height().max(1.0));
+        let shift = ui.input(|i| i.modifiers.shift);
+        let pointer = response.interact_pointer_pos().or(response.hover_pos());
+        let ray_at = |cam: &OrbitCamera, p: egui::Pos2| {
+            let x = f64::from((p.x - rect.min.x) / rect.width());
+            let y = f64::from((p.y - rect.min.y) / rect.height());
+            cam.ray(x, y, aspect)
+        };
+        if response.dragged_by(egui::PointerButton::Primary) && shift {
+            if let Some(p) = pointer {
+                let (o, d) = ray_at(&self.camera, p);
+                self.place(o, d);
+            }
+        } else if response.dragged_by(egui::PointerButton::Primary) {
+            let delta = response.drag_motion();
+            self.camera.yaw -= f64::from(delta.x) * 0.01;
+            self.camera.pitch = (self.camera.pitch + f64::from(delta.y) * 0.01).clamp(-1.55, 1.55);
+        } else if response.dragged_by(egui::PointerButton::Secondary)
+            || response.dragged_by(egui::PointerButton::Middle)
+        {
+            let delta = response.drag_motion();
+            let f = self.camera.forward();
+            let right = f.cross(DVec3::Y).normalize_or(DVec3::X);
+            let up = right.cross(f);
+            let scale = self.camera.distance * 0.0015;
+            let t = DVec3::from_array(self.camera.target) - right * (f64::from(delta.x) * scale)
+                + up * (f64::from(delta.y) * scale);
+            self.camera.target = t.to_array();
+        }
+        if response.clicked() {
+            if let Some(p) = pointer {
+                let (o, d) = ray_at(&self.camera, p);
+                self.place(o, d);
+            }
+        }
+        if response.hovered() {
+            let scroll = ui.input(|i| i.smooth_scroll_delta.y);
+            if scroll != 0.0 {
+                self.camera.distance *= (-f64::from(scroll) * 0.002).exp();
+            }
+        }
+        if !self.gpu {
+            ui.painter().text(
+                rect.center(),
+                egui::Align2::CENTER_CENTER,
+                "No wgpu renderer: the 3D view is off",
+                egui::FontId::default(),
+                ui.visuals().text_color(),
+            );
+            return;
+        }
+        let origin = self.origin();
+        let ppp = ui.ctx().pixels_per_point();
+        let size = [
+            (rect.width() * ppp).round().max(1.0) as u32,
+            (rect.height() * ppp).round().max(1.0) as u32,
+        ];
+        let callback = ViewportCallback {
+            scene: self.scene_upload.clone(),
+            textures: self.texture_update.clone(),
+            lines: self.lines.clone(),
+            clip_from_world: self.camera.clip_from_world(aspect, origin),
+            light_dir: self.camera.forward().as_vec3(),
+            size,
+        };
+        ui.painter()
+            .add(egui_wgpu::Callback::new_paint_callback(rect, callback));
+        if self.busy() {
+            ui.put(
+                Rect::from_min_size(rect.min + egui::vec2(8.0, 8.0), egui::vec2(24.0, 24.0)),
+                egui::Spinner::new(),
+            );
+        }
+    }
+
+    /// The window title: the project's name and an unsaved marker.
+    pub fn title(&self) -> String {
+        let name = self
+            .project_path
+            .file_name()
+            .map_or_else(|| "untitled".into(), |n| n.to_string_lossy().into_owned());
+        format!(
+            "isodecal — {name}{}",
+            if self.unsaved() { " •" } else { "" }
+        )
+    }
+}
+
+/// `target` relative to `base` where possible.
+fn pathdiff(target: &Path, base: &Path) -> String {
+    let t = std::path::absolute(target).unwrap_or_else(|_| target.to_owned());
+    let b = std::path::absolute(base).unwrap_or_else(|_| base.to_owned());
+    let tc: Vec<_> = t.components().collect();
+    let bc: Vec<_> = b.components().collect();
+    let common = tc.iter().zip(&bc).take_while(|(x, y)| x == y).count();
+    if common == 0 {
+        return t.to_string_lossy().into_owned();
+    }
+    let mut out = PathBuf::new();
+    for _ in common..bc.len() {
+        out.push("..");
+    }
+    for c in &tc[common..] {
+        out.push(c);
+    }
+    out.to_string_lossy().replace('\\', "/")
+}
+
+/// Rewrites a project's relative paths for a new project location.
+fn rebase_paths(project: &mut Project, from: &Path, to: &Path) {
+    let new_base = to.parent().map(Path::to_owned).unwrap_or_default();
+    let fix = |p: &str| pathdiff(&Project::resolve(from, p), &new_base);
+    project.model = fix(&project.model);
+    for d in &mut project.decals {
+        d.image = fix(&d.image);
+    }
+}
+
+impl eframe::App for IsodecalApp {
+    fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+        let ctx = ui.ctx().clone();
+        self.receive(&ctx);
+        self.shortcuts(&ctx);
+        egui::Panel::top("menu").show(ui, |ui| self.menu_ui(ui));
+        egui::Panel::bottom("status").show(ui, |ui| {
+            ui.horizontal(|ui| {
+                if self.busy() {
+                    ui.add(egui::Spinner::new());
+                    ui.label("baking…");
+                }
+                ui.label(&self.status);
+            });
+        });
+        egui::Panel::left("properties")
+            .resizable(true)
+            .default_size(330.0)
+            .size_range(260.0..=480.0)
+            .show(ui, |ui| self.properties_ui(ui));
+        egui::Panel::right("parameter space")
+            .resizable(true)
+            .default_size(520.0)
+            .size_range(240.0..=620.0)
+            .show(ui, |ui| match &self.uv {
+                Some(uv) => {
+                    ui.label(format!(
+                        "Material '{}' ({}×{})",
+                        uv.name, uv.size[0], uv.size[1]
+                    ));
+                    uv.ui(ui, &mut self.uv_rects, self.show_curves);
+                }
+                None => {
+                    ui.label("No texture under the decal yet");
+                }
+            });
+        egui::CentralPanel::default().show(ui, |ui| self.viewport_ui(ui));
+        if let Some(e) = self.error.clone() {
+            let mut open = true;
+            egui::Window::new("Problem")
+                .collapsible(false)
+                .open(&mut open)
+                .show(&ctx, |ui| {
+                    ui.label(e);
+                });
+            if !open {
+                self.error = None;
+            }
+        }
+        self.path_field_ui(&ctx);
+        // One undo step per finished interaction; a bake whenever the document changed.
+        if !ctx.input(|i| i.pointer.any_down()) {
+            self.history.commit(&self.project);
+        }
+        if self.requested.as_ref() != Some(&self.project) {
+            self.request_bake();
+            self.update_lines();
+        }
+        ctx.send_viewport_cmd(egui::ViewportCommand::Title(self.title()));
+    }
+}

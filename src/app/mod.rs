@@ -1,0 +1,28 @@
+//! The editor (egui/eframe with the wgpu renderer), over the core library.
+
+mod history;
+mod isodecal_app;
+mod uv_view;
+mod worker;
+
+pub use isodecal_app::IsodecalApp;
+
+/// Opens the editor window on a project.
+///
+/// # Errors
+/// When no window or renderer can be created.
+pub fn run(project: std::path::PathBuf) -> Result<(), String> {
+    let options = eframe::NativeOptions {
+        viewport: eframe::egui::ViewportBuilder::default()
+            .with_inner_size([1480.0, 860.0])
+            .with_title("isodecal"),
+        renderer: eframe::Renderer::Wgpu,
+        ..Default::default()
+    };
+    eframe::run_native(
+        "isodecal",
+        options,
+        Box::new(move |cc| Ok(Box::new(IsodecalApp::new(cc, project)))),
+    )
+    .map_err(|e| format!("cannot open the editor window: {e}"))
+}

@@ -1,0 +1,171 @@
+//! The parameter-space views, side by side (the paper's Figures 2 and 4): the material's
+//! texture under the decal with the guiding curves and the footprint's outline over it, and the
+//! pre-warped texture; both zoomable and pannable.
+
+use eframe::egui::{
+    self, Color32, ColorImage, Pos2, Rect, Stroke, TextureHandle, TextureOptions, Vec2,
+};
+
+use crate::engine::guiding_curves::Family;
+use crate::engine::pipeline::MaterialBake;
+use crate::engine::scene::Texture;
+use crate::export::Export;
+
+/// The images and curves of one material, ready to draw.
+pub struct UvImages {
+    /// Material name.
+    pub name: String,
+    /// Texture size.
+    pub size: [u32; 2],
+    base: TextureHandle,
+    warped: TextureHandle,
+    outline: TextureHandle,
+    /// Curves as UV polylines: (family, points in [0,1]²).
+    curves: Vec<(Family, Vec<Pos2>)>,
+}
+
+fn color_image(t: &Texture) -> ColorImage {
+    let pixels: Vec<u8> = t
+        .texels
+        .iter()
+        .flat_map(|c| c.map(|v| ((u32::from(v) + 128) / 257) as u8))
+        .collect();
+    ColorImage::from_rgba_unmultiplied([t.width as usize, t.height as usize], &pixels)
+}
+
+/// The outline of the covered texels, as an overlay.
+fn outline_image(m: &MaterialBake) -> ColorImage {
+    let fp = &m.footprint;
+    let (w, h) = (fp.width as usize, fp.height as usize);
+    let mut covered = vec![false; w * h];
+    for (k, s) in fp.samples.iter().enumerate() {
+        covered[s.texel as usize] = m.covered[k];
+    }
+    let mut img = ColorImage::new([w, h], vec![Color32::TRANSPARENT; w * h]);
+    for j in 0..h {
+        for i in 0..w {
+            let c = j * w + i;
+            if !covered[c] {
+                continue;
+            }
+            let edge = i == 0
+                || j == 0
+                || i + 1 == w
+                || j + 1 == h
+                || !covered[c - 1]
+                || !covered[c + 1]
+                || !covered[c - w]
+                || !covered[c + w];
+            img.pixels[c] = if edge {
+                Color32::from_rgb(255, 210, 40)
+            } else {
+                Color32::from_rgba_unmultiplied(255, 210, 40, 28)
+            };
+        }
+    }
+    img
+}
+
+impl UvImages {
+    /// The views of the material the selected decal covers most.
+    pub fn new(ctx: &egui::Context, export: &Export, decal: usize) -> Option<Self> {
+        let bake = export.bakes.get(decal)?;
+        let m = bake.materials.iter().max_by_key(|m| m.texels_covered)?;
+        let scene = &export.prepared.scene;
+        let material = scene.materials.get(m.material as usize)?;
+        let (w, h) = (m.footprint.width, m.footprint.height);
+        let base = material
+            .texture
+            .clone()
+            .unwrap_or_else(|| Texture::filled(w, h, material.base_color_factor));
+        let warped = export.textures.get(&m.material)?;
+        let opts = TextureOptions::LINEAR;
+        let curves = bake
+            .curves
+            .iter()
+            .filter(|c| c.material == m.material)
+            .map(|c| {
+                (
+                    c.family,
+                    c.points
+                        .iter()
+                        .map(|p| {
+                            Pos2::new(p.uv.x.rem_euclid(1.0) as f32, p.uv.y.rem_euclid(1.0) as f32)
+                        })
+                        .collect(),
+                )
+            })
+            .collect();
+        Some(Self {
+            name: material.name.clone(),
+            size: [w, h],
+            base: ctx.load_texture("uv-base", color_image(&base), opts),
+            warped: ctx.load_texture("uv-warped", color_image(warped), opts),
+            outline: ctx.load_texture("uv-outline", outline_image(m), TextureOptions::NEAREST),
+            curves,
+        })
+    }
+
+    /// Both views side by side.
+    pub fn ui(&self, ui: &mut egui::Ui, rects: &mut [Rect; 2], show_curves: bool) {
+        let side = ((ui.available_width() - 16.0) / 2.0).clamp(64.0, 1024.0);
+        let aspect = self.size[1] as f32 / self.size[0] as f32;
+        let view = Vec2::new(side, side * aspect);
+        ui.horizontal(|ui| {
+            for (k, rect) in rects.iter_mut().enumerate() {
+                ui.push_id(k, |ui| {
+                    ui.vertical(|ui| {
+                        ui.label(if k == 0 {
+                            "Parameter space"
+                        } else {
+                            "Pre-warped texture"
+                        });
+                        ui.allocate_ui(view, |ui| {
+                            egui::Frame::canvas(ui.style()).show(ui, |ui| {
+                                ui.set_min_size(view);
+                                egui::Scene::new()
+                                    .zoom_range(0.1..=64.0)
+                                    .show(ui, rect, |ui| {
+                                        let area = Rect::from_min_size(
+                                            Pos2::ZERO,
+                                            Vec2::new(self.size[0] as f32, self.size[1] as f32),
+                                        );
+                                        let tex = if k == 0 { &self.base } else { &self.warped };
+                                        egui::Image::new(tex).paint_at(ui, area);
+                                        if k == 0 {
+                                            egui::Image::new(&self.outline).paint_at(ui, area);
+                                            if show_curves {
+                                                self.paint_curves(ui, area);
+                                            }
+                                        }
+                                        ui.allocate_rect(area, egui::Sense::hover());
+                                    });
+                            });
+                        });
+                    })
+                });
+            }
+        });
+    }
+
+    fn paint_curves(&self, ui: &egui::Ui, area: Rect) {
+        let painter = ui.painter();
+        for (family, points) in &self.curves {
+            let color = if *family == Family::Vertical {
+                Color32::from_rgb(240, 60, 80)
+            } else {
+                Color32::from_rgb(60, 150, 255)
+            };
+            let pts: Vec<Pos2> = points
+                .iter()
+                .map(|p| area.min + Vec2::new(p.x * area.width(), p.y * area.height()))
+                .collect();
+            for pair in pts.windows(2) {
+                // A wrap across the texture border is not a segment.
+                if (pair[1] - pair[0]).length() < 0.5 * area.width() {
+                    painter.line_segment([pair[0], pair[1]], Stroke::new(1.5, color));
+                }
+            }
+        }
+    }
+}

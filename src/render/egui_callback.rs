@@ -1,0 +1,231 @@
+//! The 3D view inside egui (an `egui_wgpu` paint callback): `prepare` uploads what changed and
+//! renders the scene offscreen with its own depth buffer; `paint` composites that image into
+//! egui's pass. The GPU resources live in the renderer's callback resources.
+
+use std::sync::Arc;
+
+use eframe::egui_wgpu::{self, CallbackResources, CallbackTrait, ScreenDescriptor};
+use eframe::wgpu;
+use glam::{Mat4, Vec3};
+
+use super::scene_renderer::{LineVertex, SceneRenderer};
+use crate::engine::scene::{Scene, Texture};
+
+/// A scene to upload, tagged so it is uploaded once.
+pub struct SceneUpload {
+    /// Changes whenever the model changes.
+    pub generation: u64,
+    /// The scene.
+    pub scene: Arc<Scene>,
+    /// One texture per material.
+    pub textures: Vec<Arc<Texture>>,
+}
+
+/// Textures to replace in place, tagged so they are written once.
+pub struct TextureUpdate {
+    /// Changes with every new bake.
+    pub generation: u64,
+    /// (material, texture).
+    pub textures: Vec<(usize, Arc<Texture>)>,
+}
+
+/// What one frame of the viewport needs.
+pub struct ViewportCallback {
+    /// The scene (uploaded when its generation changes).
+    pub scene: Option<Arc<SceneUpload>>,
+    /// New pre-warped textures.
+    pub textures: Option<Arc<TextureUpdate>>,
+    /// Overlay lines.
+    pub lines: Arc<Vec<LineVertex>>,
+    /// Camera.
+    pub clip_from_world: Mat4,
+    /// Light direction.
+    pub light_dir: Vec3,
+    /// Size in physical pixels.
+    pub size: [u32; 2],
+}
+
+/// The viewport's GPU state.
+pub struct ViewportResources {
+    renderer: SceneRenderer,
+    composite: wgpu::RenderPipeline,
+    layout: wgpu::BindGroupLayout,
+    sampler: wgpu::Sampler,
+    bind_group: Option<(wgpu::Texture, wgpu::BindGroup)>,
+    view_format: wgpu::TextureFormat,
+    scene_generation: u64,
+    texture_generation: u64,
+    lines: usize,
+}
+
+impl ViewportResources {
+    /// Creates the pipelines for egui's target format and registers them.
+    pub fn install(state: &egui_wgpu::RenderState) {
+        let device = &state.device;
+        let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("composite"),
+            source: wgpu::ShaderSource::Wgsl(include_str!("shaders/composite.wgsl").into()),
+        });
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("composite"),
+            entries: &[
+                wgpu::BindGroupLayoutEntry {
+                    binding: 0,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Texture {
+                        multisampled: false,
+                        sample_type: wgpu::TextureSampleType::Float { filterable: true },
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                    },
+                    count: None,
+                },
+                wgpu::BindGroupLayoutEntry {
+                    binding: 1,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+                    count: None,
+                },
+            ],
+        });
+        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("composite"),
+            bind_group_layouts: &[Some(&layout)],
+            immediate_size: 0,
+        });
+        let composite = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("composite"),
+            layout: Some(&pipeline_layout),
+            vertex: wgpu::VertexState {
+                module: &shader,
+                entry_point: Some("vs_main"),
+                buffers: &[],
+                compilation_options: wgpu::PipelineCompilationOptions::default(),
+            },
+            primitive: wgpu::PrimitiveState::default(),
+            depth_stencil: None,
+            multisample: wgpu::MultisampleState::default(),
+            fragment: Some(wgpu::FragmentState {
+                module: &shader,
+                entry_point: Some("fs_main"),
+                targets: &[Some(wgpu::ColorTargetState {
+                    format: state.target_format,
+                    blend: None,
+                    write_mask: wgpu::ColorWrites::ALL,
+                })],
+                compilation_options: wgpu::PipelineCompilationOptions::default(),
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
+        let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            ..Default::default()
+        });
+        // egui writes gamma-encoded colours to a non-sRGB target: show the raw sRGB bytes there.
+        let view_format = if state.target_format.is_srgb() {
+            wgpu::TextureFormat::Rgba8UnormSrgb
+        } else {
+            wgpu::TextureFormat::Rgba8Unorm
+        };
+        let resources = Self {
+            renderer: SceneRenderer::new(device),
+            composite,
+            layout,
+            sampler,
+            bind_group: None,
+            view_format,
+            scene_generation: u64::MAX,
+            texture_generation: u64::MAX,
+            lines: usize::MAX,
+        };
+        state.renderer.write().callback_resources.insert(resources);
+    }
+}
+
+impl CallbackTrait for ViewportCallback {
+    fn prepare(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        _screen: &ScreenDescriptor,
+        encoder: &mut wgpu::CommandEncoder,
+        resources: &mut CallbackResources,
+    ) -> Vec<wgpu::CommandBuffer> {
+        let Some(r) = resources.get_mut::<ViewportResources>() else {
+            return Vec::new();
+        };
+        if let Some(up) = &self.scene {
+            if up.generation != r.scene_generation {
+                let textures: Vec<Texture> = up.textures.iter().map(|t| (**t).clone()).collect();
+                r.renderer.set_scene(device, queue, &up.scene, &textures);
+                r.scene_generation = up.generation;
+                r.texture_generation = u64::MAX;
+            }
+        }
+        if let Some(up) = &self.textures {
+            if up.generation != r.texture_generation {
+                for (m, t) in &up.textures {
+                    r.renderer.update_texture(queue, *m, t);
+                }
+                r.texture_generation = up.generation;
+            }
+        }
+        let key = Arc::as_ptr(&self.lines) as usize;
+        if key != r.lines {
+            r.renderer.set_lines(device, &self.lines);
+            r.lines = key;
+        }
+        r.renderer.render(
+            device,
+            queue,
+            encoder,
+            self.size,
+            self.clip_from_world,
+            self.light_dir,
+            false,
+        );
+        if let Some(color) = r.renderer.color_texture() {
+            let stale = r.bind_group.as_ref().is_none_or(|(t, _)| t != color);
+            if stale {
+                let view = color.create_view(&wgpu::TextureViewDescriptor {
+                    format: Some(r.view_format),
+                    ..Default::default()
+                });
+                let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some("composite"),
+                    layout: &r.layout,
+                    entries: &[
+                        wgpu::BindGroupEntry {
+                            binding: 0,
+                            resource: wgpu::BindingResource::TextureView(&view),
+                        },
+                        wgpu::BindGroupEntry {
+                            binding: 1,
+                            resource: wgpu::BindingResource::Sampler(&r.sampler),
+                        },
+                    ],
+                });
+                r.bind_group = Some((color.clone(), bind));
+            }
+        }
+        Vec::new()
+    }
+
+    fn paint(
+        &self,
+        _info: eframe::egui::PaintCallbackInfo,
+        pass: &mut wgpu::RenderPass<'static>,
+        resources: &CallbackResources,
+    ) {
+        let Some(r) = resources.get::<ViewportResources>() else {
+            return;
+        };
+        let Some((_, bind)) = &r.bind_group else {
+            return;
+        };
+        pass.set_pipeline(&r.composite);
+        pass.set_bind_group(0, bind, &[]);
+        pass.draw(0..3, 0..1);
+    }
+}

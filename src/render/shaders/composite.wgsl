@@ -1,0 +1,24 @@
+// The offscreen 3D view drawn into egui's pass: one triangle covering the viewport.
+
+@group(0) @binding(0) var view_texture: texture_2d<f32>;
+@group(0) @binding(1) var view_sampler: sampler;
+
+struct Out {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) uv: vec2<f32>,
+};
+
+@vertex
+fn vs_main(@builtin(vertex_index) i: u32) -> Out {
+    let x = f32((i << 1u) & 2u);
+    let y = f32(i & 2u);
+    var out: Out;
+    out.clip = vec4<f32>(x * 2.0 - 1.0, 1.0 - y * 2.0, 0.0, 1.0);
+    out.uv = vec2<f32>(x, y);
+    return out;
+}
+
+@fragment
+fn fs_main(f: Out) -> @location(0) vec4<f32> {
+    return textureSample(view_texture, view_sampler, f.uv);
+}
