@@ -1,0 +1,201 @@
+//! The editor driven through egui_kittest with the wgpu renderer: open the default project,
+//! change the network, undo and redo (keyboard and menu), save, reopen and compare, export and
+//! compare with `isodecal export`; bad input shows an error and keeps the user's work.
+#![cfg(feature = "gui")]
+
+mod common;
+
+use std::path::Path;
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+use eframe::egui::{Key, Modifiers};
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable as _;
+use isodecal::app::IsodecalApp;
+
+fn editor(project: &Path) -> Harness<'static, IsodecalApp> {
+    let path = project.to_owned();
+    Harness::builder()
+        .with_size([1480.0, 860.0])
+        .with_accessibility_check(false)
+        .wgpu()
+        .build_eframe(move |cc| IsodecalApp::new(cc, path))
+}
+
+/// Steps until the background bake has caught up with the document.
+fn settle(h: &mut Harness<'_, IsodecalApp>) {
+    let start = Instant::now();
+    loop {
+        h.step();
+        if !h.state().busy() && (h.state().baked.is_some() || h.state().error.is_some()) {
+            break;
+        }
+        assert!(
+            start.elapsed() < Duration::from_secs(180),
+            "the bake did not finish"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    h.run_steps(2);
+}
+
+fn network(h: &Harness<'_, IsodecalApp>) -> String {
+    h.state().project.decals[0].network.clone()
+}
+
+fn default_project(dir: &Path) -> std::path::PathBuf {
+    // A copy beside the assets, so saving never touches the repository's file.
+    let repo = common::repo();
+    let text = std::fs::read_to_string(repo.join("projects/wineglass.ron")).expect("project");
+    let text = text.replace("../assets/", &format!("{}/assets/", repo.display()));
+    let p = dir.join("wineglass.ron");
+    std::fs::write(&p, text).expect("write");
+    p
+}
+
+#[test]
+fn edit_undo_save_reopen_export() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let project = default_project(dir.path());
+    let mut h = editor(&project);
+    settle(&mut h);
+    assert!(h.state().error.is_none(), "{:?}", h.state().error);
+    assert_eq!(network(&h), "8x8");
+    assert!(!h.state().unsaved());
+    let first_texels =
+        h.state().baked.as_ref().expect("baked").report.decals[0].materials[0].texels_covered;
+    assert!(first_texels > 50_000);
+
+    h.state_mut().set_network(4, 32);
+    settle(&mut h);
+    assert!(h.state().unsaved() && h.state().title().ends_with('•'));
+    assert_eq!(
+        h.state().baked.as_ref().expect("baked").report.decals[0].network,
+        "4x32"
+    );
+
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    settle(&mut h);
+    assert_eq!(network(&h), "8x8", "Ctrl+Z undoes the network change");
+
+    h.get_by_label("Edit").click();
+    h.run_steps(2);
+    h.get_by_label("Redo").click();
+    settle(&mut h);
+    assert_eq!(network(&h), "4x32", "Edit ▸ Redo restores it");
+
+    let saved = dir.path().join("saved.ron");
+    h.state_mut().save_to(&saved).expect("save");
+    assert!(!h.state().unsaved());
+    let mut reopened = editor(&saved);
+    settle(&mut reopened);
+    assert_eq!(
+        reopened.state().project,
+        h.state().project,
+        "reopening reproduces the project"
+    );
+    settle(&mut h);
+    let (a, b) = (
+        h.state().baked.as_ref().expect("a"),
+        reopened.state().baked.as_ref().expect("b"),
+    );
+    assert!(
+        a.textures == b.textures,
+        "reopening reproduces the textures"
+    );
+
+    let out = dir.path().join("editor-export");
+    h.state_mut().export_to(&out).expect("export");
+    let cli = dir.path().join("cli-export");
+    let run = Command::new(env!("CARGO_BIN_EXE_isodecal"))
+        .args([
+            "export",
+            &saved.to_string_lossy(),
+            "--out",
+            &cli.to_string_lossy(),
+        ])
+        .output()
+        .expect("cli");
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    for f in ["glass.png", "glass.map.exr"] {
+        let (x, y) = (
+            std::fs::read(out.join(f)).expect("editor file"),
+            std::fs::read(cli.join(f)).expect("cli file"),
+        );
+        assert!(
+            x == y,
+            "{f}: the editor's export differs from isodecal export"
+        );
+    }
+}
+
+#[test]
+fn bad_input_shows_an_error_and_keeps_the_work() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let project = default_project(dir.path());
+    let mut h = editor(&project);
+    settle(&mut h);
+    let good = h.state().baked.clone().expect("baked");
+
+    // A corrupt decal image.
+    let bad_png = dir.path().join("corrupt.png");
+    std::fs::write(&bad_png, b"\x89PNG\r\n\x1a\nbroken").expect("write");
+    h.state_mut().project.decals[0].image = bad_png.to_string_lossy().into_owned();
+    settle(&mut h);
+    let e = h.state().error.clone().expect("an error is shown");
+    assert!(e.contains("corrupt.png"), "{e}");
+    assert!(
+        std::sync::Arc::ptr_eq(h.state().baked.as_ref().expect("kept"), &good),
+        "the last good result stays"
+    );
+    h.state_mut().undo();
+    settle(&mut h);
+    assert!(h.state().error.is_none(), "undo brings the good image back");
+
+    // A frame that misses the model.
+    h.state_mut().project.decals[0].center = [40.0, 40.0, 2.0];
+    settle(&mut h);
+    assert!(
+        h.state()
+            .error
+            .clone()
+            .expect("error")
+            .contains("hits nothing")
+    );
+    h.state_mut().undo();
+    settle(&mut h);
+
+    // A project whose model is missing: the error is shown, the open project stays.
+    let missing = dir.path().join("missing.ron");
+    std::fs::write(
+        &missing,
+        std::fs::read_to_string(&project)
+            .expect("read")
+            .replace("wineglass.glb", "nothing-here.glb"),
+    )
+    .expect("write");
+    let before = h.state().project.clone();
+    h.state_mut()
+        .open(&missing)
+        .expect("the project file itself is fine");
+    settle(&mut h);
+    assert!(
+        h.state()
+            .error
+            .clone()
+            .expect("error")
+            .contains("nothing-here.glb")
+    );
+    // A damaged project file does not replace the open one.
+    let damaged = dir.path().join("damaged.ron");
+    std::fs::write(&damaged, "(version: 1, model: ").expect("write");
+    let open_now = h.state().project.clone();
+    assert!(h.state_mut().open(&damaged).is_err());
+    assert_eq!(h.state().project, open_now);
+    assert_ne!(open_now, before);
+}
