@@ -199,3 +199,32 @@ fn bad_input_shows_an_error_and_keeps_the_work() {
     assert_eq!(h.state().project, open_now);
     assert_ne!(open_now, before);
 }
+
+#[test]
+fn opening_with_unsaved_changes_asks_first() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let project = default_project(dir.path());
+    let other = dir.path().join("other.ron");
+    std::fs::write(
+        &other,
+        std::fs::read_to_string(&project)
+            .expect("read")
+            .replace("8x8", "6x6"),
+    )
+    .expect("write");
+    let mut h = editor(&project);
+    settle(&mut h);
+    h.state_mut().set_network(3, 3);
+    h.run_steps(2);
+    h.state_mut().open_asking(other.clone());
+    h.run_steps(2);
+    h.get_by_label("Cancel").click();
+    h.run_steps(2);
+    assert_eq!(network(&h), "3x3", "Cancel keeps the unsaved work");
+    h.state_mut().open_asking(other);
+    h.run_steps(2);
+    h.get_by_label("Discard").click();
+    settle(&mut h);
+    assert_eq!(network(&h), "6x6", "Discard opens the other project");
+    assert!(!h.state().unsaved());
+}

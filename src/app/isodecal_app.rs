@@ -45,6 +45,13 @@ impl PathKind {
     }
 }
 
+/// An action waiting for the user to confirm discarding unsaved changes.
+#[derive(Clone, Debug, PartialEq)]
+enum Pending {
+    Close,
+    Open(PathBuf),
+}
+
 /// The editor's state.
 pub struct IsodecalApp {
     /// The document.
@@ -74,6 +81,23 @@ pub struct IsodecalApp {
     path_field: Option<(PathKind, String)>,
     gpu: bool,
     last_bake_ms: f64,
+    pending: Option<Pending>,
+    close_confirmed: bool,
+    recent: Vec<PathBuf>,
+}
+
+/// Where the recent projects are remembered (best effort).
+fn recent_file() -> Option<PathBuf> {
+    let base = std::env::var_os("XDG_CONFIG_HOME")
+        .map(PathBuf::from)
+        .or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".config")))?;
+    Some(base.join("isodecal").join("recent-projects"))
+}
+
+fn load_recent() -> Vec<PathBuf> {
+    recent_file()
+        .and_then(|f| std::fs::read_to_string(f).ok())
+        .map_or_else(Vec::new, |t| t.lines().map(PathBuf::from).collect())
 }
 
 fn load_or_default(path: &Path) -> (Project, Option<String>) {
@@ -118,6 +142,9 @@ impl IsodecalApp {
             path_field: None,
             gpu,
             last_bake_ms: 0.0,
+            pending: None,
+            close_confirmed: false,
+            recent: load_recent(),
         };
         if let Some(c) = app.project.camera {
             app.camera = c;
@@ -178,6 +205,7 @@ impl IsodecalApp {
         self.history.commit(&self.project);
         self.history.mark_saved(&self.project);
         self.status = format!("saved {}", path.display());
+        self.remember(path);
         Ok(())
     }
 
@@ -192,7 +220,114 @@ impl IsodecalApp {
         }
         self.scene_model = None;
         self.request_bake();
+        self.remember(path);
         Ok(())
+    }
+
+    fn remember(&mut self, path: &Path) {
+        let path = std::path::absolute(path).unwrap_or_else(|_| path.to_owned());
+        self.recent.retain(|p| *p != path);
+        self.recent.insert(0, path);
+        self.recent.truncate(8);
+        if let Some(f) = recent_file() {
+            let text: Vec<String> = self
+                .recent
+                .iter()
+                .map(|p| p.to_string_lossy().into_owned())
+                .collect();
+            if let Some(dir) = f.parent() {
+                std::fs::create_dir_all(dir).ok();
+            }
+            crate::export::atomic_write(&f, text.join("\n").as_bytes()).ok();
+        }
+    }
+
+    /// Opens a project, asking first when the current one has unsaved changes.
+    pub fn open_asking(&mut self, path: PathBuf) {
+        if self.unsaved() {
+            self.pending = Some(Pending::Open(path));
+        } else if let Err(e) = self.open(&path) {
+            self.error = Some(e);
+        }
+    }
+
+    fn confirm_ui(&mut self, ctx: &egui::Context) {
+        let Some(pending) = self.pending.clone() else {
+            return;
+        };
+        let mut choice = None;
+        egui::Modal::new(egui::Id::unique("confirm discard")).show(ctx, |ui| {
+            ui.heading("Unsaved changes");
+            ui.label(format!(
+                "{} has unsaved changes.",
+                self.title()
+                    .trim_start_matches("isodecal — ")
+                    .trim_end_matches(" •")
+            ));
+            ui.horizontal(|ui| {
+                if ui.button("Save").clicked() {
+                    choice = Some(0);
+                }
+                if ui.button("Discard").clicked() {
+                    choice = Some(1);
+                }
+                if ui.button("Cancel").clicked() {
+                    choice = Some(2);
+                }
+            });
+        });
+        let Some(choice) = choice else { return };
+        self.pending = None;
+        if choice == 2 {
+            return;
+        }
+        if choice == 0 {
+            let path = self.project_path.clone();
+            if let Err(e) = self.save_to(&path) {
+                self.error = Some(e);
+                return;
+            }
+        }
+        match pending {
+            Pending::Close => {
+                self.close_confirmed = true;
+                ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+            }
+            Pending::Open(path) => {
+                if let Err(e) = self.open(&path) {
+                    self.error = Some(e);
+                }
+            }
+        }
+    }
+
+    /// Files dropped on the window: a project opens, a model or an image goes into the decal.
+    fn dropped_files(&mut self, ctx: &egui::Context) {
+        let files: Vec<PathBuf> = ctx.input(|i| {
+            i.raw
+                .dropped_files
+                .iter()
+                .map(|f| f.path().to_owned())
+                .filter(|p| !p.as_os_str().is_empty())
+                .collect()
+        });
+        for path in files {
+            let ext = path
+                .extension()
+                .map(|e| e.to_string_lossy().to_lowercase())
+                .unwrap_or_default();
+            match ext.as_str() {
+                "ron" => self.open_asking(path),
+                "glb" | "gltf" => self.use_path(PathKind::Model, &path),
+                "png" | "jpg" | "jpeg" => self.use_path(PathKind::DecalImage, &path),
+                _ => {
+                    self.error = Some(format!(
+                        "{}: not a project (.ron), model (.glb, .gltf) or image (.png, .jpg)",
+                        path.display()
+                    ))
+                }
+            }
+        }
     }
 
     /// Exports into `dir` with the same code and output as `isodecal export`.
@@ -386,6 +521,16 @@ impl IsodecalApp {
                         self.ask_path(kind);
                     }
                 }
+                ui.menu_button("Recent projects", |ui| {
+                    if self.recent.is_empty() {
+                        ui.label("None yet");
+                    }
+                    for p in self.recent.clone() {
+                        if ui.button(p.to_string_lossy()).clicked() {
+                            self.open_asking(p);
+                        }
+                    }
+                });
                 if ui.button("Save").clicked() {
                     let path = self.project_path.clone();
                     if let Err(e) = self.save_to(&path) {
@@ -473,7 +618,10 @@ impl IsodecalApp {
             .unwrap_or_default();
         let rel = |p: &Path| pathdiff(p, &base);
         let result = match kind {
-            PathKind::OpenProject => self.open(path),
+            PathKind::OpenProject => {
+                self.open_asking(path.to_owned());
+                Ok(())
+            }
             PathKind::SaveProjectAs => self.save_to(path),
             PathKind::ExportFolder => self.export_to(path),
             PathKind::Model => {
@@ -751,6 +899,12 @@ impl eframe::App for IsodecalApp {
         let ctx = ui.ctx().clone();
         self.receive(&ctx);
         self.shortcuts(&ctx);
+        self.dropped_files(&ctx);
+        if ctx.input(|i| i.viewport().close_requested()) && self.unsaved() && !self.close_confirmed
+        {
+            ctx.send_viewport_cmd(egui::ViewportCommand::CancelClose);
+            self.pending = Some(Pending::Close);
+        }
         egui::Panel::top("menu").show(ui, |ui| self.menu_ui(ui));
         egui::Panel::bottom("status").show(ui, |ui| {
             ui.horizontal(|ui| {
@@ -796,6 +950,7 @@ impl eframe::App for IsodecalApp {
             }
         }
         self.path_field_ui(&ctx);
+        self.confirm_ui(&ctx);
         // One undo step per finished interaction; a bake whenever the document changed.
         if !ctx.input(|i| i.pointer.any_down()) {
             self.history.commit(&self.project);
