@@ -167,6 +167,78 @@ fn run_case(case: &Case, decal: &DecalImage, repeat: usize) -> Result<Value, Fai
     }))
 }
 
+/// The editor's figures: frame time of the renderer orbiting at 1280×800, and the time from a
+/// frame move to a new preview (bake in the background, texture update, one frame).
+#[cfg(feature = "gui")]
+fn editor_figures(decal: &DecalImage, frame: &Frame, repeat: usize) -> Result<(), Failure> {
+    use crate::export::{ExportOptions, export_project};
+    let gpu = match crate::render::offscreen::Headless::new() {
+        Ok(g) => g,
+        Err(message) => {
+            println!("{}", json!({ "editor": "skipped", "reason": message }));
+            return Ok(());
+        }
+    };
+    let _ = decal;
+    let project_path = Path::new(env!("CARGO_MANIFEST_DIR")).join("projects/wineglass.ron");
+    let mut project = crate::project::load(&project_path).map_err(|e| fail(e.to_string()))?;
+    let options = ExportOptions {
+        resolution: None,
+        bake_only: true,
+    };
+    let mut bake_ms = Vec::new();
+    let mut last = None;
+    for k in 0..repeat.max(3) {
+        // A drag step: the frame moves by 1% of its width.
+        let c = frame.center + frame.right * (0.01 * k as f64 * frame.width);
+        project.decals[0].center = c.to_array();
+        let t = Instant::now();
+        let export =
+            export_project(&project, &project_path, &options).map_err(|e| fail(e.to_string()))?;
+        bake_ms.push(t.elapsed().as_secs_f64() * 1e3);
+        last = Some(export);
+    }
+    let Some(export) = last else { return Ok(()) };
+    let scene = &export.prepared.scene;
+    let textures: Vec<Texture> = (0..scene.materials.len() as u32)
+        .map(|m| {
+            export
+                .textures
+                .get(&m)
+                .cloned()
+                .unwrap_or_else(|| Texture::filled(4, 4, [1.0; 4]))
+        })
+        .collect();
+    let (frames, update_ms) = gpu.frame_times(scene, &textures, [1280, 800], 30);
+    let mut cases = vec![(
+        "wineglass",
+        median(frames),
+        median(bake_ms.clone()) + update_ms,
+    )];
+    let shared = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/models/duck.glb");
+    if let Ok(duck) = gltf_import::scene(&shared) {
+        let tex: Vec<Texture> = duck
+            .materials
+            .iter()
+            .map(|m| {
+                m.texture
+                    .clone()
+                    .unwrap_or_else(|| Texture::filled(4, 4, m.base_color_factor))
+            })
+            .collect();
+        let (frames, _) = gpu.frame_times(&duck, &tex, [1280, 800], 30);
+        cases.push(("duck", median(frames), f64::NAN));
+    }
+    for (name, frame_ms, preview_ms) in cases {
+        println!(
+            "{}",
+            json!({ "editor": name, "adapter": gpu.adapter, "orbit_frame_ms_median_1280x800": frame_ms,
+                    "move_to_preview_ms_median": if preview_ms.is_nan() { Value::Null } else { json!(preview_ms) } })
+        );
+    }
+    Ok(())
+}
+
 fn print_case(r: Value) {
     if !r.is_null() {
         println!("{r}");
@@ -238,6 +310,10 @@ pub fn run(args: &BenchArgs) -> Result<(), Failure> {
                 print_case(run_case(&case, &decal, args.repeat)?);
             }
         }
+    }
+    #[cfg(feature = "gui")]
+    if "editor".contains(args.only.as_str()) || args.only == "editor" {
+        editor_figures(&decal, &glass_frame, args.repeat)?;
     }
     // About a million triangles: 708 × 708 quads.
     if !"wineglass 1M triangles 1024".contains(args.only.as_str()) {

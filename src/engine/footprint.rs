@@ -6,10 +6,10 @@
 use glam::{DVec2, DVec3};
 use rayon::prelude::*;
 
-use super::bvh::Bvh;
 use super::frame::{Frame, inside_frame};
 use super::scene::Scene;
 use super::uv_raster::{rasterize, uv_area};
+pub use super::visibility::Visibility;
 
 /// No sample at this texel.
 pub const NONE: u32 = u32::MAX;
@@ -62,32 +62,6 @@ impl TexelSample {
     /// Whether the exact projection puts this texel inside the frame.
     pub fn inside(&self) -> bool {
         inside_frame(self.exact)
-    }
-}
-
-/// Visibility against the whole scene: nothing in front of a point along the viewing line.
-pub struct Visibility<'a> {
-    bvh: &'a Bvh,
-    toward_viewer: DVec3,
-    eps: f64,
-    far: f64,
-}
-
-impl<'a> Visibility<'a> {
-    /// Visibility for the frame's view direction.
-    pub fn new(bvh: &'a Bvh, frame: &Frame, scene_diagonal: f64) -> Self {
-        Self {
-            bvh,
-            toward_viewer: -frame.view,
-            eps: 1e-6 * scene_diagonal,
-            far: 4.0 * scene_diagonal + 1.0,
-        }
-    }
-
-    /// Whether a surface point is the front-most one on its viewing line.
-    #[inline]
-    pub fn visible(&self, p: DVec3) -> bool {
-        !self.bvh.occluded(p, self.toward_viewer, self.eps, self.far)
     }
 }
 

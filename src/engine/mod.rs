@@ -23,6 +23,7 @@ pub mod pipeline;
 pub mod resample;
 pub mod scene;
 pub mod uv_raster;
+pub mod visibility;
 pub mod warp;
 
 pub use error::{Error, Result};

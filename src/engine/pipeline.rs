@@ -153,7 +153,7 @@ pub fn bake_decal(
     resolution: u32,
 ) -> Result<DecalBake> {
     let mut timings = Timings::default();
-    let visibility = Visibility::new(&prepared.bvh, frame, prepared.diagonal);
+    let visibility = Visibility::new(&prepared.bvh, &prepared.scene, frame, prepared.diagonal);
     let t = Instant::now();
     let input = SectionInput {
         scene: &prepared.scene,

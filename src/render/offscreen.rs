@@ -83,6 +83,62 @@ impl Headless {
     }
 }
 
+impl Headless {
+    /// Frame times (ms) of `frames` renders orbiting the scene at `size`, each waited for, and
+    /// the time to update one material's texture in place and render once more.
+    pub fn frame_times(
+        &self,
+        scene: &Scene,
+        textures: &[Texture],
+        size: [u32; 2],
+        frames: usize,
+    ) -> (Vec<f64>, f64) {
+        let mut renderer = SceneRenderer::new(&self.device);
+        renderer.set_scene(&self.device, &self.queue, scene, textures);
+        let (lo, hi) = scene.bounds();
+        let mut camera = crate::project::OrbitCamera::framing(lo, hi);
+        let aspect = f64::from(size[0]) / f64::from(size[1]);
+        let frame = |renderer: &mut SceneRenderer, camera: &crate::project::OrbitCamera| {
+            let t = std::time::Instant::now();
+            let mut encoder = self
+                .device
+                .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                    label: Some("frame"),
+                });
+            renderer.render(
+                &self.device,
+                &self.queue,
+                &mut encoder,
+                size,
+                camera.clip_from_world(aspect, renderer.origin),
+                camera.forward().as_vec3(),
+                false,
+            );
+            let index = self.queue.submit(std::iter::once(encoder.finish()));
+            self.device
+                .poll(wgpu::PollType::Wait {
+                    submission_index: Some(index),
+                    timeout: Some(Duration::from_secs(60)),
+                })
+                .ok();
+            t.elapsed().as_secs_f64() * 1e3
+        };
+        frame(&mut renderer, &camera);
+        let times = (0..frames)
+            .map(|k| {
+                camera.yaw = k as f64 * 0.05;
+                frame(&mut renderer, &camera)
+            })
+            .collect();
+        let t = std::time::Instant::now();
+        if let Some(tex) = textures.first() {
+            renderer.update_texture(&self.queue, 0, tex);
+        }
+        frame(&mut renderer, &camera);
+        (times, t.elapsed().as_secs_f64() * 1e3)
+    }
+}
+
 /// Copies an RGBA8 texture into an image.
 fn read_back(
     device: &wgpu::Device,

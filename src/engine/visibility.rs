@@ -1,0 +1,259 @@
+//! The visibility rule (SPEC): a surface point is decorated only if it is the front-most one on
+//! its viewing line. A conservative depth map of the whole scene over the frame answers most
+//! points at once; the rest (steep or occluded) get an exact ray cast against the BVH.
+//!
+//! The map holds, per pixel, a lower bound of the depth of every triangle over that pixel. A
+//! point no deeper than that bound (plus a tolerance of a few pixels' worth of depth, so a
+//! sloped surface does not hide itself) has nothing in front of it; any other point is decided
+//! by the ray, unless a triangle covering the whole pixel lies in front of it by more than the
+//! tolerance (a second map: the front-most depth bound of pixel-covering triangles), which hides
+//! it for certain. Occluders closer than the tolerance in front of a surface are the one case the
+//! fast test does not see: a thin shell's two sides less than `DEPTH_TOLERANCE_PX` map pixels
+//! apart along V.
+
+use glam::{DVec2, DVec3};
+use rayon::prelude::*;
+
+use super::bvh::Bvh;
+use super::frame::Frame;
+use super::scene::Scene;
+
+/// Depth map resolution across the frame and its margin.
+const MAP_SIZE: usize = 1024;
+/// The window of frame coordinates the map covers.
+const MAP_LO: f64 = -0.06;
+const MAP_HI: f64 = 1.06;
+/// Tolerance of the fast test, in map pixels of depth (world size of a pixel times this).
+const DEPTH_TOLERANCE_PX: f64 = 3.0;
+
+/// Visibility against the whole scene for one frame.
+pub struct Visibility<'a> {
+    bvh: &'a Bvh,
+    frame: Frame,
+    toward_viewer: DVec3,
+    eps: f64,
+    far: f64,
+    depth: Vec<f32>,
+    cover: Vec<f32>,
+    tolerance: f64,
+}
+
+fn map_coords(frame: &Frame, p: DVec3) -> (DVec2, f64) {
+    let rs = frame.frame_coords(p);
+    let scale = MAP_SIZE as f64 / (MAP_HI - MAP_LO);
+    ((rs - DVec2::splat(MAP_LO)) * scale, frame.depth(p))
+}
+
+/// Per pixel over the triangles of `tris`: a lower bound of the depth of any of them (`near`),
+/// and an upper bound of the front-most depth among those that cover the whole pixel (`cover`).
+fn depth_bounds(
+    scene: &Scene,
+    frame: &Frame,
+    tris: std::ops::Range<usize>,
+) -> (Vec<f32>, Vec<f32>) {
+    let n = MAP_SIZE;
+    let mut map = vec![f32::INFINITY; n * n];
+    let mut cover = vec![f32::INFINITY; n * n];
+    for t in tris {
+        let c = scene.corners(t).map(|p| map_coords(frame, p));
+        let (lo, hi) = (
+            c[0].0.min(c[1].0).min(c[2].0),
+            c[0].0.max(c[1].0).max(c[2].0),
+        );
+        if hi.x < 0.0 || hi.y < 0.0 || lo.x >= n as f64 || lo.y >= n as f64 {
+            continue;
+        }
+        let dmin = c[0].1.min(c[1].1).min(c[2].1);
+        let dmax = c[0].1.max(c[1].1).max(c[2].1);
+        // The triangle's depth as a plane over map coordinates (when it is not edge-on).
+        let (e1, e2) = (c[1].0 - c[0].0, c[2].0 - c[0].0);
+        let det = e1.perp_dot(e2);
+        let plane = (det.abs() > 1e-12).then(|| {
+            let (d1, d2) = (c[1].1 - c[0].1, c[2].1 - c[0].1);
+            let gx = (d1 * e2.y - d2 * e1.y) / det;
+            let gy = (d2 * e1.x - d1 * e2.x) / det;
+            (gx, gy)
+        });
+        let (x0, x1) = (
+            lo.x.floor().max(0.0) as usize,
+            (hi.x.floor() as usize).min(n - 1),
+        );
+        let (y0, y1) = (
+            lo.y.floor().max(0.0) as usize,
+            (hi.y.floor() as usize).min(n - 1),
+        );
+        let inside = |q: DVec2| {
+            let w0 = (c[1].0 - q).perp_dot(c[2].0 - q) * det.signum();
+            let w1 = (c[2].0 - q).perp_dot(c[0].0 - q) * det.signum();
+            let w2 = (c[0].0 - q).perp_dot(c[1].0 - q) * det.signum();
+            w0 >= 0.0 && w1 >= 0.0 && w2 >= 0.0
+        };
+        for y in y0..=y1 {
+            for x in x0..=x1 {
+                if let Some((gx, gy)) = plane {
+                    let corners = [(0.0, 0.0), (1.0, 0.0), (0.0, 1.0), (1.0, 1.0)]
+                        .map(|(dx, dy)| DVec2::new(x as f64 + dx, y as f64 + dy));
+                    if corners.iter().all(|&q| inside(q)) {
+                        // The plane's largest value over the pixel, rounded up.
+                        let px = if gx > 0.0 { x as f64 + 1.0 } else { x as f64 };
+                        let py = if gy > 0.0 { y as f64 + 1.0 } else { y as f64 };
+                        let top = c[0].1 + gx * (px - c[0].0.x) + gy * (py - c[0].0.y);
+                        let t = top as f32;
+                        let t = if f64::from(t) < top { t.next_up() } else { t };
+                        let cell = &mut cover[y * n + x];
+                        if t < *cell {
+                            *cell = t;
+                        }
+                    }
+                }
+                let bound = match plane {
+                    Some((gx, gy)) => {
+                        // The plane's least value over the pixel square, never below the corners'.
+                        let px = if gx > 0.0 { x as f64 } else { x as f64 + 1.0 };
+                        let py = if gy > 0.0 { y as f64 } else { y as f64 + 1.0 };
+                        (c[0].1 + gx * (px - c[0].0.x) + gy * (py - c[0].0.y)).clamp(dmin, dmax)
+                    }
+                    None => dmin,
+                };
+                let cell = &mut map[y * n + x];
+                // Rounded down so the f32 bound stays a bound.
+                let b = bound as f32;
+                let b = if f64::from(b) > bound {
+                    b.next_down()
+                } else {
+                    b
+                };
+                if b < *cell {
+                    *cell = b;
+                }
+            }
+        }
+    }
+    (map, cover)
+}
+
+impl<'a> Visibility<'a> {
+    /// Visibility for the frame's view direction over a scene.
+    pub fn new(bvh: &'a Bvh, scene: &Scene, frame: &Frame, scene_diagonal: f64) -> Self {
+        let chunks = rayon::current_num_threads().max(1) * 4;
+        let n = scene.triangles.len();
+        let step = n.div_ceil(chunks).max(1);
+        let empty = || {
+            (
+                vec![f32::INFINITY; MAP_SIZE * MAP_SIZE],
+                vec![f32::INFINITY; MAP_SIZE * MAP_SIZE],
+            )
+        };
+        let (depth, cover) = (0..n.div_ceil(step))
+            .into_par_iter()
+            .map(|k| depth_bounds(scene, frame, k * step..((k + 1) * step).min(n)))
+            .reduce(empty, |mut a, b| {
+                a.0.iter_mut().zip(&b.0).for_each(|(x, y)| *x = x.min(*y));
+                a.1.iter_mut().zip(&b.1).for_each(|(x, y)| *x = x.min(*y));
+                a
+            });
+        let pixel_world = frame.width.max(frame.height) * (MAP_HI - MAP_LO) / MAP_SIZE as f64;
+        Self {
+            bvh,
+            frame: *frame,
+            toward_viewer: -frame.view,
+            eps: 1e-6 * scene_diagonal,
+            far: 4.0 * scene_diagonal + 1.0,
+            depth,
+            cover,
+            tolerance: DEPTH_TOLERANCE_PX * pixel_world,
+        }
+    }
+
+    /// Whether a surface point is the front-most one on its viewing line.
+    #[inline]
+    pub fn visible(&self, p: DVec3) -> bool {
+        let (m, d) = map_coords(&self.frame, p);
+        if m.x >= 0.0 && m.y >= 0.0 && (m.x as usize) < MAP_SIZE && (m.y as usize) < MAP_SIZE {
+            let k = m.y as usize * MAP_SIZE + m.x as usize;
+            if d <= f64::from(self.depth[k]) + self.tolerance {
+                return true;
+            }
+            // A triangle covering the whole pixel lies in front: hidden for certain.
+            if d > f64::from(self.cover[k]) + self.tolerance {
+                return false;
+            }
+        }
+        self.visible_exact(p)
+    }
+
+    /// The exact rule: a ray from the point toward the viewer meets nothing.
+    #[inline]
+    pub fn visible_exact(&self, p: DVec3) -> bool {
+        !self.bvh.occluded(p, self.toward_viewer, self.eps, self.far)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::engine::frame::FrameSpec;
+    use crate::engine::scene::Material;
+    use glam::DVec2;
+
+    fn quad(scene: &mut Scene, o: DVec3, a: DVec3, b: DVec3) {
+        let p = [o, o + a, o + a + b, o + b];
+        let uv = [DVec2::ZERO, DVec2::X, DVec2::ONE, DVec2::Y];
+        scene.push_mesh(&p, &uv, &[[0, 1, 2], [0, 2, 3]], 0);
+    }
+
+    #[test]
+    fn fast_test_agrees_with_ray_casts() {
+        let mut scene = Scene::default();
+        scene.materials.push(Material {
+            name: "m".into(),
+            base_color_factor: [1.0; 4],
+            texture: None,
+        });
+        // A sloped back plane, a front plane hiding part of it, and a tilted sheet crossing both.
+        quad(
+            &mut scene,
+            DVec3::new(-1.0, -1.0, -1.0),
+            DVec3::new(2.0, 0.0, 0.8),
+            DVec3::new(0.0, 2.0, 0.0),
+        );
+        quad(
+            &mut scene,
+            DVec3::new(-0.3, -0.4, 0.5),
+            DVec3::new(0.7, 0.1, 0.0),
+            DVec3::new(0.0, 0.9, 0.1),
+        );
+        quad(
+            &mut scene,
+            DVec3::new(-0.9, 0.2, -0.6),
+            DVec3::new(1.5, 0.0, 1.2),
+            DVec3::new(0.0, 0.5, -0.3),
+        );
+        let bvh = Bvh::new(&scene);
+        let frame = Frame::new(&FrameSpec {
+            center: [0.0, 0.0, 3.0],
+            view: [0.1, -0.05, -1.0],
+            up: [0.0, 1.0, 0.0],
+            size: [2.2, 2.2],
+        })
+        .expect("frame");
+        let vis = Visibility::new(&bvh, &scene, &frame, scene.diagonal());
+        let (mut hidden, mut differ) = (0, 0);
+        for t in 0..scene.triangles.len() {
+            let [a, b, c] = scene.corners(t);
+            for i in 0..40 {
+                for j in 0..40 - i {
+                    let p = a + (b - a) * (f64::from(i) / 40.0) + (c - a) * (f64::from(j) / 40.0);
+                    let exact = vis.visible_exact(p);
+                    hidden += usize::from(!exact);
+                    differ += usize::from(vis.visible(p) != exact);
+                }
+            }
+        }
+        assert!(hidden > 500, "the scene must hide some points: {hidden}");
+        assert_eq!(
+            differ, 0,
+            "fast and exact visibility differ at {differ} points"
+        );
+    }
+}
