@@ -72,7 +72,7 @@ fn line_offsets(img: &RgbaImage) -> Vec<f64> {
             for t in 0..SIZE {
                 // Away from the crossing lines of the other family and from the frame border.
                 let along = t % cell;
-                if along < 12 || along > cell - 12 || t < 16 || t > SIZE - 16 {
+                if along < 12 || along > cell - 12 || !(16..=SIZE - 16).contains(&t) {
                     continue;
                 }
                 let at = |d: u32| {

@@ -408,13 +408,13 @@ impl IsodecalApp {
         self.baked = Some(export);
         self.update_lines();
         let report = &self.baked.as_ref().map(|b| b.report.clone());
-        if let Some(d) = report.as_ref().and_then(|r| r.decals.first()) {
-            if let Some(m) = d.materials.first() {
-                self.status = format!(
-                    "{} texels, error max {:.2} px, rms {:.2} px, baked in {:.0} ms",
-                    m.texels_covered, m.error_px.max, m.error_px.rms, self.last_bake_ms
-                );
-            }
+        if let Some(d) = report.as_ref().and_then(|r| r.decals.first())
+            && let Some(m) = d.materials.first()
+        {
+            self.status = format!(
+                "{} texels, error max {:.2} px, rms {:.2} px, baked in {:.0} ms",
+                m.texels_covered, m.error_px.max, m.error_px.rms, self.last_bake_ms
+            );
         }
     }
 
@@ -436,10 +436,10 @@ impl IsodecalApp {
             };
             lines.extend(frame_lines(&frame, depth, origin));
         }
-        if self.show_curves {
-            if let Some(bake) = self.baked.as_ref().and_then(|b| b.bakes.first()) {
-                lines.extend(curve_lines(&bake.curves, origin));
-            }
+        if self.show_curves
+            && let Some(bake) = self.baked.as_ref().and_then(|b| b.bakes.first())
+        {
+            lines.extend(curve_lines(&bake.curves, origin));
         }
         self.lines = Arc::new(lines);
     }
@@ -503,12 +503,11 @@ impl IsodecalApp {
                     - f64::from(i.key_pressed(Key::ArrowDown));
                 (x, y)
             });
-            if dx != 0.0 || dy != 0.0 {
-                if let (Some(f), Some(d)) = (self.frame(), self.project.decals.first_mut()) {
-                    let c =
-                        f.center + f.right * (dx * 0.02 * f.width) + f.up * (dy * 0.02 * f.height);
-                    d.center = c.to_array();
-                }
+            if (dx != 0.0 || dy != 0.0)
+                && let (Some(f), Some(d)) = (self.frame(), self.project.decals.first_mut())
+            {
+                let c = f.center + f.right * (dx * 0.02 * f.width) + f.up * (dy * 0.02 * f.height);
+                d.center = c.to_array();
             }
         }
     }
@@ -805,11 +804,11 @@ impl IsodecalApp {
                 + up * (f64::from(delta.y) * scale);
             self.camera.target = t.to_array();
         }
-        if response.clicked() {
-            if let Some(p) = pointer {
-                let (o, d) = ray_at(&self.camera, p);
-                self.place(o, d);
-            }
+        if response.clicked()
+            && let Some(p) = pointer
+        {
+            let (o, d) = ray_at(&self.camera, p);
+            self.place(o, d);
         }
         if response.hovered() {
             let scroll = ui.input(|i| i.smooth_scroll_delta.y);

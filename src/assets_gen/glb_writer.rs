@@ -34,7 +34,7 @@ struct Bin {
 
 impl Bin {
     fn push(&mut self, data: &[u8], target: Option<u32>) -> usize {
-        while self.bytes.len() % 4 != 0 {
+        while !self.bytes.len().is_multiple_of(4) {
             self.bytes.push(0);
         }
         let mut view =
@@ -103,7 +103,7 @@ pub fn glb(meshes: &[MeshData], materials: &[MaterialData]) -> Vec<u8> {
             "pbrMetallicRoughness": { "baseColorTexture": { "index": i }, "metallicFactor": 0.0, "roughnessFactor": 0.6 }
         }));
     }
-    while bin.bytes.len() % 4 != 0 {
+    while !bin.bytes.len().is_multiple_of(4) {
         bin.bytes.push(0);
     }
     let textures: Vec<Value> = (0..materials.len())
@@ -129,7 +129,7 @@ pub fn glb(meshes: &[MeshData], materials: &[MaterialData]) -> Vec<u8> {
         "samplers": [{ "magFilter": 9729, "minFilter": 9987, "wrapS": 10497, "wrapT": 10497 }]
     });
     let mut json_bytes = doc.to_string().into_bytes();
-    while json_bytes.len() % 4 != 0 {
+    while !json_bytes.len().is_multiple_of(4) {
         json_bytes.push(b' ');
     }
     let total = 12 + 8 + json_bytes.len() + 8 + bin.bytes.len();

@@ -10,6 +10,7 @@ use crate::export::{ExportOptions, export_project};
 use crate::project::{self, OrbitCamera};
 use crate::render::camera::along_decal;
 use crate::render::offscreen::Headless;
+use crate::render::scene_renderer::View;
 
 use super::Failure;
 
@@ -98,18 +99,15 @@ pub fn run(args: &RenderArgs) -> Result<(), Failure> {
         None => camera.forward().as_vec3(),
     };
     let image = gpu
-        .render(
-            scene,
-            &textures,
-            &[],
+        .render(scene, &textures, &[], |origin| View {
             size,
-            |origin| match &frame {
+            clip_from_world: match &frame {
                 Some(f) => along_decal(f, diagonal, origin),
                 None => camera.clip_from_world(aspect, origin),
             },
-            light,
-            args.unlit,
-        )
+            light_dir: light,
+            unlit: args.unlit,
+        })
         .map_err(|message| Failure { status: 1, message })?;
     let mut png = std::io::Cursor::new(Vec::new());
     image

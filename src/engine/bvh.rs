@@ -92,10 +92,10 @@ impl Bvh {
             }
             if node.count > 0 {
                 for k in node.start..node.start + node.count {
-                    if let Some(t) = hit(&self.tris[k as usize], origin, dir, 0.0, t_max) {
-                        if best.is_none_or(|b| t < b.0) {
-                            best = Some((t, self.order[k as usize]));
-                        }
+                    if let Some(t) = hit(&self.tris[k as usize], origin, dir, 0.0, t_max)
+                        && best.is_none_or(|b| t < b.0)
+                    {
+                        best = Some((t, self.order[k as usize]));
                     }
                 }
             } else {

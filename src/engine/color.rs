@@ -65,8 +65,8 @@ mod tests {
         for v in 0..=255u16 {
             let t = [v * 257, v * 257, v * 257, v * 257];
             let back = encode_srgb16(decode_srgb16(t));
-            for k in 0..4 {
-                assert_eq!((back[k] as f32 / 257.0).round() as u16, v);
+            for c in back {
+                assert_eq!((f32::from(c) / 257.0).round() as u16, v);
             }
         }
     }

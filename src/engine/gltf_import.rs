@@ -34,15 +34,17 @@ pub fn scene(path: &Path) -> Result<Scene> {
         gltf::import_images(&gltf.document, base, &buffers).map_err(|e| model_err(describe(&e)))?;
     let doc = &gltf.document;
 
-    let mut out = Scene::default();
-    out.materials = doc
-        .materials()
-        .map(|m| material(&m, &images))
-        .collect::<Result<_>>()
-        .map_err(|e| match e {
-            Error::Model { reason, .. } => model_err(reason),
-            e => e,
-        })?;
+    let mut out = Scene {
+        materials: doc
+            .materials()
+            .map(|m| material(&m, &images))
+            .collect::<Result<_>>()
+            .map_err(|e| match e {
+                Error::Model { reason, .. } => model_err(reason),
+                e => e,
+            })?,
+        ..Default::default()
+    };
     let default_material = out.materials.len() as u32;
     let mut uses_default = false;
 

@@ -118,8 +118,8 @@ pub fn grid_warp(fp: &Footprint, curves: &[GuidingCurve], options: SolveOptions)
         }
     }
     let reached = reached_by_constraints(&p, &pinned_patches(&p));
-    for c in 0..n {
-        p.active[c] &= reached[c];
+    for (a, r) in p.active.iter_mut().zip(&reached) {
+        *a &= *r;
     }
     let (x, stats) = solve(&p, options);
     // Back to the texels: bilinear between the nodes of the texel's own patch.

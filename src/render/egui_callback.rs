@@ -8,7 +8,7 @@ use eframe::egui_wgpu::{self, CallbackResources, CallbackTrait, ScreenDescriptor
 use eframe::wgpu;
 use glam::{Mat4, Vec3};
 
-use super::scene_renderer::{LineVertex, SceneRenderer};
+use super::scene_renderer::{LineVertex, SceneRenderer, View};
 use crate::engine::scene::{Scene, Texture};
 
 /// A scene to upload, tagged so it is uploaded once.
@@ -155,36 +155,34 @@ impl CallbackTrait for ViewportCallback {
         let Some(r) = resources.get_mut::<ViewportResources>() else {
             return Vec::new();
         };
-        if let Some(up) = &self.scene {
-            if up.generation != r.scene_generation {
-                let textures: Vec<Texture> = up.textures.iter().map(|t| (**t).clone()).collect();
-                r.renderer.set_scene(device, queue, &up.scene, &textures);
-                r.scene_generation = up.generation;
-                r.texture_generation = u64::MAX;
-            }
+        if let Some(up) = &self.scene
+            && up.generation != r.scene_generation
+        {
+            let textures: Vec<Texture> = up.textures.iter().map(|t| (**t).clone()).collect();
+            r.renderer.set_scene(device, queue, &up.scene, &textures);
+            r.scene_generation = up.generation;
+            r.texture_generation = u64::MAX;
         }
-        if let Some(up) = &self.textures {
-            if up.generation != r.texture_generation {
-                for (m, t) in &up.textures {
-                    r.renderer.update_texture(queue, *m, t);
-                }
-                r.texture_generation = up.generation;
+        if let Some(up) = &self.textures
+            && up.generation != r.texture_generation
+        {
+            for (m, t) in &up.textures {
+                r.renderer.update_texture(queue, *m, t);
             }
+            r.texture_generation = up.generation;
         }
         let key = Arc::as_ptr(&self.lines) as usize;
         if key != r.lines {
             r.renderer.set_lines(device, &self.lines);
             r.lines = key;
         }
-        r.renderer.render(
-            device,
-            queue,
-            encoder,
-            self.size,
-            self.clip_from_world,
-            self.light_dir,
-            false,
-        );
+        let view = View {
+            size: self.size,
+            clip_from_world: self.clip_from_world,
+            light_dir: self.light_dir,
+            unlit: false,
+        };
+        r.renderer.render(device, queue, encoder, &view);
         if let Some(color) = r.renderer.color_texture() {
             let stale = r.bind_group.as_ref().is_none_or(|(t, _)| t != color);
             if stale {

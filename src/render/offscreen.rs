@@ -5,10 +5,9 @@ use std::sync::mpsc::channel;
 use std::time::Duration;
 
 use eframe::wgpu;
-use glam::{Mat4, Vec3};
 use image::RgbaImage;
 
-use super::scene_renderer::{LineVertex, SceneRenderer};
+use super::scene_renderer::{LineVertex, SceneRenderer, View};
 use crate::engine::scene::{Scene, Texture};
 
 /// A headless GPU device (on machines without a GPU, a software Vulkan driver such as lavapipe).
@@ -48,35 +47,24 @@ impl Headless {
         })
     }
 
-    /// Renders a scene with its textures into a `width × height` image.
+    /// Renders a scene with its textures into an image; `view` is given the renderer's origin.
     pub fn render(
         &self,
         scene: &Scene,
         textures: &[Texture],
         lines: &[LineVertex],
-        size: [u32; 2],
-        clip_from_world: impl FnOnce(glam::DVec3) -> Mat4,
-        light_dir: Vec3,
-        unlit: bool,
+        view: impl FnOnce(glam::DVec3) -> View,
     ) -> Result<RgbaImage, String> {
         let mut renderer = SceneRenderer::new(&self.device);
         renderer.set_scene(&self.device, &self.queue, scene, textures);
         renderer.set_lines(&self.device, lines);
-        let clip = clip_from_world(renderer.origin);
+        let view = view(renderer.origin);
         let mut encoder = self
             .device
             .create_command_encoder(&wgpu::CommandEncoderDescriptor {
                 label: Some("render"),
             });
-        renderer.render(
-            &self.device,
-            &self.queue,
-            &mut encoder,
-            size,
-            clip,
-            light_dir,
-            unlit,
-        );
+        renderer.render(&self.device, &self.queue, &mut encoder, &view);
         self.queue.submit(std::iter::once(encoder.finish()));
         let texture = renderer.color_texture().ok_or("nothing was rendered")?;
         read_back(&self.device, &self.queue, texture)
@@ -105,15 +93,13 @@ impl Headless {
                 .create_command_encoder(&wgpu::CommandEncoderDescriptor {
                     label: Some("frame"),
                 });
-            renderer.render(
-                &self.device,
-                &self.queue,
-                &mut encoder,
+            let view = View {
                 size,
-                camera.clip_from_world(aspect, renderer.origin),
-                camera.forward().as_vec3(),
-                false,
-            );
+                clip_from_world: camera.clip_from_world(aspect, renderer.origin),
+                light_dir: camera.forward().as_vec3(),
+                unlit: false,
+            };
+            renderer.render(&self.device, &self.queue, &mut encoder, &view);
             let index = self.queue.submit(std::iter::once(encoder.finish()));
             self.device
                 .poll(wgpu::PollType::Wait {

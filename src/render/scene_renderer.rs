@@ -58,6 +58,19 @@ struct Target {
     depth: wgpu::TextureView,
 }
 
+/// How to draw one image: its size, camera, light and shading.
+#[derive(Clone, Copy, Debug)]
+pub struct View {
+    /// Size in pixels.
+    pub size: [u32; 2],
+    /// Clip-from-world, world taken relative to the renderer's origin.
+    pub clip_from_world: Mat4,
+    /// Direction the light travels.
+    pub light_dir: Vec3,
+    /// Texture colours without lighting.
+    pub unlit: bool,
+}
+
 /// Pipelines, the uploaded scene and the offscreen target.
 pub struct SceneRenderer {
     mesh_pipeline: wgpu::RenderPipeline,
@@ -403,10 +416,11 @@ impl SceneRenderer {
 
     /// Replaces a material's texture in place (same size as uploaded).
     pub fn update_texture(&mut self, queue: &wgpu::Queue, material: usize, t: &Texture) {
-        if let Some(m) = self.materials.get(material) {
-            if m.texture.width() == t.width && m.texture.height() == t.height {
-                write_mips(queue, &m.texture, t);
-            }
+        if let Some(m) = self.materials.get(material)
+            && m.texture.width() == t.width
+            && m.texture.height() == t.height
+        {
+            write_mips(queue, &m.texture, t);
         }
     }
 
@@ -469,11 +483,14 @@ impl SceneRenderer {
         device: &wgpu::Device,
         queue: &wgpu::Queue,
         encoder: &mut wgpu::CommandEncoder,
-        size: [u32; 2],
-        clip_from_world: Mat4,
-        light_dir: Vec3,
-        unlit: bool,
+        view: &View,
     ) {
+        let View {
+            size,
+            clip_from_world,
+            light_dir,
+            unlit,
+        } = *view;
         self.ensure_target(device, size);
         let globals = Globals {
             clip_from_world: clip_from_world.to_cols_array_2d(),
