@@ -25,10 +25,19 @@ pub struct WarpMap {
     pub stats: SolveStats,
 }
 
-/// The most solve-grid nodes across the footprint: larger textures are solved on every k-th
-/// texel and interpolated bilinearly (exact for affine maps), which keeps 4096² textures as fast
-/// as 1024² ones at an interpolation error far below the warp's own.
-const MAX_SOLVE_NODES: u32 = 640;
+/// The solve grid holds about this many nodes squared: larger footprints are solved on every
+/// k-th texel and interpolated bilinearly, with an affine fit at patch borders (both exact for
+/// affine maps). The map is smooth between the curves, so this costs little accuracy (wine
+/// glass at 1024², k = 2: 8×8 max error 1.25e-3 against 1.28e-3 solved per texel; 4×32 2.19e-4
+/// against 2.01e-4) and keeps the solve time nearly independent of the texture size.
+const MAX_SOLVE_NODES: u32 = 256;
+
+/// The solve grid's step in texels: about `MAX_SOLVE_NODES²` nodes over the footprint's texels.
+fn solve_step(samples: usize) -> u32 {
+    ((samples as f64).sqrt() / f64::from(MAX_SOLVE_NODES))
+        .ceil()
+        .max(1.0) as u32
+}
 
 /// Texels of the footprint that curves of its material pass through (sample indices).
 pub fn constrained_samples(fp: &Footprint, curves: &[GuidingCurve]) -> Vec<bool> {
@@ -81,10 +90,7 @@ pub fn grid_warp(fp: &Footprint, curves: &[GuidingCurve], options: SolveOptions)
         i1 = i1.max(i);
         j1 = j1.max(j);
     }
-    let k = (i1 - i0 + 1)
-        .max(j1 - j0 + 1)
-        .div_ceil(MAX_SOLVE_NODES)
-        .max(1);
+    let k = solve_step(fp.samples.len());
     let half = k / 2;
     let gw = ((i1 - i0 + 1).div_ceil(k) + 4) as usize;
     let gh = ((j1 - j0 + 1).div_ceil(k) + 4) as usize;
@@ -122,31 +128,50 @@ pub fn grid_warp(fp: &Footprint, curves: &[GuidingCurve], options: SolveOptions)
         *a &= *r;
     }
     let (x, stats) = solve(&p, options);
-    // Back to the texels: bilinear between the nodes of the texel's own patch.
+    // Back to the texels: bilinear between the nodes of the texel's own patch; where a patch
+    // border leaves corners missing, the affine fit of the patch's nodes nearby (exact for
+    // affine maps, and no flattening toward one node at the border).
     let kf = f64::from(k);
+    let node_value = |c: usize| DVec2::new(x[0][c], x[1][c]);
     for (idx, s) in fp.samples.iter().enumerate() {
         let (i, j) = fp.texel_xy(s.texel);
         let gx = (f64::from(i - i0) - f64::from(half)) / kf + 2.0;
         let gy = (f64::from(j - j0) - f64::from(half)) / kf + 2.0;
-        let (x0, y0) = (gx.floor(), gy.floor());
-        let (tx, ty) = (gx - x0, gy - y0);
-        let mut sum = DVec2::ZERO;
-        let mut wsum = 0.0;
-        for (dx, dy, w) in [
+        let (x0, y0) = (gx.floor() as usize, gy.floor() as usize);
+        let (tx, ty) = (gx - x0 as f64, gy - y0 as f64);
+        let usable = |c: usize| c < n && p.active[c] && p.chart[c] == s.patch;
+        let corners = [
             (0, 0, (1.0 - tx) * (1.0 - ty)),
             (1, 0, tx * (1.0 - ty)),
             (0, 1, (1.0 - tx) * ty),
             (1, 1, tx * ty),
-        ] {
-            let c = (y0 as usize + dy) * gw + x0 as usize + dx;
-            if w > 1e-12 && p.active[c] && p.chart[c] == s.patch {
-                sum += DVec2::new(x[0][c], x[1][c]) * w;
-                wsum += w;
+        ];
+        if corners
+            .iter()
+            .all(|&(dx, dy, _)| usable((y0 + dy) * gw + x0 + dx))
+        {
+            rs[idx] = Some(
+                corners
+                    .iter()
+                    .map(|&(dx, dy, w)| node_value((y0 + dy) * gw + x0 + dx) * w)
+                    .sum(),
+            );
+            continue;
+        }
+        let mut pos = Vec::with_capacity(16);
+        let mut val = Vec::with_capacity(16);
+        for dy in 0..4 {
+            for dx in 0..4 {
+                let (cx, cy) = ((x0 + dx).wrapping_sub(1), (y0 + dy).wrapping_sub(1));
+                let c = cy.wrapping_mul(gw).wrapping_add(cx);
+                if cx < gw && cy < gh && usable(c) {
+                    pos.push(DVec2::new(cx as f64, cy as f64));
+                    val.push(node_value(c));
+                }
             }
         }
-        if wsum > 1e-9 {
-            rs[idx] = Some(sum / wsum);
-        }
+        rs[idx] =
+            super::isometry::naive_affine_fit(&pos, &val).map(|fit| fit.eval(DVec2::new(gx, gy)));
     }
     WarpMap {
         rs,
