@@ -615,7 +615,7 @@ impl IsodecalApp {
             .parent()
             .map(Path::to_owned)
             .unwrap_or_default();
-        let rel = |p: &Path| pathdiff(p, &base);
+        let rel = |p: &Path| project::relative_path(p, &base);
         let result = match kind {
             PathKind::OpenProject => {
                 self.open_asking(path.to_owned());
@@ -863,30 +863,10 @@ impl IsodecalApp {
     }
 }
 
-/// `target` relative to `base` where possible.
-fn pathdiff(target: &Path, base: &Path) -> String {
-    let t = std::path::absolute(target).unwrap_or_else(|_| target.to_owned());
-    let b = std::path::absolute(base).unwrap_or_else(|_| base.to_owned());
-    let tc: Vec<_> = t.components().collect();
-    let bc: Vec<_> = b.components().collect();
-    let common = tc.iter().zip(&bc).take_while(|(x, y)| x == y).count();
-    if common == 0 {
-        return t.to_string_lossy().into_owned();
-    }
-    let mut out = PathBuf::new();
-    for _ in common..bc.len() {
-        out.push("..");
-    }
-    for c in &tc[common..] {
-        out.push(c);
-    }
-    out.to_string_lossy().replace('\\', "/")
-}
-
 /// Rewrites a project's relative paths for a new project location.
 fn rebase_paths(project: &mut Project, from: &Path, to: &Path) {
     let new_base = to.parent().map(Path::to_owned).unwrap_or_default();
-    let fix = |p: &str| pathdiff(&Project::resolve(from, p), &new_base);
+    let fix = |p: &str| project::relative_path(&Project::resolve(from, p), &new_base);
     project.model = fix(&project.model);
     for d in &mut project.decals {
         d.image = fix(&d.image);

@@ -93,7 +93,7 @@ fn flags_project(args: &ExportArgs, project_path: &Path) -> Result<Project, Fail
         .parent()
         .map(Path::to_owned)
         .unwrap_or_default();
-    let rel = |p: &Path| relative_to(&absolute(p), &base);
+    let rel = |p: &Path| project::relative_path(p, &base);
     Ok(Project {
         version: PROJECT_VERSION,
         model: rel(model),
@@ -115,24 +115,6 @@ fn flags_project(args: &ExportArgs, project_path: &Path) -> Result<Project, Fail
         }],
         camera: None,
     })
-}
-
-/// `target` written relative to `base` where they share a prefix, else absolute.
-fn relative_to(target: &Path, base: &Path) -> String {
-    let t: Vec<_> = target.components().collect();
-    let b: Vec<_> = base.components().collect();
-    let common = t.iter().zip(&b).take_while(|(x, y)| x == y).count();
-    if common == 0 {
-        return target.to_string_lossy().into_owned();
-    }
-    let mut out = PathBuf::new();
-    for _ in common..b.len() {
-        out.push("..");
-    }
-    for c in &t[common..] {
-        out.push(c);
-    }
-    out.to_string_lossy().replace('\\', "/")
 }
 
 /// Runs `export`.

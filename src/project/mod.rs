@@ -6,4 +6,4 @@ mod project_file;
 
 pub use camera::OrbitCamera;
 
-pub use project_file::{DecalSpec, PROJECT_VERSION, Project, load, parse, save};
+pub use project_file::{DecalSpec, PROJECT_VERSION, Project, load, parse, relative_path, save};

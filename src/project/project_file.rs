@@ -116,6 +116,27 @@ impl Project {
     }
 }
 
+/// `target` written relative to the folder `base` (both made absolute) where they share a
+/// prefix, else absolute; forward slashes, as project files store paths.
+pub fn relative_path(target: &Path, base: &Path) -> String {
+    let t = std::path::absolute(target).unwrap_or_else(|_| target.to_owned());
+    let b = std::path::absolute(base).unwrap_or_else(|_| base.to_owned());
+    let tc: Vec<_> = t.components().collect();
+    let bc: Vec<_> = b.components().collect();
+    let common = tc.iter().zip(&bc).take_while(|(x, y)| x == y).count();
+    if common == 0 {
+        return t.to_string_lossy().into_owned();
+    }
+    let mut out = PathBuf::new();
+    for _ in common..bc.len() {
+        out.push("..");
+    }
+    for c in &tc[common..] {
+        out.push(c);
+    }
+    out.to_string_lossy().replace('\\', "/")
+}
+
 /// Parses project text; `path` names the file in errors.
 ///
 /// # Errors
