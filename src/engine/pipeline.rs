@@ -93,7 +93,7 @@ impl PreparedScene {
 pub struct Timings {
     /// Plane sections, stitching and clipping of the guiding curves.
     pub sections: f64,
-    /// Rasterising the footprint and the visibility rule per texel.
+    /// The depth maps, rasterising the footprint and the visibility rule per texel.
     pub visibility: f64,
     /// The warp solve (zero for the exact method).
     pub warp: f64,
@@ -153,7 +153,9 @@ pub fn bake_decal(
     resolution: u32,
 ) -> Result<DecalBake> {
     let mut timings = Timings::default();
+    let t = Instant::now();
     let visibility = Visibility::new(&prepared.bvh, &prepared.scene, frame, prepared.diagonal);
+    timings.visibility = ms(t);
     let t = Instant::now();
     let input = SectionInput {
         scene: &prepared.scene,

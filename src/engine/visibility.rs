@@ -135,7 +135,7 @@ fn depth_bounds(
 impl<'a> Visibility<'a> {
     /// Visibility for the frame's view direction over a scene.
     pub fn new(bvh: &'a Bvh, scene: &Scene, frame: &Frame, scene_diagonal: f64) -> Self {
-        let chunks = rayon::current_num_threads().max(1) * 4;
+        let chunks = rayon::current_num_threads().max(1);
         let n = scene.triangles.len();
         let step = n.div_ceil(chunks).max(1);
         let empty = || {
