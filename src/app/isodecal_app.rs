@@ -84,6 +84,8 @@ pub struct IsodecalApp {
     pending: Option<Pending>,
     close_confirmed: bool,
     recent: Vec<PathBuf>,
+    exporting: Option<(PathBuf, std::sync::mpsc::Receiver<Result<usize, String>>)>,
+    ctx: egui::Context,
 }
 
 /// Where the recent projects are remembered (best effort).
@@ -145,6 +147,8 @@ impl IsodecalApp {
             pending: None,
             close_confirmed: false,
             recent: load_recent(),
+            exporting: None,
+            ctx: cc.egui_ctx.clone(),
         };
         if let Some(c) = app.project.camera {
             app.camera = c;
@@ -344,6 +348,47 @@ impl IsodecalApp {
             dir.display()
         );
         Ok(())
+    }
+
+    /// Exports on a background thread; the status bar shows progress until it is done.
+    fn export_in_background(&mut self, dir: &Path) {
+        let (tx, rx) = std::sync::mpsc::channel();
+        let (project, path, out, ctx) = (
+            self.project.clone(),
+            self.project_path.clone(),
+            dir.to_owned(),
+            self.ctx.clone(),
+        );
+        std::thread::spawn(move || {
+            let options = ExportOptions {
+                resolution: None,
+                bake_only: false,
+            };
+            let result = run_export(&project, &path, &out, &options)
+                .map(|e| e.files.len())
+                .map_err(|e| e.to_string());
+            tx.send(result).ok();
+            ctx.request_repaint();
+        });
+        self.exporting = Some((dir.to_owned(), rx));
+    }
+
+    fn receive_export(&mut self) {
+        let Some((dir, rx)) = &self.exporting else {
+            return;
+        };
+        match rx.try_recv() {
+            Ok(Ok(n)) => {
+                self.status = format!("exported {n} files into {}", dir.display());
+                self.exporting = None;
+            }
+            Ok(Err(e)) => {
+                self.error = Some(e);
+                self.exporting = None;
+            }
+            Err(std::sync::mpsc::TryRecvError::Empty) => {}
+            Err(std::sync::mpsc::TryRecvError::Disconnected) => self.exporting = None,
+        }
     }
 
     fn receive(&mut self, ctx: &egui::Context) {
@@ -622,7 +667,10 @@ impl IsodecalApp {
                 Ok(())
             }
             PathKind::SaveProjectAs => self.save_to(path),
-            PathKind::ExportFolder => self.export_to(path),
+            PathKind::ExportFolder => {
+                self.export_in_background(path);
+                Ok(())
+            }
             PathKind::Model => {
                 self.project.model = rel(path);
                 Ok(())
@@ -877,6 +925,7 @@ impl eframe::App for IsodecalApp {
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         let ctx = ui.ctx().clone();
         self.receive(&ctx);
+        self.receive_export();
         self.shortcuts(&ctx);
         self.dropped_files(&ctx);
         if ctx.input(|i| i.viewport().close_requested()) && self.unsaved() && !self.close_confirmed
@@ -890,6 +939,10 @@ impl eframe::App for IsodecalApp {
                 if self.busy() {
                     ui.add(egui::Spinner::new());
                     ui.label("baking…");
+                }
+                if let Some((dir, _)) = &self.exporting {
+                    ui.add(egui::Spinner::new());
+                    ui.label(format!("exporting into {}…", dir.display()));
                 }
                 ui.label(&self.status);
             });
