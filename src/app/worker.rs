@@ -7,7 +7,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::mpsc::{Receiver, Sender, channel};
 use std::time::Instant;
 
-use crate::export::{Export, ExportOptions, export_project};
+use crate::export::{Export, ExportOptions, SceneCache, export_project_on};
 use crate::project::Project;
 
 struct Job {
@@ -43,6 +43,7 @@ impl Worker {
         std::thread::Builder::new()
             .name("isodecal bake".into())
             .spawn(move || {
+                let mut cache = SceneCache::new();
                 while let Ok(mut job) = job_rx.recv() {
                     // Only the newest request matters.
                     while let Ok(next) = job_rx.try_recv() {
@@ -56,9 +57,14 @@ impl Worker {
                         resolution: None,
                         bake_only: true,
                     };
-                    let result = export_project(&job.project, &job.project_path, &options)
-                        .map(Arc::new)
-                        .map_err(|e| e.to_string());
+                    let result = export_project_on(
+                        &job.project,
+                        &job.project_path,
+                        &options,
+                        Some(&mut cache),
+                    )
+                    .map(Arc::new)
+                    .map_err(|e| e.to_string());
                     let sent = result_tx.send(BakeResult {
                         generation: job.generation,
                         result,

@@ -171,7 +171,7 @@ fn run_case(case: &Case, decal: &DecalImage, repeat: usize) -> Result<Value, Fai
 /// frame move to a new preview (bake in the background, texture update, one frame).
 #[cfg(feature = "gui")]
 fn editor_figures(decal: &DecalImage, frame: &Frame, repeat: usize) -> Result<(), Failure> {
-    use crate::export::{ExportOptions, export_project};
+    use crate::export::{ExportOptions, SceneCache, export_project_on};
     let gpu = match crate::render::offscreen::Headless::new() {
         Ok(g) => g,
         Err(message) => {
@@ -187,14 +187,16 @@ fn editor_figures(decal: &DecalImage, frame: &Frame, repeat: usize) -> Result<()
         bake_only: true,
     };
     let mut bake_ms = Vec::new();
+    // As in the editor: the model is loaded once and kept while it is unchanged.
+    let mut cache = SceneCache::new();
     let mut last = None;
     for k in 0..repeat.max(3) {
         // A drag step: the frame moves by 1% of its width.
         let c = frame.center + frame.right * (0.01 * k as f64 * frame.width);
         project.decals[0].center = c.to_array();
         let t = Instant::now();
-        let export =
-            export_project(&project, &project_path, &options).map_err(|e| fail(e.to_string()))?;
+        let export = export_project_on(&project, &project_path, &options, Some(&mut cache))
+            .map_err(|e| fail(e.to_string()))?;
         bake_ms.push(t.elapsed().as_secs_f64() * 1e3);
         last = Some(export);
     }

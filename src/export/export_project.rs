@@ -1,7 +1,8 @@
 //! A project exported: every decal baked and composited in order into its materials' textures.
 
 use std::collections::BTreeMap;
-use std::path::Path;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
 use std::time::Instant;
 
 use crate::engine::decal_image::DecalImage;
@@ -34,7 +35,7 @@ pub struct Export {
     /// Each decal's bake (curves and maps), for callers that show them.
     pub bakes: Vec<DecalBake>,
     /// The scene the decals were baked on.
-    pub prepared: PreparedScene,
+    pub prepared: Arc<PreparedScene>,
     /// The composited texture of every material a decal reached.
     pub textures: BTreeMap<u32, Texture>,
 }
@@ -78,6 +79,55 @@ pub fn export_project(
     project_path: &Path,
     options: &ExportOptions,
 ) -> Result<Export> {
+    export_project_on(project, project_path, options, None)
+}
+
+/// A model loaded and prepared once, reused while its file is unchanged (the editor's bakes).
+pub struct SceneCache {
+    key: Option<(PathBuf, Option<std::time::SystemTime>)>,
+    scene: Option<Arc<PreparedScene>>,
+}
+
+impl SceneCache {
+    /// An empty cache.
+    pub fn new() -> Self {
+        Self {
+            key: None,
+            scene: None,
+        }
+    }
+
+    fn get(&mut self, model: &Path) -> Result<Arc<PreparedScene>> {
+        let modified = std::fs::metadata(model).and_then(|m| m.modified()).ok();
+        let key = (model.to_owned(), modified);
+        if let (Some(k), Some(scene)) = (&self.key, &self.scene) {
+            if *k == key {
+                return Ok(scene.clone());
+            }
+        }
+        let scene = Arc::new(PreparedScene::new(gltf_import::scene(model)?));
+        self.key = Some(key);
+        self.scene = Some(scene.clone());
+        Ok(scene)
+    }
+}
+
+impl Default for SceneCache {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+/// As [`export_project`], taking the model from `cache` when it holds it.
+///
+/// # Errors
+/// As [`export_project`].
+pub fn export_project_on(
+    project: &Project,
+    project_path: &Path,
+    options: &ExportOptions,
+    cache: Option<&mut SceneCache>,
+) -> Result<Export> {
     let start = Instant::now();
     let mut timings = ExportTimings::default();
     if project.decals.is_empty() {
@@ -102,16 +152,16 @@ pub fn export_project(
     }
     let t = Instant::now();
     let model_path = Project::resolve(project_path, &project.model);
-    let scene = gltf_import::scene(&model_path)?;
+    let prepared = match cache {
+        Some(c) => c.get(&model_path)?,
+        None => Arc::new(PreparedScene::new(gltf_import::scene(&model_path)?)),
+    };
     let images: Vec<DecalImage> = project
         .decals
         .iter()
         .map(|d| DecalImage::load(&Project::resolve(project_path, &d.image)))
         .collect::<Result<_>>()?;
     timings.load = ms(t);
-    let t = Instant::now();
-    let prepared = PreparedScene::new(scene);
-    timings.prepare = ms(t);
 
     let names = material_names(&prepared);
     let mut textures: BTreeMap<u32, Texture> = BTreeMap::new();

@@ -7,5 +7,7 @@ mod export_project;
 mod report;
 
 pub use atomic::{atomic_write, write_all_or_nothing};
-pub use export_project::{Export, ExportOptions, export_project, run_export};
+pub use export_project::{
+    Export, ExportOptions, SceneCache, export_project, export_project_on, run_export,
+};
 pub use report::{DecalReport, MaterialReport, Report};

@@ -24,10 +24,8 @@ pub struct Report {
 /// Timings of the whole export.
 #[derive(Clone, Copy, Debug, Default, Serialize)]
 pub struct ExportTimings {
-    /// Reading the model and images.
+    /// Reading and preparing the model (BVH, charts) and reading the images.
     pub load: f64,
-    /// BVH, charts.
-    pub prepare: f64,
     /// PNG and EXR encoding.
     pub encode: f64,
     /// Everything.
