@@ -101,9 +101,10 @@ impl SceneCache {
         let modified = std::fs::metadata(model).and_then(|m| m.modified()).ok();
         let key = (model.to_owned(), modified);
         if let (Some(k), Some(scene)) = (&self.key, &self.scene)
-            && *k == key {
-                return Ok(scene.clone());
-            }
+            && *k == key
+        {
+            return Ok(scene.clone());
+        }
         let scene = Arc::new(PreparedScene::new(gltf_import::scene(model)?));
         self.key = Some(key);
         self.scene = Some(scene.clone());
