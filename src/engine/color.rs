@@ -44,6 +44,19 @@ pub fn decode_srgb16(t: [u16; 4]) -> [f32; 4] {
     ]
 }
 
+/// Linear light in [0,1] to an 8-bit sRGB value through a 4096-entry table (display uploads,
+/// where the table's quantisation is far below one 8-bit step).
+#[inline]
+pub fn encode_srgb8_fast(c: f32) -> u8 {
+    static TABLE: OnceLock<Vec<u8>> = OnceLock::new();
+    let table = TABLE.get_or_init(|| {
+        (0..4096)
+            .map(|i| (linear_to_srgb(i as f32 / 4095.0) * 255.0 + 0.5) as u8)
+            .collect()
+    });
+    table[(c.clamp(0.0, 1.0) * 4095.0 + 0.5) as usize]
+}
+
 /// Linear RGBA to a 16-bit sRGB texel.
 #[inline]
 pub fn encode_srgb16(c: [f32; 4]) -> [u16; 4] {
@@ -59,6 +72,18 @@ pub fn encode_srgb16(c: [f32; 4]) -> [u16; 4] {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn fast_8bit_encoding_is_within_one_step() {
+        for i in 0..=1000 {
+            let v = i as f32 / 1000.0;
+            let exact = linear_to_srgb(v) * 255.0;
+            assert!(
+                (f32::from(encode_srgb8_fast(v)) - exact).abs() <= 1.0,
+                "{v}"
+            );
+        }
+    }
 
     #[test]
     fn round_trips_every_8bit_value() {

@@ -115,23 +115,19 @@ fn mip_count(w: u32, h: u32) -> u32 {
 
 /// sRGB 8-bit mip chain of a texture (box filter in linear light).
 fn mip_chain(t: &Texture) -> Vec<(u32, u32, Vec<u8>)> {
-    let mut levels = Vec::new();
-    let mut w = t.width;
-    let mut h = t.height;
-    let mut linear: Vec<[f32; 4]> = t
-        .texels
-        .iter()
-        .map(|&c| crate::engine::color::decode_srgb16(c))
-        .collect();
-    loop {
-        let bytes = linear
+    use crate::engine::color::{decode_srgb16, encode_srgb8_fast};
+    // Level 0 is the texture's own sRGB bytes; smaller levels average in linear light.
+    let mut levels = vec![(
+        t.width,
+        t.height,
+        t.texels
             .iter()
-            .flat_map(|&c| crate::engine::color::encode_srgb16(c).map(|v| (v >> 8) as u8))
-            .collect();
-        levels.push((w, h, bytes));
-        if w == 1 && h == 1 {
-            break;
-        }
+            .flat_map(|c| c.map(|v| (v >> 8) as u8))
+            .collect(),
+    )];
+    let (mut w, mut h) = (t.width, t.height);
+    let mut linear: Vec<[f32; 4]> = t.texels.iter().map(|&c| decode_srgb16(c)).collect();
+    while w > 1 || h > 1 {
         let (nw, nh) = ((w / 2).max(1), (h / 2).max(1));
         let mut next = Vec::with_capacity((nw * nh) as usize);
         for j in 0..nh {
@@ -150,6 +146,18 @@ fn mip_chain(t: &Texture) -> Vec<(u32, u32, Vec<u8>)> {
         linear = next;
         w = nw;
         h = nh;
+        let bytes = linear
+            .iter()
+            .flat_map(|c| {
+                [
+                    encode_srgb8_fast(c[0]),
+                    encode_srgb8_fast(c[1]),
+                    encode_srgb8_fast(c[2]),
+                    (c[3].clamp(0.0, 1.0) * 255.0 + 0.5) as u8,
+                ]
+            })
+            .collect();
+        levels.push((w, h, bytes));
     }
     levels
 }
