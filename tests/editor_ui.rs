@@ -228,3 +228,37 @@ fn opening_with_unsaved_changes_asks_first() {
     assert_eq!(network(&h), "6x6", "Discard opens the other project");
     assert!(!h.state().unsaved());
 }
+
+#[test]
+fn clicking_the_model_places_the_frame_facing_it() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let project = default_project(dir.path());
+    let mut h = editor(&project);
+    settle(&mut h);
+    let before = h.state().project.decals[0].clone();
+    // On the bowl, in the 3D view between the properties and the parameter-space panels.
+    let pos = eframe::egui::pos2(780.0, 250.0);
+    h.hover_at(pos);
+    h.run_steps(1);
+    for pressed in [true, false] {
+        h.event(eframe::egui::Event::PointerButton {
+            pos,
+            button: eframe::egui::PointerButton::Primary,
+            pressed,
+            modifiers: Modifiers::NONE,
+        });
+        h.run_steps(1);
+    }
+    settle(&mut h);
+    let after = h.state().project.decals[0].clone();
+    assert_ne!(after.center, before.center, "the frame moved to the click");
+    let v = glam::DVec3::from_array(after.view);
+    assert!(
+        (v.length() - 1.0).abs() < 1e-9 && v.z < -0.5,
+        "it looks into the glass from the front: {v:?}"
+    );
+    assert!(h.state().error.is_none(), "{:?}", h.state().error);
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    settle(&mut h);
+    assert_eq!(h.state().project.decals[0], before, "Ctrl+Z puts it back");
+}

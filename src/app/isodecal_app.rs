@@ -86,6 +86,7 @@ pub struct IsodecalApp {
     recent: Vec<PathBuf>,
     exporting: Option<(PathBuf, std::sync::mpsc::Receiver<Result<usize, String>>)>,
     ctx: egui::Context,
+    place_along_camera: bool,
 }
 
 /// Where the recent projects are remembered (best effort).
@@ -149,6 +150,7 @@ impl IsodecalApp {
             recent: load_recent(),
             exporting: None,
             ctx: cc.egui_ctx.clone(),
+            place_along_camera: false,
         };
         if let Some(c) = app.project.camera {
             app.camera = c;
@@ -505,10 +507,15 @@ impl IsodecalApp {
         if normal.dot(dir) > 0.0 {
             normal = -normal;
         }
+        let along_camera = self.place_along_camera;
         let Some(d) = self.project.decals.first_mut() else {
             return;
         };
-        let view = -normal;
+        let view = if along_camera {
+            dir.normalize()
+        } else {
+            -normal
+        };
         let up = if view.y.abs() > 0.95 {
             DVec3::Z
         } else {
@@ -813,6 +820,10 @@ impl IsodecalApp {
         ui.separator();
         ui.label(
             "Click the model to place the frame there; Shift-drag moves it, arrow keys nudge it.",
+        );
+        ui.checkbox(
+            &mut self.place_along_camera,
+            "Place looking along the camera (else straight at the surface)",
         );
         ui.label("Drag to orbit, right-drag to pan, scroll to zoom.");
         if ui.button("Look along V").clicked() {
