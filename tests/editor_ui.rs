@@ -54,6 +54,12 @@ fn default_project(dir: &Path) -> std::path::PathBuf {
     p
 }
 
+/// A copy of `project` at `dest` with one piece of its text replaced.
+fn variant(project: &Path, dest: &Path, from: &str, to: &str) {
+    let text = std::fs::read_to_string(project).expect("read");
+    std::fs::write(dest, text.replace(from, to)).expect("write");
+}
+
 #[test]
 fn edit_undo_save_reopen_export() {
     let dir = tempfile::tempdir().expect("temp dir");
@@ -172,13 +178,7 @@ fn bad_input_shows_an_error_and_keeps_the_work() {
 
     // A project whose model is missing: the error is shown, the open project stays.
     let missing = dir.path().join("missing.ron");
-    std::fs::write(
-        &missing,
-        std::fs::read_to_string(&project)
-            .expect("read")
-            .replace("wineglass.glb", "nothing-here.glb"),
-    )
-    .expect("write");
+    variant(&project, &missing, "wineglass.glb", "nothing-here.glb");
     let before = h.state().project.clone();
     h.state_mut()
         .open(&missing)
@@ -205,13 +205,7 @@ fn opening_with_unsaved_changes_asks_first() {
     let dir = tempfile::tempdir().expect("temp dir");
     let project = default_project(dir.path());
     let other = dir.path().join("other.ron");
-    std::fs::write(
-        &other,
-        std::fs::read_to_string(&project)
-            .expect("read")
-            .replace("8x8", "6x6"),
-    )
-    .expect("write");
+    variant(&project, &other, "8x8", "6x6");
     let mut h = editor(&project);
     settle(&mut h);
     h.state_mut().set_network(3, 3);

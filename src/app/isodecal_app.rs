@@ -454,10 +454,12 @@ impl IsodecalApp {
         }
         self.baked = Some(export);
         self.update_lines();
-        let report = &self.baked.as_ref().map(|b| b.report.clone());
-        if let Some(d) = report.as_ref().and_then(|r| r.decals.first())
-            && let Some(m) = d.materials.first()
-        {
+        let first = self
+            .baked
+            .as_ref()
+            .and_then(|b| b.report.decals.first())
+            .and_then(|d| d.materials.first());
+        if let Some(m) = first {
             self.status = format!(
                 "{} texels, error max {:.2} px, rms {:.2} px, baked in {:.0} ms",
                 m.texels_covered, m.error_px.max, m.error_px.rms, self.last_bake_ms
@@ -466,10 +468,10 @@ impl IsodecalApp {
     }
 
     fn origin(&self) -> DVec3 {
-        self.baked.as_ref().map_or(DVec3::ZERO, |b| {
-            let (lo, hi) = b.prepared.scene.bounds();
-            (lo + hi) * 0.5
-        })
+        // Computed once per model: this runs every frame.
+        self.baked
+            .as_ref()
+            .map_or(DVec3::ZERO, |b| b.prepared.center)
     }
 
     fn update_lines(&mut self) {

@@ -4,7 +4,7 @@
 
 use std::time::Instant;
 
-use glam::DVec2;
+use glam::{DVec2, DVec3};
 use serde::{Deserialize, Serialize};
 
 use super::biharmonic::SolveOptions;
@@ -56,6 +56,8 @@ pub struct PreparedScene {
     pub welded: Vec<u32>,
     /// Scene scale.
     pub diagonal: f64,
+    /// The middle of the scene's bounding box (the renderer's origin).
+    pub center: DVec3,
 }
 
 impl PreparedScene {
@@ -64,13 +66,19 @@ impl PreparedScene {
         let bvh = Bvh::new(&scene);
         let charts = triangle_charts(&scene);
         let welded = welded_vertices(&scene);
-        let diagonal = scene.diagonal();
+        let (lo, hi) = scene.bounds();
+        let diagonal = if scene.positions.is_empty() {
+            0.0
+        } else {
+            (hi - lo).length()
+        };
         Self {
             scene,
             bvh,
             charts,
             welded,
             diagonal,
+            center: (lo + hi) * 0.5,
         }
     }
 

@@ -8,7 +8,9 @@ use eframe::egui_wgpu::{self, CallbackResources, CallbackTrait, ScreenDescriptor
 use eframe::wgpu;
 use glam::{Mat4, Vec3};
 
-use super::scene_renderer::{LineVertex, SceneRenderer, View, texture_and_sampler_entries};
+use super::scene_renderer::{
+    LineVertex, SceneRenderer, View, texture_and_sampler_bindings, texture_and_sampler_entries,
+};
 use crate::engine::scene::{Scene, Texture};
 
 /// A scene to upload, tagged so it is uploaded once.
@@ -176,16 +178,7 @@ impl CallbackTrait for ViewportCallback {
                 let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
                     label: Some("composite"),
                     layout: &r.layout,
-                    entries: &[
-                        wgpu::BindGroupEntry {
-                            binding: 0,
-                            resource: wgpu::BindingResource::TextureView(&view),
-                        },
-                        wgpu::BindGroupEntry {
-                            binding: 1,
-                            resource: wgpu::BindingResource::Sampler(&r.sampler),
-                        },
-                    ],
+                    entries: &texture_and_sampler_bindings(&view, &r.sampler),
                 });
                 r.bind_group = Some((color.clone(), bind));
             }

@@ -109,6 +109,23 @@ pub fn texture_and_sampler_entries() -> [wgpu::BindGroupLayoutEntry; 2] {
     ]
 }
 
+/// Bind group entries 0 and 1 matching [`texture_and_sampler_entries`].
+pub fn texture_and_sampler_bindings<'a>(
+    view: &'a wgpu::TextureView,
+    sampler: &'a wgpu::Sampler,
+) -> [wgpu::BindGroupEntry<'a>; 2] {
+    [
+        wgpu::BindGroupEntry {
+            binding: 0,
+            resource: wgpu::BindingResource::TextureView(view),
+        },
+        wgpu::BindGroupEntry {
+            binding: 1,
+            resource: wgpu::BindingResource::Sampler(sampler),
+        },
+    ]
+}
+
 fn mip_count(w: u32, h: u32) -> u32 {
     32 - w.max(h).max(1).leading_zeros()
 }
@@ -403,18 +420,13 @@ impl SceneRenderer {
             usage: wgpu::BufferUsages::UNIFORM,
         });
         let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
+        let [texture_binding, sampler_binding] = texture_and_sampler_bindings(&view, &self.sampler);
         let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("material"),
             layout: &self.material_layout,
             entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: wgpu::BindingResource::TextureView(&view),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: wgpu::BindingResource::Sampler(&self.sampler),
-                },
+                texture_binding,
+                sampler_binding,
                 wgpu::BindGroupEntry {
                     binding: 2,
                     resource: factor.as_entire_binding(),
