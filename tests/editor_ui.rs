@@ -256,3 +256,74 @@ fn clicking_the_model_places_the_frame_facing_it() {
     settle(&mut h);
     assert_eq!(h.state().project.decals[0], before, "Ctrl+Z puts it back");
 }
+
+fn pointer(h: &mut Harness<'_, IsodecalApp>, pos: eframe::egui::Pos2, pressed: Option<bool>) {
+    h.event(eframe::egui::Event::PointerMoved(pos));
+    if let Some(pressed) = pressed {
+        h.event(eframe::egui::Event::PointerButton {
+            pos,
+            button: eframe::egui::PointerButton::Primary,
+            pressed,
+            modifiers: Modifiers::NONE,
+        });
+    }
+    h.run_steps(1);
+}
+
+#[test]
+fn dragging_a_corner_previews_then_bakes_in_full_and_undoes_in_one_step() {
+    use isodecal::app::{FrameHandle, PREVIEW_SIDE};
+    use isodecal::engine::pipeline::Detail;
+    let dir = tempfile::tempdir().expect("temp dir");
+    let project = default_project(dir.path());
+    let mut h = editor(&project);
+    settle(&mut h);
+    let before = h.state().project.decals[0].clone();
+    let corner = h
+        .state()
+        .handle_position(FrameHandle::Corner(2))
+        .expect("the bottom-right corner is on screen");
+    pointer(&mut h, corner, None);
+    pointer(&mut h, corner, Some(true));
+    for k in 1..=8 {
+        pointer(
+            &mut h,
+            corner + eframe::egui::vec2(5.0 * k as f32, 4.0 * k as f32),
+            None,
+        );
+    }
+    // Still holding the button: what is on screen is the reduced preview.
+    settle(&mut h);
+    let grown = h.state().project.decals[0].size;
+    assert!(
+        grown[0] > before.size[0] * 1.05 && grown[1] > before.size[1] * 1.05,
+        "{:?} -> {grown:?}",
+        before.size
+    );
+    assert_eq!(h.state().shown_detail(), Detail::Preview(PREVIEW_SIDE));
+    let shown = &h.state().baked.as_ref().expect("baked").bakes[0].materials[0];
+    assert!(shown.footprint.width <= PREVIEW_SIDE && shown.footprint.height <= PREVIEW_SIDE);
+    let end = corner + eframe::egui::vec2(40.0, 32.0);
+    pointer(&mut h, end, Some(false));
+    settle(&mut h);
+    // Released: the full detail, the frame's corner where the pointer let go.
+    assert_eq!(h.state().shown_detail(), Detail::Full);
+    let full = &h.state().baked.as_ref().expect("baked").bakes[0].materials[0];
+    assert_eq!(full.footprint.width, 1024);
+    let now = h
+        .state()
+        .handle_position(FrameHandle::Corner(2))
+        .expect("corner");
+    assert!(
+        (now - end).length() < 1.5,
+        "corner at {now:?}, pointer at {end:?}"
+    );
+    assert!(h.state().error.is_none(), "{:?}", h.state().error);
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    settle(&mut h);
+    assert_eq!(
+        h.state().project.decals[0],
+        before,
+        "one drag, one undo step"
+    );
+}

@@ -142,3 +142,42 @@ fn exact_method_matches_the_analytic_cylinder_within_half_a_texel() {
     assert!(m.texels_covered > 10_000);
     assert!(worst_texels <= 0.5, "worst {worst_texels} texel");
 }
+
+#[test]
+fn preview_bakes_at_reduced_detail_and_a_cancelled_bake_stops() {
+    use isodecal::engine::error::Error;
+    use isodecal::engine::pipeline::{BakeControl, Detail, bake_decal_under};
+    let prepared = cylinder();
+    let frame = side_frame();
+    let network = Network::uniform(8, 8).expect("network");
+    let full = bake_decal(&prepared, &frame, &network, Method::Warp, TEXELS).expect("bake");
+    let control = BakeControl {
+        detail: Detail::Preview(128),
+        cancelled: &|| false,
+    };
+    let preview = bake_decal_under(&prepared, &frame, &network, Method::Warp, TEXELS, control)
+        .expect("preview");
+    let (f, p) = (&full.materials[0], &preview.materials[0]);
+    println!(
+        "cylinder 8x8 full {}²: {} texels, max {:.3e}; preview {}²: {} texels, max {:.3e}",
+        f.footprint.width,
+        f.texels_covered,
+        f.error.max,
+        p.footprint.width,
+        p.texels_covered,
+        p.error.max
+    );
+    assert_eq!((p.footprint.width, p.footprint.height), (128, 128));
+    let ratio = f.texels_covered as f64 / p.texels_covered as f64;
+    assert!((ratio - 16.0).abs() < 2.0, "texel ratio {ratio}");
+    // The preview's map is still the warp of the same curves: close to the full one.
+    assert!(p.error.max < 2.0 * f.error.max + 1e-3, "{:?}", p.error);
+    let stop = BakeControl {
+        detail: Detail::Full,
+        cancelled: &|| true,
+    };
+    assert!(matches!(
+        bake_decal_under(&prepared, &frame, &network, Method::Warp, TEXELS, stop),
+        Err(Error::Cancelled)
+    ));
+}

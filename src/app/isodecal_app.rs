@@ -7,13 +7,14 @@ use std::sync::Arc;
 
 use eframe::egui::{self, Key, Modifiers, Rect};
 use eframe::egui_wgpu;
-use glam::DVec3;
+use glam::{DVec2, DVec3};
 
+use super::frame_handles::{self, FrameHandle};
 use super::history::History;
 use super::uv_view::UvImages;
 use super::worker::Worker;
 use crate::engine::frame::Frame;
-use crate::engine::pipeline::Method;
+use crate::engine::pipeline::{Detail, Method};
 use crate::engine::scene::Texture;
 use crate::export::{Export, ExportOptions, run_export};
 use crate::project::{self, OrbitCamera, Project};
@@ -22,6 +23,11 @@ use crate::render::egui_callback::{
 };
 use crate::render::overlays::{curve_lines, frame_lines};
 use crate::render::scene_renderer::LineVertex;
+
+/// Longest texture side of the live preview while the user drags.
+pub const PREVIEW_SIDE: u32 = 256;
+/// How near the pointer must come to a frame handle to take it, in points.
+const HANDLE_RADIUS: f32 = 9.0;
 
 /// Which file a path field asks for.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -61,7 +67,7 @@ pub struct IsodecalApp {
     history: History,
     worker: Worker,
     generation: u64,
-    requested: Option<Project>,
+    requested: Option<(Project, Detail)>,
     /// The newest bake shown.
     pub baked: Option<Arc<Export>>,
     baked_generation: u64,
@@ -81,6 +87,9 @@ pub struct IsodecalApp {
     path_field: Option<(PathKind, String)>,
     gpu: bool,
     last_bake_ms: f64,
+    last_detail: Detail,
+    handle_drag: Option<FrameHandle>,
+    viewport_rect: Rect,
     pending: Option<Pending>,
     close_confirmed: bool,
     recent: Vec<PathBuf>,
@@ -145,6 +154,9 @@ impl IsodecalApp {
             path_field: None,
             gpu,
             last_bake_ms: 0.0,
+            last_detail: Detail::Full,
+            handle_drag: None,
+            viewport_rect: Rect::ZERO,
             pending: None,
             close_confirmed: false,
             recent: load_recent(),
@@ -155,8 +167,26 @@ impl IsodecalApp {
         if let Some(c) = app.project.camera {
             app.camera = c;
         }
-        app.request_bake();
+        app.request_bake(Detail::Full);
         app
+    }
+
+    /// Where a handle of the frame shows in the window, in points (as last drawn).
+    pub fn handle_position(&self, handle: FrameHandle) -> Option<egui::Pos2> {
+        let rect = self.viewport_rect;
+        let aspect = f64::from(rect.width().max(1.0)) / f64::from(rect.height().max(1.0));
+        let p = self
+            .camera
+            .screen_point(handle.position(&self.frame()?), aspect)?;
+        Some(egui::pos2(
+            rect.min.x + p.x as f32 * rect.width(),
+            rect.min.y + p.y as f32 * rect.height(),
+        ))
+    }
+
+    /// The detail of the bake on screen (a preview while the user drags).
+    pub fn shown_detail(&self) -> Detail {
+        self.last_detail
     }
 
     /// Whether a bake is under way.
@@ -164,11 +194,33 @@ impl IsodecalApp {
         self.baked_generation < self.generation
     }
 
-    fn request_bake(&mut self) {
+    fn request_bake(&mut self, detail: Detail) {
         self.generation += 1;
-        self.requested = Some(self.project.clone());
-        self.worker
-            .request(self.generation, &self.project, self.project_path.clone());
+        self.requested = Some((self.project.clone(), detail));
+        self.worker.request(
+            self.generation,
+            &self.project,
+            self.project_path.clone(),
+            detail,
+        );
+    }
+
+    /// Asks for the bake the document needs: a preview while the user is still changing it, the
+    /// full detail once the interaction ends.
+    fn bake_if_changed(&mut self, interacting: bool) {
+        let wanted = if interacting {
+            Detail::Preview(PREVIEW_SIDE)
+        } else {
+            Detail::Full
+        };
+        let current = match &self.requested {
+            Some((p, d)) => *p == self.project && (*d == Detail::Full || *d == wanted),
+            None => false,
+        };
+        if !current {
+            self.request_bake(wanted);
+            self.update_lines();
+        }
     }
 
     /// Whether the document has unsaved changes.
@@ -225,7 +277,7 @@ impl IsodecalApp {
             self.camera = c;
         }
         self.scene_model = None;
-        self.request_bake();
+        self.request_bake(Detail::Full);
         self.remember(path);
         Ok(())
     }
@@ -341,6 +393,7 @@ impl IsodecalApp {
         let options = ExportOptions {
             resolution: None,
             bake_only: false,
+            ..Default::default()
         };
         let export = run_export(&self.project, &self.project_path, dir, &options)
             .map_err(|e| e.to_string())?;
@@ -365,6 +418,7 @@ impl IsodecalApp {
             let options = ExportOptions {
                 resolution: None,
                 bake_only: false,
+                ..Default::default()
             };
             let result = run_export(&project, &path, &out, &options)
                 .map(|e| e.files.len())
@@ -399,6 +453,7 @@ impl IsodecalApp {
         };
         self.baked_generation = self.baked_generation.max(result.generation);
         self.last_bake_ms = result.elapsed_ms;
+        self.last_detail = result.detail;
         match result.result {
             Ok(export) => {
                 if result.generation == self.generation {
@@ -439,7 +494,7 @@ impl IsodecalApp {
             generation: self.generation,
             textures: textures.into_iter().enumerate().collect(),
         }));
-        self.uv = UvImages::new(ctx, &export, 0);
+        self.uv = UvImages::new(ctx, &export, 0, self.project.resolution, self.uv.take());
         if let Some(uv) = &self.uv {
             // Start each view on the whole texture.
             let whole = Rect::from_min_size(
@@ -460,8 +515,12 @@ impl IsodecalApp {
             .and_then(|b| b.report.decals.first())
             .and_then(|d| d.materials.first());
         if let Some(m) = first {
+            let detail = match self.last_detail {
+                Detail::Full => String::new(),
+                Detail::Preview(side) => format!(" (preview at {side} texels)"),
+            };
             self.status = format!(
-                "{} texels, error max {:.2} px, rms {:.2} px, baked in {:.0} ms",
+                "{} texels, error max {:.2} px, rms {:.2} px, baked in {:.0} ms{detail}",
                 m.texels_covered, m.error_px.max, m.error_px.rms, self.last_bake_ms
             );
         }
@@ -821,7 +880,7 @@ impl IsodecalApp {
             });
         ui.separator();
         ui.label(
-            "Click the model to place the frame there; Shift-drag moves it, arrow keys nudge it.",
+            "Click the model to place the frame there; Shift-drag moves it, arrow keys nudge it. Drag a square corner handle to resize it, the round knob to turn it about V.",
         );
         ui.checkbox(
             &mut self.place_along_camera,
@@ -836,6 +895,7 @@ impl IsodecalApp {
     fn viewport_ui(&mut self, ui: &mut egui::Ui) {
         let (rect, response) =
             ui.allocate_exact_size(ui.available_size(), egui::Sense::click_and_drag());
+        self.viewport_rect = rect;
         let aspect = f64::from(rect.width().max(1.0)) / f64::from(rect.height().max(1.0));
         let shift = ui.input(|i| i.modifiers.shift);
         let pointer = response.interact_pointer_pos().or(response.hover_pos());
@@ -844,7 +904,35 @@ impl IsodecalApp {
             let y = f64::from((p.y - rect.min.y) / rect.height());
             cam.ray(x, y, aspect)
         };
-        if response.dragged_by(egui::PointerButton::Primary) && shift {
+        let camera = self.camera;
+        let to_screen = move |p: DVec3| {
+            let s = camera.screen_point(p, aspect)?;
+            Some(DVec2::new(
+                f64::from(rect.min.x) + s.x * f64::from(rect.width()),
+                f64::from(rect.min.y) + s.y * f64::from(rect.height()),
+            ))
+        };
+        if response.drag_started_by(egui::PointerButton::Primary) && !shift {
+            let press = ui.input(|i| i.pointer.press_origin());
+            self.handle_drag = match (self.frame(), press) {
+                (Some(frame), Some(p)) => frame_handles::hit(
+                    &frame,
+                    to_screen,
+                    DVec2::new(f64::from(p.x), f64::from(p.y)),
+                    f64::from(HANDLE_RADIUS),
+                ),
+                _ => None,
+            };
+        }
+        if !response.dragged() {
+            self.handle_drag = None;
+        }
+        if let (Some(handle), Some(p), Some(frame)) = (self.handle_drag, pointer, self.frame()) {
+            let (o, d) = ray_at(&self.camera, p);
+            if let Some(decal) = self.project.decals.first_mut() {
+                frame_handles::drag(handle, &frame, decal, o, d);
+            }
+        } else if response.dragged_by(egui::PointerButton::Primary) && shift {
             if let Some(p) = pointer {
                 let (o, d) = ray_at(&self.camera, p);
                 self.place(o, d);
@@ -865,8 +953,15 @@ impl IsodecalApp {
                 + up * (f64::from(delta.y) * scale);
             self.camera.target = t.to_array();
         }
+        let on_handle = |p: egui::Pos2| {
+            self.frame().is_some_and(|f| {
+                let p = DVec2::new(f64::from(p.x), f64::from(p.y));
+                frame_handles::hit(&f, to_screen, p, f64::from(HANDLE_RADIUS)).is_some()
+            })
+        };
         if response.clicked()
             && let Some(p) = pointer
+            && !on_handle(p)
         {
             let (o, d) = ray_at(&self.camera, p);
             self.place(o, d);
@@ -903,11 +998,60 @@ impl IsodecalApp {
         };
         ui.painter()
             .add(egui_wgpu::Callback::new_paint_callback(rect, callback));
+        self.paint_handles(ui, rect, pointer, to_screen);
         if self.busy() {
             ui.put(
                 Rect::from_min_size(rect.min + egui::vec2(8.0, 8.0), egui::vec2(24.0, 24.0)),
                 egui::Spinner::new(),
             );
+        }
+    }
+
+    /// The frame's corner and rotation handles over the 3D view; the one under the pointer or
+    /// being dragged is highlighted.
+    fn paint_handles(
+        &self,
+        ui: &egui::Ui,
+        rect: Rect,
+        pointer: Option<egui::Pos2>,
+        to_screen: impl Fn(DVec3) -> Option<DVec2>,
+    ) {
+        let Some(frame) = self.frame() else { return };
+        let pos = |h: FrameHandle| {
+            to_screen(h.position(&frame)).map(|p| egui::pos2(p.x as f32, p.y as f32))
+        };
+        let hovered = self.handle_drag.or_else(|| {
+            let p = pointer?;
+            frame_handles::hit(
+                &frame,
+                &to_screen,
+                DVec2::new(f64::from(p.x), f64::from(p.y)),
+                f64::from(HANDLE_RADIUS),
+            )
+        });
+        let painter = ui.painter_at(rect);
+        let top_mid = to_screen(frame.point_at(DVec2::new(0.5, 0.0)));
+        if let (Some(knob), Some(top)) = (pos(FrameHandle::Rotate), top_mid) {
+            let top = egui::pos2(top.x as f32, top.y as f32);
+            painter.line_segment([top, knob], egui::Stroke::new(1.5, egui::Color32::WHITE));
+        }
+        for h in FrameHandle::ALL {
+            let Some(p) = pos(h) else { continue };
+            let fill = if hovered == Some(h) {
+                egui::Color32::from_rgb(255, 210, 40)
+            } else {
+                egui::Color32::WHITE
+            };
+            let stroke = egui::Stroke::new(1.5, egui::Color32::from_gray(30));
+            match h {
+                FrameHandle::Corner(_) => {
+                    let r = Rect::from_center_size(p, egui::vec2(9.0, 9.0));
+                    painter.rect(r, 1.0, fill, stroke, egui::StrokeKind::Middle);
+                }
+                FrameHandle::Rotate => {
+                    painter.circle(p, 5.5, fill, stroke);
+                }
+            }
         }
     }
 
@@ -1000,10 +1144,9 @@ impl eframe::App for IsodecalApp {
         if !ctx.input(|i| i.pointer.any_down()) {
             self.history.commit(&self.project);
         }
-        if self.requested.as_ref() != Some(&self.project) {
-            self.request_bake();
-            self.update_lines();
-        }
+        // One preview per change while the user is still at it, the full detail when they stop.
+        let interacting = ctx.input(|i| i.pointer.any_down() || !i.keys_down.is_empty());
+        self.bake_if_changed(interacting);
         ctx.send_viewport_cmd(egui::ViewportCommand::Title(self.title()));
     }
 }

@@ -15,9 +15,11 @@ use crate::export::Export;
 pub struct UvImages {
     /// Material name.
     pub name: String,
-    /// Texture size.
+    /// Texture size at full detail (a preview's images are drawn stretched over it).
     pub size: [u32; 2],
     base: TextureHandle,
+    /// The scene and material the base image shows (kept across bakes of the same model).
+    base_key: (usize, u32),
     warped: TextureHandle,
     outline: TextureHandle,
     /// Curves as UV polylines: (family, points in [0,1]²).
@@ -67,19 +69,37 @@ fn outline_image(m: &MaterialBake) -> ColorImage {
 }
 
 impl UvImages {
-    /// The views of the material the selected decal covers most.
-    pub fn new(ctx: &egui::Context, export: &Export, decal: usize) -> Option<Self> {
+    /// The views of the material the selected decal covers most (`resolution`: the project's,
+    /// the size of materials without a texture).
+    pub fn new(
+        ctx: &egui::Context,
+        export: &Export,
+        decal: usize,
+        resolution: u32,
+        previous: Option<UvImages>,
+    ) -> Option<Self> {
         let bake = export.bakes.get(decal)?;
         let m = bake.materials.iter().max_by_key(|m| m.texels_covered)?;
         let scene = &export.prepared.scene;
         let material = scene.materials.get(m.material as usize)?;
         let (w, h) = (m.footprint.width, m.footprint.height);
-        let base = material
-            .texture
-            .clone()
-            .unwrap_or_else(|| Texture::filled(w, h, material.base_color_factor));
-        let warped = export.textures.get(&m.material)?;
+        let full = export.prepared.texture_size(m.material, resolution);
+        let base_key = (
+            std::sync::Arc::as_ptr(&export.prepared) as usize,
+            m.material,
+        );
         let opts = TextureOptions::LINEAR;
+        let base = match previous {
+            Some(p) if p.base_key == base_key => p.base,
+            _ => {
+                let image = material
+                    .texture
+                    .clone()
+                    .unwrap_or_else(|| Texture::filled(w, h, material.base_color_factor));
+                ctx.load_texture("uv-base", color_image(&image), opts)
+            }
+        };
+        let warped = export.textures.get(&m.material)?;
         let curves = bake
             .curves
             .iter()
@@ -98,8 +118,9 @@ impl UvImages {
             .collect();
         Some(Self {
             name: material.name.clone(),
-            size: [w, h],
-            base: ctx.load_texture("uv-base", color_image(&base), opts),
+            size: [full.0, full.1],
+            base,
+            base_key,
             warped: ctx.load_texture("uv-warped", color_image(warped), opts),
             outline: ctx.load_texture("uv-outline", outline_image(m), TextureOptions::NEAREST),
             curves,

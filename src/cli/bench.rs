@@ -168,10 +168,11 @@ fn run_case(case: &Case, decal: &DecalImage, repeat: usize) -> Result<Value, Fai
 }
 
 /// The editor's figures: frame time of the renderer orbiting at 1280×800, and the time from a
-/// frame move to a new preview (bake in the background, texture update, one frame).
+/// frame move to a new picture on screen (bake in the background, texture update, one frame),
+/// for the reduced-detail preview while dragging and for the full detail when the drag ends.
 #[cfg(feature = "gui")]
-fn editor_figures(decal: &DecalImage, frame: &Frame, repeat: usize) -> Result<(), Failure> {
-    use crate::export::{ExportOptions, SceneCache, export_project_on};
+fn editor_figures(repeat: usize) -> Result<(), Failure> {
+    use crate::engine::pipeline::Detail;
     let gpu = match crate::render::offscreen::Headless::new() {
         Ok(g) => g,
         Err(message) => {
@@ -179,44 +180,47 @@ fn editor_figures(decal: &DecalImage, frame: &Frame, repeat: usize) -> Result<()
             return Ok(());
         }
     };
-    let _ = decal;
     let project_path = Path::new(env!("CARGO_MANIFEST_DIR")).join("projects/wineglass.ron");
-    let mut project = crate::project::load(&project_path).map_err(|e| fail(e.to_string()))?;
-    let options = ExportOptions {
-        resolution: None,
-        bake_only: true,
-    };
-    let mut bake_ms = Vec::new();
-    // As in the editor: the model is loaded once and kept while it is unchanged.
-    let mut cache = SceneCache::new();
-    let mut last = None;
-    for k in 0..repeat.max(3) {
-        // A drag step: the frame moves by 1% of its width.
-        let c = frame.center + frame.right * (0.01 * k as f64 * frame.width);
-        project.decals[0].center = c.to_array();
-        let t = Instant::now();
-        let export = export_project_on(&project, &project_path, &options, Some(&mut cache))
-            .map_err(|e| fail(e.to_string()))?;
-        bake_ms.push(t.elapsed().as_secs_f64() * 1e3);
-        last = Some(export);
-    }
-    let Some(export) = last else { return Ok(()) };
-    let scene = &export.prepared.scene;
-    let textures: Vec<Texture> = (0..scene.materials.len() as u32)
+    let project = crate::project::load(&project_path).map_err(|e| fail(e.to_string()))?;
+    let (full_ms, full) = drag_bakes(&project, &project_path, Detail::Full, repeat)?;
+    let preview_side = crate::app::PREVIEW_SIDE;
+    let (preview_ms, preview) = drag_bakes(
+        &project,
+        &project_path,
+        Detail::Preview(preview_side),
+        repeat,
+    )?;
+    let scene = &full.prepared.scene;
+    let base: Vec<Texture> = (0..scene.materials.len())
         .map(|m| {
-            export
-                .textures
-                .get(&m)
-                .cloned()
-                .unwrap_or_else(|| Texture::filled(4, 4, [1.0; 4]))
+            let mat = &scene.materials[m];
+            mat.texture
+                .clone()
+                .unwrap_or_else(|| Texture::filled(4, 4, mat.base_color_factor))
         })
         .collect();
-    let (frames, update_ms) = gpu.frame_times(scene, &textures, [1280, 800], 30);
-    let mut cases = vec![(
-        "wineglass",
-        median(frames),
-        median(bake_ms.clone()) + update_ms,
-    )];
+    let updates = |e: &crate::export::Export| -> Vec<(usize, Texture)> {
+        e.textures
+            .iter()
+            .map(|(&m, t)| (m as usize, t.clone()))
+            .collect()
+    };
+    let (frames, full_update) = gpu.frame_times(scene, &base, &updates(&full), [1280, 800], 30);
+    let (_, preview_update) = gpu.frame_times(scene, &base, &updates(&preview), [1280, 800], 3);
+    println!(
+        "{}",
+        json!({ "editor": "wineglass", "adapter": gpu.adapter,
+                "orbit_frame_ms_median_1280x800": median(frames),
+                "preview_side": preview_side,
+                "move_to_preview_ms_median": preview_ms + preview_update,
+                "preview_bake_ms_median": preview_ms, "preview_upload_and_frame_ms": preview_update,
+                "preview_last_stages_ms": preview.report.decals[0].timings_ms,
+                "preview_error_px": preview.report.decals[0].materials.first().map(|m| m.error_px),
+                "full_error_px": full.report.decals[0].materials.first().map(|m| m.error_px),
+                "preview_last_export_ms": preview.report.timings_ms,
+                "drag_end_to_full_ms_median": full_ms + full_update,
+                "full_bake_ms_median": full_ms, "full_upload_and_frame_ms": full_update })
+    );
     let shared = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/models/duck.glb");
     if let Ok(duck) = gltf_import::scene(&shared) {
         let tex: Vec<Texture> = duck
@@ -228,17 +232,55 @@ fn editor_figures(decal: &DecalImage, frame: &Frame, repeat: usize) -> Result<()
                     .unwrap_or_else(|| Texture::filled(4, 4, m.base_color_factor))
             })
             .collect();
-        let (frames, _) = gpu.frame_times(&duck, &tex, [1280, 800], 30);
-        cases.push(("duck", median(frames), f64::NAN));
-    }
-    for (name, frame_ms, preview_ms) in cases {
+        let (frames, _) = gpu.frame_times(&duck, &tex, &[], [1280, 800], 30);
         println!(
             "{}",
-            json!({ "editor": name, "adapter": gpu.adapter, "orbit_frame_ms_median_1280x800": frame_ms,
-                    "move_to_preview_ms_median": if preview_ms.is_nan() { Value::Null } else { json!(preview_ms) } })
+            json!({ "editor": "duck", "adapter": gpu.adapter,
+                    "orbit_frame_ms_median_1280x800": median(frames) })
         );
     }
     Ok(())
+}
+
+/// Bakes along a drag (the frame moving by 1% of its width per step) as the editor does, the
+/// model loaded once; the median bake time and the last export.
+#[cfg(feature = "gui")]
+fn drag_bakes(
+    project: &crate::project::Project,
+    project_path: &Path,
+    detail: crate::engine::pipeline::Detail,
+    repeat: usize,
+) -> Result<(f64, crate::export::Export), Failure> {
+    use crate::export::{ExportOptions, SceneCache, export_project_on};
+    let options = ExportOptions {
+        bake_only: true,
+        detail,
+        ..Default::default()
+    };
+    let mut project = project.clone();
+    let spec = project.decals[0].frame_spec();
+    let frame = Frame::new(&spec).map_err(|e| fail(e.to_string()))?;
+    let mut cache = SceneCache::new();
+    // The model load is not part of a drag step.
+    export_project_on(&project, project_path, &options, Some(&mut cache), &|| {
+        false
+    })
+    .map_err(|e| fail(e.to_string()))?;
+    let mut times = Vec::new();
+    let mut last = None;
+    for k in 1..=repeat.max(5) {
+        let c = frame.center + frame.right * (0.01 * k as f64 * frame.width);
+        project.decals[0].center = c.to_array();
+        let t = Instant::now();
+        let export = export_project_on(&project, project_path, &options, Some(&mut cache), &|| {
+            false
+        })
+        .map_err(|e| fail(e.to_string()))?;
+        times.push(t.elapsed().as_secs_f64() * 1e3);
+        last = Some(export);
+    }
+    let export = last.ok_or_else(|| fail("no bake".into()))?;
+    Ok((median(times), export))
 }
 
 fn print_case(r: Value) {
@@ -315,7 +357,7 @@ pub fn run(args: &BenchArgs) -> Result<(), Failure> {
     }
     #[cfg(feature = "gui")]
     if "editor".contains(args.only.as_str()) || args.only == "editor" {
-        editor_figures(&decal, &glass_frame, args.repeat)?;
+        editor_figures(args.repeat)?;
     }
     // About a million triangles: 708 × 708 quads.
     if !"wineglass 1M triangles 1024".contains(args.only.as_str()) {

@@ -143,6 +143,7 @@ pub fn run(args: &ExportArgs) -> Result<(), Failure> {
             None
         },
         bake_only: false,
+        ..Default::default()
     };
     let export = run_export(&project, &project_path, &args.out, &options)?;
     if let (None, Some(save)) = (&args.project, &args.save_project) {

@@ -51,6 +51,9 @@ pub enum Error {
         /// What failed.
         reason: String,
     },
+    /// The work was cancelled because a newer request replaced it (the editor's live bakes).
+    #[error("cancelled")]
+    Cancelled,
     /// A project file is malformed.
     #[error("cannot load project {path}: {reason}")]
     Project {

@@ -17,7 +17,7 @@ use super::guiding_curves::{GuidingCurve, SectionInput, guiding_curves};
 use super::isometry::{ErrorStats, naive_affine_error, naive_affine_fit};
 use super::network::Network;
 use super::scene::Scene;
-use super::warp::grid_warp;
+use super::warp::{WarpOptions, grid_warp};
 
 /// How the frame coordinates of texels are found.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -40,6 +40,92 @@ impl Method {
             Method::Warp => "warp",
             Method::Exact => "exact",
             Method::Naive => "naive",
+        }
+    }
+}
+
+/// How finely a bake samples the textures.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Detail {
+    /// Every texel of every texture (exports, the editor at rest).
+    #[default]
+    Full,
+    /// Textures reduced by a power of two to at most this many texels a side, and coarser
+    /// visibility maps: the editor's live preview while the user drags.
+    Preview(u32),
+}
+
+impl Detail {
+    /// The factor a `w`×`h` texture is reduced by a side (1 at full detail).
+    pub fn reduction(self, w: u32, h: u32) -> u32 {
+        match self {
+            Detail::Full => 1,
+            Detail::Preview(side) => {
+                let mut f = 1u32;
+                while w.max(h).div_ceil(f) > side.max(1) && f < 1 << 16 {
+                    f *= 2;
+                }
+                f
+            }
+        }
+    }
+
+    /// The warp's solve: a coarser grid and a looser tolerance for the preview (its error is
+    /// still measured and shown).
+    fn warp_options(self) -> WarpOptions {
+        match self {
+            Detail::Full => WarpOptions::default(),
+            Detail::Preview(_) => WarpOptions {
+                solve: SolveOptions {
+                    tolerance: PREVIEW_TOLERANCE,
+                    ..SolveOptions::default()
+                },
+                max_solve_nodes: PREVIEW_SOLVE_NODES,
+            },
+        }
+    }
+
+    fn visibility_map_size(self) -> usize {
+        match self {
+            Detail::Full => super::visibility::MAP_SIZE,
+            Detail::Preview(side) => (side as usize).min(super::visibility::MAP_SIZE),
+        }
+    }
+}
+
+/// The preview's solver tolerance (full bakes: 1e-6).
+const PREVIEW_TOLERANCE: f64 = 1e-4;
+/// The preview's solve grid, nodes a side at most.
+const PREVIEW_SOLVE_NODES: u32 = 96;
+
+/// What a bake runs under beyond the decal: its detail and a question asked between stages,
+/// "has this bake been replaced?", that stops it with [`Error::Cancelled`].
+#[derive(Clone, Copy)]
+pub struct BakeControl<'a> {
+    /// Texture sampling.
+    pub detail: Detail,
+    /// True once the bake's result is no longer wanted.
+    pub cancelled: &'a (dyn Fn() -> bool + Sync),
+}
+
+impl BakeControl<'_> {
+    /// A full-detail bake that runs to the end.
+    pub fn full() -> BakeControl<'static> {
+        BakeControl {
+            detail: Detail::Full,
+            cancelled: &|| false,
+        }
+    }
+
+    /// [`Error::Cancelled`] once the bake is no longer wanted.
+    ///
+    /// # Errors
+    /// [`Error::Cancelled`].
+    pub fn check(&self) -> Result<()> {
+        if (self.cancelled)() {
+            Err(Error::Cancelled)
+        } else {
+            Ok(())
         }
     }
 }
@@ -93,6 +179,13 @@ impl PreparedScene {
             Some(t) => (t.width, t.height),
             None => (resolution, resolution),
         }
+    }
+
+    /// Size a bake at `detail` samples a material's texture at.
+    pub fn bake_size(&self, material: u32, resolution: u32, detail: Detail) -> (u32, u32) {
+        let (w, h) = self.texture_size(material, resolution);
+        let f = detail.reduction(w, h);
+        (w.div_ceil(f), h.div_ceil(f))
     }
 }
 
@@ -160,10 +253,39 @@ pub fn bake_decal(
     method: Method,
     resolution: u32,
 ) -> Result<DecalBake> {
+    bake_decal_under(
+        prepared,
+        frame,
+        network,
+        method,
+        resolution,
+        BakeControl::full(),
+    )
+}
+
+/// As [`bake_decal`] at `control`'s detail, stopping between stages once it is cancelled.
+///
+/// # Errors
+/// As [`bake_decal`], and [`Error::Cancelled`].
+pub fn bake_decal_under(
+    prepared: &PreparedScene,
+    frame: &Frame,
+    network: &Network,
+    method: Method,
+    resolution: u32,
+    control: BakeControl<'_>,
+) -> Result<DecalBake> {
     let mut timings = Timings::default();
     let t = Instant::now();
-    let visibility = Visibility::new(&prepared.bvh, &prepared.scene, frame, prepared.diagonal);
+    let visibility = Visibility::with_map_size(
+        &prepared.bvh,
+        &prepared.scene,
+        frame,
+        prepared.diagonal,
+        control.detail.visibility_map_size(),
+    );
     timings.visibility = ms(t);
+    control.check()?;
     let t = Instant::now();
     let input = SectionInput {
         scene: &prepared.scene,
@@ -178,7 +300,8 @@ pub fn bake_decal(
     timings.sections = ms(t);
     let mut materials = Vec::new();
     for m in 0..prepared.scene.materials.len() as u32 {
-        let (w, h) = prepared.texture_size(m, resolution);
+        control.check()?;
+        let (w, h) = prepared.bake_size(m, resolution, control.detail);
         let t = Instant::now();
         let Some(fp) = footprint(
             &prepared.scene,
@@ -192,8 +315,9 @@ pub fn bake_decal(
             continue;
         };
         timings.visibility += ms(t);
+        control.check()?;
         let t = Instant::now();
-        let bake = material_bake(fp, &curves, method);
+        let bake = material_bake(fp, &curves, method, control.detail.warp_options());
         timings.warp += ms(t);
         if bake.texels_covered > 0 {
             materials.push(bake);
@@ -228,7 +352,12 @@ fn naive_map(fp: &Footprint) -> Vec<Option<DVec2>> {
     }
 }
 
-fn material_bake(fp: Footprint, curves: &[GuidingCurve], method: Method) -> MaterialBake {
+fn material_bake(
+    fp: Footprint,
+    curves: &[GuidingCurve],
+    method: Method,
+    options: WarpOptions,
+) -> MaterialBake {
     let mut warnings = Vec::new();
     let (map, constrained) = match method {
         Method::Exact => (
@@ -236,7 +365,7 @@ fn material_bake(fp: Footprint, curves: &[GuidingCurve], method: Method) -> Mate
             0,
         ),
         Method::Warp => {
-            let warp = grid_warp(&fp, curves, SolveOptions::default());
+            let warp = grid_warp(&fp, curves, options);
             (warp.rs, warp.constrained)
         }
         Method::Naive => (naive_map(&fp), 0),

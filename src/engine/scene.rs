@@ -28,6 +28,41 @@ impl Texture {
             sixteen_bit: false,
         }
     }
+
+    /// The texture reduced `factor` times a side by averaging boxes of texels (edge boxes average
+    /// what they hold): the base of a reduced-detail preview.
+    pub fn reduced(&self, factor: u32) -> Self {
+        let f = factor.max(1);
+        if f == 1 {
+            return self.clone();
+        }
+        let (w, h) = (self.width.div_ceil(f), self.height.div_ceil(f));
+        let mut texels = Vec::with_capacity(w as usize * h as usize);
+        for j in 0..h {
+            let rows = j * f..((j + 1) * f).min(self.height);
+            for i in 0..w {
+                let cols = i * f..((i + 1) * f).min(self.width);
+                let mut sum = [0u32; 4];
+                for y in rows.clone() {
+                    let row = (y * self.width) as usize;
+                    for x in cols.clone() {
+                        let t = self.texels[row + x as usize];
+                        for c in 0..4 {
+                            sum[c] += u32::from(t[c]);
+                        }
+                    }
+                }
+                let n = rows.len() as u32 * cols.len() as u32;
+                texels.push(sum.map(|v| ((v + n / 2) / n) as u16));
+            }
+        }
+        Self {
+            width: w,
+            height: h,
+            texels,
+            sixteen_bit: self.sixteen_bit,
+        }
+    }
 }
 
 /// A material of the model.
@@ -138,5 +173,31 @@ impl Scene {
             }
         }
         self.normals = n.into_iter().map(|v| v.normalize_or_zero()).collect();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn reduced_averages_boxes_and_keeps_partial_edges() {
+        // 3×2 texels reduced by 2: boxes of 2×2 and, at the right edge, 1×2.
+        let texels = [10, 20, 30, 50, 60, 70]
+            .iter()
+            .map(|&v| [v, v, v, 65535])
+            .collect();
+        let t = Texture {
+            width: 3,
+            height: 2,
+            texels,
+            sixteen_bit: false,
+        };
+        let r = t.reduced(2);
+        assert_eq!((r.width, r.height), (2, 1));
+        assert_eq!(r.texels[0][0], 35); // (10 + 20 + 50 + 60) / 4
+        assert_eq!(r.texels[1][0], 50); // (30 + 70) / 2
+        assert_eq!(r.texels[1][3], 65535);
+        assert_eq!(t.reduced(1), t);
     }
 }

@@ -18,8 +18,8 @@ use super::bvh::Bvh;
 use super::frame::Frame;
 use super::scene::Scene;
 
-/// Depth map resolution across the frame and its margin.
-const MAP_SIZE: usize = 1024;
+/// Depth map resolution across the frame and its margin (full-detail bakes).
+pub const MAP_SIZE: usize = 1024;
 /// The window of frame coordinates the map covers.
 const MAP_LO: f64 = -0.06;
 const MAP_HI: f64 = 1.06;
@@ -35,12 +35,13 @@ pub struct Visibility<'a> {
     far: f64,
     depth: Vec<f32>,
     cover: Vec<f32>,
+    size: usize,
     tolerance: f64,
 }
 
-fn map_coords(frame: &Frame, p: DVec3) -> (DVec2, f64) {
+fn map_coords(frame: &Frame, n: usize, p: DVec3) -> (DVec2, f64) {
     let rs = frame.frame_coords(p);
-    let scale = MAP_SIZE as f64 / (MAP_HI - MAP_LO);
+    let scale = n as f64 / (MAP_HI - MAP_LO);
     ((rs - DVec2::splat(MAP_LO)) * scale, frame.depth(p))
 }
 
@@ -49,13 +50,13 @@ fn map_coords(frame: &Frame, p: DVec3) -> (DVec2, f64) {
 fn depth_bounds(
     scene: &Scene,
     frame: &Frame,
+    n: usize,
     tris: std::ops::Range<usize>,
 ) -> (Vec<f32>, Vec<f32>) {
-    let n = MAP_SIZE;
     let mut map = vec![f32::INFINITY; n * n];
     let mut cover = vec![f32::INFINITY; n * n];
     for t in tris {
-        let c = scene.corners(t).map(|p| map_coords(frame, p));
+        let c = scene.corners(t).map(|p| map_coords(frame, n, p));
         let (lo, hi) = (
             c[0].0.min(c[1].0).min(c[2].0),
             c[0].0.max(c[1].0).max(c[2].0),
@@ -135,24 +136,37 @@ fn depth_bounds(
 impl<'a> Visibility<'a> {
     /// Visibility for the frame's view direction over a scene.
     pub fn new(bvh: &'a Bvh, scene: &Scene, frame: &Frame, scene_diagonal: f64) -> Self {
+        Self::with_map_size(bvh, scene, frame, scene_diagonal, MAP_SIZE)
+    }
+
+    /// As [`Visibility::new`] with `size`² depth maps (smaller for a quick preview: more points
+    /// then go to the exact ray test, none is decided differently).
+    pub fn with_map_size(
+        bvh: &'a Bvh,
+        scene: &Scene,
+        frame: &Frame,
+        scene_diagonal: f64,
+        size: usize,
+    ) -> Self {
+        let size = size.max(16);
         let chunks = rayon::current_num_threads().max(1);
         let n = scene.triangles.len();
         let step = n.div_ceil(chunks).max(1);
         let empty = || {
             (
-                vec![f32::INFINITY; MAP_SIZE * MAP_SIZE],
-                vec![f32::INFINITY; MAP_SIZE * MAP_SIZE],
+                vec![f32::INFINITY; size * size],
+                vec![f32::INFINITY; size * size],
             )
         };
         let (depth, cover) = (0..n.div_ceil(step))
             .into_par_iter()
-            .map(|k| depth_bounds(scene, frame, k * step..((k + 1) * step).min(n)))
+            .map(|k| depth_bounds(scene, frame, size, k * step..((k + 1) * step).min(n)))
             .reduce(empty, |mut a, b| {
                 a.0.iter_mut().zip(&b.0).for_each(|(x, y)| *x = x.min(*y));
                 a.1.iter_mut().zip(&b.1).for_each(|(x, y)| *x = x.min(*y));
                 a
             });
-        let pixel_world = frame.width.max(frame.height) * (MAP_HI - MAP_LO) / MAP_SIZE as f64;
+        let pixel_world = frame.width.max(frame.height) * (MAP_HI - MAP_LO) / size as f64;
         Self {
             bvh,
             frame: *frame,
@@ -161,6 +175,7 @@ impl<'a> Visibility<'a> {
             far: 4.0 * scene_diagonal + 1.0,
             depth,
             cover,
+            size,
             tolerance: DEPTH_TOLERANCE_PX * pixel_world,
         }
     }
@@ -168,9 +183,10 @@ impl<'a> Visibility<'a> {
     /// Whether a surface point is the front-most one on its viewing line.
     #[inline]
     pub fn visible(&self, p: DVec3) -> bool {
-        let (m, d) = map_coords(&self.frame, p);
-        if m.x >= 0.0 && m.y >= 0.0 && (m.x as usize) < MAP_SIZE && (m.y as usize) < MAP_SIZE {
-            let k = m.y as usize * MAP_SIZE + m.x as usize;
+        let n = self.size;
+        let (m, d) = map_coords(&self.frame, n, p);
+        if m.x >= 0.0 && m.y >= 0.0 && (m.x as usize) < n && (m.y as usize) < n {
+            let k = m.y as usize * n + m.x as usize;
             if d <= f64::from(self.depth[k]) + self.tolerance {
                 return true;
             }

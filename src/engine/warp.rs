@@ -32,9 +32,27 @@ pub struct WarpMap {
 /// against 2.01e-4) and keeps the solve time nearly independent of the texture size.
 const MAX_SOLVE_NODES: u32 = 256;
 
-/// The solve grid's step in texels: about `MAX_SOLVE_NODES²` nodes over the footprint's texels.
-fn solve_step(samples: usize) -> u32 {
-    ((samples as f64).sqrt() / f64::from(MAX_SOLVE_NODES))
+/// How the warp is solved.
+#[derive(Clone, Copy, Debug)]
+pub struct WarpOptions {
+    /// The solver's effort.
+    pub solve: SolveOptions,
+    /// The solve grid holds about this many nodes squared.
+    pub max_solve_nodes: u32,
+}
+
+impl Default for WarpOptions {
+    fn default() -> Self {
+        Self {
+            solve: SolveOptions::default(),
+            max_solve_nodes: MAX_SOLVE_NODES,
+        }
+    }
+}
+
+/// The solve grid's step in texels: about `max_nodes²` nodes over the footprint's texels.
+fn solve_step(samples: usize, max_nodes: u32) -> u32 {
+    ((samples as f64).sqrt() / f64::from(max_nodes.max(1)))
         .ceil()
         .max(1.0) as u32
 }
@@ -69,7 +87,7 @@ pub fn constrained_samples(fp: &Footprint, curves: &[GuidingCurve]) -> Vec<bool>
 }
 
 /// The warp over a footprint.
-pub fn grid_warp(fp: &Footprint, curves: &[GuidingCurve], options: SolveOptions) -> WarpMap {
+pub fn grid_warp(fp: &Footprint, curves: &[GuidingCurve], options: WarpOptions) -> WarpMap {
     let fixed = constrained_samples(fp, curves);
     let constrained = fixed.iter().filter(|&&f| f).count();
     let mut rs = vec![None; fp.samples.len()];
@@ -90,7 +108,7 @@ pub fn grid_warp(fp: &Footprint, curves: &[GuidingCurve], options: SolveOptions)
         i1 = i1.max(i);
         j1 = j1.max(j);
     }
-    let k = solve_step(fp.samples.len());
+    let k = solve_step(fp.samples.len(), options.max_solve_nodes);
     let half = k / 2;
     let gw = ((i1 - i0 + 1).div_ceil(k) + 4) as usize;
     let gh = ((j1 - j0 + 1).div_ceil(k) + 4) as usize;
@@ -127,7 +145,7 @@ pub fn grid_warp(fp: &Footprint, curves: &[GuidingCurve], options: SolveOptions)
     for (a, r) in p.active.iter_mut().zip(&reached) {
         *a &= *r;
     }
-    let (x, stats) = solve(&p, options);
+    let (x, stats) = solve(&p, options.solve);
     // Back to the texels: bilinear between the nodes of the texel's own patch; where a patch
     // border leaves corners missing, the affine fit of the patch's nodes nearby (exact for
     // affine maps, and no flattening toward one node at the border).

@@ -9,7 +9,7 @@ use crate::engine::decal_image::DecalImage;
 use crate::engine::error::{Error, Result};
 use crate::engine::frame::Frame;
 use crate::engine::gltf_import;
-use crate::engine::pipeline::{DecalBake, PreparedScene, bake_decal};
+use crate::engine::pipeline::{BakeControl, DecalBake, Detail, PreparedScene, bake_decal_under};
 use crate::engine::resample::composite;
 use crate::engine::scene::Texture;
 use crate::project::Project;
@@ -24,6 +24,8 @@ pub struct ExportOptions {
     pub resolution: Option<u32>,
     /// Bake only: no PNG or EXR encoding (the editor's live preview).
     pub bake_only: bool,
+    /// Texture sampling (reduced for the editor's preview while dragging).
+    pub detail: Detail,
 }
 
 /// An export in memory: the files and the report, before anything is written.
@@ -79,13 +81,23 @@ pub fn export_project(
     project_path: &Path,
     options: &ExportOptions,
 ) -> Result<Export> {
-    export_project_on(project, project_path, options, None)
+    export_project_on(project, project_path, options, None, &|| false)
 }
 
-/// A model loaded and prepared once, reused while its file is unchanged (the editor's bakes).
+/// A file's identity for the caches: its path and modification time.
+type FileKey = (PathBuf, Option<std::time::SystemTime>);
+
+fn file_key(path: &Path) -> FileKey {
+    let modified = std::fs::metadata(path).and_then(|m| m.modified()).ok();
+    (path.to_owned(), modified)
+}
+
+/// A model loaded and prepared once, and decal images decoded once, reused while their files are
+/// unchanged (the editor's bakes).
 pub struct SceneCache {
-    key: Option<(PathBuf, Option<std::time::SystemTime>)>,
+    key: Option<FileKey>,
     scene: Option<Arc<PreparedScene>>,
+    images: BTreeMap<FileKey, Arc<DecalImage>>,
 }
 
 impl SceneCache {
@@ -94,12 +106,30 @@ impl SceneCache {
         Self {
             key: None,
             scene: None,
+            images: BTreeMap::new(),
         }
     }
 
+    /// The decal images of `paths`, decoded where the cache does not hold them; images no
+    /// longer used are dropped.
+    fn images(&mut self, paths: &[PathBuf]) -> Result<Vec<Arc<DecalImage>>> {
+        let keys: Vec<FileKey> = paths.iter().map(|p| file_key(p)).collect();
+        let mut kept = BTreeMap::new();
+        let mut out = Vec::new();
+        for key in keys {
+            let image = match self.images.get(&key).or_else(|| kept.get(&key)) {
+                Some(i) => Arc::clone(i),
+                None => Arc::new(DecalImage::load(&key.0)?),
+            };
+            kept.insert(key, Arc::clone(&image));
+            out.push(image);
+        }
+        self.images = kept;
+        Ok(out)
+    }
+
     fn get(&mut self, model: &Path) -> Result<Arc<PreparedScene>> {
-        let modified = std::fs::metadata(model).and_then(|m| m.modified()).ok();
-        let key = (model.to_owned(), modified);
+        let key = file_key(model);
         if let (Some(k), Some(scene)) = (&self.key, &self.scene)
             && *k == key
         {
@@ -118,16 +148,22 @@ impl Default for SceneCache {
     }
 }
 
-/// As [`export_project`], taking the model from `cache` when it holds it.
+/// As [`export_project`], taking the model from `cache` when it holds it, and stopping between
+/// stages once `cancelled` says the result is no longer wanted.
 ///
 /// # Errors
-/// As [`export_project`].
+/// As [`export_project`], and [`Error::Cancelled`].
 pub fn export_project_on(
     project: &Project,
     project_path: &Path,
     options: &ExportOptions,
     cache: Option<&mut SceneCache>,
+    cancelled: &(dyn Fn() -> bool + Sync),
 ) -> Result<Export> {
+    let control = BakeControl {
+        detail: options.detail,
+        cancelled,
+    };
     let start = Instant::now();
     let mut timings = ExportTimings::default();
     if project.decals.is_empty() {
@@ -152,15 +188,21 @@ pub fn export_project_on(
     }
     let t = Instant::now();
     let model_path = Project::resolve(project_path, &project.model);
-    let prepared = match cache {
-        Some(c) => c.get(&model_path)?,
-        None => Arc::new(PreparedScene::new(gltf_import::scene(&model_path)?)),
-    };
-    let images: Vec<DecalImage> = project
+    let image_paths: Vec<PathBuf> = project
         .decals
         .iter()
-        .map(|d| DecalImage::load(&Project::resolve(project_path, &d.image)))
-        .collect::<Result<_>>()?;
+        .map(|d| Project::resolve(project_path, &d.image))
+        .collect();
+    let (prepared, images) = match cache {
+        Some(c) => (c.get(&model_path)?, c.images(&image_paths)?),
+        None => (
+            Arc::new(PreparedScene::new(gltf_import::scene(&model_path)?)),
+            image_paths
+                .iter()
+                .map(|p| DecalImage::load(p).map(Arc::new))
+                .collect::<Result<_>>()?,
+        ),
+    };
     timings.load = ms(t);
 
     let names = material_names(&prepared);
@@ -168,19 +210,20 @@ pub fn export_project_on(
     let mut bakes = Vec::new();
     let mut decal_reports = Vec::new();
     for (i, (d, (frame, network))) in project.decals.iter().zip(&setups).enumerate() {
-        let mut bake =
-            bake_decal(&prepared, frame, network, d.method, resolution).map_err(|e| match e {
-                Error::FrameHitsNothing => Error::InvalidParameter {
-                    field: format!("decals[{i}] ('{}')", d.name),
-                    reason: Error::FrameHitsNothing.to_string(),
-                },
-                e => e,
-            })?;
+        let mut bake = bake_decal_under(&prepared, frame, network, d.method, resolution, control)
+            .map_err(|e| match e {
+            Error::FrameHitsNothing => Error::InvalidParameter {
+                field: format!("decals[{i}] ('{}')", d.name),
+                reason: Error::FrameHitsNothing.to_string(),
+            },
+            e => e,
+        })?;
+        control.check()?;
         let t = Instant::now();
         for m in &bake.materials {
             let texture = textures
                 .entry(m.material)
-                .or_insert_with(|| base_texture(&prepared, m.material, resolution));
+                .or_insert_with(|| base_texture(&prepared, m.material, resolution, options.detail));
             composite(
                 &m.footprint,
                 &m.map,
@@ -287,11 +330,21 @@ pub fn run_export(
     Ok(export)
 }
 
-fn base_texture(prepared: &PreparedScene, material: u32, resolution: u32) -> Texture {
+/// A material's texture before decals, at the bake's size.
+fn base_texture(
+    prepared: &PreparedScene,
+    material: u32,
+    resolution: u32,
+    detail: Detail,
+) -> Texture {
     let m = &prepared.scene.materials[material as usize];
-    m.texture
-        .clone()
-        .unwrap_or_else(|| Texture::filled(resolution, resolution, m.base_color_factor))
+    match &m.texture {
+        Some(t) => t.reduced(detail.reduction(t.width, t.height)),
+        None => {
+            let (w, h) = prepared.bake_size(material, resolution, detail);
+            Texture::filled(w, h, m.base_color_factor)
+        }
+    }
 }
 
 /// File-safe material names, made unique.

@@ -1,6 +1,6 @@
 //! The saved camera of a project: an orbit camera (pure math, no GPU).
 
-use glam::{DMat4, DVec3, Mat4};
+use glam::{DMat4, DVec2, DVec3, Mat4};
 use serde::{Deserialize, Serialize};
 
 /// An orbit camera around a target point.
@@ -52,6 +52,21 @@ impl OrbitCamera {
 
     /// Clip-from-world for an aspect ratio, with world coordinates taken relative to `origin`.
     pub fn clip_from_world(&self, aspect: f64, origin: DVec3) -> Mat4 {
+        self.clip_from_world_f64(aspect, origin).as_mat4()
+    }
+
+    /// Where a world point shows in the view, `(x, y)` in [0,1]² from the top-left (as
+    /// [`OrbitCamera::ray`] takes them); None behind the camera.
+    pub fn screen_point(&self, p: DVec3, aspect: f64) -> Option<DVec2> {
+        let origin = DVec3::from_array(self.target);
+        let c = self.clip_from_world_f64(aspect, origin) * (p - origin).extend(1.0);
+        if c.w <= 1e-12 {
+            return None;
+        }
+        Some(DVec2::new(0.5 * (c.x / c.w + 1.0), 0.5 * (1.0 - c.y / c.w)))
+    }
+
+    fn clip_from_world_f64(&self, aspect: f64, origin: DVec3) -> DMat4 {
         let eye = self.eye() - origin;
         let target = DVec3::from_array(self.target) - origin;
         let view = DMat4::look_at_rh(eye, target, DVec3::Y);
@@ -63,7 +78,7 @@ impl OrbitCamera {
         } else {
             DMat4::perspective_rh(self.fov_y, aspect, near, far)
         };
-        (proj * view).as_mat4()
+        proj * view
     }
 
     /// The ray through a point of the view, `(x, y)` in [0,1]² from the top-left.
@@ -77,6 +92,33 @@ impl OrbitCamera {
             (self.eye() + (right * sx + up * sy) * self.distance, f)
         } else {
             (self.eye(), (f + right * sx + up * sy).normalize())
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn screen_point_inverts_ray() {
+        for orthographic in [false, true] {
+            let mut cam =
+                OrbitCamera::framing(DVec3::new(-1.0, 0.0, -2.0), DVec3::new(3.0, 2.0, 1.0));
+            cam.yaw = 0.7;
+            cam.pitch = -0.3;
+            cam.orthographic = orthographic;
+            for (x, y) in [(0.5, 0.5), (0.1, 0.8), (0.93, 0.04)] {
+                let (o, d) = cam.ray(x, y, 1.6);
+                let p = o + d * (0.8 * cam.distance);
+                let s = cam.screen_point(p, 1.6).expect("in front");
+                assert!(
+                    (s.x - x).abs() < 1e-9 && (s.y - y).abs() < 1e-9,
+                    "{s} vs {x},{y}"
+                );
+            }
+            let behind = cam.eye() - cam.forward() * cam.distance;
+            assert!(orthographic || cam.screen_point(behind, 1.6).is_none());
         }
     }
 }

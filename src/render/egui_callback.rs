@@ -152,7 +152,7 @@ impl CallbackTrait for ViewportCallback {
             && up.generation != r.texture_generation
         {
             for (m, t) in &up.textures {
-                r.renderer.update_texture(queue, *m, t);
+                r.renderer.update_texture(device, queue, *m, t);
             }
             r.texture_generation = up.generation;
         }

@@ -73,11 +73,12 @@ impl Headless {
 
 impl Headless {
     /// Frame times (ms) of `frames` renders orbiting the scene at `size`, each waited for, and
-    /// the time to update one material's texture in place and render once more.
+    /// the time to replace the textures in `updates` and render once more.
     pub fn frame_times(
         &self,
         scene: &Scene,
         textures: &[Texture],
+        updates: &[(usize, Texture)],
         size: [u32; 2],
         frames: usize,
     ) -> (Vec<f64>, f64) {
@@ -117,8 +118,8 @@ impl Headless {
             })
             .collect();
         let t = std::time::Instant::now();
-        if let Some(tex) = textures.first() {
-            renderer.update_texture(&self.queue, 0, tex);
+        for (m, tex) in updates {
+            renderer.update_texture(&self.device, &self.queue, *m, tex);
         }
         frame(&mut renderer, &camera);
         (times, t.elapsed().as_secs_f64() * 1e3)

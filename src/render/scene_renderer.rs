@@ -43,6 +43,7 @@ pub struct LineVertex {
 struct GpuMaterial {
     texture: wgpu::Texture,
     bind_group: wgpu::BindGroup,
+    factor: [f32; 4],
 }
 
 struct GpuMesh {
@@ -399,6 +400,7 @@ impl SceneRenderer {
         t: &Texture,
         factor: [f32; 4],
     ) -> GpuMaterial {
+        let factor_value = factor;
         let texture = device.create_texture(&wgpu::TextureDescriptor {
             label: Some("base color"),
             size: wgpu::Extent3d {
@@ -436,16 +438,27 @@ impl SceneRenderer {
         GpuMaterial {
             texture,
             bind_group,
+            factor: factor_value,
         }
     }
 
-    /// Replaces a material's texture in place (same size as uploaded).
-    pub fn update_texture(&mut self, queue: &wgpu::Queue, material: usize, t: &Texture) {
-        if let Some(m) = self.materials.get(material)
-            && m.texture.width() == t.width
-            && m.texture.height() == t.height
-        {
+    /// Replaces a material's texture: in place when the size is unchanged, else by a new GPU
+    /// texture (a reduced-detail preview and back).
+    pub fn update_texture(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        material: usize,
+        t: &Texture,
+    ) {
+        let Some(m) = self.materials.get(material) else {
+            return;
+        };
+        if m.texture.width() == t.width && m.texture.height() == t.height {
             write_mips(queue, &m.texture, t);
+        } else {
+            let factor = m.factor;
+            self.materials[material] = self.material(device, queue, t, factor);
         }
     }
 
