@@ -167,12 +167,12 @@ fn run_case(case: &Case, decal: &DecalImage, repeat: usize) -> Result<Value, Fai
     }))
 }
 
-/// The editor's figures: frame time of the renderer orbiting at 1280×800, and the time from a
-/// frame move to a new picture on screen (bake in the background, texture update, one frame),
-/// for the reduced-detail preview while dragging and for the full detail when the drag ends.
+/// The editor's figures on the wine glass and the duck: frame time of the renderer orbiting at
+/// 1280×800, and the time from a frame move to a new picture on screen (bake in the
+/// background, texture update, one frame), for the reduced-detail preview while dragging and
+/// for the full detail when the drag ends.
 #[cfg(feature = "gui")]
 fn editor_figures(repeat: usize) -> Result<(), Failure> {
-    use crate::engine::pipeline::Detail;
     let gpu = match crate::render::offscreen::Headless::new() {
         Ok(g) => g,
         Err(message) => {
@@ -180,16 +180,42 @@ fn editor_figures(repeat: usize) -> Result<(), Failure> {
             return Ok(());
         }
     };
-    let project_path = Path::new(env!("CARGO_MANIFEST_DIR")).join("projects/wineglass.ron");
-    let project = crate::project::load(&project_path).map_err(|e| fail(e.to_string()))?;
-    let (full_ms, full) = drag_bakes(&project, &project_path, Detail::Full, repeat)?;
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let glass_path = root.join("projects/wineglass.ron");
+    let glass = crate::project::load(&glass_path).map_err(|e| fail(e.to_string()))?;
+    editor_case(&gpu, "wineglass", &glass, &glass_path, repeat)?;
+    let duck = root.join("../shared/models/duck.glb");
+    if let Ok(scene) = gltf_import::scene(&duck) {
+        // A decal on the duck's side, 0.3 of its size, looking along -z.
+        let (lo, hi) = scene.bounds();
+        let (center, extent) = ((lo + hi) * 0.5, (hi - lo).length());
+        let mut project = glass.clone();
+        project.model = duck.display().to_string();
+        let d = &mut project.decals[0];
+        d.image = root.join("assets/decal-grid.png").display().to_string();
+        d.view = [0.0, 0.0, -1.0];
+        d.up = [0.0, 1.0, 0.0];
+        d.center = (center + glam::DVec3::Z * extent).to_array();
+        d.size = [0.3 * extent, 0.3 * extent];
+        editor_case(&gpu, "duck", &project, &glass_path, repeat)?;
+    }
+    Ok(())
+}
+
+/// One model's editor figures, printed as a JSON line.
+#[cfg(feature = "gui")]
+fn editor_case(
+    gpu: &crate::render::offscreen::Headless,
+    name: &str,
+    project: &crate::project::Project,
+    project_path: &Path,
+    repeat: usize,
+) -> Result<(), Failure> {
+    use crate::engine::pipeline::Detail;
+    let (full_ms, full) = drag_bakes(project, project_path, Detail::Full, repeat)?;
     let preview_side = crate::app::PREVIEW_SIDE;
-    let (preview_ms, preview) = drag_bakes(
-        &project,
-        &project_path,
-        Detail::Preview(preview_side),
-        repeat,
-    )?;
+    let (preview_ms, preview) =
+        drag_bakes(project, project_path, Detail::Preview(preview_side), repeat)?;
     let scene = &full.prepared.scene;
     let base: Vec<Texture> = (0..scene.materials.len())
         .map(|m| {
@@ -209,7 +235,7 @@ fn editor_figures(repeat: usize) -> Result<(), Failure> {
     let (_, preview_update) = gpu.frame_times(scene, &base, &updates(&preview), [1280, 800], 3);
     println!(
         "{}",
-        json!({ "editor": "wineglass", "adapter": gpu.adapter,
+        json!({ "editor": name, "adapter": gpu.adapter,
                 "orbit_frame_ms_median_1280x800": median(frames),
                 "preview_side": preview_side,
                 "move_to_preview_ms_median": preview_ms + preview_update,
@@ -217,28 +243,9 @@ fn editor_figures(repeat: usize) -> Result<(), Failure> {
                 "preview_last_stages_ms": preview.report.decals[0].timings_ms,
                 "preview_error_px": preview.report.decals[0].materials.first().map(|m| m.error_px),
                 "full_error_px": full.report.decals[0].materials.first().map(|m| m.error_px),
-                "preview_last_export_ms": preview.report.timings_ms,
                 "drag_end_to_full_ms_median": full_ms + full_update,
                 "full_bake_ms_median": full_ms, "full_upload_and_frame_ms": full_update })
     );
-    let shared = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/models/duck.glb");
-    if let Ok(duck) = gltf_import::scene(&shared) {
-        let tex: Vec<Texture> = duck
-            .materials
-            .iter()
-            .map(|m| {
-                m.texture
-                    .clone()
-                    .unwrap_or_else(|| Texture::filled(4, 4, m.base_color_factor))
-            })
-            .collect();
-        let (frames, _) = gpu.frame_times(&duck, &tex, &[], [1280, 800], 30);
-        println!(
-            "{}",
-            json!({ "editor": "duck", "adapter": gpu.adapter,
-                    "orbit_frame_ms_median_1280x800": median(frames) })
-        );
-    }
     Ok(())
 }
 
