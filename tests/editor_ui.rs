@@ -327,3 +327,29 @@ fn dragging_a_corner_previews_then_bakes_in_full_and_undoes_in_one_step() {
         "one drag, one undo step"
     );
 }
+
+#[test]
+fn starting_on_a_damaged_project_shows_the_error_and_the_default_project() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let damaged = dir.path().join("damaged.ron");
+    std::fs::write(&damaged, "(version: 1, model: ").expect("write");
+    let mut h = editor(&damaged);
+    settle(&mut h);
+    let e = h.state().error.clone().expect("an error is shown");
+    assert!(e.contains("damaged.ron"), "{e}");
+    // The default project's files are found beside it: its bake succeeded.
+    let baked = h
+        .state()
+        .baked
+        .as_ref()
+        .expect("the default project is baked");
+    assert!(baked.report.decals[0].materials[0].texels_covered > 50_000);
+    assert_eq!(
+        h.state().project_path,
+        common::repo().join("projects/wineglass.ron")
+    );
+    assert_eq!(
+        std::fs::read_to_string(&damaged).expect("read"),
+        "(version: 1, model: "
+    );
+}

@@ -73,6 +73,9 @@ pub struct IsodecalApp {
     baked_generation: u64,
     /// The last error, shown until dismissed.
     pub error: Option<String>,
+    /// Whether the error shown came from a bake (a later good bake clears it) rather than an
+    /// action the user must read about.
+    error_from_bake: bool,
     /// One line of status.
     pub status: String,
     camera: OrbitCamera,
@@ -112,10 +115,18 @@ fn load_recent() -> Vec<PathBuf> {
         .map_or_else(Vec::new, |t| t.lines().map(PathBuf::from).collect())
 }
 
-fn load_or_default(path: &Path) -> (Project, Option<String>) {
+/// The project at `path`, or, when it cannot be loaded, the built-in default project at its own
+/// place (so its files are found) and the error to show.
+fn load_or_default(path: &Path) -> (Project, PathBuf, Option<String>) {
     match project::load(path) {
-        Ok(p) => (p, None),
-        Err(e) => (crate::assets_gen::default_project(), Some(e.to_string())),
+        Ok(p) => (p, path.to_owned(), None),
+        Err(e) => {
+            let fallback = crate::assets_gen::default_project_path();
+            let project =
+                project::load(&fallback).unwrap_or_else(|_| crate::assets_gen::default_project());
+            let message = format!("{e}\nShowing the built-in default project instead.");
+            (project, fallback, Some(message))
+        }
     }
 }
 
@@ -129,7 +140,7 @@ impl IsodecalApp {
             }
             None => false,
         };
-        let (project, error) = load_or_default(&project_path);
+        let (project, project_path, error) = load_or_default(&project_path);
         let ctx = cc.egui_ctx.clone();
         let mut app = Self {
             history: History::new(&project, error.is_none()),
@@ -141,6 +152,7 @@ impl IsodecalApp {
             baked: None,
             baked_generation: 0,
             error,
+            error_from_bake: false,
             status: String::new(),
             camera: OrbitCamera::framing(DVec3::splat(-1.0), DVec3::splat(1.0)),
             scene_upload: None,
@@ -306,6 +318,7 @@ impl IsodecalApp {
             self.pending = Some(Pending::Open(path));
         } else if let Err(e) = self.open(&path) {
             self.error = Some(e);
+            self.error_from_bake = false;
         }
     }
 
@@ -343,6 +356,7 @@ impl IsodecalApp {
             let path = self.project_path.clone();
             if let Err(e) = self.save_to(&path) {
                 self.error = Some(e);
+                self.error_from_bake = false;
                 return;
             }
         }
@@ -354,6 +368,7 @@ impl IsodecalApp {
             Pending::Open(path) => {
                 if let Err(e) = self.open(&path) {
                     self.error = Some(e);
+                    self.error_from_bake = false;
                 }
             }
         }
@@ -382,7 +397,8 @@ impl IsodecalApp {
                     self.error = Some(format!(
                         "{}: not a project (.ron), model (.glb, .gltf) or image (.png, .jpg)",
                         path.display()
-                    ))
+                    ));
+                    self.error_from_bake = false;
                 }
             }
         }
@@ -440,6 +456,7 @@ impl IsodecalApp {
             }
             Ok(Err(e)) => {
                 self.error = Some(e);
+                self.error_from_bake = false;
                 self.exporting = None;
             }
             Err(std::sync::mpsc::TryRecvError::Empty) => {}
@@ -456,12 +473,15 @@ impl IsodecalApp {
         self.last_detail = result.detail;
         match result.result {
             Ok(export) => {
-                if result.generation == self.generation {
+                if result.generation == self.generation && self.error_from_bake {
                     self.error = None;
                 }
                 self.show(ctx, export);
             }
-            Err(e) => self.error = Some(e),
+            Err(e) => {
+                self.error = Some(e);
+                self.error_from_bake = true;
+            }
         }
     }
 
@@ -605,6 +625,7 @@ impl IsodecalApp {
             let path = self.project_path.clone();
             if let Err(e) = self.save_to(&path) {
                 self.error = Some(e);
+                self.error_from_bake = false;
             }
         }
         // Arrow keys nudge the frame when no text field has focus.
@@ -647,6 +668,7 @@ impl IsodecalApp {
                     let path = self.project_path.clone();
                     if let Err(e) = self.save_to(&path) {
                         self.error = Some(e);
+                        self.error_from_bake = false;
                     }
                 }
                 for kind in [PathKind::SaveProjectAs, PathKind::ExportFolder] {
@@ -752,6 +774,7 @@ impl IsodecalApp {
         };
         if let Err(e) = result {
             self.error = Some(e);
+            self.error_from_bake = false;
         }
     }
 

@@ -17,6 +17,14 @@ pub const WINEGLASS_AROUND: usize = 192;
 /// Tessellation of the committed wine glass along the profile.
 pub const WINEGLASS_ALONG: usize = 160;
 
+/// Where the built-in default project lives (the repository's `projects/wineglass.ron`).
+pub fn default_project_path() -> std::path::PathBuf {
+    std::path::PathBuf::from(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/projects/wineglass.ron"
+    ))
+}
+
 /// The default project: a decal across the wine glass's neck, seen from the side.
 pub fn default_project() -> Project {
     Project {

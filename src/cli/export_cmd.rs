@@ -182,10 +182,7 @@ fn summary(export: &crate::export::Export, out: &Path) {
 
 /// The built-in default project.
 pub fn default_project_path() -> PathBuf {
-    PathBuf::from(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/projects/wineglass.ron"
-    ))
+    crate::assets_gen::default_project_path()
 }
 
 /// `isodecal` with no arguments when built without the editor: the default project exported
