@@ -93,7 +93,7 @@ fn run(name: &str, view: DVec3, fraction: f64, resolution: u32) -> Option<Outcom
 
 #[test]
 fn duck() {
-    let Some(o) = run("duck.glb", DVec3::new(0.0, 0.0, -1.0), 0.3, 512) else {
+    let Some(o) = run("duck.glb", DVec3::new(0.0, 0.0, -1.0), 0.5, 512) else {
         return;
     };
     assert!(o.texels > 1000);

@@ -34,6 +34,7 @@ pub fn default_project() -> Project {
         decals: vec![DecalSpec {
             name: "label".into(),
             image: "../assets/decal-grid.png".into(),
+            tolerance: None,
             center: [0.0, 1.35, 2.0],
             view: [0.0, 0.0, -1.0],
             up: [0.0, 1.0, 0.0],

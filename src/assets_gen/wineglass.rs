@@ -10,6 +10,7 @@ use std::f64::consts::TAU;
 use glam::{DVec2, DVec3};
 
 use super::glb_writer::MeshData;
+use crate::engine::scene::{Material, Scene, Texture};
 
 /// Control points (radius, height) of the profile, foot rim first.
 const PROFILE: [[f64; 2]; 12] = [
@@ -101,4 +102,34 @@ pub fn mesh(around: usize, along: usize) -> MeshData {
         indices,
         material: 0,
     }
+}
+
+/// The wine glass tessellated `around × along` as a scene (no file), one material with a plain
+/// texture of `texels²`: finer glasses for benchmarks and accuracy tests.
+pub fn scene(around: usize, along: usize, texels: u32) -> Scene {
+    let m = mesh(around, along);
+    let mut scene = Scene::default();
+    scene.materials.push(Material {
+        name: "glass".into(),
+        base_color_factor: [1.0; 4],
+        texture: Some(Texture::filled(texels, texels, [0.8, 0.82, 0.85, 1.0])),
+    });
+    let positions: Vec<DVec3> = m
+        .positions
+        .iter()
+        .map(|p| DVec3::from_array(p.map(f64::from)))
+        .collect();
+    let uvs: Vec<DVec2> = m
+        .uvs
+        .iter()
+        .map(|t| DVec2::new(f64::from(t[0]), f64::from(t[1])))
+        .collect();
+    let tris: Vec<[u32; 3]> = m
+        .indices
+        .chunks_exact(3)
+        .map(|c| [c[0], c[1], c[2]])
+        .collect();
+    scene.push_mesh(&positions, &uvs, &tris, 0);
+    scene.compute_missing_normals();
+    scene
 }

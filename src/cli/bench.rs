@@ -5,7 +5,7 @@ use std::path::Path;
 use std::time::Instant;
 
 use clap::Args;
-use glam::{DVec2, DVec3};
+use glam::DVec3;
 use serde_json::{Value, json};
 
 use crate::assets_gen::{default_project, wineglass};
@@ -15,7 +15,7 @@ use crate::engine::gltf_import;
 use crate::engine::network::Network;
 use crate::engine::pipeline::{Method, PreparedScene, bake_decal};
 use crate::engine::resample::composite;
-use crate::engine::scene::{Material, Scene, Texture};
+use crate::engine::scene::{Scene, Texture};
 
 use super::Failure;
 
@@ -35,35 +35,6 @@ pub struct BenchArgs {
 
 fn fail(message: String) -> Failure {
     Failure { status: 1, message }
-}
-
-/// The wine glass tessellated `around × along`, with a texture of `texels²`.
-fn glass_scene(around: usize, along: usize, texels: u32) -> Scene {
-    let m = wineglass::mesh(around, along);
-    let mut scene = Scene::default();
-    scene.materials.push(Material {
-        name: "glass".into(),
-        base_color_factor: [1.0; 4],
-        texture: Some(Texture::filled(texels, texels, [0.8, 0.82, 0.85, 1.0])),
-    });
-    let positions: Vec<DVec3> = m
-        .positions
-        .iter()
-        .map(|p| DVec3::from_array(p.map(f64::from)))
-        .collect();
-    let uvs: Vec<DVec2> = m
-        .uvs
-        .iter()
-        .map(|t| DVec2::new(f64::from(t[0]), f64::from(t[1])))
-        .collect();
-    let tris: Vec<[u32; 3]> = m
-        .indices
-        .chunks_exact(3)
-        .map(|c| [c[0], c[1], c[2]])
-        .collect();
-    scene.push_mesh(&positions, &uvs, &tris, 0);
-    scene.compute_missing_normals();
-    scene
 }
 
 fn with_texture_size(mut scene: Scene, texels: u32) -> Scene {
@@ -315,7 +286,7 @@ pub fn run(args: &BenchArgs) -> Result<(), Failure> {
         Frame::new(&default_project().decals[0].frame_spec()).map_err(|e| fail(e.to_string()))?;
     let sizes: &[u32] = if args.quick { &[1024] } else { &[1024, 4096] };
     for &size in sizes {
-        let glass = PreparedScene::new(glass_scene(
+        let glass = PreparedScene::new(wineglass::scene(
             crate::assets_gen::WINEGLASS_AROUND,
             crate::assets_gen::WINEGLASS_ALONG,
             size,
@@ -372,7 +343,7 @@ pub fn run(args: &BenchArgs) -> Result<(), Failure> {
         return Ok(());
     }
     let t = Instant::now();
-    let big = PreparedScene::new(glass_scene(708, 708, 1024));
+    let big = PreparedScene::new(wineglass::scene(708, 708, 1024));
     let prepare_ms = t.elapsed().as_secs_f64() * 1e3;
     let case = Case {
         name: "wineglass 1M triangles 1024".into(),

@@ -36,15 +36,23 @@ pub struct ExportArgs {
     /// Frame width,height in world units.
     #[arg(long, allow_hyphen_values = true)]
     pub size: Option<String>,
-    /// Guiding-curve network NxM.
+    /// Guiding-curve network NxM, or auto.
     #[arg(long)]
     pub network: Option<String>,
+    /// Tolerance of `--network auto` on the max isometry error: a frame fraction (0.001) or a
+    /// percentage (0.1%); default 0.1%. With a project, it applies to every decal.
+    #[arg(long)]
+    pub tolerance: Option<String>,
     /// warp or exact.
     #[arg(long, value_parser = ["warp", "exact", "naive"])]
     pub method: Option<String>,
     /// Size of textures created for materials without one.
     #[arg(long)]
     pub resolution: Option<u32>,
+    /// Also write `<material>.error.png`: each covered texel's isometry error, 0 (blue) to 2
+    /// (red) decal pixels, magenta above.
+    #[arg(long)]
+    pub error_map: bool,
     /// Also write the project the flags describe.
     #[arg(long)]
     pub save_project: Option<PathBuf>,
@@ -73,6 +81,25 @@ fn numbers<const N: usize>(flag: &str, text: Option<&String>) -> Result<[f64; N]
         }
     }
     Ok(out)
+}
+
+/// `--tolerance`: a fraction of the frame, or a percentage.
+fn tolerance(text: Option<&String>) -> Result<Option<f64>, Failure> {
+    let Some(text) = text else { return Ok(None) };
+    let wrong = || {
+        bad(format!(
+            "--tolerance '{text}': expected a fraction of the frame (0.001) or a percentage (0.1%) above 0 and below 100%"
+        ))
+    };
+    let t = text.trim();
+    let value = match t.strip_suffix('%') {
+        Some(p) => p.trim().parse::<f64>().map_err(|_| wrong())? / 100.0,
+        None => t.parse::<f64>().map_err(|_| wrong())?,
+    };
+    if !(value.is_finite() && value > 0.0 && value < 1.0) {
+        return Err(wrong());
+    }
+    Ok(Some(value))
 }
 
 fn absolute(p: &Path) -> PathBuf {
@@ -106,6 +133,7 @@ fn flags_project(args: &ExportArgs, project_path: &Path) -> Result<Project, Fail
             up: numbers("up", args.up.as_ref())?,
             size: numbers("size", args.size.as_ref())?,
             network: args.network.clone().unwrap_or_else(|| "8x8".into()),
+            tolerance: tolerance(args.tolerance.as_ref())?,
             method: match args.method.as_deref() {
                 Some("exact") => Method::Exact,
                 Some("naive") => Method::Naive,
@@ -126,7 +154,14 @@ pub fn run(args: &ExportArgs) -> Result<(), Failure> {
                     "give either PROJECT.ron or --model/--decal, not both".into()
                 ));
             }
-            (project::load(path)?, path.clone())
+            let mut project = project::load(path)?;
+            if let Some(t) = tolerance(args.tolerance.as_ref())? {
+                project
+                    .decals
+                    .iter_mut()
+                    .for_each(|d| d.tolerance = Some(t));
+            }
+            (project, path.clone())
         }
         None => {
             let path = args
@@ -143,6 +178,7 @@ pub fn run(args: &ExportArgs) -> Result<(), Failure> {
             None
         },
         bake_only: false,
+        error_maps: args.error_map,
         ..Default::default()
     };
     let export = run_export(&project, &project_path, &args.out, &options)?;
@@ -156,6 +192,22 @@ pub fn run(args: &ExportArgs) -> Result<(), Failure> {
 
 fn summary(export: &crate::export::Export, out: &Path) {
     for d in &export.report.decals {
+        if let Some(a) = &d.auto {
+            println!(
+                "decal '{}': auto network {} ({} curves), error max {:.2e} {} tolerance {:.2e}, chosen in {:.0} ms",
+                d.name,
+                d.network,
+                d.curves,
+                a.error_max,
+                if a.met {
+                    "within"
+                } else {
+                    "over (curve budget reached)"
+                },
+                a.tolerance,
+                a.time_ms
+            );
+        }
         for m in &d.materials {
             println!(
                 "decal '{}' on '{}': {} texels, {} {}, error max {:.2e} rms {:.2e} ({:.2} / {:.2} decal px)",

@@ -6,12 +6,14 @@
 //! [`exact`] (per-texel projection, the reference), [`resample`] (the decal through the map into
 //! the texture) and [`pipeline`], which chains them.
 
+pub mod adaptive_network;
 pub mod biharmonic;
 pub mod bvh;
 pub mod charts;
 pub mod color;
 pub mod decal_image;
 pub mod error;
+pub mod error_heat;
 pub mod footprint;
 pub mod frame;
 pub mod gltf_import;

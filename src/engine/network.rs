@@ -42,7 +42,7 @@ impl Network {
     pub fn parse(text: &str) -> Result<Self> {
         let bad = || Error::InvalidParameter {
             field: "network".into(),
-            reason: format!("'{text}' is not of the form NxM (for example 8x8 or 4x32)"),
+            reason: format!("'{text}' is not of the form NxM (for example 8x8 or 4x32) or auto"),
         };
         let (a, b) = text.split_once(['x', 'X']).ok_or_else(bad)?;
         let n_r = a.trim().parse().map_err(|_| bad())?;
@@ -53,5 +53,33 @@ impl Network {
     /// The `n_r x n_s` label of the network.
     pub fn label(&self) -> String {
         format!("{}x{}", self.r_lines.len(), self.s_lines.len())
+    }
+
+    /// Number of lines, both families.
+    pub fn line_count(&self) -> usize {
+        self.r_lines.len() + self.s_lines.len()
+    }
+}
+
+/// The network a decal asks for: fixed, or chosen to meet an error tolerance.
+#[derive(Clone, Debug, PartialEq)]
+pub enum NetworkChoice {
+    /// The lines given.
+    Fixed(Network),
+    /// Lines inserted where needed until the max isometry error is within the tolerance.
+    Auto,
+}
+
+impl NetworkChoice {
+    /// Parses `"auto"` or `NxM`.
+    ///
+    /// # Errors
+    /// As [`Network::parse`].
+    pub fn parse(text: &str) -> Result<Self> {
+        if text.trim().eq_ignore_ascii_case("auto") {
+            Ok(Self::Auto)
+        } else {
+            Network::parse(text).map(Self::Fixed)
+        }
     }
 }

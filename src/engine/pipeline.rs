@@ -72,7 +72,7 @@ impl Detail {
 
     /// The warp's solve: a coarser grid and a looser tolerance for the preview (its error is
     /// still measured and shown).
-    fn warp_options(self) -> WarpOptions {
+    pub fn warp_options(self) -> WarpOptions {
         match self {
             Detail::Full => WarpOptions::default(),
             Detail::Preview(_) => WarpOptions {
@@ -81,6 +81,7 @@ impl Detail {
                     ..SolveOptions::default()
                 },
                 max_solve_nodes: PREVIEW_SOLVE_NODES,
+                ..WarpOptions::default()
             },
         }
     }
@@ -275,6 +276,32 @@ pub fn bake_decal_under(
     resolution: u32,
     control: BakeControl<'_>,
 ) -> Result<DecalBake> {
+    let sampling = sample_decal(prepared, frame, resolution, control)?;
+    let warp = control.detail.warp_options();
+    bake_sampled(prepared, sampling, frame, network, method, warp, control)
+}
+
+/// What a decal's bake needs that does not depend on its network: visibility along V and the
+/// footprint on every material the frame reaches.
+pub struct DecalSampling<'a> {
+    /// The visibility rule for the frame's view.
+    pub visibility: Visibility<'a>,
+    /// One footprint per material reached, in material order.
+    pub footprints: Vec<Footprint>,
+    /// Time spent (visibility).
+    pub timings: Timings,
+}
+
+/// The visibility maps and the footprints of a frame at `control`'s detail.
+///
+/// # Errors
+/// [`Error::Cancelled`].
+pub fn sample_decal<'a>(
+    prepared: &'a PreparedScene,
+    frame: &Frame,
+    resolution: u32,
+    control: BakeControl<'_>,
+) -> Result<DecalSampling<'a>> {
     let mut timings = Timings::default();
     let t = Instant::now();
     let visibility = Visibility::with_map_size(
@@ -284,26 +311,12 @@ pub fn bake_decal_under(
         prepared.diagonal,
         control.detail.visibility_map_size(),
     );
-    timings.visibility = ms(t);
     control.check()?;
-    let t = Instant::now();
-    let input = SectionInput {
-        scene: &prepared.scene,
-        charts: &prepared.charts,
-        welded: &prepared.welded,
-    };
-    let curves = if method == Method::Warp {
-        guiding_curves(&input, &visibility, frame, network)
-    } else {
-        Vec::new()
-    };
-    timings.sections = ms(t);
-    let mut materials = Vec::new();
+    let mut footprints = Vec::new();
     for m in 0..prepared.scene.materials.len() as u32 {
         control.check()?;
         let (w, h) = prepared.bake_size(m, resolution, control.detail);
-        let t = Instant::now();
-        let Some(fp) = footprint(
+        if let Some(fp) = footprint(
             &prepared.scene,
             &prepared.charts,
             &visibility,
@@ -311,13 +324,59 @@ pub fn bake_decal_under(
             m,
             w,
             h,
-        ) else {
-            continue;
-        };
-        timings.visibility += ms(t);
+        ) {
+            footprints.push(fp);
+        }
+    }
+    timings.visibility = ms(t);
+    Ok(DecalSampling {
+        visibility,
+        footprints,
+        timings,
+    })
+}
+
+/// The guiding curves of `network` over the sampled frame.
+pub fn sampled_curves(
+    prepared: &PreparedScene,
+    sampling: &DecalSampling<'_>,
+    frame: &Frame,
+    network: &Network,
+) -> Vec<GuidingCurve> {
+    let input = SectionInput {
+        scene: &prepared.scene,
+        charts: &prepared.charts,
+        welded: &prepared.welded,
+    };
+    guiding_curves(&input, &sampling.visibility, frame, network)
+}
+
+/// Finishes a bake on its sampling: the curves of `network`, the maps and their errors.
+///
+/// # Errors
+/// [`Error::FrameHitsNothing`] when no texel is covered, [`Error::Cancelled`].
+pub fn bake_sampled(
+    prepared: &PreparedScene,
+    sampling: DecalSampling<'_>,
+    frame: &Frame,
+    network: &Network,
+    method: Method,
+    warp: WarpOptions,
+    control: BakeControl<'_>,
+) -> Result<DecalBake> {
+    let mut timings = sampling.timings;
+    let t = Instant::now();
+    let curves = if method == Method::Warp {
+        sampled_curves(prepared, &sampling, frame, network)
+    } else {
+        Vec::new()
+    };
+    timings.sections = ms(t);
+    let mut materials = Vec::new();
+    for fp in sampling.footprints {
         control.check()?;
         let t = Instant::now();
-        let bake = material_bake(fp, &curves, method, control.detail.warp_options());
+        let bake = material_bake(fp, &curves, method, warp);
         timings.warp += ms(t);
         if bake.texels_covered > 0 {
             materials.push(bake);

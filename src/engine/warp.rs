@@ -39,6 +39,9 @@ pub struct WarpOptions {
     pub solve: SolveOptions,
     /// The solve grid holds about this many nodes squared.
     pub max_solve_nodes: u32,
+    /// Also hold the footprint's outline in each chart (UV seams, silhouettes, occlusion
+    /// contours) at its exact frame coordinates: boundary curves known like the network's.
+    pub pin_outline: bool,
 }
 
 impl Default for WarpOptions {
@@ -46,6 +49,7 @@ impl Default for WarpOptions {
         Self {
             solve: SolveOptions::default(),
             max_solve_nodes: MAX_SOLVE_NODES,
+            pin_outline: true,
         }
     }
 }
@@ -86,9 +90,36 @@ pub fn constrained_samples(fp: &Footprint, curves: &[GuidingCurve]) -> Vec<bool>
     fixed
 }
 
+/// Samples on the outline of their patch: a 4-neighbour texel is not a sample of the same
+/// chart and tile (a UV seam, the edge of what V sees, the edge of the frame's margin).
+pub fn outline_samples(fp: &Footprint) -> Vec<bool> {
+    let (w, h) = (fp.width as i64, fp.height as i64);
+    fp.samples
+        .iter()
+        .map(|s| {
+            let (i, j) = fp.texel_xy(s.texel);
+            let (i, j) = (i64::from(i), i64::from(j));
+            [(1, 0), (-1, 0), (0, 1), (0, -1)].iter().any(|&(di, dj)| {
+                let (x, y) = (i + di, j + dj);
+                if x < 0 || y < 0 || x >= w || y >= h {
+                    return true;
+                }
+                let k = fp.lookup[(y * w + x) as usize];
+                k == NONE || fp.samples[k as usize].patch != s.patch
+            })
+        })
+        .collect()
+}
+
 /// The warp over a footprint.
 pub fn grid_warp(fp: &Footprint, curves: &[GuidingCurve], options: WarpOptions) -> WarpMap {
-    let fixed = constrained_samples(fp, curves);
+    let mut fixed = constrained_samples(fp, curves);
+    // The outline counts only where the curves reach the patch: it does not pin a patch alone.
+    if options.pin_outline && fixed.iter().any(|&f| f) {
+        for (f, o) in fixed.iter_mut().zip(outline_samples(fp)) {
+            *f |= o;
+        }
+    }
     let constrained = fixed.iter().filter(|&&f| f).count();
     let mut rs = vec![None; fp.samples.len()];
     if constrained == 0 {
@@ -152,6 +183,11 @@ pub fn grid_warp(fp: &Footprint, curves: &[GuidingCurve], options: WarpOptions) 
     let kf = f64::from(k);
     let node_value = |c: usize| DVec2::new(x[0][c], x[1][c]);
     for (idx, s) in fp.samples.iter().enumerate() {
+        if fixed[idx] {
+            // Held texels keep their exact coordinates whatever the solve grid's step.
+            rs[idx] = Some(s.exact);
+            continue;
+        }
         let (i, j) = fp.texel_xy(s.texel);
         let gx = (f64::from(i - i0) - f64::from(half)) / kf + 2.0;
         let gy = (f64::from(j - j0) - f64::from(half)) / kf + 2.0;

@@ -5,11 +5,16 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Instant;
 
+use crate::engine::adaptive_network::{AutoSettings, DEFAULT_TOLERANCE, bake_decal_auto};
 use crate::engine::decal_image::DecalImage;
 use crate::engine::error::{Error, Result};
+use crate::engine::error_heat::heat_texture;
 use crate::engine::frame::Frame;
 use crate::engine::gltf_import;
-use crate::engine::pipeline::{BakeControl, DecalBake, Detail, PreparedScene, bake_decal_under};
+use crate::engine::network::{Network, NetworkChoice};
+use crate::engine::pipeline::{
+    BakeControl, DecalBake, Detail, Method, PreparedScene, bake_decal_under,
+};
 use crate::engine::resample::composite;
 use crate::engine::scene::Texture;
 use crate::project::Project;
@@ -26,7 +31,13 @@ pub struct ExportOptions {
     pub bake_only: bool,
     /// Texture sampling (reduced for the editor's preview while dragging).
     pub detail: Detail,
+    /// Also write `<map name>.error.png` per decal and material: the isometry error of each
+    /// covered texel as a heat map from 0 to [`ERROR_MAP_TOP_PX`] decal pixels.
+    pub error_maps: bool,
 }
+
+/// Top of the exported error maps' scale, decal pixels (magenta above).
+pub const ERROR_MAP_TOP_PX: f64 = 2.0;
 
 /// An export in memory: the files and the report, before anything is written.
 pub struct Export {
@@ -208,10 +219,30 @@ pub fn export_project_on(
     let names = material_names(&prepared);
     let mut textures: BTreeMap<u32, Texture> = BTreeMap::new();
     let mut bakes = Vec::new();
+    let mut networks = Vec::new();
     let mut decal_reports = Vec::new();
     for (i, (d, (frame, network))) in project.decals.iter().zip(&setups).enumerate() {
-        let mut bake = bake_decal_under(&prepared, frame, network, d.method, resolution, control)
-            .map_err(|e| match e {
+        let baked = match (network, d.method) {
+            (NetworkChoice::Auto, Method::Warp) => {
+                let settings = AutoSettings {
+                    tolerance: d.tolerance.unwrap_or(DEFAULT_TOLERANCE),
+                    ..AutoSettings::default()
+                };
+                bake_decal_auto(&prepared, frame, settings, resolution, control)
+                    .map(|(b, outcome)| (b, outcome.network.clone(), Some(outcome)))
+            }
+            (NetworkChoice::Fixed(n), method) => {
+                bake_decal_under(&prepared, frame, n, method, resolution, control)
+                    .map(|b| (b, n.clone(), None))
+            }
+            // The exact and naive methods use no curves.
+            (NetworkChoice::Auto, method) => {
+                let n = Network::uniform(2, 2)?;
+                bake_decal_under(&prepared, frame, &n, method, resolution, control)
+                    .map(|b| (b, n, None))
+            }
+        };
+        let (mut bake, used, auto) = baked.map_err(|e| match e {
             Error::FrameHitsNothing => Error::InvalidParameter {
                 field: format!("decals[{i}] ('{}')", d.name),
                 reason: Error::FrameHitsNothing.to_string(),
@@ -235,6 +266,7 @@ pub fn export_project_on(
         }
         bake.timings.resample = ms(t);
         bakes.push(bake);
+        networks.push((used, auto));
     }
     // Maps are named per material, or per material and decal where several decals share one.
     let mut decals_on: BTreeMap<u32, usize> = BTreeMap::new();
@@ -251,7 +283,9 @@ pub fn export_project_on(
             encode::png(texture, &names[m as usize])?,
         ));
     }
-    for ((d, bake), image) in project.decals.iter().zip(&bakes).zip(&images) {
+    for (((d, bake), image), (used, auto)) in
+        project.decals.iter().zip(&bakes).zip(&images).zip(networks)
+    {
         let mut materials = Vec::new();
         let te = Instant::now();
         for m in &bake.materials {
@@ -264,6 +298,11 @@ pub fn export_project_on(
             let (w, h) = (m.footprint.width, m.footprint.height);
             if !options.bake_only {
                 files.push((map_name.clone(), encode::exr(w, h, map_rgba(m), &map_name)?));
+            }
+            if options.error_maps && !options.bake_only {
+                let name = format!("{}.error.png", map_name.trim_end_matches(".map.exr"));
+                let heat = heat_texture(m, f64::from(image.width()), ERROR_MAP_TOP_PX);
+                files.push((name.clone(), encode::png(&heat, &name)?));
             }
             let decal_px = f64::from(image.width());
             materials.push(MaterialReport {
@@ -286,7 +325,11 @@ pub fn export_project_on(
         decal_reports.push(DecalReport {
             name: d.name.clone(),
             method: d.method.name().into(),
-            network: d.network.clone(),
+            network: used.label(),
+            network_requested: d.network.clone(),
+            curves: used.line_count(),
+            network_lines: used,
+            auto,
             curve_pieces: bake.curves.len(),
             materials,
             timings_ms,

@@ -3,6 +3,9 @@
 
 use serde::Serialize;
 
+use crate::engine::adaptive_network::AutoOutcome;
+use crate::engine::network::Network;
+
 use crate::engine::isometry::ErrorStats;
 use crate::engine::pipeline::Timings;
 
@@ -39,8 +42,17 @@ pub struct DecalReport {
     pub name: String,
     /// `warp` or `exact`.
     pub method: String,
-    /// `NxM`.
+    /// The network used, `NxM` (for `auto`, the one chosen).
     pub network: String,
+    /// The network asked for: `NxM` or `auto`.
+    pub network_requested: String,
+    /// The lines used: r of the vertical lines, s of the horizontal ones (frame fractions).
+    pub network_lines: Network,
+    /// Number of guiding curves (network lines, both families).
+    pub curves: usize,
+    /// How `auto` chose the network: tolerance, error reached, whether it met it, time.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub auto: Option<AutoOutcome>,
     /// Number of guiding-curve pieces (after clipping and seam cuts).
     pub curve_pieces: usize,
     /// Per material it reaches.

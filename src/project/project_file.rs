@@ -27,7 +27,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::engine::error::{Error, Result};
 use crate::engine::frame::FrameSpec;
-use crate::engine::network::Network;
+use crate::engine::network::NetworkChoice;
 use crate::engine::pipeline::Method;
 
 /// The format version this build writes and reads.
@@ -77,9 +77,14 @@ pub struct DecalSpec {
     pub up: [f64; 3],
     /// Width and height, world units.
     pub size: [f64; 2],
-    /// The guiding-curve network, `NxM`.
+    /// The guiding-curve network, `NxM`, or `auto` (lines inserted until the error is within
+    /// `tolerance`).
     #[serde(default = "default_network")]
     pub network: String,
+    /// The `auto` network's tolerance on the max isometry error, in frame fractions (default
+    /// 0.001: about one decal pixel at 1024).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tolerance: Option<f64>,
     /// Warp or exact projection.
     #[serde(default)]
     pub method: Method,
@@ -102,9 +107,18 @@ impl DecalSpec {
     /// The parsed network.
     ///
     /// # Errors
-    /// [`Error::InvalidParameter`] when it is not `NxM`.
-    pub fn parsed_network(&self) -> Result<Network> {
-        Network::parse(&self.network)
+    /// [`Error::InvalidParameter`] when it is not `NxM` or `auto`, or the tolerance is not a
+    /// positive fraction.
+    pub fn parsed_network(&self) -> Result<NetworkChoice> {
+        if let Some(t) = self.tolerance
+            && !(t.is_finite() && t > 0.0 && t < 1.0)
+        {
+            return Err(crate::engine::Error::InvalidParameter {
+                field: "tolerance".into(),
+                reason: format!("{t} must be a fraction of the frame between 0 and 1"),
+            });
+        }
+        NetworkChoice::parse(&self.network)
     }
 }
 
@@ -213,6 +227,7 @@ mod tests {
                 up: [0.0, 1.0, 0.0],
                 size: [1.25, 0.5],
                 network: "4x32".into(),
+                tolerance: Some(0.002),
                 method: Method::Exact,
                 opacity: 0.75,
             }],
