@@ -353,3 +353,57 @@ fn starting_on_a_damaged_project_shows_the_error_and_the_default_project() {
         "(version: 1, model: "
     );
 }
+
+#[test]
+fn auto_network_reports_its_choice_and_the_heat_map_shows_the_error() {
+    use isodecal::engine::color::encode_srgb16;
+    use isodecal::engine::error_heat::heat_color;
+    let dir = tempfile::tempdir().expect("temp dir");
+    let project = default_project(dir.path());
+    let mut h = editor(&project);
+    settle(&mut h);
+    h.state_mut().project.decals[0].network = "auto".into();
+    settle(&mut h);
+    let report = h.state().baked.as_ref().expect("baked").report.decals[0].clone();
+    let auto = report.auto.clone().expect("auto outcome");
+    assert!(auto.met, "{auto:?}");
+    assert_ne!(report.network, "auto");
+    assert_eq!(report.curves, auto.network.line_count());
+    assert!(report.materials[0].error.max <= 1e-3);
+    h.state_mut().set_heat_map(true);
+    h.run_steps(2);
+    let export = h.state().baked.clone().expect("baked");
+    let m = &export.bakes[0].materials[0];
+    let shown = h
+        .state()
+        .shown_texture(m.material as usize)
+        .expect("texture");
+    let width = f64::from(export.decal_widths[0]);
+    // A covered texel shows its error's colour; a texel off the decal, the dimmed texture.
+    let k = m.covered.iter().position(|&c| c).expect("covered texel");
+    let s = &m.footprint.samples[k];
+    let error_px = (m.map[k].expect("map") - s.exact).length() * width;
+    assert_eq!(
+        shown.texels[s.texel as usize],
+        encode_srgb16(heat_color(error_px, 2.0))
+    );
+    let off = (0..m.footprint.lookup.len())
+        .find(|&t| m.footprint.lookup[t] == u32::MAX)
+        .expect("a texel off the decal");
+    let base = export.textures[&m.material].texels[off];
+    assert_eq!(
+        shown.texels[off],
+        [base[0] / 3, base[1] / 3, base[2] / 3, base[3]]
+    );
+    if let Ok(path) = std::env::var("ISODECAL_UI_SHOT") {
+        h.run_steps(3);
+        h.render().expect("render").save(path).expect("save shot");
+    }
+    h.state_mut().set_heat_map(false);
+    h.run_steps(2);
+    let plain = h
+        .state()
+        .shown_texture(m.material as usize)
+        .expect("texture");
+    assert_eq!(*plain, export.textures[&m.material]);
+}

@@ -11,8 +11,10 @@ use glam::{DVec2, DVec3};
 
 use super::frame_handles::{self, FrameHandle};
 use super::history::History;
-use super::uv_view::UvImages;
+use super::uv_view::{UvImages, heat_legend};
 use super::worker::Worker;
+use crate::engine::adaptive_network::DEFAULT_TOLERANCE;
+use crate::engine::error_heat::{heat_over, heat_texture};
 use crate::engine::frame::Frame;
 use crate::engine::pipeline::{Detail, Method};
 use crate::engine::scene::Texture;
@@ -26,6 +28,8 @@ use crate::render::scene_renderer::LineVertex;
 
 /// Longest texture side of the live preview while the user drags.
 pub const PREVIEW_SIDE: u32 = 256;
+/// Top of the heat map's scale, decal pixels.
+const HEAT_TOP_PX: f64 = 2.0;
 /// How near the pointer must come to a frame handle to take it, in points.
 const HANDLE_RADIUS: f32 = 9.0;
 
@@ -91,6 +95,8 @@ pub struct IsodecalApp {
     gpu: bool,
     last_bake_ms: f64,
     last_detail: Detail,
+    show_heat: bool,
+    texture_serial: u64,
     handle_drag: Option<FrameHandle>,
     viewport_rect: Rect,
     pending: Option<Pending>,
@@ -167,6 +173,8 @@ impl IsodecalApp {
             gpu,
             last_bake_ms: 0.0,
             last_detail: Detail::Full,
+            show_heat: false,
+            texture_serial: 0,
             handle_drag: None,
             viewport_rect: Rect::ZERO,
             pending: None,
@@ -194,6 +202,16 @@ impl IsodecalApp {
             rect.min.x + p.x as f32 * rect.width(),
             rect.min.y + p.y as f32 * rect.height(),
         ))
+    }
+
+    /// The texture sent to the 3D view for a material (the bake's, or the heat map).
+    pub fn shown_texture(&self, material: usize) -> Option<Arc<Texture>> {
+        let update = self.texture_update.as_ref()?;
+        update
+            .textures
+            .iter()
+            .find(|(m, _)| *m == material)
+            .map(|(_, t)| t.clone())
     }
 
     /// The detail of the bake on screen (a preview while the user drags).
@@ -485,19 +503,53 @@ impl IsodecalApp {
         }
     }
 
-    fn show(&mut self, ctx: &egui::Context, export: Arc<Export>) {
+    /// One texture per material for the 3D view: the bake's, or with the heat map on, the
+    /// decal's isometry error over the dimmed texture.
+    fn material_textures(&self, export: &Export) -> Vec<Arc<Texture>> {
         let scene = &export.prepared.scene;
-        let textures: Vec<Arc<Texture>> = (0..scene.materials.len() as u32)
+        let mut textures: Vec<Texture> = (0..scene.materials.len() as u32)
             .map(|m| {
-                Arc::new(export.textures.get(&m).cloned().unwrap_or_else(|| {
+                export.textures.get(&m).cloned().unwrap_or_else(|| {
                     let mat = &scene.materials[m as usize];
                     mat.texture.clone().unwrap_or_else(|| {
                         let (w, h) = export.prepared.texture_size(m, self.project.resolution);
                         Texture::filled(w, h, mat.base_color_factor)
                     })
-                }))
+                })
             })
             .collect();
+        if self.show_heat
+            && let (Some(bake), Some(&width)) = (export.bakes.first(), export.decal_widths.first())
+        {
+            for m in &bake.materials {
+                let base = &textures[m.material as usize];
+                let heat = heat_texture(m, f64::from(width), HEAT_TOP_PX);
+                if (heat.width, heat.height) == (base.width, base.height) {
+                    textures[m.material as usize] = heat_over(base, &heat);
+                }
+            }
+        }
+        textures.into_iter().map(Arc::new).collect()
+    }
+
+    /// Sends the textures of the bake on screen to the GPU.
+    fn upload_textures(&mut self) {
+        let Some(export) = self.baked.clone() else {
+            return;
+        };
+        self.texture_serial += 1;
+        self.texture_update = Some(Arc::new(TextureUpdate {
+            generation: self.texture_serial,
+            textures: self
+                .material_textures(&export)
+                .into_iter()
+                .enumerate()
+                .collect(),
+        }));
+    }
+
+    fn show(&mut self, ctx: &egui::Context, export: Arc<Export>) {
+        let scene = &export.prepared.scene;
         if self.scene_model.as_deref() != Some(&self.project.model) {
             let (lo, hi) = scene.bounds();
             if self.project.camera.is_none() {
@@ -506,15 +558,18 @@ impl IsodecalApp {
             self.scene_upload = Some(Arc::new(SceneUpload {
                 generation: self.generation,
                 scene: Arc::new(scene.clone()),
-                textures: textures.clone(),
+                textures: self.material_textures(&export),
             }));
             self.scene_model = Some(self.project.model.clone());
         }
-        self.texture_update = Some(Arc::new(TextureUpdate {
-            generation: self.generation,
-            textures: textures.into_iter().enumerate().collect(),
-        }));
-        self.uv = UvImages::new(ctx, &export, 0, self.project.resolution, self.uv.take());
+        self.uv = UvImages::new(
+            ctx,
+            &export,
+            0,
+            self.project.resolution,
+            self.uv.take(),
+            self.show_heat.then_some(HEAT_TOP_PX),
+        );
         if let Some(uv) = &self.uv {
             // Start each view on the whole texture.
             let whole = Rect::from_min_size(
@@ -528,6 +583,7 @@ impl IsodecalApp {
             }
         }
         self.baked = Some(export);
+        self.upload_textures();
         self.update_lines();
         let first = self
             .baked
@@ -697,6 +753,9 @@ impl IsodecalApp {
             ui.menu_button("View", |ui| {
                 ui.checkbox(&mut self.show_curves, "Guiding curves");
                 ui.checkbox(&mut self.show_tube, "Swept tube");
+                let mut heat = self.show_heat;
+                ui.checkbox(&mut heat, "Error heat map");
+                self.set_heat_map(heat);
                 ui.checkbox(&mut self.camera.orthographic, "Orthographic");
                 if ui.button("Look along V").clicked() {
                     self.look_along_v();
@@ -803,8 +862,43 @@ impl IsodecalApp {
         }
     }
 
+    /// The network used by the bake on screen and what it reached, for the line beside the
+    /// network choice.
+    fn network_summary(&self) -> Option<(String, String)> {
+        let r = self.baked.as_ref()?.report.decals.first()?;
+        let error = r
+            .materials
+            .iter()
+            .map(|m| m.error_px.max)
+            .fold(0.0, f64::max);
+        let mut text = format!(
+            "{} · {} curves · error max {error:.2} px",
+            r.network, r.curves
+        );
+        if let Some(a) = &r.auto {
+            text += &format!(" · chosen in {:.0} ms", a.time_ms);
+            if !a.met {
+                text += " · curve budget reached, tolerance not met";
+            }
+        }
+        Some((r.network.clone(), text))
+    }
+
+    /// Shows or hides the isometry error heat map over parameter space and the model.
+    pub fn set_heat_map(&mut self, on: bool) {
+        if self.show_heat != on {
+            self.show_heat = on;
+            if let Some(export) = self.baked.clone() {
+                let ctx = self.ctx.clone();
+                self.show(&ctx, export);
+            }
+        }
+    }
+
     fn properties_ui(&mut self, ui: &mut egui::Ui) {
         ui.heading("Decal");
+        let summary = self.network_summary();
+        let mut heat = self.show_heat;
         let Some(d) = self.project.decals.first_mut() else {
             ui.label("The project has no decal");
             return;
@@ -871,21 +965,14 @@ impl IsodecalApp {
                     }
                 });
                 ui.end_row();
-                let (mut n_r, mut n_s) = d.network.split_once('x').map_or((8, 8), |(a, b)| {
-                    (a.parse().unwrap_or(8), b.parse().unwrap_or(8))
-                });
                 ui.label("Network");
-                ui.horizontal(|ui| {
-                    let a = ui
-                        .add(egui::DragValue::new(&mut n_r).range(2..=256))
-                        .on_hover_text("Network rows: vertical lines");
-                    ui.label("×");
-                    let b = ui
-                        .add(egui::DragValue::new(&mut n_s).range(2..=256))
-                        .on_hover_text("Network columns: horizontal lines");
-                    if a.changed() || b.changed() {
-                        d.network = format!("{n_r}x{n_s}");
+                ui.vertical(|ui| {
+                    network_ui(ui, d, summary.as_ref().map(|s| s.0.as_str()));
+                    if let Some((_, text)) = &summary {
+                        ui.weak(text);
                     }
+                    ui.checkbox(&mut heat, "Error heat map")
+                        .on_hover_text("Texels coloured by isometry error in decal pixels, over parameter space and the model");
                 });
                 ui.end_row();
                 ui.label("Method");
@@ -901,6 +988,7 @@ impl IsodecalApp {
                 ui.add(egui::Slider::new(&mut d.opacity, 0.0..=1.0));
                 ui.end_row();
             });
+        self.set_heat_map(heat);
         ui.separator();
         ui.label(
             "Click the model to place the frame there; Shift-drag moves it, arrow keys nudge it. Drag a square corner handle to resize it, the round knob to turn it about V.",
@@ -1022,6 +1110,17 @@ impl IsodecalApp {
         ui.painter()
             .add(egui_wgpu::Callback::new_paint_callback(rect, callback));
         self.paint_handles(ui, rect, pointer, to_screen);
+        if self.show_heat {
+            let at = Rect::from_min_size(
+                rect.left_bottom() + egui::vec2(8.0, -34.0),
+                egui::vec2(rect.width().min(460.0), 26.0),
+            );
+            ui.put(at, |ui: &mut egui::Ui| {
+                egui::Frame::popup(ui.style())
+                    .show(ui, |ui| heat_legend(ui, HEAT_TOP_PX))
+                    .response
+            });
+        }
         if self.busy() {
             ui.put(
                 Rect::from_min_size(rect.min + egui::vec2(8.0, 8.0), egui::vec2(24.0, 24.0)),
@@ -1092,6 +1191,59 @@ impl IsodecalApp {
 }
 
 /// Rewrites a project's relative paths for a new project location.
+/// The network choice: `auto` with its tolerance, or the counts n_r × n_s. Switching `auto` off
+/// keeps the network it chose (`chosen`).
+fn network_ui(ui: &mut egui::Ui, d: &mut crate::project::DecalSpec, chosen: Option<&str>) {
+    let mut auto = d.network.eq_ignore_ascii_case("auto");
+    ui.horizontal(|ui| {
+        if ui
+            .checkbox(&mut auto, "auto")
+            .on_hover_text(
+                "Insert guiding curves until the max isometry error is within the tolerance",
+            )
+            .changed()
+        {
+            d.network = if auto {
+                "auto".into()
+            } else {
+                chosen
+                    .filter(|c| !c.eq_ignore_ascii_case("auto"))
+                    .unwrap_or("8x8")
+                    .into()
+            };
+        }
+        if auto {
+            let mut percent = d.tolerance.unwrap_or(DEFAULT_TOLERANCE) * 100.0;
+            let r = ui
+                .add(
+                    egui::DragValue::new(&mut percent)
+                        .range(0.001..=10.0)
+                        .speed(0.005)
+                        .max_decimals(3)
+                        .suffix(" %"),
+                )
+                .on_hover_text("Tolerance: max isometry error, in % of the frame");
+            if r.changed() {
+                d.tolerance = Some(percent / 100.0);
+            }
+            return;
+        }
+        let (mut n_r, mut n_s) = d.network.split_once('x').map_or((8, 8), |(a, b)| {
+            (a.parse().unwrap_or(8), b.parse().unwrap_or(8))
+        });
+        let a = ui
+            .add(egui::DragValue::new(&mut n_r).range(2..=256))
+            .on_hover_text("Vertical lines (constant r)");
+        ui.label("×");
+        let b = ui
+            .add(egui::DragValue::new(&mut n_s).range(2..=256))
+            .on_hover_text("Horizontal lines (constant s)");
+        if a.changed() || b.changed() {
+            d.network = format!("{n_r}x{n_s}");
+        }
+    });
+}
+
 fn rebase_paths(project: &mut Project, from: &Path, to: &Path) {
     let new_base = to.parent().map(Path::to_owned).unwrap_or_default();
     let fix = |p: &str| project::relative_path(&Project::resolve(from, p), &new_base);
@@ -1143,6 +1295,9 @@ impl eframe::App for IsodecalApp {
                         uv.name, uv.size[0], uv.size[1]
                     ));
                     uv.ui(ui, &mut self.uv_rects, self.show_curves);
+                    if self.show_heat {
+                        heat_legend(ui, HEAT_TOP_PX);
+                    }
                 }
                 None => {
                     ui.label("No texture under the decal yet");

@@ -6,6 +6,7 @@ use eframe::egui::{
     self, Color32, ColorImage, Pos2, Rect, Stroke, TextureHandle, TextureOptions, Vec2,
 };
 
+use crate::engine::error_heat::{heat_color, heat_texture};
 use crate::engine::guiding_curves::Family;
 use crate::engine::pipeline::MaterialBake;
 use crate::engine::scene::Texture;
@@ -22,6 +23,8 @@ pub struct UvImages {
     base_key: (usize, u32),
     warped: TextureHandle,
     outline: TextureHandle,
+    /// The isometry error per texel (when the heat map is on).
+    heat: Option<TextureHandle>,
     /// Curves as UV polylines: (family, points in [0,1]²).
     curves: Vec<(Family, Vec<Pos2>)>,
 }
@@ -77,6 +80,7 @@ impl UvImages {
         decal: usize,
         resolution: u32,
         previous: Option<UvImages>,
+        heat_top_px: Option<f64>,
     ) -> Option<Self> {
         let bake = export.bakes.get(decal)?;
         let m = bake.materials.iter().max_by_key(|m| m.texels_covered)?;
@@ -123,6 +127,12 @@ impl UvImages {
             base_key,
             warped: ctx.load_texture("uv-warped", color_image(warped), opts),
             outline: ctx.load_texture("uv-outline", outline_image(m), TextureOptions::NEAREST),
+            heat: heat_top_px
+                .zip(export.decal_widths.get(decal))
+                .map(|(top, &width)| {
+                    let heat = heat_texture(m, f64::from(width), top);
+                    ctx.load_texture("uv-heat", color_image(&heat), TextureOptions::NEAREST)
+                }),
             curves,
         })
     }
@@ -155,6 +165,9 @@ impl UvImages {
                                         egui::Image::new(tex).paint_at(ui, area);
                                         if k == 0 {
                                             egui::Image::new(&self.outline).paint_at(ui, area);
+                                            if let Some(heat) = &self.heat {
+                                                egui::Image::new(heat).paint_at(ui, area);
+                                            }
                                             if show_curves {
                                                 self.paint_curves(ui, area);
                                             }
@@ -189,4 +202,31 @@ impl UvImages {
             }
         }
     }
+}
+
+/// The heat map's legend: the colour scale from 0 to `top_px` decal pixels, and what lies above.
+pub fn heat_legend(ui: &mut egui::Ui, top_px: f64) {
+    let color = |v: f64| {
+        let c = heat_color(v, top_px);
+        Color32::from(egui::Rgba::from_rgb(c[0], c[1], c[2]))
+    };
+    ui.horizontal(|ui| {
+        ui.label("Isometry error");
+        let (rect, _) = ui.allocate_exact_size(Vec2::new(160.0, 14.0), egui::Sense::hover());
+        let steps = 32;
+        for k in 0..steps {
+            let x0 = rect.min.x + rect.width() * k as f32 / steps as f32;
+            let x1 = rect.min.x + rect.width() * (k + 1) as f32 / steps as f32;
+            let v = top_px * (f64::from(k) + 0.5) / f64::from(steps);
+            ui.painter().rect_filled(
+                Rect::from_min_max(Pos2::new(x0, rect.min.y), Pos2::new(x1, rect.max.y)),
+                0.0,
+                color(v),
+            );
+        }
+        ui.label(format!("0 – {top_px} decal px"));
+        let (over, _) = ui.allocate_exact_size(Vec2::splat(14.0), egui::Sense::hover());
+        ui.painter().rect_filled(over, 0.0, color(f64::INFINITY));
+        ui.label("above");
+    });
 }

@@ -51,6 +51,8 @@ pub struct Export {
     pub prepared: Arc<PreparedScene>,
     /// The composited texture of every material a decal reached.
     pub textures: BTreeMap<u32, Texture>,
+    /// Width in pixels of each decal's image (errors in decal pixels).
+    pub decal_widths: Vec<u32>,
 }
 
 fn ms(t: Instant) -> f64 {
@@ -350,6 +352,7 @@ pub fn export_project_on(
     })?;
     files.push(("report.json".into(), json));
     Ok(Export {
+        decal_widths: images.iter().map(|i| i.width()).collect(),
         prepared,
         textures,
         files,
