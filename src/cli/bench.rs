@@ -9,11 +9,12 @@ use glam::DVec3;
 use serde_json::{Value, json};
 
 use crate::assets_gen::{default_project, wineglass};
+use crate::engine::adaptive_network::{AutoSettings, bake_decal_auto};
 use crate::engine::decal_image::DecalImage;
 use crate::engine::frame::Frame;
 use crate::engine::gltf_import;
-use crate::engine::network::Network;
-use crate::engine::pipeline::{Method, PreparedScene, bake_decal};
+use crate::engine::network::NetworkChoice;
+use crate::engine::pipeline::{BakeControl, Method, PreparedScene, bake_decal};
 use crate::engine::resample::composite;
 use crate::engine::scene::{Scene, Texture};
 
@@ -61,14 +62,30 @@ fn run_case(case: &Case, decal: &DecalImage, repeat: usize) -> Result<Value, Fai
     if !case.name.contains(ONLY.get().map_or("", String::as_str)) {
         return Ok(Value::Null);
     }
-    let network = Network::parse(case.network).map_err(|e| fail(e.to_string()))?;
+    let choice = NetworkChoice::parse(case.network).map_err(|e| fail(e.to_string()))?;
+    let mut chosen = None;
     let mut stages: [Vec<f64>; 6] = Default::default();
     let mut texels = 0;
     let mut error = 0.0;
     for _ in 0..repeat.max(1) {
         let t = Instant::now();
-        let bake = bake_decal(case.prepared, &case.frame, &network, case.method, 1024)
-            .map_err(|e| fail(format!("{}: {e}", case.name)))?;
+        let bake = match &choice {
+            NetworkChoice::Fixed(network) => {
+                bake_decal(case.prepared, &case.frame, network, case.method, 1024)
+            }
+            NetworkChoice::Auto => bake_decal_auto(
+                case.prepared,
+                &case.frame,
+                AutoSettings::default(),
+                1024,
+                BakeControl::full(),
+            )
+            .map(|(bake, outcome)| {
+                chosen = Some(outcome);
+                bake
+            }),
+        }
+        .map_err(|e| fail(format!("{}: {e}", case.name)))?;
         let t_resample = Instant::now();
         let mut textures = Vec::new();
         for m in &bake.materials {
@@ -134,7 +151,9 @@ fn run_case(case: &Case, decal: &DecalImage, repeat: usize) -> Result<Value, Fai
         "case": case.name, "network": case.network, "method": case.method.name(),
         "triangles": case.prepared.scene.triangles.len(), "texels_covered": texels, "error_max": error,
         "median_ms": { "sections": sections, "visibility": visibility, "warp_solve": warp, "resample": resample,
-                        "encode": encode, "pipeline_before_encode": pipeline }
+                        "encode": encode, "pipeline_before_encode": pipeline },
+        "auto": chosen.map(|o| json!({ "network": o.network.label(), "curves": o.network.line_count(),
+                                       "met": o.met, "rounds": o.rounds, "evaluations": o.evaluations }))
     }))
 }
 
@@ -291,9 +310,11 @@ pub fn run(args: &BenchArgs) -> Result<(), Failure> {
             crate::assets_gen::WINEGLASS_ALONG,
             size,
         ));
+        let mut before_encode = std::collections::BTreeMap::new();
         for (network, method) in [
             ("8x8", Method::Warp),
             ("4x32", Method::Warp),
+            ("auto", Method::Warp),
             ("8x8", Method::Exact),
         ] {
             let case = Case {
@@ -303,7 +324,19 @@ pub fn run(args: &BenchArgs) -> Result<(), Failure> {
                 network,
                 method,
             };
-            print_case(run_case(&case, &decal, args.repeat)?);
+            let r = run_case(&case, &decal, args.repeat)?;
+            if method == Method::Warp {
+                before_encode.insert(network, r["median_ms"]["pipeline_before_encode"].as_f64());
+            }
+            print_case(r);
+        }
+        if let (Some(Some(auto)), Some(Some(uniform))) =
+            (before_encode.get("auto"), before_encode.get("8x8"))
+        {
+            println!(
+                "{}",
+                json!({ "case": format!("wineglass {size}"), "auto_over_uniform_8x8_time": auto / uniform })
+            );
         }
         let shared = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/models");
         for (file, fraction) in [("duck.glb", 0.3), ("can.glb", 0.25)] {

@@ -277,6 +277,8 @@ struct Search<'s> {
     control: BakeControl<'s>,
     rounds: usize,
     evaluations: usize,
+    /// The family (0: r, 1: s) the last refinement added to.
+    preferred: usize,
 }
 
 impl Search<'_> {
@@ -298,7 +300,7 @@ impl Search<'_> {
         sampling: &DecalSampling<'_>,
         mut network: Network,
         target: f64,
-    ) -> Result<(Network, f64)> {
+    ) -> Result<(Network, Measure)> {
         let profiles = LengthProfiles::new(self.prepared, &sampling.footprints, self.frame);
         let max_lines = self.settings.max_lines;
         let fits = move |n: &[f64]| n.len() <= max_lines;
@@ -306,30 +308,11 @@ impl Search<'_> {
         while current.max > target {
             self.control.check()?;
             self.rounds += 1;
-            // One line more, placed where the errors would even out, when that is enough.
-            let mut enough: Option<(Network, Measure)> = None;
-            for family in 0..2 {
-                let (lines, bands) = if family == 0 {
-                    (&network.r_lines, &current.band_r)
-                } else {
-                    (&network.s_lines, &current.band_s)
-                };
-                if lines.len() + 1 > max_lines {
-                    continue;
-                }
-                let more = equidistributed(lines, bands, lines.len() + 1);
-                let mut c = network.clone();
-                if family == 0 {
-                    c.r_lines = more;
-                } else {
-                    c.s_lines = more;
-                }
-                let m = self.measure(sampling, &c);
-                if m.max <= target && enough.as_ref().is_none_or(|e| m.max < e.1.max) {
-                    enough = Some((c, m));
-                }
-            }
-            if let Some((c, m)) = enough {
+            // Close to the target, growing one family where the errors would even out may be
+            // enough.
+            if current.max < CLOSE * target
+                && let Some((c, m)) = self.grown(sampling, &network, &current, target)
+            {
                 network = c;
                 current = m;
                 continue;
@@ -362,6 +345,7 @@ impl Search<'_> {
             }
             match best {
                 Some((gain, c, m)) if gain > 0.0 => {
+                    self.preferred = usize::from(c.r_lines.len() == network.r_lines.len());
                     network = c;
                     current = m;
                 }
@@ -376,15 +360,67 @@ impl Search<'_> {
                 _ => break,
             }
         }
-        Ok((network, current.max))
+        Ok((network, current))
+    }
+
+    /// The network with one family grown by the lines its error asks for (interpolation error
+    /// falls as the square of the band width: √(error / target) times the bands), placed by
+    /// [`equidistributed`], when that meets `target`.
+    fn grown(
+        &mut self,
+        sampling: &DecalSampling<'_>,
+        network: &Network,
+        current: &Measure,
+        target: f64,
+    ) -> Option<(Network, Measure)> {
+        // The family the search last refined is the likelier one.
+        let order = if self.preferred == 0 { [0, 1] } else { [1, 0] };
+        for family in order {
+            let (lines, bands) = if family == 0 {
+                (&network.r_lines, &current.band_r)
+            } else {
+                (&network.s_lines, &current.band_s)
+            };
+            let now = lines.len() - 1;
+            let wanted = ((now as f64) * (current.max / target).sqrt()).round() as usize;
+            let least = wanted.max(now + 1);
+            // The estimate, then one band more should it fall short.
+            for bands_wanted in [least, least + 1] {
+                let count = bands_wanted + 1;
+                if count > self.settings.max_lines {
+                    break;
+                }
+                let mut c = network.clone();
+                let more = equidistributed(lines, bands, count);
+                if family == 0 {
+                    c.r_lines = more;
+                } else {
+                    c.s_lines = more;
+                }
+                let m = self.measure(sampling, &c);
+                if m.max <= target {
+                    self.preferred = family;
+                    return Some((c, m));
+                }
+            }
+        }
+        None
     }
 
     /// Takes lines away while the tolerance still holds: each family respaced with one line
     /// fewer, the larger family first (bisection adds lines in powers of two; the need rarely
     /// comes in those).
-    fn thin(&mut self, sampling: &DecalSampling<'_>, mut network: Network) -> Result<Network> {
+    /// `thorough`: also the network's own spread and equal surface length (else only where
+    /// the errors even out, one try per family: the check on full textures, where each try
+    /// costs a full warp).
+    fn thin(
+        &mut self,
+        sampling: &DecalSampling<'_>,
+        mut network: Network,
+        mut current: Measure,
+        thorough: bool,
+    ) -> Result<(Network, Measure)> {
         let profiles = LengthProfiles::new(self.prepared, &sampling.footprints, self.frame);
-        let mut current = self.measure(sampling, &network);
         let mut stuck = [false; 2];
         while !(stuck[0] && stuck[1]) {
             self.control.check()?;
@@ -406,11 +442,11 @@ impl Search<'_> {
             // One line fewer: where the measured errors would be even, spread as now, or at
             // equal surface length.
             let n = lines.len() - 1;
-            let options = [
-                equidistributed(lines, bands, n),
-                respaced(lines, n),
-                equal_length(profile, n),
-            ];
+            let mut options = vec![equidistributed(lines, bands, n)];
+            if thorough {
+                options.push(respaced(lines, n));
+                options.push(equal_length(profile, n));
+            }
             let mut taken = false;
             for fewer in options {
                 let mut candidate = network.clone();
@@ -429,7 +465,7 @@ impl Search<'_> {
             }
             stuck[family] = !taken;
         }
-        Ok(network)
+        Ok((network, current))
     }
 }
 
@@ -481,6 +517,10 @@ fn respaced(lines: &[f64], n: usize) -> Vec<f64> {
         .collect()
 }
 
+/// A measure within this factor of the target tries growing a family evenly before bisecting
+/// bands.
+const CLOSE: f64 = 4.0;
+
 /// The search on reduced textures aims this far below the tolerance, so that the check on the
 /// full textures rarely needs another round.
 const SEARCH_MARGIN: f64 = 0.9;
@@ -505,6 +545,7 @@ pub fn bake_decal_auto(
         control,
         rounds: 0,
         evaluations: 0,
+        preferred: 1,
     };
     let tol = settings.tolerance;
     let mut network = Network::uniform(2, 2)?;
@@ -526,15 +567,21 @@ pub fn bake_decal_auto(
             cancelled: control.cancelled,
         };
         let sampling = sample_decal(prepared, frame, resolution, reduced)?;
-        let (found, error) = search.refine(&sampling, network, SEARCH_MARGIN * tol)?;
-        network = if error <= tol {
-            search.thin(&sampling, found)?
+        let (found, m) = search.refine(&sampling, network, SEARCH_MARGIN * tol)?;
+        network = if m.max <= tol {
+            search.thin(&sampling, found, m, true)?.0
         } else {
             found
         };
     }
     let sampling = sample_decal(prepared, frame, resolution, control)?;
-    let (network, error_max) = search.refine(&sampling, network, tol)?;
+    let evaluations_before = search.evaluations;
+    let (mut network, mut current) = search.refine(&sampling, network, tol)?;
+    // Grown on the full textures: see whether a line less still holds.
+    if search.evaluations > evaluations_before + 1 && current.max <= tol {
+        (network, current) = search.thin(&sampling, network, current, false)?;
+    }
+    let error_max = current.max;
     let bake = bake_sampled(
         prepared,
         sampling,
