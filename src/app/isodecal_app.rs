@@ -613,10 +613,18 @@ impl IsodecalApp {
         let origin = self.origin();
         let mut lines = Vec::new();
         if let Some(frame) = self.frame() {
-            let depth = if self.show_tube {
-                self.baked.as_ref().map_or(0.0, |b| b.prepared.diagonal)
-            } else {
-                0.0
+            let range = self.project.decals.first().and_then(|d| d.depth_range);
+            let depth = match &self.baked {
+                Some(b) if self.show_tube => match range {
+                    // The tube ends where the depth range does.
+                    Some(r) => b
+                        .prepared
+                        .bvh
+                        .first_hit(frame.center, frame.view)
+                        .map_or(b.prepared.diagonal, |(t, _)| t + r),
+                    None => b.prepared.diagonal,
+                },
+                _ => 0.0,
             };
             lines.extend(frame_lines(&frame, depth, origin));
         }
@@ -987,6 +995,14 @@ impl IsodecalApp {
                 ui.label("Opacity");
                 ui.add(egui::Slider::new(&mut d.opacity, 0.0..=1.0));
                 ui.end_row();
+                ui.label("Depth range");
+                optional_value(ui, &mut d.depth_range, 0.5, 1e-6..=1e9, "")
+                    .on_hover_text("How far behind the first surface hit the decal reaches (the swept tube ends there)");
+                ui.end_row();
+                ui.label("Angle limit");
+                optional_value(ui, &mut d.angle_limit, 70.0, 1.0..=90.0, "°")
+                    .on_hover_text("Surfaces turned further from V than this take no decal; it fades over the 10° below");
+                ui.end_row();
             });
         self.set_heat_map(heat);
         ui.separator();
@@ -1191,6 +1207,36 @@ impl IsodecalApp {
 }
 
 /// Rewrites a project's relative paths for a new project location.
+/// An optional number: a checkbox that turns it on (at `default`) or off, and its field.
+fn optional_value(
+    ui: &mut egui::Ui,
+    value: &mut Option<f64>,
+    default: f64,
+    range: std::ops::RangeInclusive<f64>,
+    suffix: &str,
+) -> egui::Response {
+    ui.horizontal(|ui| {
+        let mut on = value.is_some();
+        let r = ui.checkbox(&mut on, "");
+        if r.changed() {
+            *value = on.then_some(default);
+        }
+        if let Some(v) = value {
+            ui.add(
+                egui::DragValue::new(v)
+                    .range(range)
+                    .speed(0.01)
+                    .max_decimals(3)
+                    .suffix(suffix),
+            );
+        } else {
+            ui.weak("off");
+        }
+        r
+    })
+    .inner
+}
+
 /// The network choice: `auto` with its tolerance, or the counts n_r × n_s. Switching `auto` off
 /// keeps the network it chose (`chosen`).
 fn network_ui(ui: &mut egui::Ui, d: &mut crate::project::DecalSpec, chosen: Option<&str>) {

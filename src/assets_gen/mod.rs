@@ -35,6 +35,8 @@ pub fn default_project() -> Project {
             name: "label".into(),
             image: "../assets/decal-grid.png".into(),
             tolerance: None,
+            depth_range: None,
+            angle_limit: None,
             center: [0.0, 1.35, 2.0],
             view: [0.0, 0.0, -1.0],
             up: [0.0, 1.0, 0.0],

@@ -93,7 +93,15 @@ fn run_case(case: &Case, decal: &DecalImage, repeat: usize) -> Result<Value, Fai
                 .texture
                 .clone()
                 .unwrap_or_else(|| Texture::filled(1024, 1024, [1.0; 4]));
-            composite(&m.footprint, &m.map, &m.covered, decal, 1.0, &mut tex);
+            composite(
+                &m.footprint,
+                &m.map,
+                &m.covered,
+                &m.weights,
+                decal,
+                1.0,
+                &mut tex,
+            );
             textures.push(tex);
         }
         let resample = t_resample.elapsed().as_secs_f64() * 1e3;

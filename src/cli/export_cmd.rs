@@ -49,6 +49,13 @@ pub struct ExportArgs {
     /// Size of textures created for materials without one.
     #[arg(long)]
     pub resolution: Option<u32>,
+    /// How far behind the first surface hit along V the decal reaches (world units).
+    #[arg(long)]
+    pub depth_range: Option<f64>,
+    /// Largest angle (degrees) between the surface normal and -V that takes the decal, faded
+    /// over the 10 degrees below it.
+    #[arg(long)]
+    pub angle_limit: Option<f64>,
     /// Also write `<material>.error.png`: each covered texel's isometry error, 0 (blue) to 2
     /// (red) decal pixels, magenta above.
     #[arg(long)]
@@ -134,6 +141,8 @@ fn flags_project(args: &ExportArgs, project_path: &Path) -> Result<Project, Fail
             size: numbers("size", args.size.as_ref())?,
             network: args.network.clone().unwrap_or_else(|| "8x8".into()),
             tolerance: tolerance(args.tolerance.as_ref())?,
+            depth_range: args.depth_range,
+            angle_limit: args.angle_limit,
             method: match args.method.as_deref() {
                 Some("exact") => Method::Exact,
                 Some("naive") => Method::Naive,

@@ -12,6 +12,7 @@ pub mod bvh;
 pub mod charts;
 pub mod color;
 pub mod decal_image;
+pub mod decal_limits;
 pub mod error;
 pub mod error_heat;
 pub mod footprint;

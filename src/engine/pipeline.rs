@@ -215,6 +215,8 @@ pub struct MaterialBake {
     pub map: Vec<Option<DVec2>>,
     /// Whether each sample takes the decal.
     pub covered: Vec<bool>,
+    /// The decal's weight per sample (1; less where a decal limit fades it out).
+    pub weights: Vec<f32>,
     /// Number of covered texels.
     pub texels_covered: usize,
     /// Isometry error of the map against the exact projection.
@@ -474,6 +476,7 @@ fn material_bake(
         }
     }
     MaterialBake {
+        weights: vec![1.0; fp.samples.len()],
         material: fp.material,
         error: ErrorStats::of(distances),
         naive_error: naive_affine_error(&uv, &exact),

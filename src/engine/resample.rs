@@ -13,11 +13,13 @@ use super::scene::Texture;
 
 /// Composites a decal into `texture` at the footprint's covered texels.
 ///
-/// `map[k]` holds the frame coordinates of sample `k`; `covered[k]` whether it takes the decal.
+/// `map[k]` holds the frame coordinates of sample `k`; `covered[k]` whether it takes the decal,
+/// `weights[k]` how strongly (a decal limit's fade; missing weights count as 1).
 pub fn composite(
     fp: &Footprint,
     map: &[Option<DVec2>],
     covered: &[bool],
+    weights: &[f32],
     decal: &DecalImage,
     opacity: f32,
     texture: &mut Texture,
@@ -32,7 +34,8 @@ pub fn composite(
             let c = filtered_sample(decal, rs * scale, dx * scale, dy * scale);
             let texel = fp.samples[k].texel;
             let base = decode_srgb16(texture.texels[texel as usize]);
-            Some((texel, encode_srgb16(over(c, opacity, base))))
+            let alpha = opacity * weights.get(k).copied().unwrap_or(1.0);
+            Some((texel, encode_srgb16(over(c, alpha, base))))
         })
         .collect();
     for (texel, value) in updates {

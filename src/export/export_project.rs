@@ -7,6 +7,7 @@ use std::time::Instant;
 
 use crate::engine::adaptive_network::{AutoSettings, DEFAULT_TOLERANCE, bake_decal_auto};
 use crate::engine::decal_image::DecalImage;
+use crate::engine::decal_limits;
 use crate::engine::error::{Error, Result};
 use crate::engine::error_heat::heat_texture;
 use crate::engine::frame::Frame;
@@ -197,6 +198,7 @@ pub fn export_project_on(
     for (i, d) in project.decals.iter().enumerate() {
         let frame = Frame::new(&d.frame_spec()).map_err(|e| field(i, e))?;
         let network = d.parsed_network().map_err(|e| field(i, e))?;
+        d.limits().map_err(|e| field(i, e))?;
         setups.push((frame, network));
     }
     let t = Instant::now();
@@ -252,6 +254,13 @@ pub fn export_project_on(
             e => e,
         })?;
         control.check()?;
+        let limits = d.limits()?;
+        if !limits.is_off() {
+            let first = decal_limits::first_depth(&prepared, frame, &bake.materials);
+            for m in &mut bake.materials {
+                decal_limits::apply(&limits, &prepared, frame, first, m);
+            }
+        }
         let t = Instant::now();
         for m in &bake.materials {
             let texture = textures
@@ -261,6 +270,7 @@ pub fn export_project_on(
                 &m.footprint,
                 &m.map,
                 &m.covered,
+                &m.weights,
                 &images[i],
                 d.opacity,
                 texture,

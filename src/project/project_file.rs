@@ -25,6 +25,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
+use crate::engine::decal_limits::DecalLimits;
 use crate::engine::error::{Error, Result};
 use crate::engine::frame::FrameSpec;
 use crate::engine::network::NetworkChoice;
@@ -91,6 +92,14 @@ pub struct DecalSpec {
     /// Opacity in [0, 1].
     #[serde(default = "default_opacity")]
     pub opacity: f32,
+    /// How far behind the first surface hit along V the decal reaches, world units (off when
+    /// absent).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub depth_range: Option<f64>,
+    /// Largest angle between the surface normal and −V that takes the decal, degrees, faded over
+    /// the 10° below it (off when absent).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub angle_limit: Option<f64>,
 }
 
 impl DecalSpec {
@@ -102,6 +111,38 @@ impl DecalSpec {
             up: self.up,
             size: self.size,
         }
+    }
+
+    /// The projection limits.
+    ///
+    /// # Errors
+    /// [`crate::engine::Error::InvalidParameter`] for a depth range that is not positive or an
+    /// angle limit outside (0°, 90°].
+    pub fn limits(&self) -> Result<DecalLimits> {
+        let bad = |field: &str, reason: String| crate::engine::Error::InvalidParameter {
+            field: field.into(),
+            reason,
+        };
+        if let Some(r) = self.depth_range
+            && !(r.is_finite() && r > 0.0)
+        {
+            return Err(bad(
+                "depth_range",
+                format!("{r} must be a positive distance"),
+            ));
+        }
+        if let Some(a) = self.angle_limit
+            && !(a.is_finite() && a > 0.0 && a <= 90.0)
+        {
+            return Err(bad(
+                "angle_limit",
+                format!("{a} must be an angle in (0, 90] degrees"),
+            ));
+        }
+        Ok(DecalLimits {
+            depth_range: self.depth_range,
+            angle_limit: self.angle_limit,
+        })
     }
 
     /// The parsed network.
@@ -228,6 +269,8 @@ mod tests {
                 size: [1.25, 0.5],
                 network: "4x32".into(),
                 tolerance: Some(0.002),
+                depth_range: Some(0.5),
+                angle_limit: Some(70.0),
                 method: Method::Exact,
                 opacity: 0.75,
             }],

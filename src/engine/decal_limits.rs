@@ -1,0 +1,122 @@
+//! Limits of a decal's projection, as projected decals in engines have them: a depth range
+//! behind the first surface the frame meets (a decal on a car door does not reach the far door
+//! seen through the window), and an angle limit with a smooth fade where the surface turns away
+//! from V (grazing surfaces are not smeared).
+
+use glam::DVec3;
+use serde::{Deserialize, Serialize};
+
+use super::frame::Frame;
+use super::isometry::ErrorStats;
+use super::pipeline::{MaterialBake, PreparedScene};
+
+/// The fade runs over this many degrees below the angle limit.
+pub const ANGLE_FADE_DEG: f64 = 10.0;
+
+/// A decal's limits; `None` leaves that limit off.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct DecalLimits {
+    /// How far behind the first surface hit along V the decal reaches, world units.
+    pub depth_range: Option<f64>,
+    /// Largest angle between the surface's normal and −V that takes the decal, degrees; the
+    /// decal fades out over the [`ANGLE_FADE_DEG`] below it.
+    pub angle_limit: Option<f64>,
+}
+
+impl DecalLimits {
+    /// Whether no limit is set.
+    pub fn is_off(&self) -> bool {
+        self.depth_range.is_none() && self.angle_limit.is_none()
+    }
+
+    /// Weight of the decal at a surface point of normal `normal` and depth `depth` along V
+    /// (`first`: depth of the first surface hit): 0 outside the limits, 1 well inside.
+    pub fn weight(&self, normal: DVec3, view: DVec3, depth: f64, first: f64) -> f32 {
+        if self.depth_range.is_some_and(|r| depth > first + r) {
+            return 0.0;
+        }
+        let Some(limit) = self.angle_limit else {
+            return 1.0;
+        };
+        let cos = normal.dot(-view).abs().clamp(0.0, 1.0);
+        let angle = cos.acos().to_degrees();
+        let t = ((limit - angle) / ANGLE_FADE_DEG).clamp(0.0, 1.0);
+        // Smoothstep: no kink where the fade starts or ends.
+        (t * t * (3.0 - 2.0 * t)) as f32
+    }
+}
+
+/// Depth along V of the first surface the frame meets: the hit of the ray through its center,
+/// else the front-most visible texel of the bakes.
+pub fn first_depth(prepared: &PreparedScene, frame: &Frame, bakes: &[MaterialBake]) -> f64 {
+    if let Some((t, _)) = prepared.bvh.first_hit(frame.center, frame.view) {
+        return frame.depth(frame.center + frame.view * t);
+    }
+    bakes
+        .iter()
+        .flat_map(|m| m.footprint.samples.iter())
+        .filter(|s| s.inside())
+        .map(|s| frame.depth(s.point))
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// Applies `limits` to a material's bake: texels outside them are no longer covered (nor
+/// counted in its error), and `weights` holds the fade per sample.
+pub fn apply(
+    limits: &DecalLimits,
+    prepared: &PreparedScene,
+    frame: &Frame,
+    first: f64,
+    bake: &mut MaterialBake,
+) {
+    let fp = &bake.footprint;
+    let mut distances = Vec::new();
+    let mut covered_count = 0;
+    for (k, s) in fp.samples.iter().enumerate() {
+        let [a, b, c] = prepared.scene.corners(s.tri as usize);
+        let normal = (b - a).cross(c - a).normalize_or_zero();
+        let w = limits.weight(normal, frame.view, frame.depth(s.point), first);
+        bake.weights[k] = w;
+        if w <= 0.0 {
+            bake.covered[k] = false;
+        }
+        if bake.covered[k] {
+            covered_count += 1;
+            if let Some(rs) = bake.map[k] {
+                distances.push((rs - s.exact).length());
+            }
+        }
+    }
+    bake.texels_covered = covered_count;
+    bake.error = ErrorStats::of(distances);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn depth_range_cuts_and_the_angle_fades_smoothly() {
+        let view = DVec3::NEG_Z;
+        let facing = DVec3::Z;
+        let off = DecalLimits::default();
+        assert!(off.is_off());
+        assert_eq!(off.weight(DVec3::X, view, 100.0, 0.0), 1.0);
+        let limits = DecalLimits {
+            depth_range: Some(0.5),
+            angle_limit: Some(60.0),
+        };
+        assert_eq!(limits.weight(facing, view, 0.4, 0.0), 1.0);
+        assert_eq!(limits.weight(facing, view, 0.6, 0.0), 0.0);
+        let tilted = |deg: f64| {
+            let r = deg.to_radians();
+            DVec3::new(r.sin(), 0.0, r.cos())
+        };
+        assert_eq!(limits.weight(tilted(45.0), view, 0.0, 0.0), 1.0);
+        let mid = limits.weight(tilted(55.0), view, 0.0, 0.0);
+        assert!((mid - 0.5).abs() < 1e-6, "{mid}");
+        assert_eq!(limits.weight(tilted(65.0), view, 0.0, 0.0), 0.0);
+        // Either side of the surface faces V alike.
+        assert_eq!(limits.weight(-tilted(45.0), view, 0.0, 0.0), 1.0);
+    }
+}
