@@ -407,3 +407,40 @@ fn auto_network_reports_its_choice_and_the_heat_map_shows_the_error() {
         .expect("texture");
     assert_eq!(*plain, export.textures[&m.material]);
 }
+
+#[test]
+fn decals_are_added_hidden_reordered_and_undone_as_edits() {
+    use isodecal::app::ListAction;
+    let dir = tempfile::tempdir().expect("temp dir");
+    let project = default_project(dir.path());
+    let mut h = editor(&project);
+    settle(&mut h);
+    let one = h.state().baked.clone().expect("baked");
+    h.state_mut().decal_action(ListAction::Add);
+    settle(&mut h);
+    assert_eq!(h.state().project.decals.len(), 2);
+    assert_eq!(h.state().selected, 1);
+    let two = h.state().baked.clone().expect("baked");
+    assert_eq!(two.decal_of_bake, vec![0, 1]);
+    let m = two.bakes[0].materials[0].material;
+    assert_ne!(
+        two.textures[&m], one.textures[&m],
+        "the second decal is composited"
+    );
+    h.state_mut().decal_action(ListAction::SetHidden(0, true));
+    settle(&mut h);
+    let hidden = h.state().baked.clone().expect("baked");
+    assert_eq!(hidden.decal_of_bake, vec![1]);
+    h.state_mut().decal_action(ListAction::Move(-1));
+    settle(&mut h);
+    assert_eq!(h.state().project.decals[0].name, "decal");
+    assert_eq!(h.state().selected, 0);
+    // Undo walks back through each edit: the move, the hiding, the addition.
+    for expected in [2, 2, 1] {
+        h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+        settle(&mut h);
+        assert_eq!(h.state().project.decals.len(), expected);
+    }
+    let back = h.state().baked.clone().expect("baked");
+    assert_eq!(back.textures[&m], one.textures[&m]);
+}

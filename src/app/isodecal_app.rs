@@ -9,6 +9,7 @@ use eframe::egui::{self, Key, Modifiers, Rect};
 use eframe::egui_wgpu;
 use glam::{DVec2, DVec3};
 
+use super::decal_list::{self, ListAction};
 use super::frame_handles::{self, FrameHandle};
 use super::history::History;
 use super::uv_view::{UvImages, heat_legend};
@@ -98,6 +99,8 @@ pub struct IsodecalApp {
     show_heat: bool,
     texture_serial: u64,
     handle_drag: Option<FrameHandle>,
+    /// The decal the properties, handles and parameter-space views are about.
+    pub selected: usize,
     viewport_rect: Rect,
     pending: Option<Pending>,
     close_confirmed: bool,
@@ -176,6 +179,7 @@ impl IsodecalApp {
             show_heat: false,
             texture_serial: 0,
             handle_drag: None,
+            selected: 0,
             viewport_rect: Rect::ZERO,
             pending: None,
             close_confirmed: false,
@@ -219,6 +223,14 @@ impl IsodecalApp {
         self.last_detail
     }
 
+    /// The bake of the selected decal in `export` (none while it is hidden).
+    fn bake_index(&self, export: &Export) -> Option<usize> {
+        export
+            .decal_of_bake
+            .iter()
+            .position(|&i| i == self.selected)
+    }
+
     /// Whether a bake is under way.
     pub fn busy(&self) -> bool {
         self.baked_generation < self.generation
@@ -260,7 +272,7 @@ impl IsodecalApp {
 
     /// Sets the selected decal's network (what the network fields do).
     pub fn set_network(&mut self, n_r: usize, n_s: usize) {
-        if let Some(d) = self.project.decals.first_mut() {
+        if let Some(d) = self.project.decals.get_mut(self.selected) {
             d.network = format!("{n_r}x{n_s}");
         }
     }
@@ -519,7 +531,8 @@ impl IsodecalApp {
             })
             .collect();
         if self.show_heat
-            && let (Some(bake), Some(&width)) = (export.bakes.first(), export.decal_widths.first())
+            && let Some(b) = self.bake_index(export)
+            && let (Some(bake), Some(&width)) = (export.bakes.get(b), export.decal_widths.get(b))
         {
             for m in &bake.materials {
                 let base = &textures[m.material as usize];
@@ -565,7 +578,7 @@ impl IsodecalApp {
         self.uv = UvImages::new(
             ctx,
             &export,
-            0,
+            self.bake_index(&export).unwrap_or(usize::MAX),
             self.project.resolution,
             self.uv.take(),
             self.show_heat.then_some(HEAT_TOP_PX),
@@ -588,7 +601,7 @@ impl IsodecalApp {
         let first = self
             .baked
             .as_ref()
-            .and_then(|b| b.report.decals.first())
+            .and_then(|b| b.report.decals.get(self.bake_index(b)?))
             .and_then(|d| d.materials.first());
         if let Some(m) = first {
             let detail = match self.last_detail {
@@ -613,7 +626,11 @@ impl IsodecalApp {
         let origin = self.origin();
         let mut lines = Vec::new();
         if let Some(frame) = self.frame() {
-            let range = self.project.decals.first().and_then(|d| d.depth_range);
+            let range = self
+                .project
+                .decals
+                .get(self.selected)
+                .and_then(|d| d.depth_range);
             let depth = match &self.baked {
                 Some(b) if self.show_tube => match range {
                     // The tube ends where the depth range does.
@@ -629,7 +646,10 @@ impl IsodecalApp {
             lines.extend(frame_lines(&frame, depth, origin));
         }
         if self.show_curves
-            && let Some(bake) = self.baked.as_ref().and_then(|b| b.bakes.first())
+            && let Some(bake) = self
+                .baked
+                .as_ref()
+                .and_then(|b| b.bakes.get(self.bake_index(b)?))
         {
             lines.extend(curve_lines(&bake.curves, origin));
         }
@@ -637,7 +657,7 @@ impl IsodecalApp {
     }
 
     fn frame(&self) -> Option<Frame> {
-        Frame::new(&self.project.decals.first()?.frame_spec()).ok()
+        Frame::new(&self.project.decals.get(self.selected)?.frame_spec()).ok()
     }
 
     /// Puts the frame where the ray meets the model, looking straight at the surface.
@@ -653,7 +673,7 @@ impl IsodecalApp {
             normal = -normal;
         }
         let along_camera = self.place_along_camera;
-        let Some(d) = self.project.decals.first_mut() else {
+        let Some(d) = self.project.decals.get_mut(self.selected) else {
             return;
         };
         let view = if along_camera {
@@ -702,7 +722,8 @@ impl IsodecalApp {
                 (x, y)
             });
             if (dx != 0.0 || dy != 0.0)
-                && let (Some(f), Some(d)) = (self.frame(), self.project.decals.first_mut())
+                && let (Some(f), Some(d)) =
+                    (self.frame(), self.project.decals.get_mut(self.selected))
             {
                 let c = f.center + f.right * (dx * 0.02 * f.width) + f.up * (dy * 0.02 * f.height);
                 d.center = c.to_array();
@@ -833,7 +854,7 @@ impl IsodecalApp {
                 Ok(())
             }
             PathKind::DecalImage => {
-                if let Some(d) = self.project.decals.first_mut() {
+                if let Some(d) = self.project.decals.get_mut(self.selected) {
                     d.image = rel(path);
                 }
                 Ok(())
@@ -873,7 +894,8 @@ impl IsodecalApp {
     /// The network used by the bake on screen and what it reached, for the line beside the
     /// network choice.
     fn network_summary(&self) -> Option<(String, String)> {
-        let r = self.baked.as_ref()?.report.decals.first()?;
+        let baked = self.baked.as_ref()?;
+        let r = baked.report.decals.get(self.bake_index(baked)?)?;
         let error = r
             .materials
             .iter()
@@ -903,11 +925,29 @@ impl IsodecalApp {
         }
     }
 
+    /// Applies a decal-list action (add, duplicate, delete, reorder, hide, select).
+    pub fn decal_action(&mut self, action: ListAction) {
+        let before = self.selected;
+        self.selected = decal_list::apply(&mut self.project, self.selected, action);
+        if self.selected != before {
+            // Another decal: its views start over, the lines follow it.
+            self.uv_rects = [Rect::ZERO; 2];
+            if let Some(export) = self.baked.clone() {
+                let ctx = self.ctx.clone();
+                self.show(&ctx, export);
+            }
+        }
+    }
+
     fn properties_ui(&mut self, ui: &mut egui::Ui) {
+        if let Some(action) = decal_list::list_ui(ui, &self.project, self.selected) {
+            self.decal_action(action);
+        }
+        ui.separator();
         ui.heading("Decal");
         let summary = self.network_summary();
         let mut heat = self.show_heat;
-        let Some(d) = self.project.decals.first_mut() else {
+        let Some(d) = self.project.decals.get_mut(self.selected) else {
             ui.label("The project has no decal");
             return;
         };
@@ -1056,7 +1096,7 @@ impl IsodecalApp {
         }
         if let (Some(handle), Some(p), Some(frame)) = (self.handle_drag, pointer, self.frame()) {
             let (o, d) = ray_at(&self.camera, p);
-            if let Some(decal) = self.project.decals.first_mut() {
+            if let Some(decal) = self.project.decals.get_mut(self.selected) {
                 frame_handles::drag(handle, &frame, decal, o, d);
             }
         } else if response.dragged_by(egui::PointerButton::Primary) && shift {
@@ -1302,6 +1342,9 @@ fn rebase_paths(project: &mut Project, from: &Path, to: &Path) {
 impl eframe::App for IsodecalApp {
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         let ctx = ui.ctx().clone();
+        self.selected = self
+            .selected
+            .min(self.project.decals.len().saturating_sub(1));
         self.receive(&ctx);
         self.receive_export();
         self.shortcuts(&ctx);

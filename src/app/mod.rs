@@ -1,11 +1,13 @@
 //! The editor (egui/eframe with the wgpu renderer), over the core library.
 
+mod decal_list;
 mod frame_handles;
 mod history;
 mod isodecal_app;
 mod uv_view;
 mod worker;
 
+pub use decal_list::ListAction;
 pub use frame_handles::FrameHandle;
 pub use isodecal_app::{IsodecalApp, PREVIEW_SIDE};
 

@@ -37,6 +37,7 @@ pub fn default_project() -> Project {
             tolerance: None,
             depth_range: None,
             angle_limit: None,
+            hidden: false,
             center: [0.0, 1.35, 2.0],
             view: [0.0, 0.0, -1.0],
             up: [0.0, 1.0, 0.0],

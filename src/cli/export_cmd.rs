@@ -143,6 +143,7 @@ fn flags_project(args: &ExportArgs, project_path: &Path) -> Result<Project, Fail
             tolerance: tolerance(args.tolerance.as_ref())?,
             depth_range: args.depth_range,
             angle_limit: args.angle_limit,
+            hidden: false,
             method: match args.method.as_deref() {
                 Some("exact") => Method::Exact,
                 Some("naive") => Method::Naive,

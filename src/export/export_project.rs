@@ -52,8 +52,10 @@ pub struct Export {
     pub prepared: Arc<PreparedScene>,
     /// The composited texture of every material a decal reached.
     pub textures: BTreeMap<u32, Texture>,
-    /// Width in pixels of each decal's image (errors in decal pixels).
+    /// Width in pixels of each baked decal's image (errors in decal pixels).
     pub decal_widths: Vec<u32>,
+    /// The project's index of the decal of each bake (hidden decals are not baked).
+    pub decal_of_bake: Vec<usize>,
 }
 
 fn ms(t: Instant) -> f64 {
@@ -193,9 +195,22 @@ pub fn export_project_on(
             reason: format!("{resolution} must be between 1 and 16384"),
         });
     }
+    // Hidden decals stay in the project and out of the bake.
+    let shown: Vec<(usize, &crate::project::DecalSpec)> = project
+        .decals
+        .iter()
+        .enumerate()
+        .filter(|(_, d)| !d.hidden)
+        .collect();
+    if shown.is_empty() {
+        return Err(Error::Project {
+            path: project_path.to_owned(),
+            reason: "every decal of the project is hidden".into(),
+        });
+    }
     // Validate every parameter before the expensive work.
     let mut setups = Vec::new();
-    for (i, d) in project.decals.iter().enumerate() {
+    for &(i, d) in &shown {
         let frame = Frame::new(&d.frame_spec()).map_err(|e| field(i, e))?;
         let network = d.parsed_network().map_err(|e| field(i, e))?;
         d.limits().map_err(|e| field(i, e))?;
@@ -203,10 +218,9 @@ pub fn export_project_on(
     }
     let t = Instant::now();
     let model_path = Project::resolve(project_path, &project.model);
-    let image_paths: Vec<PathBuf> = project
-        .decals
+    let image_paths: Vec<PathBuf> = shown
         .iter()
-        .map(|d| Project::resolve(project_path, &d.image))
+        .map(|(_, d)| Project::resolve(project_path, &d.image))
         .collect();
     let (prepared, images) = match cache {
         Some(c) => (c.get(&model_path)?, c.images(&image_paths)?),
@@ -225,7 +239,7 @@ pub fn export_project_on(
     let mut bakes = Vec::new();
     let mut networks = Vec::new();
     let mut decal_reports = Vec::new();
-    for (i, (d, (frame, network))) in project.decals.iter().zip(&setups).enumerate() {
+    for (k, (&(i, d), (frame, network))) in shown.iter().zip(&setups).enumerate() {
         let baked = match (network, d.method) {
             (NetworkChoice::Auto, Method::Warp) => {
                 let settings = AutoSettings {
@@ -271,7 +285,7 @@ pub fn export_project_on(
                 &m.map,
                 &m.covered,
                 &m.weights,
-                &images[i],
+                &images[k],
                 d.opacity,
                 texture,
             );
@@ -295,8 +309,8 @@ pub fn export_project_on(
             encode::png(texture, &names[m as usize])?,
         ));
     }
-    for (((d, bake), image), (used, auto)) in
-        project.decals.iter().zip(&bakes).zip(&images).zip(networks)
+    for ((((_, d), bake), image), (used, auto)) in
+        shown.iter().zip(&bakes).zip(&images).zip(networks)
     {
         let mut materials = Vec::new();
         let te = Instant::now();
@@ -363,6 +377,7 @@ pub fn export_project_on(
     files.push(("report.json".into(), json));
     Ok(Export {
         decal_widths: images.iter().map(|i| i.width()).collect(),
+        decal_of_bake: shown.iter().map(|(i, _)| *i).collect(),
         prepared,
         textures,
         files,

@@ -1,8 +1,9 @@
-//! Project file format, version 1.
+//! Project file format, version 2 (version 1, the same without the decals' `hidden`, `tolerance`,
+//! `depth_range` and `angle_limit`, still opens).
 //!
 //! ```ron
 //! (
-//!     version: 1,
+//!     version: 2,
 //!     model: "../assets/wineglass.glb",
 //!     resolution: 2048,
 //!     decals: [
@@ -31,8 +32,10 @@ use crate::engine::frame::FrameSpec;
 use crate::engine::network::NetworkChoice;
 use crate::engine::pipeline::Method;
 
-/// The format version this build writes and reads.
-pub const PROJECT_VERSION: u32 = 1;
+/// The format version this build writes.
+pub const PROJECT_VERSION: u32 = 2;
+/// The oldest format version this build reads.
+pub const OLDEST_VERSION: u32 = 1;
 
 fn default_resolution() -> u32 {
     2048
@@ -92,6 +95,9 @@ pub struct DecalSpec {
     /// Opacity in [0, 1].
     #[serde(default = "default_opacity")]
     pub opacity: f32,
+    /// Left out of bakes and exports (kept in the project).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub hidden: bool,
     /// How far behind the first surface hit along V the decal reaches, world units (off when
     /// absent).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -201,13 +207,15 @@ pub fn parse(text: &str, path: &Path) -> Result<Project> {
         path: path.to_owned(),
         reason,
     };
-    let project: Project = ron::from_str(text).map_err(|e| err(e.to_string()))?;
-    if project.version != PROJECT_VERSION {
+    let mut project: Project = ron::from_str(text).map_err(|e| err(e.to_string()))?;
+    if !(OLDEST_VERSION..=PROJECT_VERSION).contains(&project.version) {
         return Err(err(format!(
-            "format version {} is not supported (this build reads version {PROJECT_VERSION})",
+            "format version {} is not supported (this build reads versions {OLDEST_VERSION} to {PROJECT_VERSION})",
             project.version
         )));
     }
+    // Older versions read as the current one: it only adds optional fields.
+    project.version = PROJECT_VERSION;
     if project.resolution == 0 || project.resolution > 16384 {
         return Err(err(format!(
             "resolution {} must be between 1 and 16384",
@@ -257,7 +265,7 @@ mod tests {
 
     fn sample() -> Project {
         Project {
-            version: 1,
+            version: PROJECT_VERSION,
             model: "m.glb".into(),
             resolution: 512,
             decals: vec![DecalSpec {
@@ -271,6 +279,7 @@ mod tests {
                 tolerance: Some(0.002),
                 depth_range: Some(0.5),
                 angle_limit: Some(70.0),
+                hidden: true,
                 method: Method::Exact,
                 opacity: 0.75,
             }],
@@ -294,5 +303,16 @@ mod tests {
         let e = parse("(version: 7, model: \"a\", decals: [])", Path::new("x.ron"))
             .expect_err("version");
         assert!(e.to_string().contains("version 7"));
+    }
+
+    #[test]
+    fn version_1_projects_open_as_version_2() {
+        let v1 = r#"(version: 1, model: "m.glb", decals: [(name: "d", image: "d.png",
+            center: (0, 0, 1), view: (0, 0, -1), up: (0, 1, 0), size: (1, 1))])"#;
+        let p = parse(v1, Path::new("old.ron")).expect("version 1 opens");
+        assert_eq!(p.version, PROJECT_VERSION);
+        let d = &p.decals[0];
+        assert!(!d.hidden && d.tolerance.is_none() && d.limits().expect("limits").is_off());
+        assert_eq!((d.network.as_str(), d.opacity), ("8x8", 1.0));
     }
 }
