@@ -25,6 +25,7 @@ pub mod network;
 pub mod pipeline;
 pub mod resample;
 pub mod scene;
+pub mod seam_padding;
 pub mod uv_raster;
 pub mod visibility;
 pub mod warp;

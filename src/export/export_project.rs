@@ -18,6 +18,7 @@ use crate::engine::pipeline::{
 };
 use crate::engine::resample::composite;
 use crate::engine::scene::Texture;
+use crate::engine::seam_padding::{pad, used_texels};
 use crate::project::Project;
 
 use super::encode;
@@ -294,6 +295,25 @@ pub fn export_project_on(
         bakes.push(bake);
         networks.push((used, auto));
     }
+    // Pad chart borders with the decals' colours so sampling across a seam shows no line.
+    let t = Instant::now();
+    for (&material, texture) in &mut textures {
+        let mut decorated = vec![false; texture.texels.len()];
+        for m in bakes
+            .iter()
+            .flat_map(|b| &b.materials)
+            .filter(|m| m.material == material)
+        {
+            for (k, s) in m.footprint.samples.iter().enumerate() {
+                if m.covered[k] && m.weights[k] > 0.0 {
+                    decorated[s.texel as usize] = true;
+                }
+            }
+        }
+        let used = used_texels(&prepared.scene, material, texture.width, texture.height);
+        pad(texture, &used, &decorated);
+    }
+    timings.padding = ms(t);
     // Maps are named per material, or per material and decal where several decals share one.
     let mut decals_on: BTreeMap<u32, usize> = BTreeMap::new();
     for b in &bakes {

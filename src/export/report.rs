@@ -29,6 +29,8 @@ pub struct Report {
 pub struct ExportTimings {
     /// Reading and preparing the model (BVH, charts) and reading the images.
     pub load: f64,
+    /// Padding chart borders with the decals' colours.
+    pub padding: f64,
     /// PNG and EXR encoding.
     pub encode: f64,
     /// Everything.
