@@ -52,8 +52,8 @@ pub fn pad(texture: &mut Texture, used: &[bool], decorated: &[bool]) -> usize {
                     (j + 1 < h).then(|| c + w),
                 ];
                 for q in neighbours.into_iter().flatten().filter(|&q| filled[q]) {
-                    for k in 0..4 {
-                        sum[k] += u32::from(texture.texels[q][k]);
+                    for (acc, v) in sum.iter_mut().zip(texture.texels[q]) {
+                        *acc += u32::from(v);
                     }
                     n += 1;
                 }
