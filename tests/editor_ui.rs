@@ -54,6 +54,19 @@ fn default_project(dir: &Path) -> std::path::PathBuf {
     p
 }
 
+/// The editor on a copy of the default project, its first bake done.
+fn started() -> (
+    tempfile::TempDir,
+    std::path::PathBuf,
+    Harness<'static, IsodecalApp>,
+) {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let project = default_project(dir.path());
+    let mut h = editor(&project);
+    settle(&mut h);
+    (dir, project, h)
+}
+
 /// A copy of `project` at `dest` with one piece of its text replaced.
 fn variant(project: &Path, dest: &Path, from: &str, to: &str) {
     let text = std::fs::read_to_string(project).expect("read");
@@ -62,10 +75,7 @@ fn variant(project: &Path, dest: &Path, from: &str, to: &str) {
 
 #[test]
 fn edit_undo_save_reopen_export() {
-    let dir = tempfile::tempdir().expect("temp dir");
-    let project = default_project(dir.path());
-    let mut h = editor(&project);
-    settle(&mut h);
+    let (dir, _project, mut h) = started();
     assert!(h.state().error.is_none(), "{:?}", h.state().error);
     assert_eq!(network(&h), "8x8");
     assert!(!h.state().unsaved());
@@ -142,10 +152,7 @@ fn edit_undo_save_reopen_export() {
 
 #[test]
 fn bad_input_shows_an_error_and_keeps_the_work() {
-    let dir = tempfile::tempdir().expect("temp dir");
-    let project = default_project(dir.path());
-    let mut h = editor(&project);
-    settle(&mut h);
+    let (dir, project, mut h) = started();
     let good = h.state().baked.clone().expect("baked");
 
     // A corrupt decal image.
@@ -225,10 +232,7 @@ fn opening_with_unsaved_changes_asks_first() {
 
 #[test]
 fn clicking_the_model_places_the_frame_facing_it() {
-    let dir = tempfile::tempdir().expect("temp dir");
-    let project = default_project(dir.path());
-    let mut h = editor(&project);
-    settle(&mut h);
+    let (_dir, _project, mut h) = started();
     let before = h.state().project.decals[0].clone();
     // On the bowl, in the 3D view between the properties and the parameter-space panels.
     let pos = eframe::egui::pos2(780.0, 250.0);
@@ -274,10 +278,7 @@ fn pointer(h: &mut Harness<'_, IsodecalApp>, pos: eframe::egui::Pos2, pressed: O
 fn dragging_a_corner_previews_then_bakes_in_full_and_undoes_in_one_step() {
     use isodecal::app::{FrameHandle, PREVIEW_SIDE};
     use isodecal::engine::pipeline::Detail;
-    let dir = tempfile::tempdir().expect("temp dir");
-    let project = default_project(dir.path());
-    let mut h = editor(&project);
-    settle(&mut h);
+    let (_dir, _project, mut h) = started();
     let before = h.state().project.decals[0].clone();
     let corner = h
         .state()
@@ -358,10 +359,7 @@ fn starting_on_a_damaged_project_shows_the_error_and_the_default_project() {
 fn auto_network_reports_its_choice_and_the_heat_map_shows_the_error() {
     use isodecal::engine::color::encode_srgb16;
     use isodecal::engine::error_heat::heat_color;
-    let dir = tempfile::tempdir().expect("temp dir");
-    let project = default_project(dir.path());
-    let mut h = editor(&project);
-    settle(&mut h);
+    let (_dir, _project, mut h) = started();
     h.state_mut().project.decals[0].network = "auto".into();
     settle(&mut h);
     let report = h.state().baked.as_ref().expect("baked").report.decals[0].clone();
@@ -411,10 +409,7 @@ fn auto_network_reports_its_choice_and_the_heat_map_shows_the_error() {
 #[test]
 fn decals_are_added_hidden_reordered_and_undone_as_edits() {
     use isodecal::app::ListAction;
-    let dir = tempfile::tempdir().expect("temp dir");
-    let project = default_project(dir.path());
-    let mut h = editor(&project);
-    settle(&mut h);
+    let (_dir, _project, mut h) = started();
     let one = h.state().baked.clone().expect("baked");
     h.state_mut().decal_action(ListAction::Add);
     settle(&mut h);
