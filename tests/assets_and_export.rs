@@ -111,3 +111,33 @@ fn flags_export_equals_the_project_it_saves() {
             .all(|p| (0.0..=1.0).contains(&p.0[0]) && (0.0..=1.0).contains(&p.0[1]))
     );
 }
+
+#[test]
+fn the_teapot_project_exports_three_decals_into_one_material() {
+    let repo = common::repo();
+    let out = tempfile::tempdir().expect("temp dir");
+    let o = isodecal(&[
+        "export",
+        repo.join("projects/teapot.ron").to_str().expect("path"),
+        "--out",
+        out.path().to_str().expect("path"),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let report: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.path().join("report.json")).expect("report"))
+            .expect("json");
+    let decals = report["decals"].as_array().expect("decals");
+    let names: Vec<&str> = decals.iter().filter_map(|d| d["name"].as_str()).collect();
+    assert_eq!(names, ["emblem", "lid", "glaze"]);
+    assert_eq!(decals[0]["network_requested"], "auto");
+    assert_eq!(decals[0]["auto"]["met"], true);
+    for d in decals {
+        let map = d["materials"][0]["map"].as_str().expect("map");
+        assert_eq!(
+            map,
+            format!("porcelain.{}.map.exr", d["name"].as_str().expect("name"))
+        );
+        assert!(out.path().join(map).exists(), "{map}");
+    }
+    assert!(out.path().join("porcelain.png").exists());
+}

@@ -88,7 +88,57 @@ pub fn files(repo: &Path) -> Result<Vec<(String, Vec<u8>)>, String> {
     let project = ron::ser::to_string_pretty(&default_project(), ron::ser::PrettyConfig::new())
         .map_err(|e| e.to_string())?;
     out.push(("projects/wineglass.ron".into(), project.into_bytes()));
+    let teapot = ron::ser::to_string_pretty(&teapot_project(), ron::ser::PrettyConfig::new())
+        .map_err(|e| e.to_string())?;
+    out.push(("projects/teapot.ron".into(), teapot.into_bytes()));
     Ok(out)
+}
+
+/// A project of several decals over several parts: an emblem across the teapot's body and spout
+/// (its network chosen for 0.1%), a label on the lid seen from above, limited to the lid by a
+/// depth range, and a translucent copy of the emblem layered over the body.
+pub fn teapot_project() -> Project {
+    let emblem = DecalSpec {
+        name: "emblem".into(),
+        image: "../assets/decal-grid.png".into(),
+        center: [2.0, 1.6, 6.0],
+        view: [0.0, 0.0, -1.0],
+        up: [0.0, 1.0, 0.0],
+        size: [2.4, 1.8],
+        network: "auto".into(),
+        tolerance: None,
+        method: Method::Warp,
+        opacity: 1.0,
+        depth_range: None,
+        angle_limit: Some(80.0),
+        hidden: false,
+    };
+    let lid = DecalSpec {
+        name: "lid".into(),
+        center: [0.0, 5.0, 0.0],
+        view: [0.0, -1.0, 0.0],
+        up: [0.0, 0.0, -1.0],
+        size: [1.0, 1.0],
+        network: "8x8".into(),
+        depth_range: Some(0.8),
+        angle_limit: None,
+        ..emblem.clone()
+    };
+    let glaze = DecalSpec {
+        name: "glaze".into(),
+        center: [-0.8, 1.2, 6.0],
+        size: [1.4, 1.4],
+        network: "8x8".into(),
+        opacity: 0.5,
+        ..emblem.clone()
+    };
+    Project {
+        version: PROJECT_VERSION,
+        model: "../assets/teapot.glb".into(),
+        resolution: 1024,
+        decals: vec![emblem, lid, glaze],
+        camera: None,
+    }
 }
 
 /// Writes the generated files under `repo`.
