@@ -141,3 +141,48 @@ fn the_teapot_project_exports_three_decals_into_one_material() {
     }
     assert!(out.path().join("porcelain.png").exists());
 }
+
+#[test]
+fn changing_one_decal_rebakes_that_decal_only() {
+    use isodecal::export::{ExportOptions, SceneCache, export_project_on};
+    use std::sync::Arc;
+    let path = common::repo().join("projects/teapot.ron");
+    let mut project = isodecal::project::load(&path).expect("project");
+    let options = ExportOptions {
+        bake_only: true,
+        ..Default::default()
+    };
+    let mut cache = SceneCache::new();
+    let mut run = |p: &isodecal::project::Project| {
+        let t = std::time::Instant::now();
+        let e = export_project_on(p, &path, &options, Some(&mut cache), &|| false).expect("export");
+        (e, t.elapsed().as_secs_f64() * 1e3)
+    };
+    let (first, first_ms) = run(&project);
+    // Opacity only changes the composite: no decal is baked again.
+    project.decals[2].opacity = 0.8;
+    let (second, second_ms) = run(&project);
+    for k in 0..3 {
+        assert!(
+            Arc::ptr_eq(&first.bakes[k], &second.bakes[k]),
+            "decal {k} re-baked"
+        );
+    }
+    let m = first.bakes[2].materials[0].material;
+    assert_ne!(
+        first.textures[&m], second.textures[&m],
+        "the composite follows the opacity"
+    );
+    // Moving the lid decal re-bakes it alone.
+    project.decals[1].center[0] += 0.05;
+    let (third, third_ms) = run(&project);
+    assert!(Arc::ptr_eq(&second.bakes[0], &third.bakes[0]));
+    assert!(!Arc::ptr_eq(&second.bakes[1], &third.bakes[1]));
+    assert!(Arc::ptr_eq(&second.bakes[2], &third.bakes[2]));
+    println!(
+        "teapot, three decals: first {first_ms:.0} ms, opacity change {second_ms:.0} ms, lid moved {third_ms:.0} ms"
+    );
+    // And the result is what a fresh export of the same project gives.
+    let fresh = isodecal::export::export_project(&project, &path, &options).expect("export");
+    assert_eq!(fresh.textures[&m], third.textures[&m]);
+}

@@ -5,7 +5,9 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Instant;
 
-use crate::engine::adaptive_network::{AutoSettings, DEFAULT_TOLERANCE, bake_decal_auto};
+use crate::engine::adaptive_network::{
+    AutoOutcome, AutoSettings, DEFAULT_TOLERANCE, bake_decal_auto,
+};
 use crate::engine::decal_image::DecalImage;
 use crate::engine::decal_limits;
 use crate::engine::error::{Error, Result};
@@ -47,8 +49,8 @@ pub struct Export {
     pub files: Vec<(String, Vec<u8>)>,
     /// The report.
     pub report: Report,
-    /// Each decal's bake (curves and maps), for callers that show them.
-    pub bakes: Vec<DecalBake>,
+    /// Each shown decal's bake (curves and maps), for callers that show them.
+    pub bakes: Vec<Arc<DecalBake>>,
     /// The scene the decals were baked on.
     pub prepared: Arc<PreparedScene>,
     /// The composited texture of every material a decal reached.
@@ -109,12 +111,30 @@ fn file_key(path: &Path) -> FileKey {
     (path.to_owned(), modified)
 }
 
-/// A model loaded and prepared once, and decal images decoded once, reused while their files are
-/// unchanged (the editor's bakes).
+/// A decal baked, with the network it used and how `auto` chose it.
+type CachedBake = (Arc<DecalBake>, Network, Option<AutoOutcome>);
+
+/// What a decal's bake depends on: its parameters but its name, image and opacity (those only
+/// change the composite), the detail and the resolution.
+fn bake_key(d: &crate::project::DecalSpec, detail: Detail, resolution: u32) -> BakeKey {
+    let mut key = d.clone();
+    key.name.clear();
+    key.image.clear();
+    key.opacity = 1.0;
+    (format!("{key:?}|{resolution}"), detail)
+}
+
+/// A decal's parameters (as text) and the detail it was baked at.
+type BakeKey = (String, Detail);
+
+/// A model loaded and prepared once, decal images decoded once, and each decal's bake kept, reused
+/// while their files and parameters are unchanged (the editor's bakes: changing one decal re-bakes
+/// that decal and the composite only).
 pub struct SceneCache {
     key: Option<FileKey>,
     scene: Option<Arc<PreparedScene>>,
     images: BTreeMap<FileKey, Arc<DecalImage>>,
+    bakes: Vec<(BakeKey, CachedBake)>,
 }
 
 impl SceneCache {
@@ -124,7 +144,28 @@ impl SceneCache {
             key: None,
             scene: None,
             images: BTreeMap::new(),
+            bakes: Vec::new(),
         }
+    }
+
+    fn bake(&self, key: &BakeKey) -> Option<CachedBake> {
+        self.bakes
+            .iter()
+            .find(|(k, _)| k == key)
+            .map(|(_, b)| b.clone())
+    }
+
+    /// Keeps `fresh`, and the bakes at other details of the same decals (a drag's previews do not
+    /// push out the full bakes of the decals it leaves alone).
+    fn keep_bakes(&mut self, fresh: Vec<(BakeKey, CachedBake)>) {
+        let mut kept: Vec<(BakeKey, CachedBake)> = std::mem::take(&mut self.bakes)
+            .into_iter()
+            .filter(|(k, _)| {
+                fresh.iter().any(|(f, _)| f.0 == k.0) && !fresh.iter().any(|(f, _)| f == k)
+            })
+            .collect();
+        kept.extend(fresh);
+        self.bakes = kept;
     }
 
     /// The decal images of `paths`, decoded where the cache does not hold them; images no
@@ -155,6 +196,7 @@ impl SceneCache {
         let scene = Arc::new(PreparedScene::new(gltf_import::scene(model)?));
         self.key = Some(key);
         self.scene = Some(scene.clone());
+        self.bakes.clear();
         Ok(scene)
     }
 }
@@ -174,7 +216,7 @@ pub fn export_project_on(
     project: &Project,
     project_path: &Path,
     options: &ExportOptions,
-    cache: Option<&mut SceneCache>,
+    mut cache: Option<&mut SceneCache>,
     cancelled: &(dyn Fn() -> bool + Sync),
 ) -> Result<Export> {
     let control = BakeControl {
@@ -223,7 +265,7 @@ pub fn export_project_on(
         .iter()
         .map(|(_, d)| Project::resolve(project_path, &d.image))
         .collect();
-    let (prepared, images) = match cache {
+    let (prepared, images) = match cache.as_deref_mut() {
         Some(c) => (c.get(&model_path)?, c.images(&image_paths)?),
         None => (
             Arc::new(PreparedScene::new(gltf_import::scene(&model_path)?)),
@@ -239,43 +281,16 @@ pub fn export_project_on(
     let mut textures: BTreeMap<u32, Texture> = BTreeMap::new();
     let mut bakes = Vec::new();
     let mut networks = Vec::new();
+    let mut resample_ms = Vec::new();
+    let mut kept = Vec::new();
     let mut decal_reports = Vec::new();
     for (k, (&(i, d), (frame, network))) in shown.iter().zip(&setups).enumerate() {
-        let baked = match (network, d.method) {
-            (NetworkChoice::Auto, Method::Warp) => {
-                let settings = AutoSettings {
-                    tolerance: d.tolerance.unwrap_or(DEFAULT_TOLERANCE),
-                    ..AutoSettings::default()
-                };
-                bake_decal_auto(&prepared, frame, settings, resolution, control)
-                    .map(|(b, outcome)| (b, outcome.network.clone(), Some(outcome)))
-            }
-            (NetworkChoice::Fixed(n), method) => {
-                bake_decal_under(&prepared, frame, n, method, resolution, control)
-                    .map(|b| (b, n.clone(), None))
-            }
-            // The exact and naive methods use no curves.
-            (NetworkChoice::Auto, method) => {
-                let n = Network::uniform(2, 2)?;
-                bake_decal_under(&prepared, frame, &n, method, resolution, control)
-                    .map(|b| (b, n, None))
-            }
+        let key = bake_key(d, options.detail, resolution);
+        let (bake, used, auto) = match cache.as_deref().and_then(|c| c.bake(&key)) {
+            Some(cached) => cached,
+            None => bake_one(&prepared, i, d, frame, network, resolution, control)?,
         };
-        let (mut bake, used, auto) = baked.map_err(|e| match e {
-            Error::FrameHitsNothing => Error::InvalidParameter {
-                field: format!("decals[{i}] ('{}')", d.name),
-                reason: Error::FrameHitsNothing.to_string(),
-            },
-            e => e,
-        })?;
-        control.check()?;
-        let limits = d.limits()?;
-        if !limits.is_off() {
-            let first = decal_limits::first_depth(&prepared, frame, &bake.materials);
-            for m in &mut bake.materials {
-                decal_limits::apply(&limits, &prepared, frame, first, m);
-            }
-        }
+        kept.push((key, (bake.clone(), used.clone(), auto.clone())));
         let t = Instant::now();
         for m in &bake.materials {
             let texture = textures
@@ -291,7 +306,7 @@ pub fn export_project_on(
                 texture,
             );
         }
-        bake.timings.resample = ms(t);
+        resample_ms.push(ms(t));
         bakes.push(bake);
         networks.push((used, auto));
     }
@@ -329,8 +344,15 @@ pub fn export_project_on(
             encode::png(texture, &names[m as usize])?,
         ));
     }
-    for ((((_, d), bake), image), (used, auto)) in
-        shown.iter().zip(&bakes).zip(&images).zip(networks)
+    if let Some(c) = cache {
+        c.keep_bakes(kept);
+    }
+    for (((((_, d), bake), image), (used, auto)), resample) in shown
+        .iter()
+        .zip(&bakes)
+        .zip(&images)
+        .zip(networks)
+        .zip(resample_ms)
     {
         let mut materials = Vec::new();
         let te = Instant::now();
@@ -367,6 +389,7 @@ pub fn export_project_on(
             });
         }
         let mut timings_ms = bake.timings;
+        timings_ms.resample = resample;
         timings_ms.encode = ms(te);
         decal_reports.push(DecalReport {
             name: d.name.clone(),
@@ -404,6 +427,53 @@ pub fn export_project_on(
         report,
         bakes,
     })
+}
+
+/// Bakes decal `i` of the project (its network fixed or chosen by `auto`) and applies its limits.
+fn bake_one(
+    prepared: &PreparedScene,
+    i: usize,
+    d: &crate::project::DecalSpec,
+    frame: &Frame,
+    network: &NetworkChoice,
+    resolution: u32,
+    control: BakeControl<'_>,
+) -> Result<CachedBake> {
+    let baked = match (network, d.method) {
+        (NetworkChoice::Auto, Method::Warp) => {
+            let settings = AutoSettings {
+                tolerance: d.tolerance.unwrap_or(DEFAULT_TOLERANCE),
+                ..AutoSettings::default()
+            };
+            bake_decal_auto(prepared, frame, settings, resolution, control)
+                .map(|(b, outcome)| (b, outcome.network.clone(), Some(outcome)))
+        }
+        (NetworkChoice::Fixed(n), method) => {
+            bake_decal_under(prepared, frame, n, method, resolution, control)
+                .map(|b| (b, n.clone(), None))
+        }
+        // The exact and naive methods use no curves.
+        (NetworkChoice::Auto, method) => {
+            let n = Network::uniform(2, 2)?;
+            bake_decal_under(prepared, frame, &n, method, resolution, control).map(|b| (b, n, None))
+        }
+    };
+    let (mut bake, used, auto) = baked.map_err(|e| match e {
+        Error::FrameHitsNothing => Error::InvalidParameter {
+            field: format!("decals[{i}] ('{}')", d.name),
+            reason: Error::FrameHitsNothing.to_string(),
+        },
+        e => e,
+    })?;
+    control.check()?;
+    let limits = d.limits()?;
+    if !limits.is_off() {
+        let first = decal_limits::first_depth(prepared, frame, &bake.materials);
+        for m in &mut bake.materials {
+            decal_limits::apply(&limits, prepared, frame, first, m);
+        }
+    }
+    Ok((Arc::new(bake), used, auto))
 }
 
 /// Exports and writes into `out` (all files or none).
