@@ -236,16 +236,8 @@ fn clicking_the_model_places_the_frame_facing_it() {
     let before = h.state().project.decals[0].clone();
     // On the bowl, in the 3D view between the properties and the parameter-space panels.
     let pos = eframe::egui::pos2(780.0, 250.0);
-    h.hover_at(pos);
-    h.run_steps(1);
-    for pressed in [true, false] {
-        h.event(eframe::egui::Event::PointerButton {
-            pos,
-            button: eframe::egui::PointerButton::Primary,
-            pressed,
-            modifiers: Modifiers::NONE,
-        });
-        h.run_steps(1);
+    for pressed in [None, Some(true), Some(false)] {
+        pointer(&mut h, pos, pressed);
     }
     settle(&mut h);
     let after = h.state().project.decals[0].clone();
@@ -261,6 +253,7 @@ fn clicking_the_model_places_the_frame_facing_it() {
     assert_eq!(h.state().project.decals[0], before, "Ctrl+Z puts it back");
 }
 
+/// Moves the pointer to `pos`, then presses or releases the primary button there if asked.
 fn pointer(h: &mut Harness<'_, IsodecalApp>, pos: eframe::egui::Pos2, pressed: Option<bool>) {
     h.event(eframe::egui::Event::PointerMoved(pos));
     if let Some(pressed) = pressed {
