@@ -38,6 +38,7 @@ fn gutter_texels_beside_the_decal_are_padded_and_nothing_else_changes() {
             hidden: false,
         }],
         camera: None,
+        unique_layout: Vec::new(),
     };
     let path = dir.path().join("duck.ron");
     let options = ExportOptions {

@@ -63,7 +63,7 @@ impl Worker {
                         resolution: None,
                         bake_only: true,
                         detail: job.detail,
-                        error_maps: false,
+                        ..ExportOptions::default()
                     };
                     let generation = job.generation;
                     let replaced = || newest.load(Ordering::Acquire) > generation;

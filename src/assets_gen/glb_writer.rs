@@ -3,6 +3,8 @@
 
 use serde_json::{Value, json};
 
+use crate::export::glb_binary::{BinBuilder, container, floats};
+
 /// One mesh of a generated model.
 pub struct MeshData {
     /// Node and mesh name.
@@ -27,39 +29,9 @@ pub struct MaterialData {
     pub png: Vec<u8>,
 }
 
-struct Bin {
-    bytes: Vec<u8>,
-    views: Vec<Value>,
-}
-
-impl Bin {
-    fn push(&mut self, data: &[u8], target: Option<u32>) -> usize {
-        while !self.bytes.len().is_multiple_of(4) {
-            self.bytes.push(0);
-        }
-        let mut view =
-            json!({ "buffer": 0, "byteOffset": self.bytes.len(), "byteLength": data.len() });
-        if let Some(t) = target {
-            view["target"] = json!(t);
-        }
-        self.bytes.extend_from_slice(data);
-        self.views.push(view);
-        self.views.len() - 1
-    }
-}
-
-fn floats<const N: usize>(v: &[[f32; N]]) -> Vec<u8> {
-    v.iter()
-        .flat_map(|a| a.iter().flat_map(|f| f.to_le_bytes()))
-        .collect()
-}
-
 /// The GLB bytes of a model.
 pub fn glb(meshes: &[MeshData], materials: &[MaterialData]) -> Vec<u8> {
-    let mut bin = Bin {
-        bytes: Vec::new(),
-        views: Vec::new(),
-    };
+    let mut bin = BinBuilder::default();
     let mut accessors = Vec::new();
     let mut gltf_meshes = Vec::new();
     for m in meshes {
@@ -103,9 +75,7 @@ pub fn glb(meshes: &[MeshData], materials: &[MaterialData]) -> Vec<u8> {
             "pbrMetallicRoughness": { "baseColorTexture": { "index": i }, "metallicFactor": 0.0, "roughnessFactor": 0.6 }
         }));
     }
-    while !bin.bytes.len().is_multiple_of(4) {
-        bin.bytes.push(0);
-    }
+    bin.align(4);
     let textures: Vec<Value> = (0..materials.len())
         .map(|i| json!({ "sampler": 0, "source": i }))
         .collect();
@@ -128,20 +98,5 @@ pub fn glb(meshes: &[MeshData], materials: &[MaterialData]) -> Vec<u8> {
         "images": images,
         "samplers": [{ "magFilter": 9729, "minFilter": 9987, "wrapS": 10497, "wrapT": 10497 }]
     });
-    let mut json_bytes = doc.to_string().into_bytes();
-    while !json_bytes.len().is_multiple_of(4) {
-        json_bytes.push(b' ');
-    }
-    let total = 12 + 8 + json_bytes.len() + 8 + bin.bytes.len();
-    let mut out = Vec::with_capacity(total);
-    out.extend_from_slice(b"glTF");
-    out.extend_from_slice(&2u32.to_le_bytes());
-    out.extend_from_slice(&(total as u32).to_le_bytes());
-    out.extend_from_slice(&(json_bytes.len() as u32).to_le_bytes());
-    out.extend_from_slice(b"JSON");
-    out.extend_from_slice(&json_bytes);
-    out.extend_from_slice(&(bin.bytes.len() as u32).to_le_bytes());
-    out.extend_from_slice(b"BIN\0");
-    out.extend_from_slice(&bin.bytes);
-    out
+    container(&doc, &bin.bytes)
 }

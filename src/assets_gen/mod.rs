@@ -47,6 +47,7 @@ pub fn default_project() -> Project {
             opacity: 1.0,
         }],
         camera: None,
+        unique_layout: Vec::new(),
     }
 }
 
@@ -138,6 +139,7 @@ pub fn teapot_project() -> Project {
         resolution: 1024,
         decals: vec![emblem, lid, glaze],
         camera: None,
+        unique_layout: Vec::new(),
     }
 }
 

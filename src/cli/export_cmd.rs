@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use clap::Args;
 
 use crate::engine::pipeline::Method;
-use crate::export::{ExportOptions, run_export};
+use crate::export::{ExportOptions, run_export, shared_materials};
 use crate::project::{self, DecalSpec, PROJECT_VERSION, Project};
 
 use super::Failure;
@@ -60,6 +60,14 @@ pub struct ExportArgs {
     /// (red) decal pixels, magenta above.
     #[arg(long)]
     pub error_map: bool,
+    /// Give materials a unique UV layout of their own: `auto` (those whose texels under a decal
+    /// other surface uses too: mirrored or tiled UVs) or material names, comma-separated. Saved
+    /// in the project with --save-project. The textures then belong to `model.glb`.
+    #[arg(long)]
+    pub unique_layout: Option<String>,
+    /// Also write `model.glb`: the model with the decals baked into its textures.
+    #[arg(long)]
+    pub glb: bool,
     /// Also write the project the flags describe.
     #[arg(long)]
     pub save_project: Option<PathBuf>,
@@ -152,7 +160,31 @@ fn flags_project(args: &ExportArgs, project_path: &Path) -> Result<Project, Fail
             opacity: 1.0,
         }],
         camera: None,
+        unique_layout: Vec::new(),
     })
+}
+
+/// The materials `--unique-layout` names, or with `auto` those a decal finds shared.
+fn unique_layout(
+    choice: &str,
+    project: &Project,
+    project_path: &Path,
+    options: &ExportOptions,
+) -> Result<Vec<String>, Failure> {
+    if choice.trim() == "auto" {
+        return Ok(shared_materials(project, project_path, options.resolution)?);
+    }
+    let names: Vec<String> = choice
+        .split(',')
+        .map(|n| n.trim().to_owned())
+        .filter(|n| !n.is_empty())
+        .collect();
+    if names.is_empty() {
+        return Err(bad(
+            "--unique-layout: expected auto or material names, comma-separated".into(),
+        ));
+    }
+    Ok(names)
 }
 
 /// Runs `export`.
@@ -181,6 +213,7 @@ pub fn run(args: &ExportArgs) -> Result<(), Failure> {
             (flags_project(args, &path)?, path)
         }
     };
+    let mut project = project;
     let options = ExportOptions {
         resolution: if args.project.is_some() {
             args.resolution
@@ -189,8 +222,15 @@ pub fn run(args: &ExportArgs) -> Result<(), Failure> {
         },
         bake_only: false,
         error_maps: args.error_map,
+        glb: args.glb,
         ..Default::default()
     };
+    if let Some(choice) = &args.unique_layout {
+        project.unique_layout = unique_layout(choice, &project, &project_path, &options)?;
+        if !project.unique_layout.is_empty() {
+            println!("unique layout for: {}", project.unique_layout.join(", "));
+        }
+    }
     let export = run_export(&project, &project_path, &args.out, &options)?;
     if let (None, Some(save)) = (&args.project, &args.save_project) {
         project::save(&project, save)?;

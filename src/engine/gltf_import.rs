@@ -8,7 +8,7 @@ use glam::{DMat3, DMat4, DVec2, DVec3};
 use gltf::mesh::Mode;
 
 use super::error::{Error, Result};
-use super::scene::{Material, Scene, Texture};
+use super::scene::{Material, PrimitiveSource, Scene, Texture};
 
 /// Loads a `.gltf` or `.glb` file into a [`Scene`].
 ///
@@ -117,7 +117,13 @@ pub fn scene(path: &Path) -> Result<Scene> {
                 },
                 |i| i as u32,
             );
-            out.push_mesh(&positions, &uvs, &tris, mat);
+            let source = PrimitiveSource {
+                node: node.index() as u32,
+                mesh: mesh.index() as u32,
+                primitive: prim.index() as u32,
+                texcoord_set: set,
+            };
+            out.push_primitive(&positions, &uvs, &tris, mat, Some(source));
         }
     }
     if uses_default {

@@ -26,6 +26,7 @@ pub mod pipeline;
 pub mod resample;
 pub mod scene;
 pub mod seam_padding;
+pub mod unique_layout;
 pub mod uv_raster;
 pub mod visibility;
 pub mod warp;

@@ -93,6 +93,34 @@ pub struct Scene {
     pub materials: Vec<Material>,
     /// What the import skipped or guessed (points and lines primitives, missing normals ...).
     pub warnings: Vec<String>,
+    /// Where each primitive's vertices and triangles lie, in the order they were appended.
+    pub primitives: Vec<PrimitiveSpan>,
+}
+
+/// One appended primitive: its vertex and triangle ranges and the glTF primitive it came from.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PrimitiveSpan {
+    /// Scene vertices of this primitive.
+    pub vertices: std::ops::Range<u32>,
+    /// Scene triangles of this primitive.
+    pub triangles: std::ops::Range<u32>,
+    /// Its material.
+    pub material: u32,
+    /// The glTF node, mesh and primitive, for primitives read from a file.
+    pub source: Option<PrimitiveSource>,
+}
+
+/// A glTF primitive as drawn by one node.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct PrimitiveSource {
+    /// Node index.
+    pub node: u32,
+    /// Mesh index.
+    pub mesh: u32,
+    /// Primitive index within the mesh.
+    pub primitive: u32,
+    /// The texture coordinate set the base color texture reads.
+    pub texcoord_set: u32,
 }
 
 impl Scene {
@@ -147,7 +175,26 @@ impl Scene {
         triangles: &[[u32; 3]],
         material: u32,
     ) {
+        self.push_primitive(positions, uvs, triangles, material, None);
+    }
+
+    /// Appends a mesh given in world space, recording the glTF primitive it came from.
+    pub fn push_primitive(
+        &mut self,
+        positions: &[DVec3],
+        uvs: &[DVec2],
+        triangles: &[[u32; 3]],
+        material: u32,
+        source: Option<PrimitiveSource>,
+    ) {
         let base = self.positions.len() as u32;
+        let first_triangle = self.triangles.len() as u32;
+        self.primitives.push(PrimitiveSpan {
+            vertices: base..base + positions.len() as u32,
+            triangles: first_triangle..first_triangle + triangles.len() as u32,
+            material,
+            source,
+        });
         self.positions.extend_from_slice(positions);
         self.uvs.extend_from_slice(uvs);
         self.triangles.extend(

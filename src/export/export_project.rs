@@ -19,12 +19,13 @@ use crate::engine::pipeline::{
     BakeControl, DecalBake, Detail, Method, PreparedScene, bake_decal_under,
 };
 use crate::engine::resample::composite;
-use crate::engine::scene::Texture;
+use crate::engine::scene::{Scene, Texture};
 use crate::engine::seam_padding::{pad, used_texels};
+use crate::engine::unique_layout::{MaterialLayout, relayout};
 use crate::project::Project;
 
 use super::encode;
-use super::report::{DecalReport, ExportTimings, MaterialReport, Report};
+use super::report::{DecalReport, ExportTimings, LayoutReport, MaterialReport, Report};
 
 /// Settings of an export beyond the project.
 #[derive(Clone, Debug, Default)]
@@ -38,6 +39,9 @@ pub struct ExportOptions {
     /// Also write `<map name>.error.png` per decal and material: the isometry error of each
     /// covered texel as a heat map from 0 to [`ERROR_MAP_TOP_PX`] decal pixels.
     pub error_maps: bool,
+    /// Also write `model.glb`: the model with the decorated materials' new textures (and new
+    /// layouts) embedded.
+    pub glb: bool,
 }
 
 /// Top of the exported error maps' scale, decal pixels (magenta above).
@@ -53,6 +57,8 @@ pub struct Export {
     pub bakes: Vec<Arc<DecalBake>>,
     /// The scene the decals were baked on.
     pub prepared: Arc<PreparedScene>,
+    /// The model with its unique layouts (the source of `prepared`).
+    pub model: LoadedModel,
     /// The composited texture of every material a decal reached.
     pub textures: BTreeMap<u32, Texture>,
     /// Width in pixels of each baked decal's image (errors in decal pixels).
@@ -132,9 +138,96 @@ type BakeKey = (String, Detail);
 /// that decal and the composite only).
 pub struct SceneCache {
     key: Option<FileKey>,
-    scene: Option<Arc<PreparedScene>>,
+    original: Option<Arc<Scene>>,
+    model: Option<(LayoutKey, LoadedModel)>,
     images: BTreeMap<FileKey, Arc<DecalImage>>,
     bakes: Vec<(BakeKey, CachedBake)>,
+}
+
+/// The materials given a unique layout and the resolution of textureless ones.
+type LayoutKey = (Vec<String>, u32);
+
+/// The model as the decals see it: prepared, with the unique layouts made for it.
+#[derive(Clone)]
+pub struct LoadedModel {
+    /// The scene the decals are baked on (over the new layouts where there are some).
+    pub prepared: Arc<PreparedScene>,
+    /// The materials laid out anew.
+    pub layouts: Arc<Vec<MaterialLayout>>,
+    /// The scene as the file has it, when some material was laid out anew.
+    pub original: Option<Arc<Scene>>,
+    /// Time spent on the layouts, milliseconds.
+    pub layout_ms: f64,
+}
+
+impl LoadedModel {
+    /// Loads `model` and lays out the materials `unique_layout` names.
+    ///
+    /// # Errors
+    /// As [`gltf_import::scene`]; [`Error::InvalidParameter`] naming `unique_layout[i]` for a
+    /// material the model does not have.
+    pub fn load(model: &Path, unique_layout: &[String], resolution: u32) -> Result<Self> {
+        Self::from_scene(
+            Arc::new(gltf_import::scene(model)?),
+            unique_layout,
+            resolution,
+        )
+    }
+
+    fn from_scene(scene: Arc<Scene>, unique_layout: &[String], resolution: u32) -> Result<Self> {
+        if unique_layout.is_empty() {
+            let scene = Arc::try_unwrap(scene).unwrap_or_else(|s| (*s).clone());
+            return Ok(Self {
+                prepared: Arc::new(PreparedScene::new(scene)),
+                layouts: Arc::new(Vec::new()),
+                original: None,
+                layout_ms: 0.0,
+            });
+        }
+        let t = Instant::now();
+        let requests = layout_requests(&scene, unique_layout, resolution)?;
+        let relaid = relayout(&scene, &requests)?;
+        let layout_ms = ms(t);
+        Ok(Self {
+            prepared: Arc::new(PreparedScene::new(relaid.scene)),
+            layouts: Arc::new(relaid.layouts),
+            original: Some(scene),
+            layout_ms,
+        })
+    }
+}
+
+/// Each named material's index and the side of its new texture (its texture's larger side, or
+/// `resolution` for a material without one).
+///
+/// # Errors
+/// [`Error::InvalidParameter`] naming `unique_layout[i]` for a name the model lacks.
+pub fn layout_requests(
+    scene: &Scene,
+    names: &[String],
+    resolution: u32,
+) -> Result<Vec<(u32, u32)>> {
+    names
+        .iter()
+        .enumerate()
+        .map(|(i, name)| {
+            let Some(m) = scene.materials.iter().position(|m| &m.name == name) else {
+                let known: Vec<&str> = scene.materials.iter().map(|m| m.name.as_str()).collect();
+                return Err(Error::InvalidParameter {
+                    field: format!("unique_layout[{i}]"),
+                    reason: format!(
+                        "the model has no material '{name}' (it has: {})",
+                        known.join(", ")
+                    ),
+                });
+            };
+            let side = scene.materials[m]
+                .texture
+                .as_ref()
+                .map_or(resolution, |t| t.width.max(t.height));
+            Ok((m as u32, side))
+        })
+        .collect()
 }
 
 impl SceneCache {
@@ -142,7 +235,8 @@ impl SceneCache {
     pub fn new() -> Self {
         Self {
             key: None,
-            scene: None,
+            original: None,
+            model: None,
             images: BTreeMap::new(),
             bakes: Vec::new(),
         }
@@ -186,18 +280,32 @@ impl SceneCache {
         Ok(out)
     }
 
-    fn get(&mut self, model: &Path) -> Result<Arc<PreparedScene>> {
+    /// The model, loaded again only when its file changed, laid out again only when the
+    /// layout's materials or resolution changed.
+    fn get(
+        &mut self,
+        model: &Path,
+        unique_layout: &[String],
+        resolution: u32,
+    ) -> Result<LoadedModel> {
         let key = file_key(model);
-        if let (Some(k), Some(scene)) = (&self.key, &self.scene)
-            && *k == key
-        {
-            return Ok(scene.clone());
+        if self.key.as_ref() != Some(&key) || self.original.is_none() {
+            self.original = Some(Arc::new(gltf_import::scene(model)?));
+            self.key = Some(key);
+            self.model = None;
+            self.bakes.clear();
         }
-        let scene = Arc::new(PreparedScene::new(gltf_import::scene(model)?));
-        self.key = Some(key);
-        self.scene = Some(scene.clone());
+        let layout_key = (unique_layout.to_vec(), resolution);
+        if let Some((k, loaded)) = &self.model
+            && *k == layout_key
+        {
+            return Ok(loaded.clone());
+        }
+        let original = self.original.clone().ok_or(Error::Cancelled)?;
+        let loaded = LoadedModel::from_scene(original, unique_layout, resolution)?;
+        self.model = Some((layout_key, loaded.clone()));
         self.bakes.clear();
-        Ok(scene)
+        Ok(loaded)
     }
 }
 
@@ -265,10 +373,13 @@ pub fn export_project_on(
         .iter()
         .map(|(_, d)| Project::resolve(project_path, &d.image))
         .collect();
-    let (prepared, images) = match cache.as_deref_mut() {
-        Some(c) => (c.get(&model_path)?, c.images(&image_paths)?),
+    let (model, images) = match cache.as_deref_mut() {
+        Some(c) => (
+            c.get(&model_path, &project.unique_layout, resolution)?,
+            c.images(&image_paths)?,
+        ),
         None => (
-            Arc::new(PreparedScene::new(gltf_import::scene(&model_path)?)),
+            LoadedModel::load(&model_path, &project.unique_layout, resolution)?,
             image_paths
                 .iter()
                 .map(|p| DecalImage::load(p).map(Arc::new))
@@ -276,6 +387,8 @@ pub fn export_project_on(
         ),
     };
     timings.load = ms(t);
+    timings.layout = model.layout_ms;
+    let prepared = model.prepared.clone();
 
     let names = material_names(&prepared);
     let mut textures: BTreeMap<u32, Texture> = BTreeMap::new();
@@ -344,6 +457,14 @@ pub fn export_project_on(
             encode::png(texture, &names[m as usize])?,
         ));
     }
+    if options.glb && !options.bake_only {
+        let t = Instant::now();
+        files.push((
+            "model.glb".into(),
+            super::model_glb::model_glb(&model_path, &model, &textures)?,
+        ));
+        timings.glb = ms(t);
+    }
     if let Some(c) = cache {
         c.keep_bakes(kept);
     }
@@ -411,6 +532,16 @@ pub fn export_project_on(
         model: project.model.clone(),
         decals: decal_reports,
         warnings: prepared.scene.warnings.clone(),
+        unique_layout: model
+            .layouts
+            .iter()
+            .map(|l| LayoutReport {
+                material: names[l.material as usize].clone(),
+                charts: l.charts,
+                texture_size: [l.side, l.side],
+                utilization: l.utilization,
+            })
+            .collect(),
         timings_ms: timings,
     };
     let json = serde_json::to_vec_pretty(&report).map_err(|e| Error::Write {
@@ -422,6 +553,7 @@ pub fn export_project_on(
         decal_widths: images.iter().map(|i| i.width()).collect(),
         decal_of_bake: shown.iter().map(|(i, _)| *i).collect(),
         prepared,
+        model,
         textures,
         files,
         report,
@@ -474,6 +606,59 @@ fn bake_one(
         }
     }
     Ok((Arc::new(bake), used, auto))
+}
+
+/// Share of a decal's covered texels that other surface points use too, above which the
+/// material is worth a unique layout.
+pub const SHARED_LIMIT: f64 = 0.01;
+
+/// The materials of `export` where a decal lands on texels other surface uses too (mirrored,
+/// overlapping or tiled UVs) and that have no unique layout yet, by name.
+pub fn materials_needing_layout(export: &Export) -> Vec<String> {
+    let scene = &export.prepared.scene;
+    let relaid: Vec<u32> = export.model.layouts.iter().map(|l| l.material).collect();
+    let mut out: Vec<String> = Vec::new();
+    for m in export.bakes.iter().flat_map(|b| &b.materials) {
+        let name = &scene.materials[m.material as usize].name;
+        if (m.shared_fraction > SHARED_LIMIT || m.footprint.tiled)
+            && !relaid.contains(&m.material)
+            && !out.contains(name)
+        {
+            out.push(name.clone());
+        }
+    }
+    out
+}
+
+/// The materials of `project` that need a unique layout (see [`materials_needing_layout`]),
+/// found by quick bakes at preview detail, added to those the project already names. Bakes are
+/// repeated over the new layouts until no decal finds more (triangles whose UVs tile too many
+/// times to rasterise are only reached once their material has a layout of its own).
+///
+/// # Errors
+/// As [`export_project`].
+pub fn shared_materials(
+    project: &Project,
+    project_path: &Path,
+    resolution: Option<u32>,
+) -> Result<Vec<String>> {
+    let options = ExportOptions {
+        resolution,
+        bake_only: true,
+        detail: Detail::Preview(256),
+        ..ExportOptions::default()
+    };
+    let mut project = project.clone();
+    let mut cache = SceneCache::new();
+    for _ in 0..8 {
+        let export = export_project_on(&project, project_path, &options, Some(&mut cache), &|| false)?;
+        let more = materials_needing_layout(&export);
+        if more.is_empty() {
+            break;
+        }
+        project.unique_layout.extend(more);
+    }
+    Ok(project.unique_layout)
 }
 
 /// Exports and writes into `out` (all files or none).

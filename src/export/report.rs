@@ -20,6 +20,9 @@ pub struct Report {
     pub decals: Vec<DecalReport>,
     /// Warnings of the model import.
     pub warnings: Vec<String>,
+    /// Materials laid out anew (their textures belong to `model.glb`, not the original model).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub unique_layout: Vec<LayoutReport>,
     /// Whole-export timings, milliseconds.
     pub timings_ms: ExportTimings,
 }
@@ -29,12 +32,29 @@ pub struct Report {
 pub struct ExportTimings {
     /// Reading and preparing the model (BVH, charts) and reading the images.
     pub load: f64,
+    /// Making the unique layouts and re-baking their base colour (part of `load`).
+    pub layout: f64,
+    /// Writing `model.glb`.
+    pub glb: f64,
     /// Padding chart borders with the decals' colours.
     pub padding: f64,
     /// PNG and EXR encoding.
     pub encode: f64,
     /// Everything.
     pub total: f64,
+}
+
+/// A material laid out anew.
+#[derive(Clone, Debug, Serialize)]
+pub struct LayoutReport {
+    /// The material's file-safe name.
+    pub material: String,
+    /// Charts of the new layout.
+    pub charts: u32,
+    /// Size of its new texture.
+    pub texture_size: [u32; 2],
+    /// Fraction of the texture the charts cover.
+    pub utilization: f32,
 }
 
 /// One decal.

@@ -1,5 +1,6 @@
 //! Project file format, version 2 (version 1, the same without the decals' `hidden`, `tolerance`,
-//! `depth_range` and `angle_limit`, still opens).
+//! `depth_range` and `angle_limit`, still opens). `unique_layout` names the materials given a
+//! unique UV layout of their own (an optional field of version 2).
 //!
 //! ```ron
 //! (
@@ -61,6 +62,10 @@ pub struct Project {
     pub resolution: u32,
     /// The decals, composited in order (later over earlier).
     pub decals: Vec<DecalSpec>,
+    /// Materials (by name) laid out anew for the decals, because the model's UVs share or tile
+    /// their texture space; the export's textures then belong to its `model.glb`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub unique_layout: Vec<String>,
     /// The camera of the 3D view when the project was saved.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub camera: Option<super::OrbitCamera>,
@@ -284,6 +289,7 @@ mod tests {
                 opacity: 0.75,
             }],
             camera: None,
+            unique_layout: Vec::new(),
         }
     }
 
