@@ -2,6 +2,7 @@
 //! glass, the Utah teapot, the default decal and the default project. Their output is committed
 //! in `assets/` and `projects/`; a test checks the committed files equal what this code makes.
 
+pub mod car;
 pub mod glb_writer;
 pub mod pictures;
 pub mod teapot;

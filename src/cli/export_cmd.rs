@@ -242,6 +242,9 @@ pub fn run(args: &ExportArgs) -> Result<(), Failure> {
 
 fn summary(export: &crate::export::Export, out: &Path) {
     for d in &export.report.decals {
+        for w in &d.warnings {
+            eprintln!("warning: decal '{}': {w}", d.name);
+        }
         if let Some(a) = &d.auto {
             println!(
                 "decal '{}': auto network {} ({} curves), error max {:.2e} {} tolerance {:.2e}, chosen in {:.0} ms",

@@ -235,6 +235,37 @@ pub fn footprint(
     })
 }
 
+/// Whether the frame sees triangles of `material` whose UVs cannot carry a decal on a
+/// `width × height` texture: spanning it so many times that no footprint can hold them (left
+/// out of [`footprint`]), or collapsed to (nearly) no texel. The decal cannot decorate them
+/// without a layout of their own.
+pub fn unmapped_under_frame(
+    scene: &Scene,
+    visibility: &Visibility,
+    frame: &Frame,
+    material: u32,
+    width: u32,
+    height: u32,
+) -> bool {
+    let texels = f64::from(width) * f64::from(height);
+    (0..scene.triangles.len())
+        .into_par_iter()
+        .filter(|&t| scene.triangle_material[t] == material)
+        .any(|t| {
+            let uv = scene.uv_corners(t);
+            let span = uv[0].max(uv[1]).max(uv[2]) - uv[0].min(uv[1]).min(uv[2]);
+            let tiled = span.x * span.y > 4.0;
+            let collapsed = uv_area(uv) * texels < 0.5;
+            let c = scene.corners(t);
+            let flat = (c[1] - c[0]).cross(c[2] - c[0]).length() <= 1e-12 * scene.diagonal();
+            if !(tiled || collapsed) || flat {
+                return false;
+            }
+            let centroid = (c[0] + c[1] + c[2]) / 3.0;
+            inside_frame(frame.frame_coords(centroid)) && visibility.visible(centroid)
+        })
+}
+
 impl Footprint {
     /// Texel column and row of a sample.
     #[inline]

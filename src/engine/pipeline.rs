@@ -11,7 +11,7 @@ use super::biharmonic::SolveOptions;
 use super::bvh::Bvh;
 use super::charts::{triangle_charts, welded_vertices};
 use super::error::{Error, Result};
-use super::footprint::{Footprint, Visibility, footprint};
+use super::footprint::{Footprint, Visibility, footprint, unmapped_under_frame};
 use super::frame::{Frame, inside_frame};
 use super::guiding_curves::{GuidingCurve, SectionInput, guiding_curves};
 use super::isometry::{ErrorStats, naive_affine_error, naive_affine_fit};
@@ -237,6 +237,9 @@ pub struct DecalBake {
     pub curves: Vec<GuidingCurve>,
     /// Per material the frame reaches.
     pub materials: Vec<MaterialBake>,
+    /// Materials the frame sees but cannot decorate: their UVs there tile the texture too many
+    /// times or collapse to no texel (they need a unique layout).
+    pub unmapped: Vec<u32>,
     /// Stage timings (resample and encode are filled in by the caller).
     pub timings: Timings,
 }
@@ -290,6 +293,9 @@ pub struct DecalSampling<'a> {
     pub visibility: Visibility<'a>,
     /// One footprint per material reached, in material order.
     pub footprints: Vec<Footprint>,
+    /// Materials the frame sees whose UVs there cannot carry the decal (tiled too many times,
+    /// or collapsed).
+    pub unmapped: Vec<u32>,
     /// Time spent (visibility).
     pub timings: Timings,
 }
@@ -315,6 +321,7 @@ pub fn sample_decal<'a>(
     );
     control.check()?;
     let mut footprints = Vec::new();
+    let mut unmapped = Vec::new();
     for m in 0..prepared.scene.materials.len() as u32 {
         control.check()?;
         let (w, h) = prepared.bake_size(m, resolution, control.detail);
@@ -328,12 +335,15 @@ pub fn sample_decal<'a>(
             h,
         ) {
             footprints.push(fp);
+        } else if unmapped_under_frame(&prepared.scene, &visibility, frame, m, w, h) {
+            unmapped.push(m);
         }
     }
     timings.visibility = ms(t);
     Ok(DecalSampling {
         visibility,
         footprints,
+        unmapped,
         timings,
     })
 }
@@ -375,6 +385,7 @@ pub fn bake_sampled(
     };
     timings.sections = ms(t);
     let mut materials = Vec::new();
+    let unmapped = sampling.unmapped;
     for fp in sampling.footprints {
         control.check()?;
         let t = Instant::now();
@@ -384,12 +395,13 @@ pub fn bake_sampled(
             materials.push(bake);
         }
     }
-    if materials.is_empty() {
+    if materials.is_empty() && unmapped.is_empty() {
         return Err(Error::FrameHitsNothing);
     }
     Ok(DecalBake {
         curves,
         materials,
+        unmapped,
         timings,
     })
 }
@@ -455,7 +467,8 @@ fn material_bake(
     if shared_fraction > 0.01 {
         warnings.push(format!(
             "shared texels: {:.1}% of the texels under the decal are also used by other parts of the surface \
-             (mirrored, overlapping or tiled UVs), so the decal shows there too",
+             (mirrored, overlapping or tiled UVs), so the decal shows there too; a unique layout \
+             (--unique-layout) gives it texels of its own",
             100.0 * shared_fraction
         ));
     }

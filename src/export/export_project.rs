@@ -197,8 +197,9 @@ impl LoadedModel {
     }
 }
 
-/// Each named material's index and the side of its new texture (its texture's larger side, or
-/// `resolution` for a material without one).
+/// Each named material's index and the side of its new texture: `resolution`, or its texture's
+/// larger side where that is more (a new layout's texture is made anew, at least as sharp as
+/// the old one).
 ///
 /// # Errors
 /// [`Error::InvalidParameter`] naming `unique_layout[i]` for a name the model lacks.
@@ -224,7 +225,7 @@ pub fn layout_requests(
             let side = scene.materials[m]
                 .texture
                 .as_ref()
-                .map_or(resolution, |t| t.width.max(t.height));
+                .map_or(resolution, |t| t.width.max(t.height).max(resolution));
             Ok((m as u32, side))
         })
         .collect()
@@ -512,7 +513,18 @@ pub fn export_project_on(
         let mut timings_ms = bake.timings;
         timings_ms.resample = resample;
         timings_ms.encode = ms(te);
+        let warnings = bake
+            .unmapped
+            .iter()
+            .map(|&m| {
+                format!(
+                    "material '{}' under the decal is not decorated: its texture coordinates there tile the texture too many times or collapse to no texel; give it a unique layout (--unique-layout)",
+                    names[m as usize]
+                )
+            })
+            .collect();
         decal_reports.push(DecalReport {
+            warnings,
             name: d.name.clone(),
             method: d.method.name().into(),
             network: used.label(),
@@ -618,12 +630,16 @@ pub fn materials_needing_layout(export: &Export) -> Vec<String> {
     let scene = &export.prepared.scene;
     let relaid: Vec<u32> = export.model.layouts.iter().map(|l| l.material).collect();
     let mut out: Vec<String> = Vec::new();
-    for m in export.bakes.iter().flat_map(|b| &b.materials) {
-        let name = &scene.materials[m.material as usize].name;
-        if (m.shared_fraction > SHARED_LIMIT || m.footprint.tiled)
-            && !relaid.contains(&m.material)
-            && !out.contains(name)
-        {
+    let shared = export.bakes.iter().flat_map(|b| {
+        b.materials
+            .iter()
+            .filter(|m| m.shared_fraction > SHARED_LIMIT || m.footprint.tiled)
+            .map(|m| m.material)
+            .chain(b.unmapped.iter().copied())
+    });
+    for m in shared {
+        let name = &scene.materials[m as usize].name;
+        if !relaid.contains(&m) && !out.contains(name) {
             out.push(name.clone());
         }
     }
@@ -651,7 +667,10 @@ pub fn shared_materials(
     let mut project = project.clone();
     let mut cache = SceneCache::new();
     for _ in 0..8 {
-        let export = export_project_on(&project, project_path, &options, Some(&mut cache), &|| false)?;
+        let export =
+            export_project_on(&project, project_path, &options, Some(&mut cache), &|| {
+                false
+            })?;
         let more = materials_needing_layout(&export);
         if more.is_empty() {
             break;

@@ -75,6 +75,9 @@ pub struct DecalReport {
     /// How `auto` chose the network: tolerance, error reached, whether it met it, time.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub auto: Option<AutoOutcome>,
+    /// What the user should know about the decal as a whole.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub warnings: Vec<String>,
     /// Number of guiding-curve pieces (after clipping and seam cuts).
     pub curve_pieces: usize,
     /// Per material it reaches.

@@ -59,3 +59,119 @@ pub fn frame(center: [f64; 3], view: [f64; 3], up: [f64; 3], size: [f64; 2]) -> 
     })
     .expect("valid frame")
 }
+
+/// Where a decal landed in an exported model: for the centre of each of the decal grid's 8×8
+/// cells (colour constant far around it), the front-most surface point on the viewing line
+/// through that frame point (the exact projection), its texture coordinates in the model and
+/// the colour its material's texture holds there, against the decal image's colour.
+pub struct Placement {
+    /// Cell centres whose viewing line hits the model.
+    pub checked: usize,
+    /// Of those, texels whose colour differs from the decal's by more than 8/255.
+    pub wrong: usize,
+    /// The largest difference, 0–1.
+    pub worst: f64,
+    /// The wrong ones: frame coordinates, angle (degrees) between the normal and −V, depth.
+    pub wrong_at: Vec<(DVec2, f64, f64)>,
+}
+
+/// Checks a decal's placement in `scene` (loaded from an exported model) along `frame`; points
+/// whose surface turns from −V by more than `fade_from` degrees (where an angle limit fades the
+/// decal) are left out.
+pub fn placement(
+    scene: &Scene,
+    frame: &Frame,
+    decal: &image::RgbaImage,
+    fade_from: f64,
+) -> Placement {
+    let bvh = isodecal::engine::bvh::Bvh::new(scene);
+    let diagonal = scene.diagonal();
+    let mut out = Placement {
+        checked: 0,
+        wrong: 0,
+        worst: 0.0,
+        wrong_at: Vec::new(),
+    };
+    for j in 0..8 {
+        for i in 0..8 {
+            let rs = DVec2::new((i as f64 + 0.5) / 8.0, (j as f64 + 0.5) / 8.0);
+            let origin = frame.point_at(rs) - frame.view * diagonal;
+            let Some((t, tri)) = bvh.first_hit(origin, frame.view) else {
+                continue;
+            };
+            let p = origin + frame.view * t;
+            let [a, b, c] = scene.corners(tri as usize);
+            let w = barycentric(p, a, b, c);
+            let normal = (b - a).cross(c - a).normalize();
+            let angle = normal.dot(-frame.view).abs().acos().to_degrees();
+            if angle > fade_from {
+                continue;
+            }
+            let [ua, ub, uc] = scene.uv_corners(tri as usize);
+            let uv = ua * w[0] + ub * w[1] + uc * w[2];
+            let material = &scene.materials[scene.triangle_material[tri as usize] as usize];
+            let Some(texture) = &material.texture else {
+                out.checked += 1;
+                out.wrong += 1;
+                out.worst = 1.0;
+                out.wrong_at.push((rs, angle, frame.depth(p)));
+                continue;
+            };
+            let got = isodecal::engine::unique_layout::sample_bilinear(texture, uv);
+            let px = decal.get_pixel(
+                (rs.x * f64::from(decal.width())) as u32,
+                (rs.y * f64::from(decal.height())) as u32,
+            );
+            let diff = (0..3)
+                .map(|k| (f64::from(got[k]) / 65535.0 - f64::from(px[k]) / 255.0).abs())
+                .fold(0.0, f64::max);
+            out.checked += 1;
+            if diff > 8.0 / 255.0 {
+                out.wrong += 1;
+                out.wrong_at.push((rs, angle, frame.depth(p)));
+            }
+            out.worst = out.worst.max(diff);
+        }
+    }
+    out
+}
+
+fn barycentric(p: DVec3, a: DVec3, b: DVec3, c: DVec3) -> [f64; 3] {
+    let (v0, v1, v2) = (b - a, c - a, p - a);
+    let (d00, d01, d11) = (v0.dot(v0), v0.dot(v1), v1.dot(v1));
+    let (d20, d21) = (v2.dot(v0), v2.dot(v1));
+    let den = d00 * d11 - d01 * d01;
+    let v = (d11 * d20 - d01 * d21) / den;
+    let w = (d00 * d21 - d01 * d20) / den;
+    [1.0 - v - w, v, w]
+}
+
+/// Renders `project` through `isodecal render` along decal `decal`, unlit, `size`² pixels;
+/// `None` without a graphics adapter (the message says so).
+pub fn render_along(project: &std::path::Path, decal: &str, size: u32) -> Option<image::RgbaImage> {
+    let out = project.with_extension(format!("{decal}.png"));
+    let run = std::process::Command::new(env!("CARGO_BIN_EXE_isodecal"))
+        .args([
+            "render",
+            &project.to_string_lossy(),
+            "--out",
+            &out.to_string_lossy(),
+            "--size",
+            &format!("{size}x{size}"),
+            "--along-decal",
+            decal,
+            "--unlit",
+        ])
+        .output()
+        .expect("runs");
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    if !run.status.success() {
+        assert!(
+            stderr.contains("no graphics adapter"),
+            "render failed: {stderr}"
+        );
+        eprintln!("skipped: {stderr}");
+        return None;
+    }
+    Some(image::open(&out).expect("png").to_rgba8())
+}

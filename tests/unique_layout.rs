@@ -1,0 +1,241 @@
+//! The duck (`../shared/models/duck.glb`), whose two halves share one mirrored UV layout: a decal
+//! there is found shared, and with a unique layout (a) a decal seen from the front, across the
+//! seam between the halves, renders along V as the decal image with no gap or doubled strip,
+//! (b) a decal on one side leaves the other side undecorated, where the shared layout mirrors it
+//! there, and (c) the exported `model.glb` carries the new layout and shows the decal where its
+//! frame is.
+#![cfg(feature = "gui")]
+
+mod common;
+
+use glam::{DVec2, DVec3};
+use image::RgbaImage;
+use isodecal::engine::bvh::Bvh;
+use isodecal::engine::frame::Frame;
+use isodecal::engine::gltf_import;
+use isodecal::export::{ExportOptions, export_project, shared_materials};
+use isodecal::project::{DecalSpec, PROJECT_VERSION, Project};
+
+const SIZE: u32 = 512;
+
+fn decal(name: &str, center: [f64; 3], view: [f64; 3], side: f64, image: &str) -> DecalSpec {
+    DecalSpec {
+        name: name.into(),
+        image: image.into(),
+        center,
+        view,
+        up: [0.0, 1.0, 0.0],
+        size: [side, side],
+        network: "16x16".into(),
+        tolerance: None,
+        method: Default::default(),
+        opacity: 1.0,
+        hidden: false,
+        depth_range: None,
+        angle_limit: None,
+    }
+}
+
+fn duck_project(duck: &std::path::Path, decals: Vec<DecalSpec>) -> Project {
+    Project {
+        version: PROJECT_VERSION,
+        model: duck.display().to_string(),
+        resolution: 1024,
+        decals,
+        camera: None,
+        unique_layout: Vec::new(),
+    }
+}
+
+fn save(project: &Project, dir: &std::path::Path, name: &str) -> std::path::PathBuf {
+    let path = dir.join(format!("{name}.ron"));
+    isodecal::project::save(project, &path).expect("save");
+    path
+}
+
+/// Box blur of one channel over `(2r+1)²` pixels.
+fn blurred(get: impl Fn(u32, u32) -> f64, size: u32, r: i64) -> Vec<f64> {
+    let n = size as i64;
+    let mut out = vec![0.0; (size * size) as usize];
+    for y in 0..n {
+        for x in 0..n {
+            let mut sum = 0.0;
+            let mut count = 0.0;
+            for dy in -r..=r {
+                for dx in -r..=r {
+                    let (u, v) = (x + dx, y + dy);
+                    if (0..n).contains(&u) && (0..n).contains(&v) {
+                        sum += get(u as u32, v as u32);
+                        count += 1.0;
+                    }
+                }
+            }
+            out[(y * n + x) as usize] = sum / count;
+        }
+    }
+    out
+}
+
+/// Pixels of the render along `frame` that see the duck facing V within 60°, at least `margin`
+/// pixels from any pixel that does not.
+fn facing_mask(scene: &isodecal::engine::scene::Scene, frame: &Frame, margin: i64) -> Vec<bool> {
+    let bvh = Bvh::new(scene);
+    let d = scene.diagonal();
+    let facing: Vec<bool> = (0..SIZE * SIZE)
+        .map(|k| {
+            let rs = DVec2::new(
+                (f64::from(k % SIZE) + 0.5) / f64::from(SIZE),
+                (f64::from(k / SIZE) + 0.5) / f64::from(SIZE),
+            );
+            let origin = frame.point_at(rs) - frame.view * d;
+            bvh.first_hit(origin, frame.view).is_some_and(|(_, t)| {
+                let [a, b, c] = scene.corners(t as usize);
+                (b - a).cross(c - a).normalize().dot(-frame.view).abs() > 60f64.to_radians().cos()
+            })
+        })
+        .collect();
+    let n = SIZE as i64;
+    (0..n * n)
+        .map(|k| {
+            let (x, y) = (k % n, k / n);
+            (-margin..=margin).all(|dy| {
+                (-margin..=margin).all(|dx| {
+                    let (u, v) = (x + dx, y + dy);
+                    (0..n).contains(&u) && (0..n).contains(&v) && facing[(v * n + u) as usize]
+                })
+            })
+        })
+        .collect()
+}
+
+/// The largest difference (0–1, any channel, 7×7 box blur of both) between the render along V
+/// and the decal image over `mask`: a gap (the duck's yellow) or a doubled strip at a seam
+/// shows as a local difference the blur does not remove.
+fn largest_difference(render: &RgbaImage, decal: &RgbaImage, mask: &[bool]) -> f64 {
+    let mut worst = 0.0f64;
+    for c in 0..3 {
+        let a = blurred(|x, y| f64::from(render.get_pixel(x, y)[c]) / 255.0, SIZE, 3);
+        let b = blurred(
+            |x, y| {
+                let px = decal.get_pixel(x * decal.width() / SIZE, y * decal.height() / SIZE);
+                f64::from(px[c]) / 255.0
+            },
+            SIZE,
+            3,
+        );
+        for k in 0..a.len() {
+            if mask[k] {
+                worst = worst.max((a[k] - b[k]).abs());
+            }
+        }
+    }
+    worst
+}
+
+#[test]
+fn duck_with_a_unique_layout_shows_the_decal_once_and_without_seams() {
+    let Some(duck) = common::shared_model("duck.glb") else {
+        return;
+    };
+    let repo = common::repo();
+    let image_path = repo.join("assets/decal-grid.png");
+    let image = image_path.display().to_string();
+    let decal_image = image::open(&image_path).expect("decal").to_rgba8();
+    let dir = tempfile::tempdir().expect("temp dir");
+
+    // (a) From the front, across the plane where the mirrored halves meet.
+    let front = decal("front", [2.0, 0.55, 0.0], [-1.0, 0.0, 0.0], 0.5, &image);
+    let mut project = duck_project(&duck, vec![front.clone()]);
+    let path = dir.path().join("front.ron");
+    let names = shared_materials(&project, &path, None).expect("detection");
+    assert_eq!(names, vec!["blinn3-fx".to_string()]);
+    let shared = export_project(&project, &path, &ExportOptions::default()).expect("export");
+    let before = shared.report.decals[0].materials[0].shared_texels_fraction;
+    project.unique_layout = names;
+    let export = export_project(&project, &path, &ExportOptions::default()).expect("export");
+    let m = &export.report.decals[0].materials[0];
+    println!(
+        "front: shared texels {:.3} -> {:.4}, {} texels, error max {:.2} px",
+        before, m.shared_texels_fraction, m.texels_covered, m.error_px.max
+    );
+    assert!(before > 0.3, "{before}");
+    assert!(m.shared_texels_fraction <= 0.01);
+
+    let frame = common::frame(front.center, front.view, front.up, front.size);
+    let mask = facing_mask(&export.prepared.scene, &frame, 4);
+    let masked = mask.iter().filter(|&&m| m).count();
+    assert!(masked > 20_000, "{masked} pixels face the view");
+    let unique_path = save(&project, dir.path(), "front-unique");
+    let Some(unique) = common::render_along(&unique_path, "front", SIZE) else {
+        return;
+    };
+    project.unique_layout.clear();
+    let shared_path = save(&project, dir.path(), "front-shared");
+    let shared_render = common::render_along(&shared_path, "front", SIZE).expect("render");
+    let (d_unique, d_shared) = (
+        largest_difference(&unique, &decal_image, &mask),
+        largest_difference(&shared_render, &decal_image, &mask),
+    );
+    println!(
+        "front render vs decal image over {masked} pixels: largest blurred difference {d_unique:.3} (unique layout), {d_shared:.3} (shared layout)"
+    );
+    assert!(d_unique < 0.12, "{d_unique}");
+    assert!(
+        d_shared > 0.3,
+        "the check must see the shared layout's doubling: {d_shared}"
+    );
+
+    // (b) On the left side; the right side, seen from there, against the duck without decal.
+    let left = decal("left", [0.1, 0.9, 2.0], [0.0, 0.0, -1.0], 0.8, &image);
+    let mut right = decal("right", [0.1, 0.9, -2.0], [0.0, 0.0, 1.0], 1.6, &image);
+    right.hidden = true;
+    let changed = |unique: bool, opacity: f32| {
+        let mut l = left.clone();
+        l.opacity = opacity;
+        let mut p = duck_project(&duck, vec![l, right.clone()]);
+        if unique {
+            p.unique_layout = vec!["blinn3-fx".into()];
+        }
+        let name = format!("side-{unique}-{opacity}");
+        common::render_along(&save(&p, dir.path(), &name), "right", SIZE).expect("render")
+    };
+    let differing = |a: &RgbaImage, b: &RgbaImage| {
+        a.pixels()
+            .zip(b.pixels())
+            .filter(|(p, q)| (0..3).any(|c| p[c].abs_diff(q[c]) > 24))
+            .count()
+    };
+    let unique_changed = differing(&changed(true, 1.0), &changed(true, 0.0));
+    let shared_changed = differing(&changed(false, 1.0), &changed(false, 0.0));
+    println!(
+        "right side: {unique_changed} pixels change with the left decal on the unique layout, {shared_changed} on the shared one"
+    );
+    assert_eq!(unique_changed, 0);
+    assert!(shared_changed > 2_000);
+
+    // (c) model.glb: the new layout travels with the model, the decal where its frame is.
+    project.unique_layout = vec!["blinn3-fx".into()];
+    let options = ExportOptions {
+        glb: true,
+        ..Default::default()
+    };
+    let export = export_project(&project, &path, &options).expect("export");
+    let glb = &export
+        .files
+        .iter()
+        .find(|(n, _)| n == "model.glb")
+        .expect("glb")
+        .1;
+    let glb_path = dir.path().join("duck-decal.glb");
+    std::fs::write(&glb_path, glb).expect("write");
+    gltf::import(&glb_path).expect("gltf re-import");
+    let scene = gltf_import::scene(&glb_path).expect("reads back");
+    let p = common::placement(&scene, &frame, &decal_image, 60.0);
+    println!(
+        "model.glb: {} cell centres checked, {} wrong",
+        p.checked, p.wrong
+    );
+    assert!(p.checked >= 30);
+    assert_eq!(p.wrong, 0, "worst {:.3}", p.worst);
+    let _ = DVec3::ZERO;
+}
