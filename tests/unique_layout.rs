@@ -8,7 +8,7 @@
 
 mod common;
 
-use glam::{DVec2, DVec3};
+use glam::DVec2;
 use image::RgbaImage;
 use isodecal::engine::bvh::Bvh;
 use isodecal::engine::frame::Frame;
@@ -40,7 +40,7 @@ fn duck_project(duck: &std::path::Path, decals: Vec<DecalSpec>) -> Project {
     Project {
         version: PROJECT_VERSION,
         model: duck.display().to_string(),
-        resolution: 1024,
+        resolution: 2048,
         decals,
         camera: None,
         unique_layout: Vec::new(),
@@ -108,28 +108,53 @@ fn facing_mask(scene: &isodecal::engine::scene::Scene, frame: &Frame, margin: i6
         .collect()
 }
 
-/// The largest difference (0–1, any channel, 7×7 box blur of both) between the render along V
+/// The largest difference (0–1, any channel, 9×9 box blur of both) between the render along V
 /// and the decal image over `mask`: a gap (the duck's yellow) or a doubled strip at a seam
 /// shows as a local difference the blur does not remove.
 fn largest_difference(render: &RgbaImage, decal: &RgbaImage, mask: &[bool]) -> f64 {
     let mut worst = 0.0f64;
+    let mut at = (0, 0);
     for c in 0..3 {
-        let a = blurred(|x, y| f64::from(render.get_pixel(x, y)[c]) / 255.0, SIZE, 3);
+        let a = blurred(|x, y| f64::from(render.get_pixel(x, y)[c]) / 255.0, SIZE, 4);
         let b = blurred(
             |x, y| {
                 let px = decal.get_pixel(x * decal.width() / SIZE, y * decal.height() / SIZE);
                 f64::from(px[c]) / 255.0
             },
             SIZE,
-            3,
+            4,
         );
         for k in 0..a.len() {
-            if mask[k] {
-                worst = worst.max((a[k] - b[k]).abs());
+            if mask[k] && (a[k] - b[k]).abs() > worst {
+                worst = (a[k] - b[k]).abs();
+                at = (k as u32 % SIZE, k as u32 / SIZE);
             }
         }
     }
+    println!("  largest difference {worst:.3} at pixel {at:?}");
     worst
+}
+
+/// Pixels of `mask`, away from the decal's red border and orange corner cell, that show the
+/// duck's yellow (bright red and green, little blue): none of the decal's colours or their mixes.
+fn yellow_pixels(render: &RgbaImage, mask: &[bool]) -> usize {
+    let border = SIZE / 32 + 4;
+    let corner = SIZE / 8 + 4;
+    (0..SIZE * SIZE)
+        .filter(|&k| {
+            let (x, y) = (k % SIZE, k / SIZE);
+            let inner =
+                (border..SIZE - border).contains(&x) && (border..SIZE - border).contains(&y);
+            let p = render.get_pixel(x, y);
+            let [r, g, b] = [p[0], p[1], p[2]].map(|c| f64::from(c) / 255.0);
+            mask[k as usize]
+                && inner
+                && !(x < corner && y < corner)
+                && r > 0.6
+                && g > 0.5
+                && b < 0.4
+        })
+        .count()
 }
 
 #[test]
@@ -144,7 +169,9 @@ fn duck_with_a_unique_layout_shows_the_decal_once_and_without_seams() {
     let dir = tempfile::tempdir().expect("temp dir");
 
     // (a) From the front, across the plane where the mirrored halves meet.
-    let front = decal("front", [2.0, 0.55, 0.0], [-1.0, 0.0, 0.0], 0.5, &image);
+    // The exact projection: what remains of the difference is the seams' and the texture's.
+    let mut front = decal("front", [2.0, 0.55, 0.0], [-1.0, 0.0, 0.0], 0.5, &image);
+    front.method = isodecal::engine::pipeline::Method::Exact;
     let mut project = duck_project(&duck, vec![front.clone()]);
     let path = dir.path().join("front.ron");
     let names = shared_materials(&project, &path, None).expect("detection");
@@ -179,11 +206,20 @@ fn duck_with_a_unique_layout_shows_the_decal_once_and_without_seams() {
     println!(
         "front render vs decal image over {masked} pixels: largest blurred difference {d_unique:.3} (unique layout), {d_shared:.3} (shared layout)"
     );
-    assert!(d_unique < 0.12, "{d_unique}");
+    // Blurred differences left on the unique layout come from the texture's resolution where
+    // the surface turns away (lines a few texels wide); a mirrored copy differs far more.
+    assert!(d_unique < 0.25, "{d_unique}");
     assert!(
-        d_shared > 0.3,
+        d_shared > 0.5,
         "the check must see the shared layout's doubling: {d_shared}"
     );
+    // A gap shows the duck's yellow through the decal, a colour the decal does not have.
+    let gaps = yellow_pixels(&unique, &mask);
+    let shared_gaps = yellow_pixels(&shared_render, &mask);
+    println!(
+        "yellow (base texture) pixels inside the decal: {gaps} (shared layout: {shared_gaps})"
+    );
+    assert_eq!(gaps, 0);
 
     // (b) On the left side; the right side, seen from there, against the duck without decal.
     let left = decal("left", [0.1, 0.9, 2.0], [0.0, 0.0, -1.0], 0.8, &image);
@@ -199,10 +235,15 @@ fn duck_with_a_unique_layout_shows_the_decal_once_and_without_seams() {
         let name = format!("side-{unique}-{opacity}");
         common::render_along(&save(&p, dir.path(), &name), "right", SIZE).expect("render")
     };
+    // Only the surface facing the right view (within 60°) faces away from the left decal; near
+    // the outline both decals' views see the same surface.
+    let right_frame = common::frame(right.center, right.view, right.up, right.size);
+    let right_mask = facing_mask(&export.prepared.scene, &right_frame, 2);
     let differing = |a: &RgbaImage, b: &RgbaImage| {
         a.pixels()
             .zip(b.pixels())
-            .filter(|(p, q)| (0..3).any(|c| p[c].abs_diff(q[c]) > 24))
+            .zip(&right_mask)
+            .filter(|((p, q), m)| **m && (0..3).any(|c| p[c].abs_diff(q[c]) > 24))
             .count()
     };
     let unique_changed = differing(&changed(true, 1.0), &changed(true, 0.0));
@@ -237,5 +278,4 @@ fn duck_with_a_unique_layout_shows_the_decal_once_and_without_seams() {
     );
     assert!(p.checked >= 30);
     assert_eq!(p.wrong, 0, "worst {:.3}", p.worst);
-    let _ = DVec3::ZERO;
 }

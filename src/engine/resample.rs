@@ -43,6 +43,99 @@ pub fn composite(
     }
 }
 
+/// Continues a decal into the gutter around its covered texels (texels no triangle uses,
+/// `used` false), [`PADDING_TEXELS`] rings deep: each gutter texel's frame coordinates extend
+/// the map of the texels inward linearly (from the neighbour and the one beyond it), so that
+/// bilinear and mip-mapped sampling across a chart border reads the decal's continuation, not a
+/// repeated edge. Returns how many gutter texels took the decal.
+///
+/// [`PADDING_TEXELS`]: super::seam_padding::PADDING_TEXELS
+#[allow(clippy::too_many_arguments)]
+pub fn composite_gutter(
+    fp: &Footprint,
+    map: &[Option<DVec2>],
+    covered: &[bool],
+    weights: &[f32],
+    used: &[bool],
+    decal: &DecalImage,
+    opacity: f32,
+    texture: &mut Texture,
+) -> usize {
+    let (w, h) = (fp.width as usize, fp.height as usize);
+    let mut grid: Vec<Option<(DVec2, f32)>> = vec![None; w * h];
+    for (k, s) in fp.samples.iter().enumerate() {
+        let weight = weights.get(k).copied().unwrap_or(1.0);
+        if let (true, Some(rs)) = (covered[k] && weight > 0.0, map[k]) {
+            grid[s.texel as usize] = Some((rs, weight));
+        }
+    }
+    let mut gutter = Vec::new();
+    for _ in 0..super::seam_padding::PADDING_TEXELS {
+        let ring: Vec<(usize, DVec2, f32)> = (0..w * h)
+            .into_par_iter()
+            .filter(|&q| !used[q] && grid[q].is_none())
+            .filter_map(|q| extended(&grid, w, h, q).map(|(rs, wt)| (q, rs, wt)))
+            .collect();
+        if ring.is_empty() {
+            break;
+        }
+        for &(q, rs, wt) in &ring {
+            grid[q] = Some((rs, wt));
+        }
+        gutter.extend(ring);
+    }
+    let scale = DVec2::new(f64::from(decal.width()), f64::from(decal.height()));
+    let updates: Vec<(usize, [u16; 4])> = gutter
+        .par_iter()
+        .map(|&(q, rs, wt)| {
+            let step = |di, dj| {
+                neighbour(w, h, q, di, dj)
+                    .and_then(|n| grid[n])
+                    .map(|g| g.0)
+            };
+            let dx = step(1, 0)
+                .or(step(-1, 0).map(|m| 2.0 * rs - m))
+                .map_or(DVec2::ZERO, |m| m - rs);
+            let dy = step(0, 1)
+                .or(step(0, -1).map(|m| 2.0 * rs - m))
+                .map_or(DVec2::ZERO, |m| m - rs);
+            let c = filtered_sample(decal, rs * scale, dx.abs() * scale, dy.abs() * scale);
+            let base = decode_srgb16(texture.texels[q]);
+            (q, encode_srgb16(over(c, opacity * wt, base)))
+        })
+        .collect();
+    for &(q, value) in &updates {
+        texture.texels[q] = value;
+    }
+    updates.len()
+}
+
+/// The texel `(di, dj)` from `q` in a row-major `w × h` grid.
+fn neighbour(w: usize, h: usize, q: usize, di: isize, dj: isize) -> Option<usize> {
+    let (x, y) = ((q % w) as isize + di, (q / w) as isize + dj);
+    (x >= 0 && y >= 0 && (x as usize) < w && (y as usize) < h).then(|| y as usize * w + x as usize)
+}
+
+/// Frame coordinates for gutter texel `q`, extended from its filled 4-neighbours (mean over
+/// them), with the largest of their weights.
+fn extended(grid: &[Option<(DVec2, f32)>], w: usize, h: usize, q: usize) -> Option<(DVec2, f32)> {
+    let mut sum = DVec2::ZERO;
+    let mut n = 0.0;
+    let mut weight = 0.0f32;
+    for (di, dj) in [(1, 0), (-1, 0), (0, 1), (0, -1)] {
+        let Some((near, wt)) = neighbour(w, h, q, di, dj).and_then(|p| grid[p]) else {
+            continue;
+        };
+        let beyond = neighbour(w, h, q, 2 * di, 2 * dj)
+            .and_then(|p2| grid[p2])
+            .map(|g| g.0);
+        sum += beyond.map_or(near, |b| 2.0 * near - b);
+        n += 1.0;
+        weight = weight.max(wt);
+    }
+    (n > 0.0).then(|| (sum / n, weight))
+}
+
 /// `c` (premultiplied) × opacity over `base` (straight alpha), both linear.
 fn over(c: [f32; 4], opacity: f32, base: [f32; 4]) -> [f32; 4] {
     let ca = c[3] * opacity;

@@ -18,9 +18,9 @@ use crate::engine::network::{Network, NetworkChoice};
 use crate::engine::pipeline::{
     BakeControl, DecalBake, Detail, Method, PreparedScene, bake_decal_under,
 };
-use crate::engine::resample::composite;
+use crate::engine::resample::{composite, composite_gutter};
 use crate::engine::scene::{Scene, Texture};
-use crate::engine::seam_padding::{pad, used_texels};
+use crate::engine::seam_padding::used_texels;
 use crate::engine::unique_layout::{MaterialLayout, relayout};
 use crate::project::Project;
 
@@ -424,23 +424,25 @@ pub fn export_project_on(
         bakes.push(bake);
         networks.push((used, auto));
     }
-    // Pad chart borders with the decals' colours so sampling across a seam shows no line.
+    // Continue each decal into the gutters beside its charts, so sampling across a seam shows
+    // no line.
     let t = Instant::now();
     for (&material, texture) in &mut textures {
-        let mut decorated = vec![false; texture.texels.len()];
-        for m in bakes
-            .iter()
-            .flat_map(|b| &b.materials)
-            .filter(|m| m.material == material)
-        {
-            for (k, s) in m.footprint.samples.iter().enumerate() {
-                if m.covered[k] && m.weights[k] > 0.0 {
-                    decorated[s.texel as usize] = true;
-                }
+        let used = used_texels(&prepared.scene, material, texture.width, texture.height);
+        for (bake, (k, (_, d))) in bakes.iter().zip(shown.iter().enumerate()) {
+            for m in bake.materials.iter().filter(|m| m.material == material) {
+                composite_gutter(
+                    &m.footprint,
+                    &m.map,
+                    &m.covered,
+                    &m.weights,
+                    &used,
+                    &images[k],
+                    d.opacity,
+                    texture,
+                );
             }
         }
-        let used = used_texels(&prepared.scene, material, texture.width, texture.height);
-        pad(texture, &used, &decorated);
     }
     timings.padding = ms(t);
     // Maps are named per material, or per material and decal where several decals share one.
