@@ -122,7 +122,7 @@ fn edit_undo_save_reopen_export() {
     );
 
     let out = dir.path().join("editor-export");
-    h.state_mut().export_to(&out).expect("export");
+    h.state_mut().export_to(&out, false).expect("export");
     let cli = dir.path().join("cli-export");
     let run = Command::new(env!("CARGO_BIN_EXE_isodecal"))
         .args([
@@ -431,4 +431,51 @@ fn decals_are_added_hidden_reordered_and_undone_as_edits() {
     }
     let back = h.state().baked.clone().expect("baked");
     assert_eq!(back.textures[&m], one.textures[&m]);
+}
+
+#[test]
+fn shared_texels_are_offered_a_unique_layout_shown_before_and_after() {
+    let Some(duck) = common::shared_model("duck.glb") else {
+        return;
+    };
+    let repo = common::repo();
+    let dir = tempfile::tempdir().expect("temp dir");
+    let project = dir.path().join("duck.ron");
+    let text = format!(
+        r#"(version: 2, model: "{}", resolution: 1024, decals: [(name: "side",
+        image: "{}/assets/decal-grid.png", center: (0.1, 0.9, 2.0), view: (0.0, 0.0, -1.0),
+        up: (0.0, 1.0, 0.0), size: (0.8, 0.8), network: "8x8")])"#,
+        duck.display(),
+        repo.display()
+    );
+    std::fs::write(&project, text).expect("write");
+    let mut h = editor(&project);
+    settle(&mut h);
+    let before = h.state().baked.clone().expect("baked");
+    let shared = before.report.decals[0].materials[0].shared_texels_fraction;
+    assert!(shared > 0.5, "{shared}");
+    // The editor says so and offers the layout; one click gives it.
+    h.get_by_label("Give 'blinn3-fx' a unique layout").click();
+    settle(&mut h);
+    assert_eq!(
+        h.state().project.unique_layout,
+        vec!["blinn3-fx".to_string()]
+    );
+    let after = h.state().baked.clone().expect("baked");
+    let m = &after.report.decals[0].materials[0];
+    println!(
+        "editor: shared texels {shared:.3} -> {:.4}, texture {:?}",
+        m.shared_texels_fraction, m.texture_size
+    );
+    assert!(m.shared_texels_fraction <= 0.01);
+    assert!(after.model.original.is_some());
+    // The parameter-space view switches to the model's own layout and back.
+    h.get_by_label("Parameter space: show the model's own layout (before)")
+        .click();
+    h.run_steps(2);
+    assert!(h.query_by_label("Before: the model's layout").is_some());
+    // Undone like any edit.
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    settle(&mut h);
+    assert!(h.state().project.unique_layout.is_empty());
 }

@@ -42,6 +42,7 @@ enum PathKind {
     Model,
     DecalImage,
     ExportFolder,
+    ExportGlb,
 }
 
 impl PathKind {
@@ -52,6 +53,7 @@ impl PathKind {
             PathKind::Model => "Open model",
             PathKind::DecalImage => "Choose decal image",
             PathKind::ExportFolder => "Export into folder",
+            PathKind::ExportGlb => "Export model.glb into folder",
         }
     }
 }
@@ -85,7 +87,10 @@ pub struct IsodecalApp {
     pub status: String,
     camera: OrbitCamera,
     scene_upload: Option<Arc<SceneUpload>>,
-    scene_model: Option<String>,
+    /// The model and unique layout the uploaded scene shows.
+    scene_model: Option<(String, Vec<String>)>,
+    /// The parameter-space view shows the model's own layout (before a unique layout).
+    show_layout_before: bool,
     texture_update: Option<Arc<TextureUpdate>>,
     lines: Arc<Vec<LineVertex>>,
     show_curves: bool,
@@ -166,6 +171,7 @@ impl IsodecalApp {
             camera: OrbitCamera::framing(DVec3::splat(-1.0), DVec3::splat(1.0)),
             scene_upload: None,
             scene_model: None,
+            show_layout_before: false,
             texture_update: None,
             lines: Arc::new(Vec::new()),
             show_curves: true,
@@ -435,10 +441,11 @@ impl IsodecalApp {
     }
 
     /// Exports into `dir` with the same code and output as `isodecal export`.
-    pub fn export_to(&mut self, dir: &Path) -> Result<(), String> {
+    pub fn export_to(&mut self, dir: &Path, glb: bool) -> Result<(), String> {
         let options = ExportOptions {
             resolution: None,
             bake_only: false,
+            glb,
             ..Default::default()
         };
         let export = run_export(&self.project, &self.project_path, dir, &options)
@@ -452,7 +459,7 @@ impl IsodecalApp {
     }
 
     /// Exports on a background thread; the status bar shows progress until it is done.
-    fn export_in_background(&mut self, dir: &Path) {
+    fn export_in_background(&mut self, dir: &Path, glb: bool) {
         let (tx, rx) = std::sync::mpsc::channel();
         let (project, path, out, ctx) = (
             self.project.clone(),
@@ -464,6 +471,7 @@ impl IsodecalApp {
             let options = ExportOptions {
                 resolution: None,
                 bake_only: false,
+                glb,
                 ..Default::default()
             };
             let result = run_export(&project, &path, &out, &options)
@@ -563,7 +571,11 @@ impl IsodecalApp {
 
     fn show(&mut self, ctx: &egui::Context, export: Arc<Export>) {
         let scene = &export.prepared.scene;
-        if self.scene_model.as_deref() != Some(&self.project.model) {
+        let shown = (
+            self.project.model.clone(),
+            self.project.unique_layout.clone(),
+        );
+        if self.scene_model.as_ref() != Some(&shown) {
             let (lo, hi) = scene.bounds();
             if self.project.camera.is_none() {
                 self.camera = OrbitCamera::framing(lo, hi);
@@ -573,7 +585,7 @@ impl IsodecalApp {
                 scene: Arc::new(scene.clone()),
                 textures: self.material_textures(&export),
             }));
-            self.scene_model = Some(self.project.model.clone());
+            self.scene_model = Some(shown);
         }
         self.uv = UvImages::new(
             ctx,
@@ -756,7 +768,11 @@ impl IsodecalApp {
                         self.error_from_bake = false;
                     }
                 }
-                for kind in [PathKind::SaveProjectAs, PathKind::ExportFolder] {
+                for kind in [
+                    PathKind::SaveProjectAs,
+                    PathKind::ExportFolder,
+                    PathKind::ExportGlb,
+                ] {
                     if ui.button(format!("{}…", kind.title())).clicked() {
                         self.ask_path(kind);
                     }
@@ -808,7 +824,9 @@ impl IsodecalApp {
     fn ask_path(&mut self, kind: PathKind) {
         // Native dialogs through the desktop portal; where none answers (a bare X server), a path field.
         let picked = match kind {
-            PathKind::ExportFolder => rfd::FileDialog::new().set_title(kind.title()).pick_folder(),
+            PathKind::ExportFolder | PathKind::ExportGlb => {
+                rfd::FileDialog::new().set_title(kind.title()).pick_folder()
+            }
             PathKind::SaveProjectAs => rfd::FileDialog::new()
                 .set_title(kind.title())
                 .add_filter("isodecal project", &["ron"])
@@ -846,7 +864,11 @@ impl IsodecalApp {
             }
             PathKind::SaveProjectAs => self.save_to(path),
             PathKind::ExportFolder => {
-                self.export_in_background(path);
+                self.export_in_background(path, false);
+                Ok(())
+            }
+            PathKind::ExportGlb => {
+                self.export_in_background(path, true);
                 Ok(())
             }
             PathKind::Model => {
@@ -1045,6 +1067,7 @@ impl IsodecalApp {
                 ui.end_row();
             });
         self.set_heat_map(heat);
+        self.layout_ui(ui);
         ui.separator();
         ui.label(
             "Click the model to place the frame there; Shift-drag moves it, arrow keys nudge it. Drag a square corner handle to resize it, the round knob to turn it about V.",
@@ -1056,6 +1079,57 @@ impl IsodecalApp {
         ui.label("Drag to orbit, right-drag to pan, scroll to zoom.");
         if ui.button("Look along V").clicked() {
             self.look_along_v();
+        }
+    }
+
+    /// Texture space: materials whose texels under a decal other surface uses too, with the
+    /// offer of a unique layout, and the materials that have one.
+    fn layout_ui(&mut self, ui: &mut egui::Ui) {
+        let Some(export) = self.baked.clone() else {
+            return;
+        };
+        let needing = crate::export::materials_needing_layout(&export);
+        let laid = self.project.unique_layout.clone();
+        if needing.is_empty() && laid.is_empty() {
+            return;
+        }
+        ui.separator();
+        ui.heading("Texture space");
+        for name in needing {
+            ui.colored_label(
+                egui::Color32::from_rgb(230, 160, 40),
+                format!(
+                    "Material '{name}' reuses the texels under a decal (mirrored or tiled UVs): the decal would show elsewhere too."
+                ),
+            );
+            if ui
+                .button(format!("Give '{name}' a unique layout"))
+                .on_hover_text("Unwraps the material anew, re-bakes its texture into the new layout; the export's model.glb carries it")
+                .clicked()
+            {
+                self.project.unique_layout.push(name);
+            }
+        }
+        for name in laid {
+            ui.horizontal(|ui| {
+                let charts = export
+                    .model
+                    .layouts
+                    .iter()
+                    .find(|l| export.prepared.scene.materials[l.material as usize].name == name)
+                    .map(|l| format!(" ({} charts, {}²)", l.charts, l.side))
+                    .unwrap_or_default();
+                ui.label(format!("'{name}': unique layout{charts}"));
+                if ui.small_button("Use the model's layout").clicked() {
+                    self.project.unique_layout.retain(|n| n != &name);
+                }
+            });
+        }
+        if export.model.original.is_some() {
+            ui.checkbox(
+                &mut self.show_layout_before,
+                "Parameter space: show the model's own layout (before)",
+            );
         }
     }
 
@@ -1383,7 +1457,12 @@ impl eframe::App for IsodecalApp {
                         "Material '{}' ({}×{})",
                         uv.name, uv.size[0], uv.size[1]
                     ));
-                    uv.ui(ui, &mut self.uv_rects, self.show_curves);
+                    uv.ui(
+                        ui,
+                        &mut self.uv_rects,
+                        self.show_curves,
+                        self.show_layout_before,
+                    );
                     if self.show_heat {
                         heat_legend(ui, HEAT_TOP_PX);
                     }

@@ -27,6 +27,58 @@ pub struct UvImages {
     heat: Option<TextureHandle>,
     /// Curves as UV polylines: (family, points in [0,1]²).
     curves: Vec<(Family, Vec<Pos2>)>,
+    /// Where the material has a unique layout: the triangles under the decal in it, and the
+    /// model's own texture with the same triangles in the model's layout (before).
+    layout: Option<LayoutViews>,
+}
+
+/// The before and after of a unique layout, for the triangles under the decal.
+struct LayoutViews {
+    after: Vec<[Pos2; 3]>,
+    before: Vec<[Pos2; 3]>,
+    before_texture: TextureHandle,
+}
+
+/// At most this many triangles are outlined.
+const MAX_OUTLINED: usize = 20_000;
+
+fn layout_views(ctx: &egui::Context, export: &Export, m: &MaterialBake) -> Option<LayoutViews> {
+    let original = export.model.original.as_ref()?;
+    export
+        .model
+        .layouts
+        .iter()
+        .find(|l| l.material == m.material)?;
+    let mut tris: Vec<u32> = m
+        .footprint
+        .samples
+        .iter()
+        .zip(&m.covered)
+        .filter(|(_, c)| **c)
+        .map(|(s, _)| s.tri)
+        .collect();
+    tris.sort_unstable();
+    tris.dedup();
+    tris.truncate(MAX_OUTLINED);
+    let corners = |scene: &crate::engine::scene::Scene| -> Vec<[Pos2; 3]> {
+        tris.iter()
+            .map(|&t| {
+                scene
+                    .uv_corners(t as usize)
+                    .map(|uv| Pos2::new(uv.x.rem_euclid(1.0) as f32, uv.y.rem_euclid(1.0) as f32))
+            })
+            .collect()
+    };
+    let material = original.materials.get(m.material as usize)?;
+    let image = material
+        .texture
+        .clone()
+        .unwrap_or_else(|| Texture::filled(64, 64, material.base_color_factor));
+    Some(LayoutViews {
+        after: corners(&export.prepared.scene),
+        before: corners(original),
+        before_texture: ctx.load_texture("uv-before", color_image(&image), TextureOptions::LINEAR),
+    })
 }
 
 fn color_image(t: &Texture) -> ColorImage {
@@ -134,11 +186,13 @@ impl UvImages {
                     ctx.load_texture("uv-heat", color_image(&heat), TextureOptions::NEAREST)
                 }),
             curves,
+            layout: layout_views(ctx, export, m),
         })
     }
 
     /// Both views side by side.
-    pub fn ui(&self, ui: &mut egui::Ui, rects: &mut [Rect; 2], show_curves: bool) {
+    /// Both views side by side; with `before`, the first shows the model's own layout.
+    pub fn ui(&self, ui: &mut egui::Ui, rects: &mut [Rect; 2], show_curves: bool, before: bool) {
         let side = ((ui.available_width() - 16.0) / 2.0).clamp(64.0, 1024.0);
         let aspect = self.size[1] as f32 / self.size[0] as f32;
         let view = Vec2::new(side, side * aspect);
@@ -146,7 +200,10 @@ impl UvImages {
             for (k, rect) in rects.iter_mut().enumerate() {
                 ui.push_id(k, |ui| {
                     ui.vertical(|ui| {
-                        ui.label(if k == 0 {
+                        let before = before && self.layout.is_some();
+                        ui.label(if k == 0 && before {
+                            "Before: the model's layout"
+                        } else if k == 0 {
                             "Parameter space"
                         } else {
                             "Pre-warped texture"
@@ -161,9 +218,21 @@ impl UvImages {
                                             Pos2::ZERO,
                                             Vec2::new(self.size[0] as f32, self.size[1] as f32),
                                         );
-                                        let tex = if k == 0 { &self.base } else { &self.warped };
+                                        let tex = match (&self.layout, k) {
+                                            (Some(l), 0) if before => &l.before_texture,
+                                            (_, 0) => &self.base,
+                                            _ => &self.warped,
+                                        };
                                         egui::Image::new(tex).paint_at(ui, area);
-                                        if k == 0 {
+                                        if let Some(l) = &self.layout {
+                                            let tris = if before && k == 0 {
+                                                &l.before
+                                            } else {
+                                                &l.after
+                                            };
+                                            paint_triangles(ui, area, tris);
+                                        }
+                                        if k == 0 && !before {
                                             egui::Image::new(&self.outline).paint_at(ui, area);
                                             if let Some(heat) = &self.heat {
                                                 egui::Image::new(heat).paint_at(ui, area);
@@ -199,6 +268,20 @@ impl UvImages {
                 if (pair[1] - pair[0]).length() < 0.5 * area.width() {
                     painter.line_segment([pair[0], pair[1]], Stroke::new(1.5, color));
                 }
+            }
+        }
+    }
+}
+
+/// Outlines of UV triangles (in [0,1]²) over `area`.
+fn paint_triangles(ui: &egui::Ui, area: Rect, tris: &[[Pos2; 3]]) {
+    let stroke = Stroke::new(0.5, Color32::from_rgba_unmultiplied(255, 255, 255, 90));
+    let at = |p: Pos2| area.min + Vec2::new(p.x * area.width(), p.y * area.height());
+    for t in tris {
+        for k in 0..3 {
+            let (a, b) = (t[k], t[(k + 1) % 3]);
+            if (b - a).length() < 0.5 {
+                ui.painter().line_segment([at(a), at(b)], stroke);
             }
         }
     }
