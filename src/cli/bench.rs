@@ -378,24 +378,81 @@ pub fn run(args: &BenchArgs) -> Result<(), Failure> {
     if "editor".contains(args.only.as_str()) || args.only == "editor" {
         editor_figures(args.repeat)?;
     }
+    if "car project 4096".contains(args.only.as_str()) {
+        car_export(4096)?;
+    }
     // About a million triangles: 708 × 708 quads.
-    if !"wineglass 1M triangles 1024".contains(args.only.as_str()) {
-        println!("{}", json!({ "peak_memory_mib": peak_memory_mib() }));
+    for size in [1024, 4096] {
+        let name = format!("wineglass 1M triangles {size}");
+        if !name.contains(args.only.as_str()) || (args.quick && size > 1024) {
+            continue;
+        }
+        let t = Instant::now();
+        let big = PreparedScene::new(wineglass::scene(708, 708, size));
+        let prepare_ms = t.elapsed().as_secs_f64() * 1e3;
+        let case = Case {
+            name,
+            prepared: &big,
+            frame: glass_frame,
+            network: "8x8",
+            method: Method::Warp,
+        };
+        let mut r = run_case(&case, &decal, args.repeat)?;
+        r["prepare_ms"] = json!(prepare_ms);
+        print_case(r);
+    }
+    println!("{}", json!({ "peak_memory_mib": peak_memory_mib() }));
+    Ok(())
+}
+
+/// The car project (three decals, `auto` networks, unique layouts found as `--unique-layout
+/// auto` finds them, `model.glb`) exported whole at `size`², with the report's stage figures.
+fn car_export(size: u32) -> Result<(), Failure> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let car = root.join("../shared/models/car.glb");
+    if !car.exists() {
         return Ok(());
     }
+    let image = root.join("assets/decal-grid.png");
+    let mut project = crate::assets_gen::car::car_project(
+        &car.display().to_string(),
+        &image.display().to_string(),
+    );
+    project.resolution = size;
+    let path = std::env::temp_dir().join("isodecal-bench-car.ron");
     let t = Instant::now();
-    let big = PreparedScene::new(wineglass::scene(708, 708, 1024));
-    let prepare_ms = t.elapsed().as_secs_f64() * 1e3;
-    let case = Case {
-        name: "wineglass 1M triangles 1024".into(),
-        prepared: &big,
-        frame: glass_frame,
-        network: "8x8",
-        method: Method::Warp,
+    project.unique_layout =
+        crate::export::shared_materials(&project, &path, None).map_err(|e| fail(e.to_string()))?;
+    let detect_ms = t.elapsed().as_secs_f64() * 1e3;
+    let options = crate::export::ExportOptions {
+        glb: true,
+        ..Default::default()
     };
-    let mut r = run_case(&case, &decal, args.repeat)?;
-    r["prepare_ms"] = json!(prepare_ms);
-    print_case(r);
-    println!("{}", json!({ "peak_memory_mib": peak_memory_mib() }));
+    let export = crate::export::export_project(&project, &path, &options)
+        .map_err(|e| fail(e.to_string()))?;
+    let decals: Vec<Value> = export
+        .report
+        .decals
+        .iter()
+        .map(|d| {
+            json!({
+                "name": d.name, "network": d.network,
+                "auto_ms": d.auto.as_ref().map(|a| a.time_ms),
+                "stages_ms": d.timings_ms,
+                "materials": d.materials.len(),
+                "error_px_max": d.materials.iter().map(|m| m.error_px.max).fold(0.0, f64::max),
+            })
+        })
+        .collect();
+    println!(
+        "{}",
+        json!({
+            "case": format!("car project {size}"),
+            "unique_layout": project.unique_layout,
+            "detect_shared_ms": detect_ms,
+            "export_ms": export.report.timings_ms,
+            "decals": decals,
+        })
+    );
     Ok(())
 }
