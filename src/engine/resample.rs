@@ -3,6 +3,8 @@
 //! along the major axis of an anisotropic footprint), composited over the base texture in linear
 //! light.
 
+use std::collections::HashMap;
+
 use glam::DVec2;
 use rayon::prelude::*;
 
@@ -62,26 +64,40 @@ pub fn composite_gutter(
     texture: &mut Texture,
 ) -> usize {
     let (w, h) = (fp.width as usize, fp.height as usize);
-    let mut grid: Vec<Option<(DVec2, f32)>> = vec![None; w * h];
+    // Sparse: a 4096² texture holds far fewer decal texels than texels.
+    let mut grid: HashMap<usize, (DVec2, f32)> = HashMap::with_capacity(fp.samples.len());
     for (k, s) in fp.samples.iter().enumerate() {
         let weight = weights.get(k).copied().unwrap_or(1.0);
         if let (true, Some(rs)) = (covered[k] && weight > 0.0, map[k]) {
-            grid[s.texel as usize] = Some((rs, weight));
+            grid.insert(s.texel as usize, (rs, weight));
         }
     }
     let mut gutter = Vec::new();
+    // Each ring grows from the last one (the covered texels first): work near the decal only.
+    let mut frontier: Vec<usize> = grid.keys().copied().collect();
     for _ in 0..super::seam_padding::PADDING_TEXELS {
-        let ring: Vec<(usize, DVec2, f32)> = (0..w * h)
+        let mut candidates: Vec<usize> = frontier
+            .iter()
+            .flat_map(|&p| {
+                [(1, 0), (-1, 0), (0, 1), (0, -1)]
+                    .into_iter()
+                    .filter_map(move |(di, dj)| neighbour(w, h, p, di, dj))
+            })
+            .filter(|&q| !used[q] && !grid.contains_key(&q))
+            .collect();
+        candidates.sort_unstable();
+        candidates.dedup();
+        let ring: Vec<(usize, DVec2, f32)> = candidates
             .into_par_iter()
-            .filter(|&q| !used[q] && grid[q].is_none())
             .filter_map(|q| extended(&grid, w, h, q).map(|(rs, wt)| (q, rs, wt)))
             .collect();
         if ring.is_empty() {
             break;
         }
         for &(q, rs, wt) in &ring {
-            grid[q] = Some((rs, wt));
+            grid.insert(q, (rs, wt));
         }
+        frontier = ring.iter().map(|r| r.0).collect();
         gutter.extend(ring);
     }
     let scale = DVec2::new(f64::from(decal.width()), f64::from(decal.height()));
@@ -90,7 +106,7 @@ pub fn composite_gutter(
         .map(|&(q, rs, wt)| {
             let step = |di, dj| {
                 neighbour(w, h, q, di, dj)
-                    .and_then(|n| grid[n])
+                    .and_then(|n| grid.get(&n))
                     .map(|g| g.0)
             };
             let dx = step(1, 0)
@@ -118,16 +134,21 @@ fn neighbour(w: usize, h: usize, q: usize, di: isize, dj: isize) -> Option<usize
 
 /// Frame coordinates for gutter texel `q`, extended from its filled 4-neighbours (mean over
 /// them), with the largest of their weights.
-fn extended(grid: &[Option<(DVec2, f32)>], w: usize, h: usize, q: usize) -> Option<(DVec2, f32)> {
+fn extended(
+    grid: &HashMap<usize, (DVec2, f32)>,
+    w: usize,
+    h: usize,
+    q: usize,
+) -> Option<(DVec2, f32)> {
     let mut sum = DVec2::ZERO;
     let mut n = 0.0;
     let mut weight = 0.0f32;
     for (di, dj) in [(1, 0), (-1, 0), (0, 1), (0, -1)] {
-        let Some((near, wt)) = neighbour(w, h, q, di, dj).and_then(|p| grid[p]) else {
+        let Some(&(near, wt)) = neighbour(w, h, q, di, dj).and_then(|p| grid.get(&p)) else {
             continue;
         };
         let beyond = neighbour(w, h, q, 2 * di, 2 * dj)
-            .and_then(|p2| grid[p2])
+            .and_then(|p2| grid.get(&p2))
             .map(|g| g.0);
         sum += beyond.map_or(near, |b| 2.0 * near - b);
         n += 1.0;
