@@ -171,3 +171,19 @@ fn malformed_project_names_the_file() {
     std::fs::write(&p, "(version: 1, model: \"x.glb\", decals: [ (name: 3) ])").expect("write");
     assert_bad(&export(&[&p.to_string_lossy()], dir.path()), "broken.ron");
 }
+
+#[test]
+fn unique_layout_naming_a_material_the_model_lost_is_left_out_with_a_warning() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let mut args = one_decal(&glass(), "0,1.35,2", "0,0,-1", "0,1,0", "1.1,1.1");
+    args.extend(["--unique-layout".to_owned(), "gone".to_owned()]);
+    let refs: Vec<&str> = args.iter().map(String::as_str).collect();
+    let run = export(&refs, dir.path());
+    assert_eq!(run.status, Some(0), "stderr: {}", run.stderr);
+    assert!(
+        run.stderr.contains("unique_layout[0]") && run.stderr.contains("'gone'"),
+        "{}",
+        run.stderr
+    );
+    assert!(run.out_exists, "the rest of the project still exports");
+}

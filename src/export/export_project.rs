@@ -164,8 +164,8 @@ impl LoadedModel {
     /// Loads `model` and lays out the materials `unique_layout` names.
     ///
     /// # Errors
-    /// As [`gltf_import::scene`]; [`Error::InvalidParameter`] naming `unique_layout[i]` for a
-    /// material the model does not have.
+    /// As [`gltf_import::scene`]; [`Error::InvalidParameter`] when a layout cannot be made.
+    /// A material the model does not have is left out with a warning (see [`layout_requests`]).
     pub fn load(model: &Path, unique_layout: &[String], resolution: u32) -> Result<Self> {
         Self::from_scene(
             Arc::new(gltf_import::scene(model)?),
@@ -185,11 +185,13 @@ impl LoadedModel {
             });
         }
         let t = Instant::now();
-        let requests = layout_requests(&scene, unique_layout, resolution)?;
+        let (requests, warnings) = layout_requests(&scene, unique_layout, resolution);
         let relaid = relayout(&scene, &requests)?;
         let layout_ms = ms(t);
+        let mut relaid_scene = relaid.scene;
+        relaid_scene.warnings.extend(warnings);
         Ok(Self {
-            prepared: Arc::new(PreparedScene::new(relaid.scene)),
+            prepared: Arc::new(PreparedScene::new(relaid_scene)),
             layouts: Arc::new(relaid.layouts),
             original: Some(scene),
             layout_ms,
@@ -201,34 +203,33 @@ impl LoadedModel {
 /// larger side where that is more (a new layout's texture is made anew, at least as sharp as
 /// the old one).
 ///
-/// # Errors
-/// [`Error::InvalidParameter`] naming `unique_layout[i]` for a name the model lacks.
+/// A name the model lacks (it changed since the project was saved) is left out, with a warning
+/// naming `unique_layout[i]`: the rest of the project still exports.
 pub fn layout_requests(
     scene: &Scene,
     names: &[String],
     resolution: u32,
-) -> Result<Vec<(u32, u32)>> {
-    names
-        .iter()
-        .enumerate()
-        .map(|(i, name)| {
-            let Some(m) = scene.materials.iter().position(|m| &m.name == name) else {
-                let known: Vec<&str> = scene.materials.iter().map(|m| m.name.as_str()).collect();
-                return Err(Error::InvalidParameter {
-                    field: format!("unique_layout[{i}]"),
-                    reason: format!(
-                        "the model has no material '{name}' (it has: {})",
-                        known.join(", ")
-                    ),
-                });
-            };
-            let side = scene.materials[m]
-                .texture
-                .as_ref()
-                .map_or(resolution, |t| t.width.max(t.height).max(resolution));
-            Ok((m as u32, side))
-        })
-        .collect()
+) -> (Vec<(u32, u32)>, Vec<String>) {
+    let mut requests = Vec::new();
+    let mut warnings = Vec::new();
+    for (i, name) in names.iter().enumerate() {
+        let Some(m) = scene.materials.iter().position(|m| &m.name == name) else {
+            let known: Vec<&str> = scene.materials.iter().map(|m| m.name.as_str()).collect();
+            warnings.push(format!(
+                "unique_layout[{i}]: the model has no material '{name}' (it has: {}); left out",
+                known.join(", ")
+            ));
+            continue;
+        };
+        let side = scene.materials[m]
+            .texture
+            .as_ref()
+            .map_or(resolution, |t| t.width.max(t.height).max(resolution));
+        if !requests.iter().any(|&(r, _)| r == m as u32) {
+            requests.push((m as u32, side));
+        }
+    }
+    (requests, warnings)
 }
 
 impl SceneCache {
