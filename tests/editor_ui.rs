@@ -479,3 +479,59 @@ fn shared_texels_are_offered_a_unique_layout_shown_before_and_after() {
     settle(&mut h);
     assert!(h.state().project.unique_layout.is_empty());
 }
+
+#[test]
+fn angle_limit_and_depth_range_are_shown_on_the_model() {
+    let (_dir, _project, mut h) = started();
+    h.state_mut().project.decals[0].angle_limit = Some(45.0);
+    settle(&mut h);
+    let export = h.state().baked.clone().expect("baked");
+    let m = &export.bakes[0].materials[0];
+    let baked = &export.textures[&m.material];
+    let shown = h
+        .state()
+        .shown_texture(m.material as usize)
+        .expect("on the GPU");
+    let (mut fading, mut cut, mut full, mut tinted, mut kept) = (0, 0, 0, 0, 0);
+    for (k, s) in m.footprint.samples.iter().enumerate() {
+        if !s.inside() {
+            continue;
+        }
+        let t = s.texel as usize;
+        let differs = shown.texels[t] != baked.texels[t];
+        let w = m.weights[k];
+        if w >= 1.0 {
+            full += 1;
+            kept += usize::from(!differs);
+        } else {
+            if w <= 0.0 {
+                cut += 1;
+            } else {
+                fading += 1;
+            }
+            tinted += usize::from(differs);
+        }
+    }
+    println!(
+        "angle limit 45°: {full} texels full, {fading} fading, {cut} cut; {tinted} tinted, {kept} unchanged"
+    );
+    assert!(fading > 1000 && cut > 1000, "{fading} {cut}");
+    assert_eq!(
+        kept, full,
+        "texels the limits leave alone are shown as baked"
+    );
+    // Nearly all: a faint fade can round to the same 16-bit texel.
+    assert!(
+        tinted * 100 >= (fading + cut) * 99,
+        "{tinted} of {}",
+        fading + cut
+    );
+    // The tint goes with the option.
+    h.state_mut().set_limits_shown(false);
+    h.run_steps(2);
+    let plain = h
+        .state()
+        .shown_texture(m.material as usize)
+        .expect("on the GPU");
+    assert_eq!(plain.texels, baked.texels);
+}

@@ -15,6 +15,7 @@ use super::history::History;
 use super::uv_view::{UvImages, heat_legend};
 use super::worker::Worker;
 use crate::engine::adaptive_network::DEFAULT_TOLERANCE;
+use crate::engine::decal_limits::{limits_overlay, overlay_over};
 use crate::engine::error_heat::{heat_over, heat_texture};
 use crate::engine::frame::Frame;
 use crate::engine::pipeline::{Detail, Method};
@@ -102,6 +103,8 @@ pub struct IsodecalApp {
     last_bake_ms: f64,
     last_detail: Detail,
     show_heat: bool,
+    /// Tint where the selected decal's depth range and angle limit act, on the model.
+    show_limits: bool,
     texture_serial: u64,
     handle_drag: Option<FrameHandle>,
     /// The decal the properties, handles and parameter-space views are about.
@@ -183,6 +186,7 @@ impl IsodecalApp {
             last_bake_ms: 0.0,
             last_detail: Detail::Full,
             show_heat: false,
+            show_limits: true,
             texture_serial: 0,
             handle_drag: None,
             selected: 0,
@@ -550,6 +554,23 @@ impl IsodecalApp {
                 }
             }
         }
+        let limited = self
+            .project
+            .decals
+            .get(self.selected)
+            .is_some_and(|d| d.depth_range.is_some() || d.angle_limit.is_some());
+        if self.show_limits
+            && limited
+            && let Some(bake) = self.bake_index(export).and_then(|b| export.bakes.get(b))
+        {
+            for m in &bake.materials {
+                let base = &textures[m.material as usize];
+                let overlay = limits_overlay(m);
+                if (overlay.width, overlay.height) == (base.width, base.height) {
+                    textures[m.material as usize] = overlay_over(base, &overlay);
+                }
+            }
+        }
         textures.into_iter().map(Arc::new).collect()
     }
 
@@ -801,6 +822,9 @@ impl IsodecalApp {
                 let mut heat = self.show_heat;
                 ui.checkbox(&mut heat, "Error heat map");
                 self.set_heat_map(heat);
+                let mut limits = self.show_limits;
+                ui.checkbox(&mut limits, "Decal limits on the model");
+                self.set_limits_shown(limits);
                 ui.checkbox(&mut self.camera.orthographic, "Orthographic");
                 if ui.button("Look along V").clicked() {
                     self.look_along_v();
@@ -936,6 +960,18 @@ impl IsodecalApp {
         Some((r.network.clone(), text))
     }
 
+    /// Shows or hides the tint of the selected decal's limits on the model: red where they cut
+    /// it off, orange where the angle limit fades it.
+    pub fn set_limits_shown(&mut self, on: bool) {
+        if self.show_limits != on {
+            self.show_limits = on;
+            if let Some(export) = self.baked.clone() {
+                let ctx = self.ctx.clone();
+                self.show(&ctx, export);
+            }
+        }
+    }
+
     /// Shows or hides the isometry error heat map over parameter space and the model.
     pub fn set_heat_map(&mut self, on: bool) {
         if self.show_heat != on {
@@ -969,6 +1005,7 @@ impl IsodecalApp {
         ui.heading("Decal");
         let summary = self.network_summary();
         let mut heat = self.show_heat;
+        let mut limits = self.show_limits;
         let Some(d) = self.project.decals.get_mut(self.selected) else {
             ui.label("The project has no decal");
             return;
@@ -1065,8 +1102,15 @@ impl IsodecalApp {
                 optional_value(ui, &mut d.angle_limit, 70.0, 1.0..=90.0, "°")
                     .on_hover_text("Surfaces turned further from V than this take no decal; it fades over the 10° below");
                 ui.end_row();
+                if d.depth_range.is_some() || d.angle_limit.is_some() {
+                    ui.label("");
+                    ui.checkbox(&mut limits, "Show on the model")
+                        .on_hover_text("Red where the limits cut the decal off, orange where the angle limit fades it");
+                    ui.end_row();
+                }
             });
         self.set_heat_map(heat);
+        self.set_limits_shown(limits);
         self.layout_ui(ui);
         ui.separator();
         ui.label(

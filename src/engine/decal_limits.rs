@@ -6,9 +6,11 @@
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 
+use super::color::{decode_srgb16, encode_srgb16};
 use super::frame::Frame;
 use super::isometry::ErrorStats;
 use super::pipeline::{MaterialBake, PreparedScene};
+use super::scene::Texture;
 
 /// The fade runs over this many degrees below the angle limit.
 pub const ANGLE_FADE_DEG: f64 = 10.0;
@@ -89,6 +91,66 @@ pub fn apply(
     }
     bake.texels_covered = covered_count;
     bake.error = ErrorStats::of(distances);
+}
+
+/// Colour of texels the limits cut off (linear RGBA).
+pub const CUT_COLOUR: [f32; 4] = [0.85, 0.05, 0.05, 0.75];
+/// Colour of texels the angle limit fades (drawn at 1 − weight).
+pub const FADE_COLOUR: [f32; 4] = [1.0, 0.55, 0.0, 1.0];
+
+/// Where a decal's limits act, as an overlay for the 3D view: inside the frame, texels the limits
+/// cut off in red, texels the angle limit fades in orange (as strong as the fade), the rest
+/// transparent.
+pub fn limits_overlay(m: &MaterialBake) -> Texture {
+    let fp = &m.footprint;
+    let mut texels = vec![[0u16; 4]; fp.width as usize * fp.height as usize];
+    for (k, s) in fp.samples.iter().enumerate() {
+        let w = m.weights.get(k).copied().unwrap_or(1.0);
+        if !s.inside() || w >= 1.0 {
+            continue;
+        }
+        texels[s.texel as usize] = if w <= 0.0 {
+            encode_srgb16(CUT_COLOUR)
+        } else {
+            let mut c = FADE_COLOUR;
+            c[3] = 1.0 - w;
+            encode_srgb16(c)
+        };
+    }
+    Texture {
+        width: fp.width,
+        height: fp.height,
+        texels,
+        sixteen_bit: false,
+    }
+}
+
+/// `overlay` blended over `base` (same size) by its alpha, in linear light.
+pub fn overlay_over(base: &Texture, overlay: &Texture) -> Texture {
+    let texels = base
+        .texels
+        .iter()
+        .zip(&overlay.texels)
+        .map(|(b, o)| {
+            if o[3] == 0 {
+                return *b;
+            }
+            let (b, o) = (decode_srgb16(*b), decode_srgb16(*o));
+            let a = o[3];
+            encode_srgb16([
+                o[0] * a + b[0] * (1.0 - a),
+                o[1] * a + b[1] * (1.0 - a),
+                o[2] * a + b[2] * (1.0 - a),
+                b[3],
+            ])
+        })
+        .collect();
+    Texture {
+        width: base.width,
+        height: base.height,
+        texels,
+        sixteen_bit: false,
+    }
 }
 
 #[cfg(test)]
