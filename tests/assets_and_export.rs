@@ -121,6 +121,7 @@ fn the_teapot_project_exports_three_decals_into_one_material() {
         repo.join("projects/teapot.ron").to_str().expect("path"),
         "--out",
         out.path().to_str().expect("path"),
+        "--glb",
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let report: serde_json::Value =
@@ -140,6 +141,39 @@ fn the_teapot_project_exports_three_decals_into_one_material() {
         assert!(out.path().join(map).exists(), "{map}");
     }
     assert!(out.path().join("porcelain.png").exists());
+    // model.glb: the teapot with the composited texture embedded, the emblem where its frame is.
+    let glb = out.path().join("model.glb");
+    let (doc, _, images) = gltf::import(&glb).expect("gltf re-import");
+    let source = gltf::Gltf::open(repo.join("assets/teapot.glb")).expect("source");
+    assert_eq!(doc.meshes().count(), source.meshes().count());
+    assert_eq!(doc.nodes().count(), source.nodes().count());
+    let scene = isodecal::engine::gltf_import::scene(&glb).expect("reads back");
+    let png = image::open(out.path().join("porcelain.png"))
+        .expect("png")
+        .to_rgba8();
+    let embedded = scene.materials[0].texture.as_ref().expect("texture");
+    assert_eq!((embedded.width, embedded.height), png.dimensions());
+    assert!(
+        embedded
+            .texels
+            .iter()
+            .zip(png.pixels())
+            .all(|(t, p)| (0..4).all(|c| t[c] == u16::from(p[c]) * 257)),
+        "the embedded texture is the exported one"
+    );
+    assert!(!images.is_empty());
+    let project = isodecal::project::load(&repo.join("projects/teapot.ron")).expect("project");
+    let emblem = &project.decals[0];
+    let frame = common::frame(emblem.center, emblem.view, emblem.up, emblem.size);
+    let decal = image::open(repo.join("assets/decal-grid.png"))
+        .expect("decal")
+        .to_rgba8();
+    let p = common::placement(&scene, &frame, &decal, 70.0);
+    println!(
+        "teapot model.glb: emblem {} cell centres, {} wrong",
+        p.checked, p.wrong
+    );
+    assert!(p.checked >= 24 && p.wrong == 0, "worst {:.3}", p.worst);
 }
 
 #[test]
