@@ -1139,21 +1139,37 @@ impl IsodecalApp {
         }
         ui.separator();
         ui.heading("Texture space");
-        for name in needing {
+        if !needing.is_empty() {
+            let names: Vec<String> = needing.iter().map(|n| format!("'{n}'")).collect();
             ui.colored_label(
                 egui::Color32::from_rgb(230, 160, 40),
                 format!(
-                    "Material '{name}' reuses the texels under a decal (mirrored or tiled UVs): the decal would show elsewhere too."
+                    "{} reuse{} the texels under the decals (mirrored, tiled or collapsed UVs): the decals would show elsewhere too.",
+                    names.join(", "),
+                    if needing.len() == 1 { "s" } else { "" }
                 ),
             );
-            if ui
-                .button(format!("Give '{name}' a unique layout"))
-                .on_hover_text("Unwraps the material anew, re-bakes its texture into the new layout; the export's model.glb carries it")
-                .clicked()
-            {
-                self.project.unique_layout.push(name);
-            }
         }
+        let hint = "Unwraps the material anew and re-bakes its texture into the new layout; the export's model.glb carries it";
+        if needing.len() > 1
+            && ui
+                .button(format!("Give all {} a unique layout", needing.len()))
+                .on_hover_text(hint)
+                .clicked()
+        {
+            self.project.unique_layout.extend(needing.iter().cloned());
+        }
+        ui.horizontal_wrapped(|ui| {
+            for name in &needing {
+                if ui
+                    .button(format!("Give '{name}' a unique layout"))
+                    .on_hover_text(hint)
+                    .clicked()
+                {
+                    self.project.unique_layout.push(name.clone());
+                }
+            }
+        });
         for name in laid {
             ui.horizontal(|ui| {
                 let charts = export
