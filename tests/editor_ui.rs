@@ -122,7 +122,7 @@ fn edit_undo_save_reopen_export() {
     );
 
     let out = dir.path().join("editor-export");
-    h.state_mut().export_to(&out, false).expect("export");
+    h.state_mut().export_to(&out, true).expect("export");
     let cli = dir.path().join("cli-export");
     let run = Command::new(env!("CARGO_BIN_EXE_isodecal"))
         .args([
@@ -130,6 +130,7 @@ fn edit_undo_save_reopen_export() {
             &saved.to_string_lossy(),
             "--out",
             &cli.to_string_lossy(),
+            "--glb",
         ])
         .output()
         .expect("cli");
@@ -138,7 +139,7 @@ fn edit_undo_save_reopen_export() {
         "{}",
         String::from_utf8_lossy(&run.stderr)
     );
-    for f in ["glass.png", "glass.map.exr"] {
+    for f in ["glass.png", "glass.map.exr", "model.glb"] {
         let (x, y) = (
             std::fs::read(out.join(f)).expect("editor file"),
             std::fs::read(cli.join(f)).expect("cli file"),
