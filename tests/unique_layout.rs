@@ -279,3 +279,107 @@ fn duck_with_a_unique_layout_shows_the_decal_once_and_without_seams() {
     assert!(p.checked >= 30);
     assert_eq!(p.wrong, 0, "worst {:.3}", p.worst);
 }
+
+/// A half cylinder as a GLB with positions and triangles only: no texture coordinates at all.
+fn uvless_glb(path: &std::path::Path) {
+    use isodecal::export::glb_binary::{BinBuilder, container, floats};
+    let (nu, nv) = (48, 24);
+    let mut positions = Vec::new();
+    for j in 0..=nv {
+        for i in 0..=nu {
+            let a = std::f32::consts::PI * i as f32 / nu as f32;
+            positions.push([-a.cos(), 2.0 * j as f32 / nv as f32 - 1.0, a.sin()]);
+        }
+    }
+    let row = nu + 1;
+    let mut indices: Vec<u32> = Vec::new();
+    for j in 0..nv {
+        for i in 0..nu {
+            let a = j * row + i;
+            indices.extend([a, a + 1, a + row, a + 1, a + row + 1, a + row]);
+        }
+    }
+    let mut bin = BinBuilder::default();
+    let pv = bin.push(&floats(&positions), Some(34962));
+    let idx: Vec<u8> = indices.iter().flat_map(|i| i.to_le_bytes()).collect();
+    let iv = bin.push(&idx, Some(34963));
+    let doc = serde_json::json!({
+        "asset": { "version": "2.0" },
+        "scene": 0,
+        "scenes": [{ "nodes": [0] }],
+        "nodes": [{ "mesh": 0 }],
+        "meshes": [{ "primitives": [{ "attributes": { "POSITION": 0 }, "indices": 1, "material": 0 }] }],
+        "materials": [{ "name": "plaster", "pbrMetallicRoughness": { "baseColorFactor": [0.8, 0.8, 0.8, 1.0] } }],
+        "accessors": [
+            { "bufferView": pv, "componentType": 5126, "count": positions.len(), "type": "VEC3",
+              "min": [-1.0, -1.0, 0.0], "max": [1.0, 1.0, 1.0] },
+            { "bufferView": iv, "componentType": 5125, "count": indices.len(), "type": "SCALAR" }
+        ],
+        "bufferViews": bin.views,
+        "buffers": [{ "byteLength": bin.bytes.len() }]
+    });
+    std::fs::write(path, container(&doc, &bin.bytes)).expect("write");
+}
+
+#[test]
+fn a_model_without_texture_coordinates_takes_a_decal_through_a_unique_layout() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let model = dir.path().join("uvless.glb");
+    uvless_glb(&model);
+    let image_path = common::repo().join("assets/decal-grid.png");
+    let run = |extra: &[&str]| {
+        let out = dir.path().join(format!("out{}", extra.len()));
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_isodecal"))
+            .args(["export", "--model", &model.to_string_lossy(), "--decal"])
+            .arg(&image_path)
+            .args(["--center", "0,0,3", "--view", "0,0,-1", "--up", "0,1,0"])
+            .args([
+                "--size",
+                "1.2,1.2",
+                "--resolution",
+                "512",
+                "--network",
+                "16x16",
+            ])
+            .arg("--out")
+            .arg(&out)
+            .args(extra)
+            .output()
+            .expect("runs");
+        (o, out)
+    };
+    // On its own layout (none) the decal has nowhere to go: a clear message naming the fix.
+    let (o, _) = run(&[]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("texture coordinates") && stderr.contains("--unique-layout"),
+        "{stderr}"
+    );
+    // With a unique layout it lands, and model.glb carries the new coordinates.
+    let (o, out) = run(&["--unique-layout", "auto", "--glb"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let glb = out.join("model.glb");
+    let (doc, _, _) = gltf::import(&glb).expect("gltf re-import");
+    let prim = doc
+        .meshes()
+        .next()
+        .and_then(|m| m.primitives().next())
+        .expect("primitive");
+    assert!(prim.get(&gltf::Semantic::TexCoords(0)).is_some());
+    let scene = gltf_import::scene(&glb).expect("reads back");
+    let frame = common::frame(
+        [0.0, 0.0, 3.0],
+        [0.0, 0.0, -1.0],
+        [0.0, 1.0, 0.0],
+        [1.2, 1.2],
+    );
+    let decal = image::open(&image_path).expect("decal").to_rgba8();
+    let p = common::placement(&scene, &frame, &decal, 60.0);
+    println!(
+        "uv-less half cylinder: {} cell centres, {} wrong",
+        p.checked, p.wrong
+    );
+    assert!(p.checked >= 40);
+    assert_eq!(p.wrong, 0, "worst {:.3}", p.worst);
+}

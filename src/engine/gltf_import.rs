@@ -14,8 +14,9 @@ use super::scene::{Material, PrimitiveSource, Scene, Texture};
 ///
 /// # Errors
 /// [`Error::Read`] when the file cannot be read, [`Error::Model`] when it is malformed, uses a
-/// required extension the loader lacks (Draco, meshopt ...), has no triangles, or a primitive has
-/// no texture coordinates.
+/// required extension the loader lacks (Draco, meshopt ...) or has no triangles. A primitive
+/// without texture coordinates loads with all of them at (0, 0) and a warning: only a unique
+/// layout lets a decal onto it.
 pub fn scene(path: &Path) -> Result<Scene> {
     let bytes = std::fs::read(path).map_err(|source| Error::Read {
         path: path.to_owned(),
@@ -82,14 +83,20 @@ pub fn scene(path: &Path) -> Result<Scene> {
                 .ok_or_else(|| model_err(format!("{name} has no POSITION attribute")))?
                 .map(|p| world.transform_point3(DVec3::from_array(p.map(f64::from))))
                 .collect();
-            let uvs: Vec<DVec2> = reader
-                .read_tex_coords(set)
-                .ok_or_else(|| {
-                    model_err(format!("{name} has no texture coordinates (TEXCOORD_{set}); a decal needs a UV layout"))
-                })?
-                .into_f32()
-                .map(|t| DVec2::new(f64::from(t[0]), f64::from(t[1])))
-                .collect();
+            // Without texture coordinates every vertex sits at UV (0, 0): nothing can carry a
+            // decal there until the material gets a unique layout.
+            let uvs: Vec<DVec2> = match reader.read_tex_coords(set) {
+                Some(t) => t
+                    .into_f32()
+                    .map(|t| DVec2::new(f64::from(t[0]), f64::from(t[1])))
+                    .collect(),
+                None => {
+                    out.warnings.push(format!(
+                        "{name} has no texture coordinates (TEXCOORD_{set}): decals on it need a unique layout (--unique-layout)"
+                    ));
+                    vec![DVec2::ZERO; positions.len()]
+                }
+            };
             if uvs.len() != positions.len() {
                 return Err(model_err(format!(
                     "{name}: TEXCOORD_{set} and POSITION differ in length"

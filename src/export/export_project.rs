@@ -422,6 +422,20 @@ pub fn export_project_on(
             );
         }
         resample_ms.push(ms(t));
+        if bake.materials.is_empty() && !options.bake_only {
+            let names: Vec<String> = bake
+                .unmapped
+                .iter()
+                .map(|&m| format!("'{}'", prepared.scene.materials[m as usize].name))
+                .collect();
+            return Err(Error::InvalidParameter {
+                field: format!("decals[{i}] ('{}')", d.name),
+                reason: format!(
+                    "the frame sees only material {} whose texture coordinates cannot carry a decal (missing, collapsed or tiled too many times); give it a unique layout (--unique-layout auto)",
+                    names.join(", ")
+                ),
+            });
+        }
         bakes.push(bake);
         networks.push((used, auto));
     }
