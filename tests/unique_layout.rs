@@ -3,7 +3,7 @@
 //! seam between the halves, renders along V as the decal image with no gap or doubled strip,
 //! (b) a decal on one side leaves the other side undecorated, where the shared layout mirrors it
 //! there, and (c) the exported `model.glb` carries the new layout and shows the decal where its
-//! frame is.
+//! frame is; models without texture coordinates and meshes drawn by several nodes get layouts too.
 #![cfg(feature = "gui")]
 
 mod common;
@@ -36,7 +36,7 @@ fn decal(name: &str, center: [f64; 3], view: [f64; 3], side: f64, image: &str) -
     }
 }
 
-fn duck_project(duck: &std::path::Path, decals: Vec<DecalSpec>) -> Project {
+fn project_on(duck: &std::path::Path, decals: Vec<DecalSpec>) -> Project {
     Project {
         version: PROJECT_VERSION,
         model: duck.display().to_string(),
@@ -172,7 +172,7 @@ fn duck_with_a_unique_layout_shows_the_decal_once_and_without_seams() {
     // The exact projection: what remains of the difference is the seams' and the texture's.
     let mut front = decal("front", [2.0, 0.55, 0.0], [-1.0, 0.0, 0.0], 0.5, &image);
     front.method = isodecal::engine::pipeline::Method::Exact;
-    let mut project = duck_project(&duck, vec![front.clone()]);
+    let mut project = project_on(&duck, vec![front.clone()]);
     let path = dir.path().join("front.ron");
     let names = shared_materials(&project, &path, None).expect("detection");
     assert_eq!(names, vec!["blinn3-fx".to_string()]);
@@ -228,7 +228,7 @@ fn duck_with_a_unique_layout_shows_the_decal_once_and_without_seams() {
     let changed = |unique: bool, opacity: f32| {
         let mut l = left.clone();
         l.opacity = opacity;
-        let mut p = duck_project(&duck, vec![l, right.clone()]);
+        let mut p = project_on(&duck, vec![l, right.clone()]);
         if unique {
             p.unique_layout = vec!["blinn3-fx".into()];
         }
@@ -382,4 +382,126 @@ fn a_model_without_texture_coordinates_takes_a_decal_through_a_unique_layout() {
     );
     assert!(p.checked >= 40);
     assert_eq!(p.wrong, 0, "worst {:.3}", p.worst);
+}
+
+/// One textured square mesh drawn by two nodes side by side: both instances share its texels.
+fn instanced_glb(path: &std::path::Path) {
+    use isodecal::export::glb_binary::{BinBuilder, container, floats};
+    let n = 16;
+    let (mut positions, mut uvs) = (Vec::new(), Vec::new());
+    for j in 0..=n {
+        for i in 0..=n {
+            let (u, v) = (i as f32 / n as f32, j as f32 / n as f32);
+            positions.push([u - 0.5, 0.5 - v, 0.0]);
+            uvs.push([u, v]);
+        }
+    }
+    let row = n + 1;
+    let mut indices: Vec<u32> = Vec::new();
+    for j in 0..n {
+        for i in 0..n {
+            let a = j * row + i;
+            indices.extend([a, a + row, a + 1, a + 1, a + row, a + row + 1]);
+        }
+    }
+    let grey = image::RgbaImage::from_pixel(64, 64, image::Rgba([200, 200, 200, 255]));
+    let mut png = std::io::Cursor::new(Vec::new());
+    grey.write_to(&mut png, image::ImageFormat::Png)
+        .expect("png");
+    let mut bin = BinBuilder::default();
+    let pv = bin.push(&floats(&positions), Some(34962));
+    let tv = bin.push(&floats(&uvs), Some(34962));
+    let idx: Vec<u8> = indices.iter().flat_map(|i| i.to_le_bytes()).collect();
+    let iv = bin.push(&idx, Some(34963));
+    let img = bin.push(png.get_ref(), None);
+    let doc = serde_json::json!({
+        "asset": { "version": "2.0" },
+        "scene": 0,
+        "scenes": [{ "nodes": [0, 1] }],
+        "nodes": [
+            { "name": "left", "mesh": 0, "translation": [-0.75, 0.0, 0.0] },
+            { "name": "right", "mesh": 0, "translation": [0.75, 0.0, 0.0] }
+        ],
+        "meshes": [{ "name": "tile", "primitives": [{ "attributes": { "POSITION": 0, "TEXCOORD_0": 1 }, "indices": 2, "material": 0 }] }],
+        "materials": [{ "name": "tile", "pbrMetallicRoughness": { "baseColorTexture": { "index": 0 } } }],
+        "textures": [{ "source": 0 }],
+        "images": [{ "bufferView": img, "mimeType": "image/png" }],
+        "accessors": [
+            { "bufferView": pv, "componentType": 5126, "count": positions.len(), "type": "VEC3",
+              "min": [-0.5, -0.5, 0.0], "max": [0.5, 0.5, 0.0] },
+            { "bufferView": tv, "componentType": 5126, "count": uvs.len(), "type": "VEC2" },
+            { "bufferView": iv, "componentType": 5125, "count": indices.len(), "type": "SCALAR" }
+        ],
+        "bufferViews": bin.views,
+        "buffers": [{ "byteLength": bin.bytes.len() }]
+    });
+    std::fs::write(path, container(&doc, &bin.bytes)).expect("write");
+}
+
+#[test]
+fn instances_of_one_mesh_get_layouts_of_their_own_in_model_glb() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let model = dir.path().join("tiles.glb");
+    instanced_glb(&model);
+    let image_path = common::repo().join("assets/decal-grid.png");
+    let mut left = decal(
+        "left",
+        [-0.75, 0.0, 1.0],
+        [0.0, 0.0, -1.0],
+        0.8,
+        &image_path.display().to_string(),
+    );
+    left.network = "4x4".into();
+    let mut project = project_on(&model, vec![left.clone()]);
+    project.resolution = 512;
+    let path = dir.path().join("tiles.ron");
+    let names = shared_materials(&project, &path, None).expect("detection");
+    assert_eq!(
+        names,
+        vec!["tile".to_string()],
+        "the instances share the texels"
+    );
+    project.unique_layout = names;
+    let options = ExportOptions {
+        glb: true,
+        ..Default::default()
+    };
+    let export = export_project(&project, &path, &options).expect("export");
+    assert!(export.report.decals[0].materials[0].shared_texels_fraction <= 0.01);
+    let glb = &export
+        .files
+        .iter()
+        .find(|(n, _)| n == "model.glb")
+        .expect("glb")
+        .1;
+    let glb_path = dir.path().join("tiles-decal.glb");
+    std::fs::write(&glb_path, glb).expect("write");
+    let (doc, _, _) = gltf::import(&glb_path).expect("gltf re-import");
+    let meshes: Vec<usize> = doc
+        .nodes()
+        .filter_map(|n| n.mesh().map(|m| m.index()))
+        .collect();
+    assert_eq!(meshes.len(), 2);
+    assert_ne!(
+        meshes[0], meshes[1],
+        "the second node draws a copy of the mesh"
+    );
+    let scene = gltf_import::scene(&glb_path).expect("reads back");
+    let decal_image = image::open(&image_path).expect("decal").to_rgba8();
+    let frame = common::frame(left.center, left.view, left.up, left.size);
+    let on = common::placement(&scene, &frame, &decal_image, 60.0);
+    let other = common::frame([0.75, 0.0, 1.0], left.view, left.up, left.size);
+    let off = common::placement(&scene, &other, &decal_image, 60.0);
+    println!(
+        "instances: left {} of {} cell centres right, right instance {} of {} plain",
+        on.checked - on.wrong,
+        on.checked,
+        off.wrong,
+        off.checked
+    );
+    assert!(on.checked == 64 && on.wrong == 0, "worst {:.3}", on.worst);
+    assert!(
+        off.checked == 64 && off.wrong == 64,
+        "the right instance stays undecorated"
+    );
 }
