@@ -536,3 +536,37 @@ fn angle_limit_and_depth_range_are_shown_on_the_model() {
         .expect("on the GPU");
     assert_eq!(plain.texels, baked.texels);
 }
+
+#[test]
+fn a_decal_whose_image_went_missing_is_left_out_and_the_others_stay() {
+    let repo = common::repo();
+    let dir = tempfile::tempdir().expect("temp dir");
+    let text = std::fs::read_to_string(repo.join("projects/teapot.ron")).expect("project");
+    let text = text.replace("../assets/", &format!("{}/assets/", repo.display()));
+    // The second decal's (the lid's) image names a file that does not exist; the first and
+    // third keep theirs.
+    let text = text.replacen(
+        &format!("{}/assets/decal-grid.png", repo.display()),
+        "KEEP",
+        1,
+    );
+    let text = text.replacen(
+        &format!("{}/assets/decal-grid.png", repo.display()),
+        &dir.path().join("gone.png").display().to_string(),
+        1,
+    );
+    let text = text.replace("KEEP", &format!("{}/assets/decal-grid.png", repo.display()));
+    let project = dir.path().join("teapot.ron");
+    std::fs::write(&project, text).expect("write");
+    let mut h = editor(&project);
+    settle(&mut h);
+    let baked = h.state().baked.clone().expect("the other decals are baked");
+    assert_eq!(baked.decal_of_bake, vec![0, 2]);
+    let e = h.state().error.clone().expect("the missing image is named");
+    assert!(e.contains("gone.png") && e.contains("'lid'"), "{e}");
+    assert_eq!(
+        h.state().project.decals.len(),
+        3,
+        "the project keeps the decal"
+    );
+}

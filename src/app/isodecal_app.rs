@@ -518,6 +518,11 @@ impl IsodecalApp {
                 if result.generation == self.generation && self.error_from_bake {
                     self.error = None;
                 }
+                if !export.left_out.is_empty() {
+                    // The other decals are shown; the ones left out say why.
+                    self.error = Some(export.left_out.join("\n"));
+                    self.error_from_bake = true;
+                }
                 self.show(ctx, export);
             }
             Err(e) => {
@@ -1112,6 +1117,7 @@ impl IsodecalApp {
         self.set_heat_map(heat);
         self.set_limits_shown(limits);
         self.layout_ui(ui);
+        self.warnings_ui(ui);
         ui.separator();
         ui.label(
             "Click the model to place the frame there; Shift-drag moves it, arrow keys nudge it. Drag a square corner handle to resize it, the round knob to turn it about V.",
@@ -1124,6 +1130,39 @@ impl IsodecalApp {
         if ui.button("Look along V").clicked() {
             self.look_along_v();
         }
+    }
+
+    /// What the last bake warned about: the model's import, decals left out, and the selected
+    /// decal on each material it reaches.
+    fn warnings_ui(&self, ui: &mut egui::Ui) {
+        let Some(export) = &self.baked else {
+            return;
+        };
+        let decal = self
+            .bake_index(export)
+            .and_then(|b| export.report.decals.get(b));
+        let mut lines: Vec<String> = export.report.warnings.clone();
+        if let Some(d) = decal {
+            lines.extend(d.warnings.iter().cloned());
+            for m in &d.materials {
+                lines.extend(
+                    m.warnings
+                        .iter()
+                        .map(|w| format!("on '{}': {w}", m.material)),
+                );
+            }
+        }
+        if lines.is_empty() {
+            return;
+        }
+        ui.separator();
+        egui::CollapsingHeader::new(format!("Warnings ({})", lines.len()))
+            .default_open(false)
+            .show(ui, |ui| {
+                for l in lines {
+                    ui.label(l);
+                }
+            });
     }
 
     /// Texture space: materials whose texels under a decal other surface uses too, with the

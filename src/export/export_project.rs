@@ -65,6 +65,8 @@ pub struct Export {
     pub decal_widths: Vec<u32>,
     /// The project's index of the decal of each bake (hidden decals are not baked).
     pub decal_of_bake: Vec<usize>,
+    /// Decals a bake for the editor left out, and why (an image that cannot be read).
+    pub left_out: Vec<String>,
 }
 
 fn ms(t: Instant) -> f64 {
@@ -264,22 +266,24 @@ impl SceneCache {
         self.bakes = kept;
     }
 
-    /// The decal images of `paths`, decoded where the cache does not hold them; images no
-    /// longer used are dropped.
-    fn images(&mut self, paths: &[PathBuf]) -> Result<Vec<Arc<DecalImage>>> {
+    /// The decal images of `paths`, decoded where the cache does not hold them (each with its
+    /// own error); images no longer used are dropped.
+    fn images(&mut self, paths: &[PathBuf]) -> Vec<Result<Arc<DecalImage>>> {
         let keys: Vec<FileKey> = paths.iter().map(|p| file_key(p)).collect();
         let mut kept = BTreeMap::new();
         let mut out = Vec::new();
         for key in keys {
             let image = match self.images.get(&key).or_else(|| kept.get(&key)) {
-                Some(i) => Arc::clone(i),
-                None => Arc::new(DecalImage::load(&key.0)?),
+                Some(i) => Ok(Arc::clone(i)),
+                None => DecalImage::load(&key.0).map(Arc::new),
             };
-            kept.insert(key, Arc::clone(&image));
+            if let Ok(i) = &image {
+                kept.insert(key, Arc::clone(i));
+            }
             out.push(image);
         }
         self.images = kept;
-        Ok(out)
+        out
     }
 
     /// The model, loaded again only when its file changed, laid out again only when the
@@ -375,19 +379,47 @@ pub fn export_project_on(
         .iter()
         .map(|(_, d)| Project::resolve(project_path, &d.image))
         .collect();
-    let (model, images) = match cache.as_deref_mut() {
+    let (model, loaded) = match cache.as_deref_mut() {
         Some(c) => (
             c.get(&model_path, &project.unique_layout, resolution)?,
-            c.images(&image_paths)?,
+            c.images(&image_paths),
         ),
         None => (
             LoadedModel::load(&model_path, &project.unique_layout, resolution)?,
             image_paths
                 .iter()
                 .map(|p| DecalImage::load(p).map(Arc::new))
-                .collect::<Result<_>>()?,
+                .collect(),
         ),
     };
+    // An export needs every image; a bake for the editor leaves out the decals whose image is
+    // unreadable (saying which) and shows the others.
+    let mut left_out = Vec::new();
+    let mut first_error = None;
+    let mut images = Vec::new();
+    let mut kept_decals = Vec::new();
+    let mut kept_setups = Vec::new();
+    for ((decal, setup), image) in shown.into_iter().zip(setups).zip(loaded) {
+        match image {
+            Ok(image) => {
+                images.push(image);
+                kept_decals.push(decal);
+                kept_setups.push(setup);
+            }
+            Err(e) if options.bake_only => {
+                left_out.push(format!(
+                    "decals[{}] ('{}') left out: {e}",
+                    decal.0, decal.1.name
+                ));
+                first_error.get_or_insert(e);
+            }
+            Err(e) => return Err(e),
+        }
+    }
+    if let (true, Some(e)) = (images.is_empty(), first_error) {
+        return Err(e);
+    }
+    let (shown, setups) = (kept_decals, kept_setups);
     timings.load = ms(t);
     timings.layout = model.layout_ms;
     let prepared = model.prepared.clone();
@@ -560,7 +592,13 @@ pub fn export_project_on(
         isodecal: env!("CARGO_PKG_VERSION").into(),
         model: project.model.clone(),
         decals: decal_reports,
-        warnings: prepared.scene.warnings.clone(),
+        warnings: prepared
+            .scene
+            .warnings
+            .iter()
+            .chain(&left_out)
+            .cloned()
+            .collect(),
         unique_layout: model
             .layouts
             .iter()
@@ -581,6 +619,7 @@ pub fn export_project_on(
     Ok(Export {
         decal_widths: images.iter().map(|i| i.width()).collect(),
         decal_of_bake: shown.iter().map(|(i, _)| *i).collect(),
+        left_out,
         prepared,
         model,
         textures,
