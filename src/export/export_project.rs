@@ -5,6 +5,8 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Instant;
 
+use rayon::prelude::*;
+
 use crate::engine::adaptive_network::{
     AutoOutcome, AutoSettings, DEFAULT_TOLERANCE, bake_decal_auto,
 };
@@ -500,33 +502,27 @@ pub fn export_project_on(
         }
     }
     let t = Instant::now();
-    let mut files = Vec::new();
+    // Files are encoded in parallel once everything is known; jobs keep the files' order.
+    let mut jobs: Vec<(String, Option<usize>, EncodeJob<'_>)> = Vec::new();
     for (&m, texture) in textures.iter().filter(|_| !options.bake_only) {
-        files.push((
+        jobs.push((
             format!("{}.png", names[m as usize]),
-            encode::png(texture, &names[m as usize])?,
+            None,
+            EncodeJob::Texture(texture),
         ));
-    }
-    if options.glb && !options.bake_only {
-        let t = Instant::now();
-        files.push((
-            "model.glb".into(),
-            super::model_glb::model_glb(&model_path, &model, &textures)?,
-        ));
-        timings.glb = ms(t);
     }
     if let Some(c) = cache {
         c.keep_bakes(kept);
     }
-    for (((((_, d), bake), image), (used, auto)), resample) in shown
+    for (k, (((((_, d), bake), image), (used, auto)), resample)) in shown
         .iter()
         .zip(&bakes)
         .zip(&images)
         .zip(networks)
         .zip(resample_ms)
+        .enumerate()
     {
         let mut materials = Vec::new();
-        let te = Instant::now();
         for m in &bake.materials {
             let mat = &names[m.material as usize];
             let map_name = if decals_on[&m.material] > 1 {
@@ -536,12 +532,11 @@ pub fn export_project_on(
             };
             let (w, h) = (m.footprint.width, m.footprint.height);
             if !options.bake_only {
-                files.push((map_name.clone(), encode::exr(w, h, map_rgba(m), &map_name)?));
+                jobs.push((map_name.clone(), Some(k), EncodeJob::Map(m)));
             }
             if options.error_maps && !options.bake_only {
                 let name = format!("{}.error.png", map_name.trim_end_matches(".map.exr"));
-                let heat = heat_texture(m, f64::from(image.width()), ERROR_MAP_TOP_PX);
-                files.push((name.clone(), encode::png(&heat, &name)?));
+                jobs.push((name, Some(k), EncodeJob::ErrorMap(m, image.width())));
             }
             let decal_px = f64::from(image.width());
             materials.push(MaterialReport {
@@ -561,7 +556,6 @@ pub fn export_project_on(
         }
         let mut timings_ms = bake.timings;
         timings_ms.resample = resample;
-        timings_ms.encode = ms(te);
         let warnings = bake
             .unmapped
             .iter()
@@ -586,7 +580,30 @@ pub fn export_project_on(
             timings_ms,
         });
     }
+    let encoded: Vec<Encoded> = jobs
+        .into_par_iter()
+        .map(|(name, decal, job)| {
+            let t = Instant::now();
+            let bytes = job.encode(&name);
+            (name, decal, bytes, ms(t))
+        })
+        .collect();
+    let mut files = Vec::with_capacity(encoded.len() + 2);
+    for (name, decal, bytes, took) in encoded {
+        if let Some(report) = decal.and_then(|k| decal_reports.get_mut(k)) {
+            report.timings_ms.encode += took;
+        }
+        files.push((name, bytes?));
+    }
     timings.encode = ms(t);
+    if options.glb && !options.bake_only {
+        let t = Instant::now();
+        files.push((
+            "model.glb".into(),
+            super::model_glb::model_glb(&model_path, &model, &textures)?,
+        ));
+        timings.glb = ms(t);
+    }
     timings.total = ms(start);
     let report = Report {
         isodecal: env!("CARGO_PKG_VERSION").into(),
@@ -627,6 +644,33 @@ pub fn export_project_on(
         report,
         bakes,
     })
+}
+
+/// A file encoded: its name, the decal it belongs to, its bytes and the time it took (ms).
+type Encoded = (String, Option<usize>, Result<Vec<u8>>, f64);
+
+/// A file of the export to encode.
+enum EncodeJob<'a> {
+    /// A composited texture, as PNG.
+    Texture(&'a Texture),
+    /// A decal's warp map on a material, as EXR.
+    Map(&'a crate::engine::pipeline::MaterialBake),
+    /// A decal's isometry error on a material, as a PNG heat map (decal width in pixels).
+    ErrorMap(&'a crate::engine::pipeline::MaterialBake, u32),
+}
+
+impl EncodeJob<'_> {
+    fn encode(&self, name: &str) -> Result<Vec<u8>> {
+        match self {
+            EncodeJob::Texture(t) => encode::png(t, name),
+            EncodeJob::Map(m) => {
+                encode::exr(m.footprint.width, m.footprint.height, map_rgba(m), name)
+            }
+            EncodeJob::ErrorMap(m, width) => {
+                encode::png(&heat_texture(m, f64::from(*width), ERROR_MAP_TOP_PX), name)
+            }
+        }
+    }
 }
 
 /// Bakes decal `i` of the project (its network fixed or chosen by `auto`) and applies its limits.
