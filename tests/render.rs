@@ -6,7 +6,6 @@
 mod common;
 
 use std::path::Path;
-use std::process::Command;
 
 use image::RgbaImage;
 
@@ -21,31 +20,7 @@ fn render(method: &str, dir: &Path) -> Option<RgbaImage> {
     let text = text.replace("../assets/", &format!("{}/assets/", repo.display()));
     let project = dir.join(format!("{method}.ron"));
     std::fs::write(&project, text).expect("write project");
-    let out = dir.join(format!("{method}.png"));
-    let run = Command::new(env!("CARGO_BIN_EXE_isodecal"))
-        .args([
-            "render",
-            &project.to_string_lossy(),
-            "--out",
-            &out.to_string_lossy(),
-            "--size",
-            "1024x1024",
-            "--along-decal",
-            "label",
-            "--unlit",
-        ])
-        .output()
-        .expect("runs");
-    let stderr = String::from_utf8_lossy(&run.stderr);
-    if !run.status.success() {
-        assert!(
-            stderr.contains("no graphics adapter"),
-            "render failed: {stderr}"
-        );
-        eprintln!("skipped: {stderr}");
-        return None;
-    }
-    Some(image::open(&out).expect("png").to_rgba8())
+    common::render_along(&project, "label", SIZE)
 }
 
 /// Where the decal's interior grid lines are in the render, against where the decal image has

@@ -280,25 +280,36 @@ fn duck_with_a_unique_layout_shows_the_decal_once_and_without_seams() {
     assert_eq!(p.wrong, 0, "worst {:.3}", p.worst);
 }
 
-/// A half cylinder as a GLB with positions and triangles only: no texture coordinates at all.
-fn uvless_glb(path: &std::path::Path) {
-    use isodecal::export::glb_binary::{BinBuilder, container, floats};
-    let (nu, nv) = (48, 24);
-    let mut positions = Vec::new();
+/// A `nu × nv` grid of quads over `point(u, v)`, (u, v) ∈ [0,1]²: positions, UVs, triangles.
+type Grid = (Vec<[f32; 3]>, Vec<[f32; 2]>, Vec<u32>);
+
+fn grid(nu: u32, nv: u32, point: impl Fn(f32, f32) -> [f32; 3]) -> Grid {
+    let (mut positions, mut uvs) = (Vec::new(), Vec::new());
     for j in 0..=nv {
         for i in 0..=nu {
-            let a = std::f32::consts::PI * i as f32 / nu as f32;
-            positions.push([-a.cos(), 2.0 * j as f32 / nv as f32 - 1.0, a.sin()]);
+            let (u, v) = (i as f32 / nu as f32, j as f32 / nv as f32);
+            positions.push(point(u, v));
+            uvs.push([u, v]);
         }
     }
     let row = nu + 1;
-    let mut indices: Vec<u32> = Vec::new();
+    let mut indices = Vec::new();
     for j in 0..nv {
         for i in 0..nu {
             let a = j * row + i;
-            indices.extend([a, a + 1, a + row, a + 1, a + row + 1, a + row]);
+            indices.extend([a, a + row, a + 1, a + 1, a + row, a + row + 1]);
         }
     }
+    (positions, uvs, indices)
+}
+
+/// A half cylinder as a GLB with positions and triangles only: no texture coordinates at all.
+fn uvless_glb(path: &std::path::Path) {
+    use isodecal::export::glb_binary::{BinBuilder, container, floats};
+    let (positions, _, indices) = grid(48, 24, |u, v| {
+        let a = std::f32::consts::PI * u;
+        [-a.cos(), 2.0 * v - 1.0, a.sin()]
+    });
     let mut bin = BinBuilder::default();
     let pv = bin.push(&floats(&positions), Some(34962));
     let idx: Vec<u8> = indices.iter().flat_map(|i| i.to_le_bytes()).collect();
@@ -387,23 +398,7 @@ fn a_model_without_texture_coordinates_takes_a_decal_through_a_unique_layout() {
 /// One textured square mesh drawn by two nodes side by side: both instances share its texels.
 fn instanced_glb(path: &std::path::Path) {
     use isodecal::export::glb_binary::{BinBuilder, container, floats};
-    let n = 16;
-    let (mut positions, mut uvs) = (Vec::new(), Vec::new());
-    for j in 0..=n {
-        for i in 0..=n {
-            let (u, v) = (i as f32 / n as f32, j as f32 / n as f32);
-            positions.push([u - 0.5, 0.5 - v, 0.0]);
-            uvs.push([u, v]);
-        }
-    }
-    let row = n + 1;
-    let mut indices: Vec<u32> = Vec::new();
-    for j in 0..n {
-        for i in 0..n {
-            let a = j * row + i;
-            indices.extend([a, a + row, a + 1, a + 1, a + row, a + row + 1]);
-        }
-    }
+    let (positions, uvs, indices) = grid(16, 16, |u, v| [u - 0.5, 0.5 - v, 0.0]);
     let grey = image::RgbaImage::from_pixel(64, 64, image::Rgba([200, 200, 200, 255]));
     let mut png = std::io::Cursor::new(Vec::new());
     grey.write_to(&mut png, image::ImageFormat::Png)

@@ -970,10 +970,15 @@ impl IsodecalApp {
     pub fn set_limits_shown(&mut self, on: bool) {
         if self.show_limits != on {
             self.show_limits = on;
-            if let Some(export) = self.baked.clone() {
-                let ctx = self.ctx.clone();
-                self.show(&ctx, export);
-            }
+            self.show_again();
+        }
+    }
+
+    /// Shows the bake on screen again (an overlay changed).
+    fn show_again(&mut self) {
+        if let Some(export) = self.baked.clone() {
+            let ctx = self.ctx.clone();
+            self.show(&ctx, export);
         }
     }
 
@@ -981,10 +986,7 @@ impl IsodecalApp {
     pub fn set_heat_map(&mut self, on: bool) {
         if self.show_heat != on {
             self.show_heat = on;
-            if let Some(export) = self.baked.clone() {
-                let ctx = self.ctx.clone();
-                self.show(&ctx, export);
-            }
+            self.show_again();
         }
     }
 
