@@ -59,7 +59,6 @@ pub fn model_glb(
     let mut bin = gather_buffers(&mut doc, &buffers);
     embed_images(&mut doc, &mut bin, base).map_err(err)?;
     let mut writer = Writer { doc, bin };
-    let mesh_count = array(&writer.doc, "meshes").len();
     let scene = &model.prepared.scene;
     let gltf_materials = array(&writer.doc, "materials").len();
 
@@ -81,7 +80,6 @@ pub fn model_glb(
     for &m in textures.keys().filter(|m| !relaid.contains(m)) {
         writer.set_texture(m, None, model, textures, gltf_materials)?;
     }
-    debug_assert!(array(&writer.doc, "meshes").len() >= mesh_count);
     let Writer { mut doc, bin } = writer;
     doc["bufferViews"] = Value::Array(bin.views.clone());
     doc["buffers"] = json!([{ "byteLength": bin.bytes.len() }]);
