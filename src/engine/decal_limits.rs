@@ -127,30 +127,19 @@ pub fn limits_overlay(m: &MaterialBake) -> Texture {
 
 /// `overlay` blended over `base` (same size) by its alpha, in linear light.
 pub fn overlay_over(base: &Texture, overlay: &Texture) -> Texture {
-    let texels = base
-        .texels
-        .iter()
-        .zip(&overlay.texels)
-        .map(|(b, o)| {
-            if o[3] == 0 {
-                return *b;
-            }
-            let (b, o) = (decode_srgb16(*b), decode_srgb16(*o));
-            let a = o[3];
-            encode_srgb16([
-                o[0] * a + b[0] * (1.0 - a),
-                o[1] * a + b[1] * (1.0 - a),
-                o[2] * a + b[2] * (1.0 - a),
-                b[3],
-            ])
-        })
-        .collect();
-    Texture {
-        width: base.width,
-        height: base.height,
-        texels,
-        sixteen_bit: false,
-    }
+    base.combined(overlay, |b, o| {
+        if o[3] == 0 {
+            return b;
+        }
+        let (b, o) = (decode_srgb16(b), decode_srgb16(o));
+        let a = o[3];
+        encode_srgb16([
+            o[0] * a + b[0] * (1.0 - a),
+            o[1] * a + b[1] * (1.0 - a),
+            o[2] * a + b[2] * (1.0 - a),
+            b[3],
+        ])
+    })
 }
 
 #[cfg(test)]

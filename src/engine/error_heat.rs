@@ -51,24 +51,13 @@ pub fn heat_texture(m: &MaterialBake, decal_px: f64, top_px: f64) -> Texture {
 /// `heat` over `base` (same size): heat texels where they are opaque, elsewhere the base dimmed
 /// to a third so the colours stand out (the heat map shown on the model).
 pub fn heat_over(base: &Texture, heat: &Texture) -> Texture {
-    let texels = base
-        .texels
-        .iter()
-        .zip(&heat.texels)
-        .map(|(b, h)| {
-            if h[3] > 0 {
-                *h
-            } else {
-                [b[0] / 3, b[1] / 3, b[2] / 3, b[3]]
-            }
-        })
-        .collect();
-    Texture {
-        width: base.width,
-        height: base.height,
-        texels,
-        sixteen_bit: false,
-    }
+    base.combined(heat, |b, h| {
+        if h[3] > 0 {
+            h
+        } else {
+            [b[0] / 3, b[1] / 3, b[2] / 3, b[3]]
+        }
+    })
 }
 
 #[cfg(test)]

@@ -29,6 +29,22 @@ impl Texture {
         }
     }
 
+    /// A texture of this one's size whose texels are `f(this texel, the other's texel)` (8-bit
+    /// output; the editor's overlays).
+    pub fn combined(&self, other: &Texture, f: impl Fn([u16; 4], [u16; 4]) -> [u16; 4]) -> Self {
+        Self {
+            width: self.width,
+            height: self.height,
+            texels: self
+                .texels
+                .iter()
+                .zip(&other.texels)
+                .map(|(a, b)| f(*a, *b))
+                .collect(),
+            sixteen_bit: false,
+        }
+    }
+
     /// The texture reduced `factor` times a side by averaging boxes of texels (edge boxes average
     /// what they hold): the base of a reduced-detail preview.
     pub fn reduced(&self, factor: u32) -> Self {
