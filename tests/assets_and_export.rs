@@ -178,18 +178,16 @@ fn the_teapot_project_exports_three_decals_into_one_material() {
 
 #[test]
 fn changing_one_decal_rebakes_that_decal_only() {
-    use isodecal::export::{ExportOptions, SceneCache, export_project_on};
+    use isodecal::bake::{BakeOptions, SceneCache, bake_project};
+    use isodecal::engine::pipeline::BakeControl;
     use std::sync::Arc;
     let path = common::repo().join("projects/teapot.ron");
     let mut project = isodecal::project::load(&path).expect("project");
-    let options = ExportOptions {
-        bake_only: true,
-        ..Default::default()
-    };
     let mut cache = SceneCache::new();
     let mut run = |p: &isodecal::project::Project| {
         let t = std::time::Instant::now();
-        let e = export_project_on(p, &path, &options, Some(&mut cache), &|| false).expect("export");
+        let options = BakeOptions::default();
+        let e = bake_project(p, &path, &mut cache, &options, BakeControl::full()).expect("bake");
         (e, t.elapsed().as_secs_f64() * 1e3)
     };
     let (first, first_ms) = run(&project);
@@ -198,11 +196,11 @@ fn changing_one_decal_rebakes_that_decal_only() {
     let (second, second_ms) = run(&project);
     for k in 0..3 {
         assert!(
-            Arc::ptr_eq(&first.bakes[k], &second.bakes[k]),
+            Arc::ptr_eq(&first.decals[k].bake, &second.decals[k].bake),
             "decal {k} re-baked"
         );
     }
-    let m = first.bakes[2].materials[0].material;
+    let m = first.decals[2].bake.materials[0].material;
     assert_ne!(
         first.textures[&m], second.textures[&m],
         "the composite follows the opacity"
@@ -210,13 +208,13 @@ fn changing_one_decal_rebakes_that_decal_only() {
     // Moving the lid decal re-bakes it alone.
     project.decals[1].center[0] += 0.05;
     let (third, third_ms) = run(&project);
-    assert!(Arc::ptr_eq(&second.bakes[0], &third.bakes[0]));
-    assert!(!Arc::ptr_eq(&second.bakes[1], &third.bakes[1]));
-    assert!(Arc::ptr_eq(&second.bakes[2], &third.bakes[2]));
+    assert!(Arc::ptr_eq(&second.decals[0].bake, &third.decals[0].bake));
+    assert!(!Arc::ptr_eq(&second.decals[1].bake, &third.decals[1].bake));
+    assert!(Arc::ptr_eq(&second.decals[2].bake, &third.decals[2].bake));
     println!(
         "teapot, three decals: first {first_ms:.0} ms, opacity change {second_ms:.0} ms, lid moved {third_ms:.0} ms"
     );
     // And the result is what a fresh export of the same project gives.
-    let fresh = isodecal::export::export_project(&project, &path, &options).expect("export");
+    let fresh = common::bake(&project, &path);
     assert_eq!(fresh.textures[&m], third.textures[&m]);
 }

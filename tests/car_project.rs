@@ -8,7 +8,7 @@ mod common;
 
 use isodecal::assets_gen::car::car_project;
 use isodecal::engine::gltf_import;
-use isodecal::export::{ExportOptions, export_project, shared_materials};
+use isodecal::export::{ExportOptions, export_project};
 
 #[test]
 fn car_decals_land_where_their_frames_are_in_the_exported_glb() {
@@ -23,13 +23,13 @@ fn car_decals_land_where_their_frames_are_in_the_exported_glb() {
     );
     // Fixed networks keep the test short; `auto` is the bench's.
     for d in &mut project.decals {
-        d.network = "8x8".into();
+        d.network = isodecal::engine::network::NetworkSpec::DEFAULT;
     }
     let dir = tempfile::tempdir().expect("temp dir");
     let path = dir.path().join("car.ron");
 
     // On the source layout every decal lands on texels the rest of the car uses too.
-    let names = shared_materials(&project, &path, None).expect("detection");
+    let names = common::shared_materials(&project, &path);
     println!("unique layout for {names:?}");
     assert!(names.len() >= 3, "{names:?}");
     project.unique_layout = names;
@@ -76,12 +76,15 @@ fn car_decals_land_where_their_frames_are_in_the_exported_glb() {
         .materials()
         .filter(|m| m.pbr_metallic_roughness().base_color_texture().is_some())
         .count();
-    assert_eq!(textured, export.textures.len());
-    assert_eq!(images.len(), export.textures.len());
+    assert_eq!(textured, export.bake.textures.len());
+    assert_eq!(images.len(), export.bake.textures.len());
 
     // Each decal's cell centres, projected exactly onto the re-imported model, read the decal.
     let scene = gltf_import::scene(&glb_path).expect("our importer reads it too");
-    assert_eq!(scene.triangles.len(), export.prepared.scene.triangles.len());
+    assert_eq!(
+        scene.triangles.len(),
+        export.bake.model.prepared.scene.triangles.len()
+    );
     let decal = image::open(&image_path).expect("decal").to_rgba8();
     for d in &project.decals {
         let frame = common::frame(d.center, d.view, d.up, d.size);

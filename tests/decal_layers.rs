@@ -4,7 +4,6 @@
 mod common;
 
 use isodecal::engine::color::decode_srgb16;
-use isodecal::export::{ExportOptions, export_project};
 
 fn solid_png(path: &std::path::Path, rgb: [u8; 3]) {
     let img = image::RgbaImage::from_pixel(64, 64, image::Rgba([rgb[0], rgb[1], rgb[2], 255]));
@@ -18,11 +17,7 @@ fn the_later_decal_wins_where_opaque_and_blends_where_translucent() {
     solid_png(&red, [255, 0, 0]);
     let path = common::repo().join("projects/wineglass.ron");
     let base = isodecal::project::load(&path).expect("project");
-    let options = ExportOptions {
-        bake_only: true,
-        ..Default::default()
-    };
-    let under = export_project(&base, &path, &options).expect("one decal");
+    let under = common::bake(&base, &path);
     let mut project = base.clone();
     let mut top = project.decals[0].clone();
     top.name = "red".into();
@@ -31,8 +26,8 @@ fn the_later_decal_wins_where_opaque_and_blends_where_translucent() {
     let mut texels = 0;
     for opacity in [1.0f32, 0.5] {
         project.decals[1].opacity = opacity;
-        let both = export_project(&project, &path, &options).expect("two decals");
-        let m = &both.bakes[1].materials[0];
+        let both = common::bake(&project, &path);
+        let m = &both.decals[1].bake.materials[0];
         let (a, b) = (&under.textures[&m.material], &both.textures[&m.material]);
         let mut worst: f32 = 0.0;
         for (k, s) in m.footprint.samples.iter().enumerate() {

@@ -5,23 +5,25 @@
 
 mod common;
 
-use isodecal::engine::frame::Frame;
 use isodecal::export::{ExportOptions, export_project};
 
-fn glass_with(depth_range: Option<f64>, angle_limit: Option<f64>) -> isodecal::export::Export {
+use isodecal::engine::frame::Frame;
+
+fn glass_with(depth_range: Option<f64>, angle_limit: Option<f64>) -> isodecal::bake::ProjectBake {
     let path = common::repo().join("projects/wineglass.ron");
     let mut project = isodecal::project::load(&path).expect("project");
     project.decals[0].depth_range = depth_range;
     project.decals[0].angle_limit = angle_limit;
-    let options = ExportOptions {
-        bake_only: true,
-        ..Default::default()
-    };
-    export_project(&project, &path, &options).expect("export")
+    common::bake(&project, &path)
 }
 
-fn covered(e: &isodecal::export::Export) -> usize {
-    e.bakes[0].materials.iter().map(|m| m.texels_covered).sum()
+fn covered(e: &isodecal::bake::ProjectBake) -> usize {
+    e.decals[0]
+        .bake
+        .materials
+        .iter()
+        .map(|m| m.texels_covered)
+        .sum()
 }
 
 #[test]
@@ -30,7 +32,7 @@ fn depth_range_and_angle_limit_change_coverage() {
     let spec = isodecal::assets_gen::default_project().decals[0].frame_spec();
     let frame = Frame::new(&spec).expect("frame");
     // The first hit along the frame's center, as the limit measures it.
-    let prepared = &full.prepared;
+    let prepared = &full.model.prepared;
     let (t, _) = prepared
         .bvh
         .first_hit(frame.center, frame.view)
@@ -41,7 +43,7 @@ fn depth_range_and_angle_limit_change_coverage() {
     let n_ranged = covered(&ranged);
     println!("covered: all {n_full}, depth range 0.15 {n_ranged}");
     assert!(n_ranged < n_full && n_ranged > 0);
-    for m in &ranged.bakes[0].materials {
+    for m in &ranged.decals[0].bake.materials {
         for (k, s) in m.footprint.samples.iter().enumerate() {
             if m.covered[k] {
                 assert!(frame.depth(s.point) <= first + 0.15 + 1e-9);
@@ -49,12 +51,12 @@ fn depth_range_and_angle_limit_change_coverage() {
         }
     }
     // Every texel the range drops lies beyond it.
-    let dropped = full.bakes[0].materials[0]
+    let dropped = full.decals[0].bake.materials[0]
         .footprint
         .samples
         .iter()
-        .zip(&full.bakes[0].materials[0].covered)
-        .zip(&ranged.bakes[0].materials[0].covered)
+        .zip(&full.decals[0].bake.materials[0].covered)
+        .zip(&ranged.decals[0].bake.materials[0].covered)
         .filter(|((_, a), b)| **a && !**b)
         .all(|((s, _), _)| frame.depth(s.point) > first + 0.15);
     assert!(dropped);
@@ -64,7 +66,7 @@ fn depth_range_and_angle_limit_change_coverage() {
     let (n_wide, n_narrow) = (covered(&wide), covered(&narrow));
     println!("covered: angle limit 75° {n_wide}, 45° {n_narrow}");
     assert!(n_full > n_wide && n_wide > n_narrow && n_narrow > 0);
-    let m = &narrow.bakes[0].materials[0];
+    let m = &narrow.decals[0].bake.materials[0];
     let partial = m.weights.iter().filter(|&&w| w > 0.0 && w < 1.0).count();
     let whole = m.weights.iter().filter(|&&w| w == 1.0).count();
     println!("45°: {whole} texels at full weight, {partial} fading");

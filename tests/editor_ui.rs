@@ -13,6 +13,7 @@ use eframe::egui::{Key, Modifiers};
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable as _;
 use isodecal::app::IsodecalApp;
+use isodecal::engine::network::NetworkSpec;
 
 fn editor(project: &Path) -> Harness<'static, IsodecalApp> {
     let path = project.to_owned();
@@ -28,7 +29,7 @@ fn settle(h: &mut Harness<'_, IsodecalApp>) {
     let start = Instant::now();
     loop {
         h.step();
-        if !h.state().busy() && (h.state().baked.is_some() || h.state().error.is_some()) {
+        if !h.state().busy() && (h.state().baked().is_some() || h.state().error().is_some()) {
             break;
         }
         assert!(
@@ -41,7 +42,7 @@ fn settle(h: &mut Harness<'_, IsodecalApp>) {
 }
 
 fn network(h: &Harness<'_, IsodecalApp>) -> String {
-    h.state().project.decals[0].network.clone()
+    h.state().project().decals[0].network.to_string()
 }
 
 fn default_project(dir: &Path) -> std::path::PathBuf {
@@ -76,18 +77,17 @@ fn variant(project: &Path, dest: &Path, from: &str, to: &str) {
 #[test]
 fn edit_undo_save_reopen_export() {
     let (dir, _project, mut h) = started();
-    assert!(h.state().error.is_none(), "{:?}", h.state().error);
+    assert!(h.state().error().is_none(), "{:?}", h.state().error());
     assert_eq!(network(&h), "8x8");
     assert!(!h.state().unsaved());
-    let first_texels =
-        h.state().baked.as_ref().expect("baked").report.decals[0].materials[0].texels_covered;
+    let first_texels = h.state().baked().expect("baked").decals[0].bake.materials[0].texels_covered;
     assert!(first_texels > 50_000);
 
     h.state_mut().set_network(4, 32);
     settle(&mut h);
     assert!(h.state().unsaved() && h.state().title().ends_with('•'));
     assert_eq!(
-        h.state().baked.as_ref().expect("baked").report.decals[0].network,
+        h.state().baked().expect("baked").decals[0].network.label(),
         "4x32"
     );
 
@@ -107,14 +107,14 @@ fn edit_undo_save_reopen_export() {
     let mut reopened = editor(&saved);
     settle(&mut reopened);
     assert_eq!(
-        reopened.state().project,
-        h.state().project,
+        *reopened.state().project(),
+        *h.state().project(),
         "reopening reproduces the project"
     );
     settle(&mut h);
     let (a, b) = (
-        h.state().baked.as_ref().expect("a"),
-        reopened.state().baked.as_ref().expect("b"),
+        h.state().baked().expect("a"),
+        reopened.state().baked().expect("b"),
     );
     assert!(
         a.textures == b.textures,
@@ -154,57 +154,53 @@ fn edit_undo_save_reopen_export() {
 #[test]
 fn bad_input_shows_an_error_and_keeps_the_work() {
     let (dir, project, mut h) = started();
-    let good = h.state().baked.clone().expect("baked");
+    let good = h.state().baked().cloned().expect("baked");
 
     // A corrupt decal image.
     let bad_png = dir.path().join("corrupt.png");
     std::fs::write(&bad_png, b"\x89PNG\r\n\x1a\nbroken").expect("write");
-    h.state_mut().project.decals[0].image = bad_png.to_string_lossy().into_owned();
+    h.state_mut().project_mut().decals[0].image = bad_png.to_string_lossy().into_owned();
     settle(&mut h);
-    let e = h.state().error.clone().expect("an error is shown");
+    let e = h.state().error().expect("an error is shown");
     assert!(e.contains("corrupt.png"), "{e}");
     assert!(
-        std::sync::Arc::ptr_eq(h.state().baked.as_ref().expect("kept"), &good),
+        std::sync::Arc::ptr_eq(h.state().baked().expect("kept"), &good),
         "the last good result stays"
     );
     h.state_mut().undo();
     settle(&mut h);
-    assert!(h.state().error.is_none(), "undo brings the good image back");
+    assert!(
+        h.state().error().is_none(),
+        "undo brings the good image back"
+    );
 
     // A frame that misses the model.
-    h.state_mut().project.decals[0].center = [40.0, 40.0, 2.0];
+    h.state_mut().project_mut().decals[0].center = [40.0, 40.0, 2.0];
     settle(&mut h);
-    assert!(
-        h.state()
-            .error
-            .clone()
-            .expect("error")
-            .contains("hits nothing")
-    );
+    assert!(h.state().error().expect("error").contains("hits nothing"));
     h.state_mut().undo();
     settle(&mut h);
 
     // A project whose model is missing: the error is shown, the open project stays.
     let missing = dir.path().join("missing.ron");
     variant(&project, &missing, "wineglass.glb", "nothing-here.glb");
-    let before = h.state().project.clone();
+    let before = h.state().project().clone();
     h.state_mut()
         .open(&missing)
         .expect("the project file itself is fine");
     settle(&mut h);
     assert!(
         h.state()
-            .error
-            .clone()
+            .error()
             .expect("error")
             .contains("nothing-here.glb")
     );
     // A damaged project file does not replace the open one.
     let damaged = dir.path().join("damaged.ron");
     std::fs::write(&damaged, "(version: 1, model: ").expect("write");
-    let open_now = h.state().project.clone();
+    let open_now = h.state().project().clone();
     assert!(h.state_mut().open(&damaged).is_err());
-    assert_eq!(h.state().project, open_now);
+    assert_eq!(*h.state().project(), open_now);
     assert_ne!(open_now, before);
 }
 
@@ -234,24 +230,24 @@ fn opening_with_unsaved_changes_asks_first() {
 #[test]
 fn clicking_the_model_places_the_frame_facing_it() {
     let (_dir, _project, mut h) = started();
-    let before = h.state().project.decals[0].clone();
+    let before = h.state().project().decals[0].clone();
     // On the bowl, in the 3D view between the properties and the parameter-space panels.
     let pos = eframe::egui::pos2(780.0, 250.0);
     for pressed in [None, Some(true), Some(false)] {
         pointer(&mut h, pos, pressed);
     }
     settle(&mut h);
-    let after = h.state().project.decals[0].clone();
+    let after = h.state().project().decals[0].clone();
     assert_ne!(after.center, before.center, "the frame moved to the click");
     let v = glam::DVec3::from_array(after.view);
     assert!(
         (v.length() - 1.0).abs() < 1e-9 && v.z < -0.5,
         "it looks into the glass from the front: {v:?}"
     );
-    assert!(h.state().error.is_none(), "{:?}", h.state().error);
+    assert!(h.state().error().is_none(), "{:?}", h.state().error());
     h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
     settle(&mut h);
-    assert_eq!(h.state().project.decals[0], before, "Ctrl+Z puts it back");
+    assert_eq!(h.state().project().decals[0], before, "Ctrl+Z puts it back");
 }
 
 /// Moves the pointer to `pos`, then presses or releases the primary button there if asked.
@@ -273,7 +269,7 @@ fn dragging_a_corner_previews_then_bakes_in_full_and_undoes_in_one_step() {
     use isodecal::app::{FrameHandle, PREVIEW_SIDE};
     use isodecal::engine::pipeline::Detail;
     let (_dir, _project, mut h) = started();
-    let before = h.state().project.decals[0].clone();
+    let before = h.state().project().decals[0].clone();
     let corner = h
         .state()
         .handle_position(FrameHandle::Corner(2))
@@ -289,21 +285,21 @@ fn dragging_a_corner_previews_then_bakes_in_full_and_undoes_in_one_step() {
     }
     // Still holding the button: what is on screen is the reduced preview.
     settle(&mut h);
-    let grown = h.state().project.decals[0].size;
+    let grown = h.state().project().decals[0].size;
     assert!(
         grown[0] > before.size[0] * 1.05 && grown[1] > before.size[1] * 1.05,
         "{:?} -> {grown:?}",
         before.size
     );
     assert_eq!(h.state().shown_detail(), Detail::Preview(PREVIEW_SIDE));
-    let shown = &h.state().baked.as_ref().expect("baked").bakes[0].materials[0];
+    let shown = &h.state().baked().expect("baked").decals[0].bake.materials[0];
     assert!(shown.footprint.width <= PREVIEW_SIDE && shown.footprint.height <= PREVIEW_SIDE);
     let end = corner + eframe::egui::vec2(40.0, 32.0);
     pointer(&mut h, end, Some(false));
     settle(&mut h);
     // Released: the full detail, the frame's corner where the pointer let go.
     assert_eq!(h.state().shown_detail(), Detail::Full);
-    let full = &h.state().baked.as_ref().expect("baked").bakes[0].materials[0];
+    let full = &h.state().baked().expect("baked").decals[0].bake.materials[0];
     assert_eq!(full.footprint.width, 1024);
     let now = h
         .state()
@@ -313,11 +309,11 @@ fn dragging_a_corner_previews_then_bakes_in_full_and_undoes_in_one_step() {
         (now - end).length() < 1.5,
         "corner at {now:?}, pointer at {end:?}"
     );
-    assert!(h.state().error.is_none(), "{:?}", h.state().error);
+    assert!(h.state().error().is_none(), "{:?}", h.state().error());
     h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
     settle(&mut h);
     assert_eq!(
-        h.state().project.decals[0],
+        h.state().project().decals[0],
         before,
         "one drag, one undo step"
     );
@@ -330,17 +326,13 @@ fn starting_on_a_damaged_project_shows_the_error_and_the_default_project() {
     std::fs::write(&damaged, "(version: 1, model: ").expect("write");
     let mut h = editor(&damaged);
     settle(&mut h);
-    let e = h.state().error.clone().expect("an error is shown");
+    let e = h.state().error().expect("an error is shown");
     assert!(e.contains("damaged.ron"), "{e}");
     // The default project's files are found beside it: its bake succeeded.
-    let baked = h
-        .state()
-        .baked
-        .as_ref()
-        .expect("the default project is baked");
-    assert!(baked.report.decals[0].materials[0].texels_covered > 50_000);
+    let baked = h.state().baked().expect("the default project is baked");
+    assert!(baked.decals[0].bake.materials[0].texels_covered > 50_000);
     assert_eq!(
-        h.state().project_path,
+        h.state().project_path(),
         common::repo().join("projects/wineglass.ron")
     );
     assert_eq!(
@@ -354,23 +346,24 @@ fn auto_network_reports_its_choice_and_the_heat_map_shows_the_error() {
     use isodecal::engine::color::encode_srgb16;
     use isodecal::engine::error_heat::heat_color;
     let (_dir, _project, mut h) = started();
-    h.state_mut().project.decals[0].network = "auto".into();
+    h.state_mut().project_mut().decals[0].network = NetworkSpec::Auto;
     settle(&mut h);
-    let report = h.state().baked.as_ref().expect("baked").report.decals[0].clone();
+    let auto_bake = h.state().baked().cloned().expect("baked");
+    let report = &auto_bake.decals[0];
     let auto = report.auto.clone().expect("auto outcome");
     assert!(auto.met, "{auto:?}");
-    assert_ne!(report.network, "auto");
-    assert_eq!(report.curves, auto.network.line_count());
-    assert!(report.materials[0].error.max <= 1e-3);
+    assert_ne!(report.network.label(), "auto");
+    assert_eq!(report.network.line_count(), auto.network.line_count());
+    assert!(report.bake.materials[0].error.max <= 1e-3);
     h.state_mut().set_heat_map(true);
     h.run_steps(2);
-    let export = h.state().baked.clone().expect("baked");
-    let m = &export.bakes[0].materials[0];
+    let export = h.state().baked().cloned().expect("baked");
+    let m = &export.decals[0].bake.materials[0];
     let shown = h
         .state()
         .shown_texture(m.material as usize)
         .expect("texture");
-    let width = f64::from(export.decal_widths[0]);
+    let width = f64::from(export.decals[0].decal_width);
     // A covered texel shows its error's colour; a texel off the decal, the dimmed texture.
     let k = m.covered.iter().position(|&c| c).expect("covered texel");
     let s = &m.footprint.samples[k];
@@ -404,33 +397,33 @@ fn auto_network_reports_its_choice_and_the_heat_map_shows_the_error() {
 fn decals_are_added_hidden_reordered_and_undone_as_edits() {
     use isodecal::app::ListAction;
     let (_dir, _project, mut h) = started();
-    let one = h.state().baked.clone().expect("baked");
+    let one = h.state().baked().cloned().expect("baked");
     h.state_mut().decal_action(ListAction::Add);
     settle(&mut h);
-    assert_eq!(h.state().project.decals.len(), 2);
-    assert_eq!(h.state().selected, 1);
-    let two = h.state().baked.clone().expect("baked");
-    assert_eq!(two.decal_of_bake, vec![0, 1]);
-    let m = two.bakes[0].materials[0].material;
+    assert_eq!(h.state().project().decals.len(), 2);
+    assert_eq!(h.state().selected(), 1);
+    let two = h.state().baked().cloned().expect("baked");
+    assert_eq!(two.project_indices(), vec![0, 1]);
+    let m = two.decals[0].bake.materials[0].material;
     assert_ne!(
         two.textures[&m], one.textures[&m],
         "the second decal is composited"
     );
     h.state_mut().decal_action(ListAction::SetHidden(0, true));
     settle(&mut h);
-    let hidden = h.state().baked.clone().expect("baked");
-    assert_eq!(hidden.decal_of_bake, vec![1]);
+    let hidden = h.state().baked().cloned().expect("baked");
+    assert_eq!(hidden.project_indices(), vec![1]);
     h.state_mut().decal_action(ListAction::Move(-1));
     settle(&mut h);
-    assert_eq!(h.state().project.decals[0].name, "decal");
-    assert_eq!(h.state().selected, 0);
+    assert_eq!(h.state().project().decals[0].name, "decal");
+    assert_eq!(h.state().selected(), 0);
     // Undo walks back through each edit: the move, the hiding, the addition.
     for expected in [2, 2, 1] {
         h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
         settle(&mut h);
-        assert_eq!(h.state().project.decals.len(), expected);
+        assert_eq!(h.state().project().decals.len(), expected);
     }
-    let back = h.state().baked.clone().expect("baked");
+    let back = h.state().baked().cloned().expect("baked");
     assert_eq!(back.textures[&m], one.textures[&m]);
 }
 
@@ -452,23 +445,24 @@ fn shared_texels_are_offered_a_unique_layout_shown_before_and_after() {
     std::fs::write(&project, text).expect("write");
     let mut h = editor(&project);
     settle(&mut h);
-    let before = h.state().baked.clone().expect("baked");
-    let shared = before.report.decals[0].materials[0].shared_texels_fraction;
+    let before = h.state().baked().cloned().expect("baked");
+    let shared = before.decals[0].bake.materials[0].shared_fraction;
     assert!(shared > 0.5, "{shared}");
     // The editor says so and offers the layout; one click gives it.
     h.get_by_label("Give 'blinn3-fx' a unique layout").click();
     settle(&mut h);
     assert_eq!(
-        h.state().project.unique_layout,
+        h.state().project().unique_layout,
         vec!["blinn3-fx".to_string()]
     );
-    let after = h.state().baked.clone().expect("baked");
-    let m = &after.report.decals[0].materials[0];
+    let after = h.state().baked().cloned().expect("baked");
+    let m = &after.decals[0].bake.materials[0];
     println!(
         "editor: shared texels {shared:.3} -> {:.4}, texture {:?}",
-        m.shared_texels_fraction, m.texture_size
+        m.shared_fraction,
+        [m.footprint.width, m.footprint.height]
     );
-    assert!(m.shared_texels_fraction <= 0.01);
+    assert!(m.shared_fraction <= 0.01);
     assert!(after.model.original.is_some());
     // The parameter-space view switches to the model's own layout and back.
     h.get_by_label("Parameter space: show the model's own layout (before)")
@@ -478,16 +472,16 @@ fn shared_texels_are_offered_a_unique_layout_shown_before_and_after() {
     // Undone like any edit.
     h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
     settle(&mut h);
-    assert!(h.state().project.unique_layout.is_empty());
+    assert!(h.state().project().unique_layout.is_empty());
 }
 
 #[test]
 fn angle_limit_and_depth_range_are_shown_on_the_model() {
     let (_dir, _project, mut h) = started();
-    h.state_mut().project.decals[0].angle_limit = Some(45.0);
+    h.state_mut().project_mut().decals[0].angle_limit = Some(45.0);
     settle(&mut h);
-    let export = h.state().baked.clone().expect("baked");
-    let m = &export.bakes[0].materials[0];
+    let export = h.state().baked().cloned().expect("baked");
+    let m = &export.decals[0].bake.materials[0];
     let baked = &export.textures[&m.material];
     let shown = h
         .state()
@@ -560,13 +554,72 @@ fn a_decal_whose_image_went_missing_is_left_out_and_the_others_stay() {
     std::fs::write(&project, text).expect("write");
     let mut h = editor(&project);
     settle(&mut h);
-    let baked = h.state().baked.clone().expect("the other decals are baked");
-    assert_eq!(baked.decal_of_bake, vec![0, 2]);
-    let e = h.state().error.clone().expect("the missing image is named");
+    let baked = h
+        .state()
+        .baked()
+        .cloned()
+        .expect("the other decals are baked");
+    assert_eq!(baked.project_indices(), vec![0, 2]);
+    let e = h.state().error().expect("the missing image is named");
     assert!(e.contains("gone.png") && e.contains("'lid'"), "{e}");
     assert_eq!(
-        h.state().project.decals.len(),
+        h.state().project().decals.len(),
         3,
         "the project keeps the decal"
     );
+}
+
+/// Pixels of the 3D view (between the side panels) that differ from its background.
+fn model_pixels(h: &mut Harness<'_, IsodecalApp>) -> usize {
+    let image = h.render().expect("render");
+    let (w, hgt) = image.dimensions();
+    // The middle third of the window lies in the 3D view at the default panel sizes.
+    let (x0, x1, y0, y1) = (w * 2 / 5, w * 3 / 5, hgt / 5, hgt * 4 / 5);
+    let background = *image.get_pixel(x0 + 4, y1 - 4);
+    let mut differing = 0;
+    for y in y0..y1 {
+        for x in x0..x1 {
+            let p = image.get_pixel(x, y);
+            let d: u32 = (0..3)
+                .map(|c| u32::from(p[c].abs_diff(background[c])))
+                .sum();
+            differing += usize::from(d > 24);
+        }
+    }
+    differing
+}
+
+#[test]
+fn a_bake_error_leaves_the_model_on_screen() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let project = default_project(dir.path());
+    // The only decal hidden from the start: no bake ever succeeds.
+    variant(
+        &project,
+        &project.clone(),
+        "opacity: 1.0,",
+        "opacity: 1.0, hidden: true,",
+    );
+    let mut h = editor(&project);
+    settle(&mut h);
+    let e = h.state().error().expect("the bake says why");
+    assert!(e.contains("hidden"), "{e}");
+    assert!(h.state().baked().is_none(), "nothing was baked");
+    assert!(h.state().shows_model(), "the model is loaded for the view");
+    let hidden_from_start = model_pixels(&mut h);
+    // Shown, baked, then hidden again: the model stays, only the decal goes.
+    h.state_mut()
+        .decal_action(isodecal::app::ListAction::SetHidden(0, false));
+    settle(&mut h);
+    let with_decal = model_pixels(&mut h);
+    h.state_mut()
+        .decal_action(isodecal::app::ListAction::SetHidden(0, true));
+    settle(&mut h);
+    let hidden_again = model_pixels(&mut h);
+    println!(
+        "3D view pixels off the background: hidden from the start {hidden_from_start}, with the decal {with_decal}, hidden again {hidden_again}"
+    );
+    assert!(hidden_from_start > 5_000, "{hidden_from_start}");
+    assert!(hidden_again > 5_000, "{hidden_again}");
+    assert!(h.state().error().is_some_and(|e| e.contains("hidden")));
 }

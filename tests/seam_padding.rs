@@ -5,7 +5,6 @@
 mod common;
 
 use isodecal::engine::seam_padding::{PADDING_TEXELS, used_texels};
-use isodecal::export::{ExportOptions, export_project};
 use isodecal::project::{DecalSpec, PROJECT_VERSION, Project};
 
 #[test]
@@ -29,7 +28,7 @@ fn gutter_texels_beside_the_decal_are_padded_and_nothing_else_changes() {
             view: [0.0, 0.0, -1.0],
             up: [0.0, 1.0, 0.0],
             size: [0.5 * extent, 0.5 * extent],
-            network: "8x8".into(),
+            network: isodecal::engine::network::NetworkSpec::DEFAULT,
             tolerance: None,
             method: Default::default(),
             opacity: 1.0,
@@ -41,19 +40,20 @@ fn gutter_texels_beside_the_decal_are_padded_and_nothing_else_changes() {
         unique_layout: Vec::new(),
     };
     let path = dir.path().join("duck.ron");
-    let options = ExportOptions {
-        bake_only: true,
-        ..Default::default()
-    };
-    let export = export_project(&project, &path, &options).expect("export");
-    let m = &export.bakes[0].materials[0];
-    let base = export.prepared.scene.materials[m.material as usize]
+    let export = common::bake(&project, &path);
+    let m = &export.decals[0].bake.materials[0];
+    let base = export.model.prepared.scene.materials[m.material as usize]
         .texture
         .clone()
         .expect("the duck has a texture");
     let out = &export.textures[&m.material];
     let (w, h) = (out.width as usize, out.height as usize);
-    let used = used_texels(&export.prepared.scene, m.material, out.width, out.height);
+    let used = used_texels(
+        &export.model.prepared.scene,
+        m.material,
+        out.width,
+        out.height,
+    );
     let mut decorated = vec![false; w * h];
     for (k, s) in m.footprint.samples.iter().enumerate() {
         decorated[s.texel as usize] |= m.covered[k];

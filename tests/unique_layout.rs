@@ -13,7 +13,7 @@ use image::RgbaImage;
 use isodecal::engine::bvh::Bvh;
 use isodecal::engine::frame::Frame;
 use isodecal::engine::gltf_import;
-use isodecal::export::{ExportOptions, export_project, shared_materials};
+use isodecal::export::{ExportOptions, export_project};
 use isodecal::project::{DecalSpec, PROJECT_VERSION, Project};
 
 const SIZE: u32 = 512;
@@ -26,7 +26,7 @@ fn decal(name: &str, center: [f64; 3], view: [f64; 3], side: f64, image: &str) -
         view,
         up: [0.0, 1.0, 0.0],
         size: [side, side],
-        network: "16x16".into(),
+        network: isodecal::engine::network::NetworkSpec::Uniform { n_r: 16, n_s: 16 },
         tolerance: None,
         method: Default::default(),
         opacity: 1.0,
@@ -174,7 +174,7 @@ fn duck_with_a_unique_layout_shows_the_decal_once_and_without_seams() {
     front.method = isodecal::engine::pipeline::Method::Exact;
     let mut project = project_on(&duck, vec![front.clone()]);
     let path = dir.path().join("front.ron");
-    let names = shared_materials(&project, &path, None).expect("detection");
+    let names = common::shared_materials(&project, &path);
     assert_eq!(names, vec!["blinn3-fx".to_string()]);
     let shared = export_project(&project, &path, &ExportOptions::default()).expect("export");
     let before = shared.report.decals[0].materials[0].shared_texels_fraction;
@@ -189,7 +189,7 @@ fn duck_with_a_unique_layout_shows_the_decal_once_and_without_seams() {
     assert!(m.shared_texels_fraction <= 0.01);
 
     let frame = common::frame(front.center, front.view, front.up, front.size);
-    let mask = facing_mask(&export.prepared.scene, &frame, 4);
+    let mask = facing_mask(&export.bake.model.prepared.scene, &frame, 4);
     let masked = mask.iter().filter(|&&m| m).count();
     assert!(masked > 20_000, "{masked} pixels face the view");
     let unique_path = save(&project, dir.path(), "front-unique");
@@ -238,7 +238,7 @@ fn duck_with_a_unique_layout_shows_the_decal_once_and_without_seams() {
     // Only the surface facing the right view (within 60°) faces away from the left decal; near
     // the outline both decals' views see the same surface.
     let right_frame = common::frame(right.center, right.view, right.up, right.size);
-    let right_mask = facing_mask(&export.prepared.scene, &right_frame, 2);
+    let right_mask = facing_mask(&export.bake.model.prepared.scene, &right_frame, 2);
     let differing = |a: &RgbaImage, b: &RgbaImage| {
         a.pixels()
             .zip(b.pixels())
@@ -446,11 +446,11 @@ fn instances_of_one_mesh_get_layouts_of_their_own_in_model_glb() {
         0.8,
         &image_path.display().to_string(),
     );
-    left.network = "4x4".into();
+    left.network = isodecal::engine::network::NetworkSpec::Uniform { n_r: 4, n_s: 4 };
     let mut project = project_on(&model, vec![left.clone()]);
     project.resolution = 512;
     let path = dir.path().join("tiles.ron");
-    let names = shared_materials(&project, &path, None).expect("detection");
+    let names = common::shared_materials(&project, &path);
     assert_eq!(
         names,
         vec!["tile".to_string()],

@@ -1,15 +1,38 @@
-//! The editor (egui/eframe with the wgpu renderer), over the core library.
+//! The editor (egui/eframe with the wgpu renderer), over the bake layer.
+//!
+//! Parts that own their state: the [`document`] (project, path, history, selection), the
+//! [`shown_bake`] (requests with generation ids, the model shown whatever the bake says, the
+//! newest bake), the [`view_settings`] (camera, overlays, panels), the [`export_job`], the
+//! [`recent_files`]; together the [`editor_state`]. The panels ([`properties_panel`],
+//! [`viewport_panel`], the parameter-space views of [`uv_view`]), the [`menus`] and
+//! [`file_dialogs`] read it and emit [`AppCommand`]s, carried out in one place
+//! ([`commands`]). [`gpu_views`] turns the state into what the renderer draws.
 
+pub mod commands;
 mod decal_list;
+pub mod document;
+pub mod editor_state;
+pub mod export_job;
+pub mod file_dialogs;
 mod frame_handles;
+mod gpu_views;
 mod history;
 mod isodecal_app;
+mod menus;
+pub mod placement;
+mod properties_panel;
+pub mod recent_files;
+pub mod shown_bake;
 mod uv_view;
+pub mod view_settings;
+mod viewport_panel;
 mod worker;
 
+pub use commands::{Answer, AppCommand};
 pub use decal_list::ListAction;
 pub use frame_handles::FrameHandle;
-pub use isodecal_app::{IsodecalApp, PREVIEW_SIDE};
+pub use isodecal_app::IsodecalApp;
+pub use shown_bake::PREVIEW_SIDE;
 
 /// Opens the editor window on a project.
 ///
@@ -18,7 +41,7 @@ pub use isodecal_app::{IsodecalApp, PREVIEW_SIDE};
 pub fn run(project: std::path::PathBuf) -> Result<(), String> {
     let options = eframe::NativeOptions {
         viewport: eframe::egui::ViewportBuilder::default()
-            .with_inner_size([1480.0, 860.0])
+            .with_inner_size([1280.0, 800.0])
             .with_title("isodecal"),
         renderer: eframe::Renderer::Wgpu,
         ..Default::default()

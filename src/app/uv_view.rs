@@ -1,16 +1,16 @@
-//! The parameter-space views, side by side (the paper's Figures 2 and 4): the material's
-//! texture under the decal with the guiding curves and the footprint's outline over it, and the
-//! pre-warped texture; both zoomable and pannable.
+//! The parameter-space views (the paper's Figures 2 and 4): the material's texture under the
+//! decal with the guiding curves and the footprint's outline over it, and the pre-warped
+//! texture; both zoomable and pannable, stacked, side by side or one at a time.
 
 use eframe::egui::{
     self, Color32, ColorImage, Pos2, Rect, Stroke, TextureHandle, TextureOptions, Vec2,
 };
 
+use crate::bake::ProjectBake;
 use crate::engine::error_heat::{heat_color, heat_texture};
 use crate::engine::guiding_curves::Family;
 use crate::engine::pipeline::MaterialBake;
 use crate::engine::scene::Texture;
-use crate::export::Export;
 
 /// The images and curves of one material, ready to draw.
 pub struct UvImages {
@@ -39,10 +39,36 @@ struct LayoutViews {
     before_texture: TextureHandle,
 }
 
+/// How the two parameter-space views share their panel.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum UvArrangement {
+    /// One above the other (a tall panel).
+    Stacked,
+    /// Side by side (a wide panel).
+    SideBySide,
+    /// One view: 0 parameter space, 1 the pre-warped texture.
+    Only(usize),
+}
+
+impl UvArrangement {
+    /// Stacked in a panel taller than wide, else side by side.
+    pub fn fitting(size: Vec2) -> Self {
+        if size.y >= size.x {
+            Self::Stacked
+        } else {
+            Self::SideBySide
+        }
+    }
+}
+
 /// At most this many triangles are outlined.
 const MAX_OUTLINED: usize = 20_000;
 
-fn layout_views(ctx: &egui::Context, export: &Export, m: &MaterialBake) -> Option<LayoutViews> {
+fn layout_views(
+    ctx: &egui::Context,
+    export: &ProjectBake,
+    m: &MaterialBake,
+) -> Option<LayoutViews> {
     let original = export.model.original.as_ref()?;
     export
         .model
@@ -75,7 +101,7 @@ fn layout_views(ctx: &egui::Context, export: &Export, m: &MaterialBake) -> Optio
         .clone()
         .unwrap_or_else(|| Texture::filled(64, 64, material.base_color_factor));
     Some(LayoutViews {
-        after: corners(&export.prepared.scene),
+        after: corners(&export.model.prepared.scene),
         before: corners(original),
         before_texture: ctx.load_texture("uv-before", color_image(&image), TextureOptions::LINEAR),
     })
@@ -124,26 +150,22 @@ fn outline_image(m: &MaterialBake) -> ColorImage {
 }
 
 impl UvImages {
-    /// The views of the material the selected decal covers most (`resolution`: the project's,
-    /// the size of materials without a texture).
+    /// The views of the material the project's decal `decal` covers most.
     pub fn new(
         ctx: &egui::Context,
-        export: &Export,
+        export: &ProjectBake,
         decal: usize,
-        resolution: u32,
         previous: Option<UvImages>,
         heat_top_px: Option<f64>,
     ) -> Option<Self> {
-        let bake = export.bakes.get(decal)?;
+        let baked = export.decal(decal)?;
+        let bake = &baked.bake;
         let m = bake.materials.iter().max_by_key(|m| m.texels_covered)?;
-        let scene = &export.prepared.scene;
-        let material = scene.materials.get(m.material as usize)?;
+        let prepared = &export.model.prepared;
+        let material = prepared.scene.materials.get(m.material as usize)?;
         let (w, h) = (m.footprint.width, m.footprint.height);
-        let full = export.prepared.texture_size(m.material, resolution);
-        let base_key = (
-            std::sync::Arc::as_ptr(&export.prepared) as usize,
-            m.material,
-        );
+        let full = prepared.texture_size(m.material, export.resolution);
+        let base_key = (std::sync::Arc::as_ptr(prepared) as usize, m.material);
         let opts = TextureOptions::LINEAR;
         let base = match previous {
             Some(p) if p.base_key == base_key => p.base,
@@ -179,25 +201,47 @@ impl UvImages {
             base_key,
             warped: ctx.load_texture("uv-warped", color_image(warped), opts),
             outline: ctx.load_texture("uv-outline", outline_image(m), TextureOptions::NEAREST),
-            heat: heat_top_px
-                .zip(export.decal_widths.get(decal))
-                .map(|(top, &width)| {
-                    let heat = heat_texture(m, f64::from(width), top);
-                    ctx.load_texture("uv-heat", color_image(&heat), TextureOptions::NEAREST)
-                }),
+            heat: heat_top_px.map(|top| {
+                let heat = heat_texture(m, f64::from(baked.decal_width), top);
+                ctx.load_texture("uv-heat", color_image(&heat), TextureOptions::NEAREST)
+            }),
             curves,
             layout: layout_views(ctx, export, m),
         })
     }
 
-    /// Both views side by side.
-    /// Both views side by side; with `before`, the first shows the model's own layout.
-    pub fn ui(&self, ui: &mut egui::Ui, rects: &mut [Rect; 2], show_curves: bool, before: bool) {
-        let side = ((ui.available_width() - 16.0) / 2.0).clamp(64.0, 1024.0);
+    /// The views as `arrangement` asks; with `before`, the first shows the model's own layout.
+    pub fn ui(
+        &self,
+        ui: &mut egui::Ui,
+        rects: &mut [Rect; 2],
+        show_curves: bool,
+        before: bool,
+        arrangement: UvArrangement,
+    ) {
         let aspect = self.size[1] as f32 / self.size[0] as f32;
+        // Room per view: the panel's width, and its height shared by the views shown.
+        let label = 22.0;
+        let (w, h) = (ui.available_width() - 8.0, ui.available_height() - 8.0);
+        let (across, down) = match arrangement {
+            UvArrangement::SideBySide => (2.0, 1.0),
+            UvArrangement::Stacked => (1.0, 2.0),
+            UvArrangement::Only(_) => (1.0, 1.0),
+        };
+        let side = ((w - 8.0 * (across - 1.0)) / across)
+            .min(((h - label * down) / down - 4.0) / aspect)
+            .clamp(64.0, 2048.0);
         let view = Vec2::new(side, side * aspect);
-        ui.horizontal(|ui| {
+        let layout = if arrangement == UvArrangement::SideBySide {
+            egui::Layout::left_to_right(egui::Align::Min)
+        } else {
+            egui::Layout::top_down(egui::Align::Min)
+        };
+        ui.with_layout(layout, |ui| {
             for (k, rect) in rects.iter_mut().enumerate() {
+                if matches!(arrangement, UvArrangement::Only(only) if only != k) {
+                    continue;
+                }
                 ui.push_id(k, |ui| {
                     ui.vertical(|ui| {
                         let before = before && self.layout.is_some();

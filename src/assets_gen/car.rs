@@ -3,6 +3,7 @@
 //! the side, one on the bonnet seen from above, one on the tail seen from behind. Each reaches
 //! only the near side of the car (depth range), and the materials under them get unique layouts.
 
+use crate::engine::network::NetworkSpec;
 use crate::engine::pipeline::Method;
 use crate::project::{DecalSpec, PROJECT_VERSION, Project};
 
@@ -15,7 +16,7 @@ pub fn car_project(model: &str, image: &str) -> Project {
         view,
         up,
         size: [side, side],
-        network: "auto".into(),
+        network: NetworkSpec::Auto,
         tolerance: None,
         method: Method::Warp,
         opacity: 1.0,

@@ -10,6 +10,7 @@ pub mod wineglass;
 
 use std::path::Path;
 
+use crate::engine::network::NetworkSpec;
 use crate::engine::pipeline::Method;
 use crate::project::{DecalSpec, PROJECT_VERSION, Project};
 
@@ -43,7 +44,7 @@ pub fn default_project() -> Project {
             view: [0.0, 0.0, -1.0],
             up: [0.0, 1.0, 0.0],
             size: [1.1, 1.1],
-            network: "8x8".into(),
+            network: NetworkSpec::DEFAULT,
             method: Method::Warp,
             opacity: 1.0,
         }],
@@ -107,7 +108,7 @@ pub fn teapot_project() -> Project {
         view: [0.0, 0.0, -1.0],
         up: [0.0, 1.0, 0.0],
         size: [2.4, 1.8],
-        network: "auto".into(),
+        network: NetworkSpec::Auto,
         tolerance: None,
         method: Method::Warp,
         opacity: 1.0,
@@ -121,7 +122,7 @@ pub fn teapot_project() -> Project {
         view: [0.0, -1.0, 0.0],
         up: [0.0, 0.0, -1.0],
         size: [1.0, 1.0],
-        network: "8x8".into(),
+        network: NetworkSpec::DEFAULT,
         depth_range: Some(0.8),
         angle_limit: None,
         ..emblem.clone()
@@ -130,7 +131,7 @@ pub fn teapot_project() -> Project {
         name: "glaze".into(),
         center: [-0.8, 1.2, 6.0],
         size: [1.4, 1.4],
-        network: "8x8".into(),
+        network: NetworkSpec::DEFAULT,
         opacity: 0.5,
         ..emblem.clone()
     };
@@ -156,7 +157,7 @@ pub fn generate(repo: &Path) -> Result<Vec<String>, String> {
         if let Some(dir) = path.parent() {
             std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
         }
-        crate::export::atomic_write(&path, &bytes).map_err(|e| e.to_string())?;
+        crate::storage::atomic_write(&path, &bytes).map_err(|e| e.to_string())?;
         written.push(rel);
     }
     Ok(written)

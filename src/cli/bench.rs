@@ -13,7 +13,7 @@ use crate::engine::adaptive_network::{AutoSettings, bake_decal_auto};
 use crate::engine::decal_image::DecalImage;
 use crate::engine::frame::Frame;
 use crate::engine::gltf_import;
-use crate::engine::network::NetworkChoice;
+use crate::engine::network::NetworkSpec;
 use crate::engine::pipeline::{BakeControl, Method, PreparedScene, bake_decal};
 use crate::engine::resample::composite;
 use crate::engine::scene::{Scene, Texture};
@@ -45,6 +45,11 @@ fn with_texture_size(mut scene: Scene, texels: u32) -> Scene {
     scene
 }
 
+fn network_spec(text: &str) -> Result<NetworkSpec, Failure> {
+    text.parse()
+        .map_err(|e: crate::engine::Error| fail(e.to_string()))
+}
+
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
     if v.is_empty() { 0.0 } else { v[v.len() / 2] }
@@ -54,7 +59,7 @@ struct Case<'a> {
     name: String,
     prepared: &'a PreparedScene,
     frame: Frame,
-    network: &'a str,
+    network: NetworkSpec,
     method: Method,
 }
 
@@ -62,18 +67,18 @@ fn run_case(case: &Case, decal: &DecalImage, repeat: usize) -> Result<Value, Fai
     if !case.name.contains(ONLY.get().map_or("", String::as_str)) {
         return Ok(Value::Null);
     }
-    let choice = NetworkChoice::parse(case.network).map_err(|e| fail(e.to_string()))?;
     let mut chosen = None;
     let mut stages: [Vec<f64>; 6] = Default::default();
     let mut texels = 0;
     let mut error = 0.0;
     for _ in 0..repeat.max(1) {
         let t = Instant::now();
-        let bake = match &choice {
-            NetworkChoice::Fixed(network) => {
-                bake_decal(case.prepared, &case.frame, network, case.method, 1024)
+        let bake = match case.network.uniform_network() {
+            Some(network) => {
+                let network = network.map_err(|e| fail(e.to_string()))?;
+                bake_decal(case.prepared, &case.frame, &network, case.method, 1024)
             }
-            NetworkChoice::Auto => bake_decal_auto(
+            None => bake_decal_auto(
                 case.prepared,
                 &case.frame,
                 AutoSettings::default(),
@@ -106,27 +111,10 @@ fn run_case(case: &Case, decal: &DecalImage, repeat: usize) -> Result<Value, Fai
         }
         let resample = t_resample.elapsed().as_secs_f64() * 1e3;
         let before_encode = t.elapsed().as_secs_f64() * 1e3;
+        // The export's own encoder, as `isodecal export` writes the textures.
         let t_encode = Instant::now();
         for tex in &textures {
-            let mut out = Vec::new();
-            let enc = image::codecs::png::PngEncoder::new_with_quality(
-                &mut out,
-                image::codecs::png::CompressionType::Fast,
-                image::codecs::png::FilterType::Adaptive,
-            );
-            let bytes: Vec<u8> = tex
-                .texels
-                .iter()
-                .flat_map(|t| t.map(|c| (c >> 8) as u8))
-                .collect();
-            image::ImageEncoder::write_image(
-                enc,
-                &bytes,
-                tex.width,
-                tex.height,
-                image::ExtendedColorType::Rgba8,
-            )
-            .map_err(|e| fail(e.to_string()))?;
+            crate::export::encode::png(tex, &case.name).map_err(|e| fail(e.to_string()))?;
         }
         let encode = t_encode.elapsed().as_secs_f64() * 1e3;
         let tm = bake.timings;
@@ -156,7 +144,7 @@ fn run_case(case: &Case, decal: &DecalImage, repeat: usize) -> Result<Value, Fai
     }
     let [sections, visibility, warp, resample, encode, pipeline] = stages.map(median);
     Ok(json!({
-        "case": case.name, "network": case.network, "method": case.method.name(),
+        "case": case.name, "network": case.network.to_string(), "method": case.method.name(),
         "triangles": case.prepared.scene.triangles.len(), "texels_covered": texels, "error_max": error,
         "median_ms": { "sections": sections, "visibility": visibility, "warp_solve": warp, "resample": resample,
                         "encode": encode, "pipeline_before_encode": pipeline },
@@ -214,7 +202,7 @@ fn editor_case(
     let preview_side = crate::app::PREVIEW_SIDE;
     let (preview_ms, preview) =
         drag_bakes(project, project_path, Detail::Preview(preview_side), repeat)?;
-    let scene = &full.prepared.scene;
+    let scene = &full.prepared().scene;
     let base: Vec<Texture> = (0..scene.materials.len())
         .map(|m| {
             let mat = &scene.materials[m];
@@ -223,8 +211,8 @@ fn editor_case(
                 .unwrap_or_else(|| Texture::filled(4, 4, mat.base_color_factor))
         })
         .collect();
-    let updates = |e: &crate::export::Export| -> Vec<(usize, Texture)> {
-        e.textures
+    let updates = |b: &crate::bake::ProjectBake| -> Vec<(usize, Texture)> {
+        b.textures
             .iter()
             .map(|(&m, t)| (m as usize, t.clone()))
             .collect()
@@ -238,54 +226,65 @@ fn editor_case(
                 "preview_side": preview_side,
                 "move_to_preview_ms_median": preview_ms + preview_update,
                 "preview_bake_ms_median": preview_ms, "preview_upload_and_frame_ms": preview_update,
-                "preview_last_stages_ms": preview.report.decals[0].timings_ms,
-                "preview_error_px": preview.report.decals[0].materials.first().map(|m| m.error_px),
-                "full_error_px": full.report.decals[0].materials.first().map(|m| m.error_px),
+                "preview_last_stages_ms": preview.decals[0].bake.timings,
+                "preview_error_px": error_px(&preview),
+                "full_error_px": error_px(&full),
                 "drag_end_to_full_ms_median": full_ms + full_update,
                 "full_bake_ms_median": full_ms, "full_upload_and_frame_ms": full_update })
     );
     Ok(())
 }
 
-/// Bakes along a drag (the frame moving by 1% of its width per step) as the editor does, the
-/// model loaded once; the median bake time and the last export.
+/// The first decal's isometry error on its first material, decal pixels.
+#[cfg(feature = "gui")]
+fn error_px(bake: &crate::bake::ProjectBake) -> Option<crate::engine::isometry::ErrorStats> {
+    let d = bake.decals.first()?;
+    let m = d.bake.materials.first()?;
+    Some(m.error.scaled(f64::from(d.decal_width)))
+}
+
+/// Bakes along a drag (the frame moving by 1% of its width per step) as the editor's worker
+/// does, the model loaded once; the median bake time and the last bake.
 #[cfg(feature = "gui")]
 fn drag_bakes(
     project: &crate::project::Project,
     project_path: &Path,
     detail: crate::engine::pipeline::Detail,
     repeat: usize,
-) -> Result<(f64, crate::export::Export), Failure> {
-    use crate::export::{ExportOptions, SceneCache, export_project_on};
-    let options = ExportOptions {
-        bake_only: true,
+) -> Result<(f64, crate::bake::ProjectBake), Failure> {
+    use crate::bake::{BakeOptions, SceneCache, bake_project};
+    let control = BakeControl {
         detail,
-        ..Default::default()
+        cancelled: &|| false,
+    };
+    let bake = |project: &crate::project::Project, cache: &mut SceneCache| {
+        bake_project(
+            project,
+            project_path,
+            cache,
+            &BakeOptions::default(),
+            control,
+        )
+        .map_err(|e| fail(e.to_string()))
     };
     let mut project = project.clone();
     let spec = project.decals[0].frame_spec();
     let frame = Frame::new(&spec).map_err(|e| fail(e.to_string()))?;
     let mut cache = SceneCache::new();
     // The model load is not part of a drag step.
-    export_project_on(&project, project_path, &options, Some(&mut cache), &|| {
-        false
-    })
-    .map_err(|e| fail(e.to_string()))?;
+    bake(&project, &mut cache)?;
     let mut times = Vec::new();
     let mut last = None;
     for k in 1..=repeat.max(5) {
         let c = frame.center + frame.right * (0.01 * k as f64 * frame.width);
         project.decals[0].center = c.to_array();
         let t = Instant::now();
-        let export = export_project_on(&project, project_path, &options, Some(&mut cache), &|| {
-            false
-        })
-        .map_err(|e| fail(e.to_string()))?;
+        let baked = bake(&project, &mut cache)?;
         times.push(t.elapsed().as_secs_f64() * 1e3);
-        last = Some(export);
+        last = Some(baked);
     }
-    let export = last.ok_or_else(|| fail("no bake".into()))?;
-    Ok((median(times), export))
+    let baked = last.ok_or_else(|| fail("no bake".into()))?;
+    Ok((median(times), baked))
 }
 
 fn print_case(r: Value) {
@@ -329,7 +328,7 @@ pub fn run(args: &BenchArgs) -> Result<(), Failure> {
                 name: format!("wineglass {size}"),
                 prepared: &glass,
                 frame: glass_frame,
-                network,
+                network: network_spec(network)?,
                 method,
             };
             let r = run_case(&case, &decal, args.repeat)?;
@@ -367,7 +366,7 @@ pub fn run(args: &BenchArgs) -> Result<(), Failure> {
                     name: format!("{file} {size}"),
                     prepared: &prepared,
                     frame,
-                    network,
+                    network: network_spec(network)?,
                     method: Method::Warp,
                 };
                 print_case(run_case(&case, &decal, args.repeat)?);
@@ -394,7 +393,7 @@ pub fn run(args: &BenchArgs) -> Result<(), Failure> {
             name,
             prepared: &big,
             frame: glass_frame,
-            network: "8x8",
+            network: NetworkSpec::DEFAULT,
             method: Method::Warp,
         };
         let mut r = run_case(&case, &decal, args.repeat)?;
@@ -421,14 +420,21 @@ fn car_export(size: u32) -> Result<(), Failure> {
     project.resolution = size;
     let path = std::env::temp_dir().join("isodecal-bench-car.ron");
     let t = Instant::now();
-    project.unique_layout =
-        crate::export::shared_materials(&project, &path, None).map_err(|e| fail(e.to_string()))?;
+    // As `isodecal export --unique-layout auto --glb`: one cache for the search and the export.
+    let mut cache = crate::bake::SceneCache::new();
+    project.unique_layout = crate::bake::shared_materials(
+        &project,
+        &path,
+        &crate::bake::BakeOptions::default(),
+        &mut cache,
+    )
+    .map_err(|e| fail(e.to_string()))?;
     let detect_ms = t.elapsed().as_secs_f64() * 1e3;
     let options = crate::export::ExportOptions {
         glb: true,
         ..Default::default()
     };
-    let export = crate::export::export_project(&project, &path, &options)
+    let export = crate::export::export_project_with(&project, &path, &options, &mut cache)
         .map_err(|e| fail(e.to_string()))?;
     let decals: Vec<Value> = export
         .report

@@ -4,8 +4,10 @@ use std::path::{Path, PathBuf};
 
 use clap::Args;
 
+use crate::bake::{BakeOptions, BakeWarning, SceneCache, shared_materials};
+use crate::engine::network::NetworkSpec;
 use crate::engine::pipeline::Method;
-use crate::export::{ExportOptions, run_export, shared_materials};
+use crate::export::{ExportOptions, UNIQUE_LAYOUT_REMEDY, run_export_with};
 use crate::project::{self, DecalSpec, PROJECT_VERSION, Project};
 
 use super::Failure;
@@ -38,14 +40,15 @@ pub struct ExportArgs {
     pub size: Option<String>,
     /// Guiding-curve network NxM, or auto.
     #[arg(long)]
-    pub network: Option<String>,
+    pub network: Option<NetworkSpec>,
     /// Tolerance of `--network auto` on the max isometry error: a frame fraction (0.001) or a
     /// percentage (0.1%); default 0.1%. With a project, it applies to every decal.
     #[arg(long)]
     pub tolerance: Option<String>,
-    /// warp or exact.
-    #[arg(long, value_parser = ["warp", "exact", "naive"])]
-    pub method: Option<String>,
+    /// warp (the biharmonic warp of the guiding curves), exact (each texel projected) or naive
+    /// (no pre-warp, the baseline).
+    #[arg(long)]
+    pub method: Option<Method>,
     /// Size of textures created for materials without one.
     #[arg(long)]
     pub resolution: Option<u32>,
@@ -147,16 +150,12 @@ fn flags_project(args: &ExportArgs, project_path: &Path) -> Result<Project, Fail
             view: numbers("view", args.view.as_ref())?,
             up: numbers("up", args.up.as_ref())?,
             size: numbers("size", args.size.as_ref())?,
-            network: args.network.clone().unwrap_or_else(|| "8x8".into()),
+            network: args.network.unwrap_or_default(),
             tolerance: tolerance(args.tolerance.as_ref())?,
             depth_range: args.depth_range,
             angle_limit: args.angle_limit,
             hidden: false,
-            method: match args.method.as_deref() {
-                Some("exact") => Method::Exact,
-                Some("naive") => Method::Naive,
-                _ => Method::Warp,
-            },
+            method: args.method.unwrap_or_default(),
             opacity: 1.0,
         }],
         camera: None,
@@ -170,9 +169,13 @@ fn unique_layout(
     project: &Project,
     project_path: &Path,
     options: &ExportOptions,
+    cache: &mut SceneCache,
 ) -> Result<Vec<String>, Failure> {
     if choice.trim() == "auto" {
-        return Ok(shared_materials(project, project_path, options.resolution)?);
+        let options = BakeOptions {
+            resolution: options.resolution,
+        };
+        return Ok(shared_materials(project, project_path, &options, cache)?);
     }
     let names: Vec<String> = choice
         .split(',')
@@ -220,18 +223,19 @@ pub fn run(args: &ExportArgs) -> Result<(), Failure> {
         } else {
             None
         },
-        bake_only: false,
         error_maps: args.error_map,
         glb: args.glb,
-        ..Default::default()
     };
+    // The model is loaded once, for the search of `--unique-layout auto` and the export.
+    let mut cache = SceneCache::new();
     if let Some(choice) = &args.unique_layout {
-        project.unique_layout = unique_layout(choice, &project, &project_path, &options)?;
+        project.unique_layout =
+            unique_layout(choice, &project, &project_path, &options, &mut cache)?;
         if !project.unique_layout.is_empty() {
             println!("unique layout for: {}", project.unique_layout.join(", "));
         }
     }
-    let export = run_export(&project, &project_path, &args.out, &options)?;
+    let export = run_export_with(&project, &project_path, &args.out, &options, &mut cache)?;
     if let (None, Some(save)) = (&args.project, &args.save_project) {
         project::save(&project, save)?;
         println!("wrote project {}", save.display());
@@ -279,10 +283,15 @@ fn summary(export: &crate::export::Export, out: &Path) {
             }
         }
     }
-    for w in &export.report.warnings {
-        eprintln!("warning: {w}");
+    for w in export.bake.warnings() {
+        eprintln!("warning: {}", cli_words(&w));
     }
     println!("wrote {} files into {}", export.files.len(), out.display());
+}
+
+/// A warning as the command line words it: the remedy is its flag.
+fn cli_words(w: &BakeWarning) -> String {
+    w.describe(UNIQUE_LAYOUT_REMEDY)
 }
 
 /// The built-in default project.
@@ -297,7 +306,7 @@ pub fn export_default() -> Result<(), Failure> {
     let path = default_project_path();
     let project = project::load(&path)?;
     let out = PathBuf::from("out");
-    let export = run_export(&project, &path, &out, &ExportOptions::default())?;
+    let export = crate::export::run_export(&project, &path, &out, &ExportOptions::default())?;
     println!("isodecal: exported the default project {}", path.display());
     summary(&export, &out);
     Ok(())

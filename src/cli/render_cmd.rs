@@ -4,9 +4,9 @@ use std::path::PathBuf;
 
 use clap::Args;
 
+use crate::bake::{BakeOptions, SceneCache, bake_project};
 use crate::engine::frame::Frame;
-use crate::engine::scene::Texture;
-use crate::export::{ExportOptions, export_project};
+use crate::engine::pipeline::BakeControl;
 use crate::project::{self, OrbitCamera};
 use crate::render::camera::along_decal;
 use crate::render::offscreen::Headless;
@@ -75,25 +75,26 @@ pub fn run(args: &RenderArgs) -> Result<(), Failure> {
         }
         None => None,
     };
-    let export = export_project(&project, &args.project, &ExportOptions::default())?;
-    let scene = &export.prepared.scene;
-    let textures: Vec<Texture> = (0..scene.materials.len() as u32)
-        .map(|m| {
-            export.textures.get(&m).cloned().unwrap_or_else(|| {
-                let mat = &scene.materials[m as usize];
-                mat.texture
-                    .clone()
-                    .unwrap_or_else(|| Texture::filled(4, 4, mat.base_color_factor))
-            })
-        })
-        .collect();
+    let mut bake = bake_project(
+        &project,
+        &args.project,
+        &mut SceneCache::new(),
+        &BakeOptions::default(),
+        BakeControl::full(),
+    )?;
+    // A render shows every decal: one whose image cannot be read fails it, as an export.
+    if !bake.left_out.is_empty() {
+        return Err(bake.left_out.swap_remove(0).error.into());
+    }
+    let scene = &bake.prepared().scene;
+    let textures = bake.material_textures();
     let gpu = Headless::new().map_err(|message| Failure { status: 1, message })?;
     let aspect = f64::from(size[0]) / f64::from(size[1]);
     let (lo, hi) = scene.bounds();
     let camera = project
         .camera
         .unwrap_or_else(|| OrbitCamera::framing(lo, hi));
-    let diagonal = export.prepared.diagonal;
+    let diagonal = bake.prepared().diagonal;
     let light = match &frame {
         Some(f) => f.view.as_vec3(),
         None => camera.forward().as_vec3(),
@@ -116,7 +117,7 @@ pub fn run(args: &RenderArgs) -> Result<(), Failure> {
             status: 1,
             message: format!("cannot encode {}: {e}", args.out.display()),
         })?;
-    crate::export::atomic_write(&args.out, png.get_ref())?;
+    crate::storage::atomic_write(&args.out, png.get_ref())?;
     println!(
         "rendered {} ({}x{}, {}) on {}",
         args.out.display(),

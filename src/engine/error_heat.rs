@@ -13,6 +13,10 @@ const STOPS: [[f32; 3]; 5] = [
     [0.95, 0.75, 0.0],
     [0.85, 0.02, 0.02],
 ];
+/// Top of the heat scale every view and file uses, decal pixels (magenta above): the editor's
+/// heat map, its legend and the exported `<map>.error.png`.
+pub const HEAT_TOP_PX: f64 = 2.0;
+
 /// Errors above the scale.
 const OVER: [f32; 3] = [0.85, 0.0, 0.85];
 

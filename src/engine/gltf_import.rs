@@ -9,6 +9,7 @@ use gltf::mesh::Mode;
 
 use super::error::{Error, Result};
 use super::scene::{Material, PrimitiveSource, Scene, Texture};
+use super::warning::Warning;
 
 /// Loads a `.gltf` or `.glb` file into a [`Scene`].
 ///
@@ -91,9 +92,10 @@ pub fn scene(path: &Path) -> Result<Scene> {
                     .map(|t| DVec2::new(f64::from(t[0]), f64::from(t[1])))
                     .collect(),
                 None => {
-                    out.warnings.push(format!(
-                        "{name} has no texture coordinates (TEXCOORD_{set}): decals on it need a unique layout (--unique-layout)"
-                    ));
+                    out.warnings.push(Warning::NoTexcoords {
+                        primitive: name.clone(),
+                        set,
+                    });
                     vec![DVec2::ZERO; positions.len()]
                 }
             };
@@ -155,7 +157,7 @@ fn primitive_triangles(
     prim: &gltf::Primitive,
     buffers: &[gltf::buffer::Data],
     name: &str,
-    warnings: &mut Vec<String>,
+    warnings: &mut Vec<Warning>,
 ) -> std::result::Result<Option<Vec<[u32; 3]>>, String> {
     let reader = prim.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
     let count = prim
@@ -183,9 +185,10 @@ fn primitive_triangles(
             .map(|i| [indices[0], indices[i - 1], indices[i]])
             .collect(),
         mode => {
-            warnings.push(format!(
-                "{name} is drawn as {mode:?}, not triangles: skipped"
-            ));
+            warnings.push(Warning::NotTriangles {
+                primitive: name.to_owned(),
+                mode: format!("{mode:?}"),
+            });
             return Ok(None);
         }
     };

@@ -2,9 +2,10 @@
 //!
 //! Stages, each a module: [`gltf_import`] (model → [`scene::Scene`]), [`footprint`] (the texels a
 //! frame sees, with the visibility rule), [`guiding_curves`] (the network's plane sections in
-//! UV space), [`warp`] (the biharmonic grid-distortion warp, solved by [`biharmonic`]),
-//! [`exact`] (per-texel projection, the reference), [`resample`] (the decal through the map into
-//! the texture) and [`pipeline`], which chains them.
+//! UV space), [`warp`] (the biharmonic grid-distortion warp, solved by [`biharmonic`]; the exact
+//! per-texel projection, the reference, is [`pipeline::Method::Exact`]), [`resample`] (the decal
+//! through the map into the texture) and [`pipeline`], which chains them. What a stage tells the
+//! user without failing is a typed [`warning::Warning`], worded by each front end.
 
 pub mod adaptive_network;
 pub mod biharmonic;
@@ -29,6 +30,7 @@ pub mod seam_padding;
 pub mod unique_layout;
 pub mod uv_raster;
 pub mod visibility;
+pub mod warning;
 pub mod warp;
 
 pub use error::{Error, Result};

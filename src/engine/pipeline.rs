@@ -17,10 +17,11 @@ use super::guiding_curves::{GuidingCurve, SectionInput, guiding_curves};
 use super::isometry::{ErrorStats, naive_affine_error, naive_affine_fit};
 use super::network::Network;
 use super::scene::Scene;
+use super::warning::Warning;
 use super::warp::{WarpOptions, grid_warp};
 
 /// How the frame coordinates of texels are found.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Method {
     /// The paper's biharmonic grid-distortion warp of the guiding curves.
@@ -33,7 +34,31 @@ pub enum Method {
     Naive,
 }
 
+impl std::str::FromStr for Method {
+    type Err = Error;
+
+    /// Parses `warp`, `exact` or `naive` (the names of [`Method::name`]).
+    fn from_str(text: &str) -> Result<Self> {
+        Self::ALL
+            .into_iter()
+            .find(|m| m.name() == text.trim())
+            .ok_or_else(|| Error::InvalidParameter {
+                field: "method".into(),
+                reason: format!("'{text}' is not one of warp, exact or naive"),
+            })
+    }
+}
+
+impl std::fmt::Display for Method {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 impl Method {
+    /// Every method, in the order menus list them.
+    pub const ALL: [Method; 3] = [Method::Warp, Method::Exact, Method::Naive];
+
     /// The name used on the command line and in reports.
     pub fn name(self) -> &'static str {
         match self {
@@ -45,7 +70,7 @@ impl Method {
 }
 
 /// How finely a bake samples the textures.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum Detail {
     /// Every texel of every texture (exports, the editor at rest).
     #[default]
@@ -201,8 +226,6 @@ pub struct Timings {
     pub warp: f64,
     /// Resampling and compositing the decal.
     pub resample: f64,
-    /// Encoding the output files.
-    pub encode: f64,
 }
 
 /// The decal on one material.
@@ -228,8 +251,12 @@ pub struct MaterialBake {
     /// Texels held by guiding curves.
     pub constrained: usize,
     /// What the user should know.
-    pub warnings: Vec<String>,
+    pub warnings: Vec<Warning>,
 }
+
+/// Share of a decal's covered texels that other surface points use too, above which the
+/// material is worth a unique layout (and a warning says so).
+pub const SHARED_LIMIT: f64 = 0.01;
 
 /// One decal baked: its curves and its maps per material.
 pub struct DecalBake {
@@ -240,7 +267,7 @@ pub struct DecalBake {
     /// Materials the frame sees but cannot decorate: their UVs there tile the texture too many
     /// times or collapse to no texel (they need a unique layout).
     pub unmapped: Vec<u32>,
-    /// Stage timings (resample and encode are filled in by the caller).
+    /// Stage timings (resample is filled in by the caller, which composites).
     pub timings: Timings,
 }
 
@@ -464,28 +491,21 @@ fn material_bake(
     } else {
         0.0
     };
-    if shared_fraction > 0.01 {
-        warnings.push(format!(
-            "shared texels: {:.1}% of the texels under the decal are also used by other parts of the surface \
-             (mirrored, overlapping or tiled UVs), so the decal shows there too; a unique layout \
-             (--unique-layout) gives it texels of its own",
-            100.0 * shared_fraction
-        ));
+    if shared_fraction > SHARED_LIMIT {
+        warnings.push(Warning::SharedTexels {
+            fraction: shared_fraction,
+        });
     }
     if fp.skipped_triangles > 0 {
-        warnings.push(format!(
-            "{} triangles under the frame tile their UVs over the texture more than four times and were left undecorated",
-            fp.skipped_triangles
-        ));
+        warnings.push(Warning::TiledTriangles {
+            count: fp.skipped_triangles,
+        });
     }
     let inside_exact = fp.inside_count();
     if method == Method::Warp && inside_exact > 0 {
         let missed = inside_exact.saturating_sub(texels_covered) as f64 / inside_exact as f64;
         if missed > 0.02 {
-            warnings.push(format!(
-                "{:.1}% of the visible footprint is not reached by the guiding curves: refine the network",
-                100.0 * missed
-            ));
+            warnings.push(Warning::CurvesMissFootprint { fraction: missed });
         }
     }
     MaterialBake {

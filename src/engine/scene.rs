@@ -107,8 +107,9 @@ pub struct Scene {
     pub triangle_material: Vec<u32>,
     /// The materials; a primitive without a material gets a default one appended here.
     pub materials: Vec<Material>,
-    /// What the import skipped or guessed (points and lines primitives, missing normals ...).
-    pub warnings: Vec<String>,
+    /// What the import skipped or guessed (points and lines primitives, missing texture
+    /// coordinates ...).
+    pub warnings: Vec<super::warning::Warning>,
     /// Where each primitive's vertices and triangles lie, in the order they were appended.
     pub primitives: Vec<PrimitiveSpan>,
 }

@@ -1,16 +1,14 @@
-//! Export: a project's decals baked into textures, maps and a report, written atomically
-//! (SPEC "What an export writes").
+//! Export: a project's [`crate::bake::ProjectBake`] turned into textures, maps, `model.glb` and
+//! a report, written all or nothing (SPEC "What an export writes"). Nothing here bakes.
 
-mod atomic;
-mod encode;
+pub mod encode;
 mod export_project;
 pub mod glb_binary;
 mod model_glb;
 mod report;
 
-pub use atomic::{atomic_write, write_all_or_nothing};
 pub use export_project::{
-    Export, ExportOptions, LoadedModel, SHARED_LIMIT, SceneCache, export_project,
-    export_project_on, layout_requests, materials_needing_layout, run_export, shared_materials,
+    Export, ExportOptions, UNIQUE_LAYOUT_REMEDY, export_bake, export_project, export_project_with,
+    file_safe, run_export, run_export_with,
 };
-pub use report::{DecalReport, LayoutReport, MaterialReport, Report};
+pub use report::{DecalReport, DecalTimings, LayoutReport, MaterialReport, Report};

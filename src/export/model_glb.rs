@@ -17,8 +17,8 @@ use crate::engine::scene::{PrimitiveSource, Texture};
 use crate::engine::unique_layout::{MaterialLayout, RelaidSpan};
 
 use super::encode;
-use super::export_project::LoadedModel;
 use super::glb_binary::{BinBuilder, container, floats};
+use crate::bake::LoadedModel;
 
 const ARRAY_BUFFER: u32 = 34962;
 const ELEMENT_ARRAY_BUFFER: u32 = 34963;

@@ -3,11 +3,14 @@
 
 use serde::Serialize;
 
+use crate::bake::{BakeWarning, ProjectBake};
 use crate::engine::adaptive_network::AutoOutcome;
-use crate::engine::network::Network;
-
 use crate::engine::isometry::ErrorStats;
-use crate::engine::pipeline::Timings;
+use crate::engine::network::Network;
+use crate::engine::pipeline::{PreparedScene, Timings};
+use crate::project::Project;
+
+use super::export_project::{UNIQUE_LAYOUT_REMEDY, file_safe};
 
 /// The whole report.
 #[derive(Clone, Debug, Serialize)]
@@ -83,7 +86,17 @@ pub struct DecalReport {
     /// Per material it reaches.
     pub materials: Vec<MaterialReport>,
     /// Stage timings.
-    pub timings_ms: Timings,
+    pub timings_ms: DecalTimings,
+}
+
+/// A decal's stage timings: the bake's, and the encoding of its files.
+#[derive(Clone, Copy, Debug, Default, Serialize)]
+pub struct DecalTimings {
+    /// The bake's stages.
+    #[serde(flatten)]
+    pub stages: Timings,
+    /// Encoding the decal's maps.
+    pub encode: f64,
 }
 
 /// One decal on one material.
@@ -113,4 +126,122 @@ pub struct MaterialReport {
     pub shared_texels_fraction: f64,
     /// What the user should know.
     pub warnings: Vec<String>,
+}
+
+/// File-safe material names, made unique.
+pub(super) fn material_names(prepared: &PreparedScene) -> Vec<String> {
+    let mut seen = std::collections::HashSet::new();
+    prepared
+        .scene
+        .materials
+        .iter()
+        .enumerate()
+        .map(|(i, m)| {
+            let base = file_safe(&m.name);
+            let name = if seen.contains(&base) {
+                format!("{base}_{i}")
+            } else {
+                base
+            };
+            seen.insert(name.clone());
+            name
+        })
+        .collect()
+}
+
+/// The report of a bake: `names` the materials' file names, `map_names` each decal's map files
+/// per material, `encode_ms` the time spent encoding each decal's files. Whole-export timings
+/// but the bake's are the caller's to fill in.
+pub(super) fn build_report(
+    project: &Project,
+    bake: &ProjectBake,
+    names: &[String],
+    map_names: &[Vec<String>],
+    encode_ms: &[f64],
+) -> Report {
+    let words = |w: &BakeWarning| w.describe(UNIQUE_LAYOUT_REMEDY);
+    let decals = bake
+        .decals
+        .iter()
+        .zip(map_names)
+        .zip(encode_ms)
+        .map(|((d, maps), &encode)| {
+            let decal_px = f64::from(d.decal_width);
+            let materials = d
+                .bake
+                .materials
+                .iter()
+                .zip(maps)
+                .map(|(m, map)| {
+                    let material = &names[m.material as usize];
+                    MaterialReport {
+                        material: material.clone(),
+                        material_index: m.material,
+                        texture: format!("{material}.png"),
+                        map: map.clone(),
+                        texture_size: [m.footprint.width, m.footprint.height],
+                        texels_covered: m.texels_covered,
+                        texels_constrained: m.constrained,
+                        error: m.error,
+                        error_px: m.error.scaled(decal_px),
+                        naive_error: m.naive_error,
+                        shared_texels_fraction: m.shared_fraction,
+                        warnings: m
+                            .warnings
+                            .iter()
+                            .map(|w| w.describe(UNIQUE_LAYOUT_REMEDY))
+                            .collect(),
+                    }
+                })
+                .collect();
+            let mut stages = d.bake.timings;
+            stages.resample = d.resample_ms;
+            let warnings = d
+                .bake
+                .unmapped
+                .iter()
+                .map(|&m| {
+                    words(&BakeWarning::MaterialUndecorated {
+                        material: names[m as usize].clone(),
+                    })
+                })
+                .collect();
+            DecalReport {
+                name: d.spec.name.clone(),
+                method: d.spec.method.name().into(),
+                network: d.network.label(),
+                network_requested: d.spec.network.to_string(),
+                curves: d.network.line_count(),
+                network_lines: d.network.clone(),
+                auto: d.auto.clone(),
+                warnings,
+                curve_pieces: d.bake.curves.len(),
+                materials,
+                timings_ms: DecalTimings { stages, encode },
+            }
+        })
+        .collect();
+    Report {
+        isodecal: env!("CARGO_PKG_VERSION").into(),
+        model: project.model.clone(),
+        decals,
+        warnings: bake.warnings().iter().map(words).collect(),
+        unique_layout: bake
+            .model
+            .layouts
+            .iter()
+            .map(|l| LayoutReport {
+                material: names[l.material as usize].clone(),
+                charts: l.charts,
+                texture_size: [l.side, l.side],
+                utilization: l.utilization,
+            })
+            .collect(),
+        timings_ms: ExportTimings {
+            load: bake.timings.load,
+            layout: bake.timings.layout,
+            padding: bake.timings.padding,
+            ..ExportTimings::default()
+        },
+    }
 }

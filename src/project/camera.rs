@@ -35,6 +35,20 @@ impl OrbitCamera {
         }
     }
 
+    /// The camera moved, keeping its direction, so that a bounding box fills most of a view of
+    /// `aspect` (width over height) without cutting it off on any side.
+    pub fn fitted(mut self, lo: DVec3, hi: DVec3, aspect: f64) -> Self {
+        let center = (lo + hi) * 0.5;
+        let radius = ((hi - lo).length() * 0.5).max(1e-9);
+        let half_y = self.fov_y * 0.5;
+        // The narrower of the two half-angles holds the bounding sphere, with a margin.
+        let half_x = (half_y.tan() * aspect.max(1e-3)).atan();
+        let half = half_y.min(half_x);
+        self.target = center.to_array();
+        self.distance = 1.08 * radius / half.sin();
+        self
+    }
+
     /// The eye position.
     pub fn eye(&self) -> DVec3 {
         let dir = DVec3::new(

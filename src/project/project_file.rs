@@ -27,10 +27,11 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
+use crate::engine::adaptive_network::DEFAULT_TOLERANCE;
 use crate::engine::decal_limits::DecalLimits;
 use crate::engine::error::{Error, Result};
 use crate::engine::frame::FrameSpec;
-use crate::engine::network::NetworkChoice;
+use crate::engine::network::NetworkSpec;
 use crate::engine::pipeline::Method;
 
 /// The format version this build writes.
@@ -44,10 +45,6 @@ fn default_resolution() -> u32 {
 
 fn default_opacity() -> f32 {
     1.0
-}
-
-fn default_network() -> String {
-    "8x8".into()
 }
 
 /// A project as stored.
@@ -88,8 +85,8 @@ pub struct DecalSpec {
     pub size: [f64; 2],
     /// The guiding-curve network, `NxM`, or `auto` (lines inserted until the error is within
     /// `tolerance`).
-    #[serde(default = "default_network")]
-    pub network: String,
+    #[serde(default)]
+    pub network: NetworkSpec,
     /// The `auto` network's tolerance on the max isometry error, in frame fractions (default
     /// 0.001: about one decal pixel at 1024).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -156,21 +153,20 @@ impl DecalSpec {
         })
     }
 
-    /// The parsed network.
+    /// The `auto` network's tolerance, the default where none is given.
     ///
     /// # Errors
-    /// [`Error::InvalidParameter`] when it is not `NxM` or `auto`, or the tolerance is not a
-    /// positive fraction.
-    pub fn parsed_network(&self) -> Result<NetworkChoice> {
-        if let Some(t) = self.tolerance
-            && !(t.is_finite() && t > 0.0 && t < 1.0)
-        {
-            return Err(crate::engine::Error::InvalidParameter {
-                field: "tolerance".into(),
-                reason: format!("{t} must be a fraction of the frame between 0 and 1"),
-            });
+    /// [`Error::InvalidParameter`] naming `tolerance` when it is not a fraction in (0, 1).
+    pub fn auto_tolerance(&self) -> Result<f64> {
+        match self.tolerance {
+            Some(t) if !(t.is_finite() && t > 0.0 && t < 1.0) => {
+                Err(crate::engine::Error::InvalidParameter {
+                    field: "tolerance".into(),
+                    reason: format!("{t} must be a fraction of the frame between 0 and 1"),
+                })
+            }
+            t => Ok(t.unwrap_or(DEFAULT_TOLERANCE)),
         }
-        NetworkChoice::parse(&self.network)
     }
 }
 
@@ -261,7 +257,7 @@ pub fn save(project: &Project, path: &Path) -> Result<()> {
                 path: path.to_owned(),
                 reason: e.to_string(),
             })?;
-    crate::export::atomic_write(path, text.as_bytes())
+    crate::storage::atomic_write(path, text.as_bytes())
 }
 
 #[cfg(test)]
@@ -280,7 +276,7 @@ mod tests {
                 view: [0.0, 0.0, -1.0],
                 up: [0.0, 1.0, 0.0],
                 size: [1.25, 0.5],
-                network: "4x32".into(),
+                network: NetworkSpec::Uniform { n_r: 4, n_s: 32 },
                 tolerance: Some(0.002),
                 depth_range: Some(0.5),
                 angle_limit: Some(70.0),
@@ -319,6 +315,6 @@ mod tests {
         assert_eq!(p.version, PROJECT_VERSION);
         let d = &p.decals[0];
         assert!(!d.hidden && d.tolerance.is_none() && d.limits().expect("limits").is_off());
-        assert_eq!((d.network.as_str(), d.opacity), ("8x8", 1.0));
+        assert_eq!((d.network, d.opacity), (NetworkSpec::DEFAULT, 1.0));
     }
 }

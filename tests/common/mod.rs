@@ -175,3 +175,35 @@ pub fn render_along(project: &std::path::Path, decal: &str, size: u32) -> Option
     }
     Some(image::open(&out).expect("png").to_rgba8())
 }
+
+/// A project baked at full detail with a fresh cache (what the editor shows, no files).
+pub fn bake(
+    project: &isodecal::project::Project,
+    path: &std::path::Path,
+) -> isodecal::bake::ProjectBake {
+    use isodecal::bake::{BakeOptions, SceneCache, bake_project};
+    use isodecal::engine::pipeline::BakeControl;
+    bake_project(
+        project,
+        path,
+        &mut SceneCache::new(),
+        &BakeOptions::default(),
+        BakeControl::full(),
+    )
+    .expect("bake")
+}
+
+/// The materials of `project` that need a unique layout, as `--unique-layout auto` finds them.
+pub fn shared_materials(
+    project: &isodecal::project::Project,
+    path: &std::path::Path,
+) -> Vec<String> {
+    use isodecal::bake::{BakeOptions, SceneCache};
+    isodecal::bake::shared_materials(
+        project,
+        path,
+        &BakeOptions::default(),
+        &mut SceneCache::new(),
+    )
+    .expect("detection")
+}

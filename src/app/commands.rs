@@ -1,0 +1,295 @@
+//! What the UI asks for, as values: every panel, menu and shortcut emits [`AppCommand`]s and
+//! [`EditorState::apply`] carries them out, in one place, testable without egui.
+
+use std::path::{Path, PathBuf};
+
+use super::decal_list::{self, ListAction};
+use super::document::Document;
+use super::editor_state::{EditorState, Pending};
+use super::file_dialogs::PathKind;
+use super::view_settings::{Overlay, Panel};
+use crate::project::DecalSpec;
+
+/// The user's answer to "discard unsaved changes?".
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Answer {
+    /// Save, then go on.
+    Save,
+    /// Go on without saving.
+    Discard,
+    /// Stay.
+    Cancel,
+}
+
+/// One thing the user asked for.
+#[derive(Clone, Debug, PartialEq)]
+pub enum AppCommand {
+    /// New parameters for decal `index` (a field, a handle, a placement); undone with the rest
+    /// of its interaction.
+    EditDecal {
+        /// The decal.
+        index: usize,
+        /// Its new parameters.
+        decal: DecalSpec,
+    },
+    /// Select, add, duplicate, delete, reorder or hide decals.
+    List(ListAction),
+    /// The materials given a unique layout.
+    SetUniqueLayout(Vec<String>),
+    /// A path the user chose for `kind` (a dialog, the path field or a dropped file).
+    UsePath(PathKind, PathBuf),
+    /// Open a project, asking first when there are unsaved changes.
+    OpenAsking(PathBuf),
+    /// Save the project where it is.
+    Save,
+    /// Undo one step.
+    Undo,
+    /// Redo one step.
+    Redo,
+    /// Show or hide an overlay.
+    Show(Overlay, bool),
+    /// Open or collapse a side panel.
+    ShowPanel(Panel, bool),
+    /// The camera orthographic or perspective.
+    Orthographic(bool),
+    /// Clicks place the frame along the camera (else straight at the surface).
+    PlaceAlongCamera(bool),
+    /// An orthographic camera along the selected decal's V.
+    LookAlongV,
+    /// The camera framing the whole model.
+    FrameModel,
+    /// The answer to the question about unsaved changes.
+    Answer(Answer),
+    /// The window is asked to close.
+    CloseRequested,
+    /// The problem shown was read.
+    DismissError,
+}
+
+impl EditorState {
+    /// Carries out `command`.
+    pub fn apply(&mut self, command: AppCommand) {
+        match command {
+            AppCommand::EditDecal { index, decal } => {
+                if let Some(d) = self.doc.project.decals.get_mut(index) {
+                    *d = decal;
+                }
+            }
+            AppCommand::List(action) => self.list(action),
+            AppCommand::SetUniqueLayout(names) => self.doc.project.unique_layout = names,
+            AppCommand::UsePath(kind, path) => self.use_path(kind, &path),
+            AppCommand::OpenAsking(path) => self.open_asking(path),
+            AppCommand::Save => {
+                let path = self.doc.path.clone();
+                self.save_as(&path);
+            }
+            AppCommand::Undo => self.doc.undo(),
+            AppCommand::Redo => self.doc.redo(),
+            AppCommand::Show(overlay, on) => {
+                if self.view.set(overlay, on) {
+                    self.views_stale = true;
+                }
+            }
+            AppCommand::ShowPanel(panel, open) => self.view.set_panel(panel, open),
+            AppCommand::Orthographic(on) => self.view.camera.orthographic = on,
+            AppCommand::PlaceAlongCamera(on) => self.view.place_along_camera = on,
+            AppCommand::LookAlongV => self.look_along_v(),
+            AppCommand::FrameModel => self.frame_model(),
+            AppCommand::Answer(answer) => self.answer(answer),
+            AppCommand::CloseRequested => {
+                if self.doc.unsaved() {
+                    self.pending = Some(Pending::Close);
+                } else {
+                    self.close_now = true;
+                }
+            }
+            AppCommand::DismissError => self.messages.error = None,
+        }
+    }
+
+    fn list(&mut self, action: ListAction) {
+        let before = self.doc.selected;
+        self.doc.selected = decal_list::apply(&mut self.doc.project, before, action);
+        if self.doc.selected != before {
+            self.views_stale = true;
+        }
+    }
+
+    fn use_path(&mut self, kind: PathKind, path: &Path) {
+        match kind {
+            PathKind::OpenProject => self.open_asking(path.to_owned()),
+            PathKind::SaveProjectAs => self.save_as(path),
+            PathKind::ExportFolder | PathKind::ExportGlb => {
+                let wake = self.wake.clone();
+                self.export.start(
+                    &self.doc.project,
+                    &self.doc.path,
+                    path,
+                    kind == PathKind::ExportGlb,
+                    move || wake(),
+                );
+            }
+            PathKind::Model => self.doc.project.model = self.doc.relative(path),
+            PathKind::DecalImage => {
+                let image = self.doc.relative(path);
+                if let Some(d) = self.doc.project.decals.get_mut(self.doc.selected) {
+                    d.image = image;
+                }
+            }
+        }
+    }
+
+    /// Saves to `path`; a failure is shown and the document stays as it was.
+    fn save_as(&mut self, path: &Path) {
+        if let Err(e) = self.save_to(path) {
+            self.messages.fail(e);
+        }
+    }
+
+    /// Saves the project, with the camera, to `path` atomically.
+    ///
+    /// # Errors
+    /// The save error, worded for the user; the previous file is untouched.
+    pub fn save_to(&mut self, path: &Path) -> Result<(), String> {
+        self.doc.save_to(path, self.view.camera)?;
+        self.messages.status = format!("saved {}", path.display());
+        self.recent.remember(path);
+        Ok(())
+    }
+
+    /// Opens a project; on failure the current one stays.
+    ///
+    /// # Errors
+    /// The load error, worded for the user.
+    pub fn open(&mut self, path: &Path) -> Result<(), String> {
+        self.doc = Document::open(path)?;
+        match self.doc.project.camera {
+            Some(c) => {
+                self.view.camera = c;
+                self.view.framed_model = Some(self.doc.project.model.clone());
+            }
+            None => self.view.framed_model = None,
+        }
+        self.views_stale = true;
+        self.request_full_bake();
+        self.recent.remember(path);
+        Ok(())
+    }
+
+    fn open_asking(&mut self, path: PathBuf) {
+        if self.doc.unsaved() {
+            self.pending = Some(Pending::Open(path));
+        } else if let Err(e) = self.open(&path) {
+            self.messages.fail(e);
+        }
+    }
+
+    fn answer(&mut self, answer: Answer) {
+        let Some(pending) = self.pending.take() else {
+            return;
+        };
+        match answer {
+            Answer::Cancel => return,
+            Answer::Save => {
+                let path = self.doc.path.clone();
+                if let Err(e) = self.save_to(&path) {
+                    self.messages.fail(e);
+                    return;
+                }
+            }
+            Answer::Discard => {}
+        }
+        match pending {
+            Pending::Close => self.close_now = true,
+            Pending::Open(path) => {
+                if let Err(e) = self.open(&path) {
+                    self.messages.fail(e);
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::sync::Arc;
+
+    fn state(dir: &Path) -> EditorState {
+        let repo = Path::new(env!("CARGO_MANIFEST_DIR"));
+        let text = std::fs::read_to_string(repo.join("projects/wineglass.ron")).expect("project");
+        let text = text.replace("../assets/", &format!("{}/assets/", repo.display()));
+        let path = dir.join("wineglass.ron");
+        std::fs::write(&path, text).expect("write");
+        EditorState::new(&path, Arc::new(|| {}))
+    }
+
+    #[test]
+    fn edits_are_undone_in_one_step_per_interaction() {
+        let dir = tempfile::tempdir().expect("temp dir");
+        let mut s = state(dir.path());
+        let before = s.doc.project.decals[0].clone();
+        for k in 1..=3 {
+            let mut d = s.doc.project.decals[0].clone();
+            d.size[0] = before.size[0] + 0.1 * f64::from(k);
+            s.apply(AppCommand::EditDecal { index: 0, decal: d });
+            s.after_frame(true, true);
+        }
+        s.after_frame(false, false);
+        assert!(s.doc.unsaved());
+        s.apply(AppCommand::Undo);
+        assert_eq!(s.doc.project.decals[0], before, "a drag is one step");
+        s.apply(AppCommand::Redo);
+        assert!((s.doc.project.decals[0].size[0] - before.size[0] - 0.3).abs() < 1e-12);
+    }
+
+    #[test]
+    fn opening_with_unsaved_changes_waits_for_the_answer() {
+        let dir = tempfile::tempdir().expect("temp dir");
+        let mut s = state(dir.path());
+        let other = dir.path().join("other.ron");
+        std::fs::copy(&s.doc.path, &other).expect("copy");
+        s.apply(AppCommand::List(ListAction::Add));
+        s.apply(AppCommand::OpenAsking(other.clone()));
+        assert_eq!(s.pending, Some(Pending::Open(other.clone())));
+        s.apply(AppCommand::Answer(Answer::Cancel));
+        assert_eq!((s.doc.project.decals.len(), s.pending.clone()), (2, None));
+        s.apply(AppCommand::OpenAsking(other.clone()));
+        s.apply(AppCommand::Answer(Answer::Discard));
+        assert_eq!((s.doc.project.decals.len(), s.doc.path.clone()), (1, other));
+    }
+
+    #[test]
+    fn a_failed_save_keeps_the_document_and_says_why() {
+        let dir = tempfile::tempdir().expect("temp dir");
+        let mut s = state(dir.path());
+        s.apply(AppCommand::List(ListAction::Add));
+        let path = s.doc.path.clone();
+        let blocked = dir.path().join("a-folder");
+        std::fs::create_dir(&blocked).expect("folder");
+        s.apply(AppCommand::UsePath(PathKind::SaveProjectAs, blocked));
+        assert!(s.messages.error.is_some());
+        assert_eq!((s.doc.path.clone(), s.doc.unsaved()), (path, true));
+        s.apply(AppCommand::CloseRequested);
+        assert_eq!(
+            (s.pending.clone(), s.close_now),
+            (Some(Pending::Close), false)
+        );
+        s.apply(AppCommand::Answer(Answer::Discard));
+        assert!(s.close_now);
+    }
+
+    #[test]
+    fn overlays_and_selection_make_the_views_stale() {
+        let dir = tempfile::tempdir().expect("temp dir");
+        let mut s = state(dir.path());
+        s.views_stale = false;
+        s.apply(AppCommand::Show(Overlay::Heat, false));
+        assert!(!s.views_stale, "no change, nothing to redo");
+        s.apply(AppCommand::Show(Overlay::Heat, true));
+        assert!(s.views_stale && s.view.heat);
+        s.views_stale = false;
+        s.apply(AppCommand::List(ListAction::Add));
+        assert!(s.views_stale && s.doc.selected == 1);
+    }
+}

@@ -1,0 +1,210 @@
+//! Everything the editor knows apart from egui: the document, the bake on screen, the views'
+//! settings, messages, recent files, the export job and a question waiting for an answer.
+//! [`EditorState::apply`] (in `commands.rs`) is the one place it changes in answer to the UI.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use glam::DVec3;
+
+use super::document::Document;
+use super::export_job::ExportJob;
+use super::recent_files::RecentFiles;
+use super::shown_bake::ShownBake;
+use super::view_settings::ViewSettings;
+
+/// An action waiting for the user to confirm discarding unsaved changes.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Pending {
+    /// Closing the window.
+    Close,
+    /// Opening another project.
+    Open(PathBuf),
+}
+
+/// The one problem shown, and the status line.
+#[derive(Default)]
+pub struct Messages {
+    /// The problem shown until dismissed.
+    pub error: Option<String>,
+    /// Whether it came from a bake (a later good bake clears it) rather than an action the
+    /// user must read about.
+    pub error_from_bake: bool,
+    /// One line of status.
+    pub status: String,
+}
+
+impl Messages {
+    /// Shows a problem of an action.
+    pub fn fail(&mut self, message: String) {
+        self.error = Some(message);
+        self.error_from_bake = false;
+    }
+}
+
+/// The editor's state without egui.
+pub struct EditorState {
+    /// The document.
+    pub doc: Document,
+    /// The requested and the shown bake.
+    pub shown: ShownBake,
+    /// Camera, overlays, panels.
+    pub view: ViewSettings,
+    /// Problem and status.
+    pub messages: Messages,
+    /// Recent projects.
+    pub recent: RecentFiles,
+    /// The export under way.
+    pub export: ExportJob,
+    /// A question waiting for the user.
+    pub pending: Option<Pending>,
+    /// The views must be made again from the bake on screen (an overlay or the selection
+    /// changed).
+    pub views_stale: bool,
+    /// The user confirmed closing the window.
+    pub close_now: bool,
+    pub(super) wake: Arc<dyn Fn() + Send + Sync>,
+}
+
+impl EditorState {
+    /// The editor on the project at `path` (the default project, with the error shown, when it
+    /// cannot be loaded); `wake` asks for a repaint from other threads. Its first bake is asked for.
+    pub fn new(path: &std::path::Path, wake: Arc<dyn Fn() + Send + Sync>) -> Self {
+        let (doc, error) = Document::open_or_default(path);
+        let repaint = wake.clone();
+        let mut view = ViewSettings::default();
+        if let Some(c) = doc.project.camera {
+            view.camera = c;
+            view.framed_model = Some(doc.project.model.clone());
+        }
+        let mut state = Self {
+            shown: ShownBake::new(move || repaint()),
+            doc,
+            view,
+            messages: Messages {
+                error,
+                ..Messages::default()
+            },
+            recent: RecentFiles::load(),
+            export: ExportJob::default(),
+            pending: None,
+            views_stale: false,
+            close_now: false,
+            wake,
+        };
+        state.request_full_bake();
+        state
+    }
+
+    /// Asks for a full bake of the document as it is.
+    pub fn request_full_bake(&mut self) {
+        self.shown.request(
+            &self.doc.project,
+            &self.doc.path,
+            crate::engine::pipeline::Detail::Full,
+        );
+    }
+
+    /// Takes in what the worker and the export job sent: the model, bakes, problems.
+    pub fn receive(&mut self) -> super::shown_bake::Received {
+        let got = self.shown.receive();
+        if got.current_ok && self.messages.error_from_bake {
+            self.messages.error = None;
+        }
+        if let Some(problem) = &got.problem {
+            self.messages.error = Some(problem.clone());
+            self.messages.error_from_bake = true;
+        }
+        if got.model {
+            self.frame_new_model();
+        }
+        if got.bake {
+            self.status_from_bake();
+        }
+        match self.export.poll() {
+            Some(Ok(status)) => self.messages.status = status,
+            Some(Err(e)) => self.messages.fail(e),
+            None => {}
+        }
+        got
+    }
+
+    /// A model the camera was not framed on yet (a new file, and no camera saved with the
+    /// project) is framed whole.
+    fn frame_new_model(&mut self) {
+        if self.view.framed_model.as_deref() == Some(self.doc.project.model.as_str()) {
+            return;
+        }
+        self.view.framed_model = Some(self.doc.project.model.clone());
+        self.frame_model();
+    }
+
+    /// The camera framing the whole model in the 3D view, from where it looks.
+    pub fn frame_model(&mut self) {
+        if let Some(model) = &self.shown.model {
+            let (lo, hi) = model.prepared.scene.bounds();
+            self.view.camera = self.view.camera.fitted(lo, hi, self.view.aspect);
+        }
+    }
+
+    /// An orthographic camera on the decal's viewing direction, the whole frame in view.
+    pub fn look_along_v(&mut self) {
+        let Some(f) = self.doc.frame() else { return };
+        let c = &mut self.view.camera;
+        c.orthographic = true;
+        c.target = f.center.to_array();
+        let back = -f.view;
+        c.yaw = back.x.atan2(back.z);
+        c.pitch = back.y.clamp(-1.0, 1.0).asin();
+        // The frame's height, or its width over the view's aspect, whichever needs more room.
+        let half = 0.5 * 1.1 * f.height.max(f.width / self.view.aspect.max(1e-3));
+        c.distance = half / (c.fov_y * 0.5).tan();
+    }
+
+    /// The status line of the bake on screen.
+    fn status_from_bake(&mut self) {
+        let Some(bake) = &self.shown.bake else { return };
+        let Some(d) = bake.decal(self.doc.selected) else {
+            return;
+        };
+        let Some(m) = d.bake.materials.first() else {
+            return;
+        };
+        let detail = match self.shown.detail {
+            crate::engine::pipeline::Detail::Full => String::new(),
+            crate::engine::pipeline::Detail::Preview(side) => {
+                format!(" (preview at {side} texels)")
+            }
+        };
+        let px = m.error.scaled(f64::from(d.decal_width));
+        self.messages.status = format!(
+            "{} texels, error max {:.2} px, rms {:.2} px, baked in {:.0} ms{detail}",
+            m.texels_covered, px.max, px.rms, self.shown.elapsed_ms
+        );
+    }
+
+    /// The origin the renderer draws relative to: the middle of the shown model.
+    pub fn origin(&self) -> DVec3 {
+        self.shown
+            .model
+            .as_ref()
+            .map_or(DVec3::ZERO, |m| m.prepared.center)
+    }
+
+    /// The window title: the project's name and an unsaved marker.
+    pub fn title(&self) -> String {
+        let marker = if self.doc.unsaved() { " •" } else { "" };
+        format!("isodecal — {}{marker}", self.doc.name())
+    }
+
+    /// The end of a frame: one undo step per finished interaction, and the bake the document
+    /// needs (a preview while the user is at it). True when a bake was asked for.
+    pub fn after_frame(&mut self, pointer_down: bool, interacting: bool) -> bool {
+        if !pointer_down {
+            self.doc.commit();
+        }
+        self.doc.clamp_selection();
+        self.shown
+            .request_if_changed(&self.doc.project, &self.doc.path, interacting)
+    }
+}

@@ -1,0 +1,160 @@
+//! The menu bar and the keyboard shortcuts, as commands (or, for File entries that need a
+//! path, the kind of path to ask for).
+
+use eframe::egui::{self, Key, Modifiers};
+
+use super::commands::AppCommand;
+use super::editor_state::EditorState;
+use super::file_dialogs::PathKind;
+use super::placement::nudged;
+use super::view_settings::{Overlay, Panel};
+
+/// What a menu entry asks for.
+pub enum MenuChoice {
+    /// A command.
+    Command(Box<AppCommand>),
+    /// A path, through a dialog.
+    Ask(PathKind),
+}
+
+/// The menu bar; what the user chose.
+pub fn menu_ui(ui: &mut egui::Ui, state: &EditorState) -> Vec<MenuChoice> {
+    let mut out = Vec::new();
+    let mut command = |c| out.push(MenuChoice::Command(Box::new(c)));
+    let mut asks = Vec::new();
+    egui::MenuBar::new().ui(ui, |ui| {
+        ui.menu_button("File", |ui| {
+            for kind in [PathKind::OpenProject, PathKind::Model, PathKind::DecalImage] {
+                if ui.button(format!("{}…", kind.title())).clicked() {
+                    asks.push(kind);
+                }
+            }
+            ui.menu_button("Recent projects", |ui| {
+                if state.recent.paths.is_empty() {
+                    ui.label("None yet");
+                }
+                for p in &state.recent.paths {
+                    if ui.button(p.to_string_lossy()).clicked() {
+                        command(AppCommand::OpenAsking(p.clone()));
+                    }
+                }
+            });
+            if ui.button("Save").clicked() {
+                command(AppCommand::Save);
+            }
+            for kind in [
+                PathKind::SaveProjectAs,
+                PathKind::ExportFolder,
+                PathKind::ExportGlb,
+            ] {
+                if ui.button(format!("{}…", kind.title())).clicked() {
+                    asks.push(kind);
+                }
+            }
+        });
+        ui.menu_button("Edit", |ui| {
+            if ui
+                .add_enabled(state.doc.can_undo(), egui::Button::new("Undo"))
+                .clicked()
+            {
+                command(AppCommand::Undo);
+            }
+            if ui
+                .add_enabled(state.doc.can_redo(), egui::Button::new("Redo"))
+                .clicked()
+            {
+                command(AppCommand::Redo);
+            }
+        });
+        ui.menu_button("View", |ui| view_menu_ui(ui, state, &mut command));
+    });
+    out.extend(asks.into_iter().map(MenuChoice::Ask));
+    out
+}
+
+fn view_menu_ui(ui: &mut egui::Ui, state: &EditorState, command: &mut impl FnMut(AppCommand)) {
+    for (overlay, label) in [
+        (Overlay::Curves, "Guiding curves"),
+        (Overlay::Tube, "Swept tube"),
+        (Overlay::Heat, "Error heat map"),
+        (Overlay::Limits, "Decal limits on the model"),
+    ] {
+        let mut on = state.view.shows(overlay);
+        if ui.checkbox(&mut on, label).changed() {
+            command(AppCommand::Show(overlay, on));
+        }
+    }
+    let mut ortho = state.view.camera.orthographic;
+    if ui.checkbox(&mut ortho, "Orthographic").changed() {
+        command(AppCommand::Orthographic(ortho));
+    }
+    for (panel, open, label) in [
+        (
+            Panel::Properties,
+            state.view.properties_open,
+            "Properties panel",
+        ),
+        (
+            Panel::ParameterSpace,
+            state.view.parameter_space_open,
+            "Parameter-space panel",
+        ),
+    ] {
+        let mut on = open;
+        if ui.checkbox(&mut on, label).changed() {
+            command(AppCommand::ShowPanel(panel, on));
+        }
+    }
+    ui.separator();
+    if ui
+        .add(egui::Button::new("Frame model").shortcut_text("F"))
+        .clicked()
+    {
+        command(AppCommand::FrameModel);
+    }
+    if ui.button("Look along V").clicked() {
+        command(AppCommand::LookAlongV);
+    }
+}
+
+/// The keyboard shortcuts: undo, redo, save; with no text field focused, the arrow keys nudge
+/// the frame and F frames the model.
+pub fn shortcuts(ctx: &egui::Context, state: &EditorState) -> Vec<AppCommand> {
+    let mut commands = Vec::new();
+    let (undo, redo, save) = ctx.input_mut(|i| {
+        let redo = i.consume_key(Modifiers::COMMAND | Modifiers::SHIFT, Key::Z)
+            || i.consume_key(Modifiers::COMMAND, Key::Y);
+        let undo = i.consume_key(Modifiers::COMMAND, Key::Z);
+        let save = i.consume_key(Modifiers::COMMAND, Key::S);
+        (undo, redo, save)
+    });
+    if redo {
+        commands.push(AppCommand::Redo);
+    } else if undo {
+        commands.push(AppCommand::Undo);
+    }
+    if save {
+        commands.push(AppCommand::Save);
+    }
+    if ctx.egui_wants_keyboard_input() {
+        return commands;
+    }
+    let (dx, dy, frame_model) = ctx.input(|i| {
+        let x =
+            f64::from(i.key_pressed(Key::ArrowRight)) - f64::from(i.key_pressed(Key::ArrowLeft));
+        let y = f64::from(i.key_pressed(Key::ArrowUp)) - f64::from(i.key_pressed(Key::ArrowDown));
+        (x, y, i.key_pressed(Key::F) && i.modifiers.is_none())
+    });
+    if frame_model {
+        commands.push(AppCommand::FrameModel);
+    }
+    if (dx != 0.0 || dy != 0.0)
+        && let (Some(f), Some(d)) = (state.doc.frame(), state.doc.decal())
+    {
+        commands.push(AppCommand::EditDecal {
+            index: state.doc.selected,
+            decal: nudged(d, &f, dx, dy),
+        });
+    }
+    commands
+}

@@ -1,0 +1,399 @@
+//! The left panel: the decal list, the selected decal's parameters, its network and error, the
+//! texture-space offer and the last bake's warnings. Reads the state, emits commands.
+
+use eframe::egui;
+use glam::DVec3;
+
+use super::commands::AppCommand;
+use super::decal_list;
+use super::editor_state::EditorState;
+use super::gpu_views::current_bake;
+use super::view_settings::Overlay;
+use crate::bake::{BakeWarning, materials_needing_layout};
+use crate::engine::network::NetworkSpec;
+use crate::engine::pipeline::Method;
+use crate::project::DecalSpec;
+
+/// How the editor asks for a unique layout, for warnings that need one.
+const UNIQUE_LAYOUT_REMEDY: &str = " (Texture space: Give … a unique layout)";
+
+/// The panel; what the user asked for.
+pub fn properties_ui(ui: &mut egui::Ui, state: &EditorState) -> Vec<AppCommand> {
+    let mut commands = Vec::new();
+    egui::ScrollArea::vertical().show(ui, |ui| {
+        if let Some(action) = decal_list::list_ui(ui, &state.doc.project, state.doc.selected) {
+            commands.push(AppCommand::List(action));
+        }
+        ui.separator();
+        ui.heading("Decal");
+        let Some(decal) = state.doc.decal() else {
+            ui.label("The project has no decal");
+            return;
+        };
+        let mut d = decal.clone();
+        let mut heat = state.view.heat;
+        let mut limits = state.view.limits;
+        decal_grid_ui(ui, state, &mut d, &mut heat, &mut limits);
+        if d != *decal {
+            commands.push(AppCommand::EditDecal {
+                index: state.doc.selected,
+                decal: d,
+            });
+        }
+        commands.push(AppCommand::Show(Overlay::Heat, heat));
+        commands.push(AppCommand::Show(Overlay::Limits, limits));
+        commands.extend(layout_ui(ui, state));
+        warnings_ui(ui, state);
+        ui.separator();
+        ui.label(
+            "Click the model to place the frame there; Shift-drag moves it, arrow keys nudge it. Drag a square corner handle to resize it, the round knob to turn it about V.",
+        );
+        let mut along = state.view.place_along_camera;
+        if ui
+            .checkbox(
+                &mut along,
+                "Place looking along the camera (else straight at the surface)",
+            )
+            .changed()
+        {
+            commands.push(AppCommand::PlaceAlongCamera(along));
+        }
+        ui.label("Drag to orbit, right-drag to pan, scroll to zoom, F frames the model.");
+        if ui.button("Look along V").clicked() {
+            commands.push(AppCommand::LookAlongV);
+        }
+    });
+    commands
+}
+
+/// The parameters' grid, editing `d`.
+fn decal_grid_ui(
+    ui: &mut egui::Ui,
+    state: &EditorState,
+    d: &mut DecalSpec,
+    heat: &mut bool,
+    limits: &mut bool,
+) {
+    let summary = network_summary(state);
+    egui::Grid::new("decal properties")
+        .num_columns(2)
+        .spacing([8.0, 6.0])
+        .show(ui, |ui| {
+            ui.label("Name");
+            ui.text_edit_singleline(&mut d.name);
+            ui.end_row();
+            ui.label("Image");
+            ui.label(&d.image);
+            ui.end_row();
+            for (label, v) in [("Center", &mut d.center), ("View", &mut d.view), ("Up", &mut d.up)] {
+                ui.label(label);
+                ui.horizontal(|ui| {
+                    for c in v.iter_mut() {
+                        ui.add(egui::DragValue::new(c).speed(0.01).max_decimals(3));
+                    }
+                });
+                ui.end_row();
+            }
+            ui.label("Azimuth, elevation");
+            azimuth_elevation_ui(ui, d);
+            ui.end_row();
+            ui.label("Width, height");
+            ui.horizontal(|ui| {
+                for c in d.size.iter_mut() {
+                    ui.add(
+                        egui::DragValue::new(c)
+                            .speed(0.01)
+                            .range(1e-6..=1e9)
+                            .max_decimals(3),
+                    );
+                }
+            });
+            ui.end_row();
+            ui.label("Network");
+            ui.vertical(|ui| {
+                network_ui(ui, d, summary.as_ref().map(|s| s.0));
+                if let Some((_, text)) = &summary {
+                    ui.weak(text);
+                }
+                ui.checkbox(heat, "Error heat map").on_hover_text(
+                    "Texels coloured by isometry error in decal pixels, over parameter space and the model",
+                );
+            });
+            ui.end_row();
+            ui.label("Method");
+            egui::ComboBox::from_id_salt("method")
+                .selected_text(d.method.name())
+                .show_ui(ui, |ui| {
+                    for m in Method::ALL {
+                        ui.selectable_value(&mut d.method, m, m.name());
+                    }
+                });
+            ui.end_row();
+            ui.label("Opacity");
+            ui.add(egui::Slider::new(&mut d.opacity, 0.0..=1.0));
+            ui.end_row();
+            ui.label("Depth range");
+            optional_value(ui, &mut d.depth_range, 0.5, 1e-6..=1e9, "").on_hover_text(
+                "How far behind the first surface hit the decal reaches (the swept tube ends there)",
+            );
+            ui.end_row();
+            ui.label("Angle limit");
+            optional_value(ui, &mut d.angle_limit, 70.0, 1.0..=90.0, "°").on_hover_text(
+                "Surfaces turned further from V than this take no decal; it fades over the 10° below",
+            );
+            ui.end_row();
+            if d.depth_range.is_some() || d.angle_limit.is_some() {
+                ui.label("");
+                ui.checkbox(limits, "Show on the model").on_hover_text(
+                    "Red where the limits cut the decal off, orange where the angle limit fades it",
+                );
+                ui.end_row();
+            }
+        });
+}
+
+/// The view as azimuth and elevation.
+fn azimuth_elevation_ui(ui: &mut egui::Ui, d: &mut DecalSpec) {
+    let v = DVec3::from_array(d.view).normalize_or(DVec3::NEG_Z);
+    let (mut az, mut el) = (
+        v.x.atan2(-v.z).to_degrees(),
+        v.y.clamp(-1.0, 1.0).asin().to_degrees(),
+    );
+    ui.horizontal(|ui| {
+        let a = ui.add(
+            egui::DragValue::new(&mut az)
+                .speed(0.5)
+                .suffix("°")
+                .max_decimals(1),
+        );
+        let e = ui.add(
+            egui::DragValue::new(&mut el)
+                .range(-89.9..=89.9)
+                .speed(0.5)
+                .suffix("°")
+                .max_decimals(1),
+        );
+        if a.changed() || e.changed() {
+            let (az, el) = (az.to_radians(), el.to_radians());
+            d.view = [az.sin() * el.cos(), el.sin(), -az.cos() * el.cos()];
+        }
+    });
+}
+
+/// The network used by the bake on screen and what it reached, for the line beside the
+/// network choice.
+fn network_summary(state: &EditorState) -> Option<(NetworkSpec, String)> {
+    let d = current_bake(state)?.decal(state.doc.selected)?;
+    let width = f64::from(d.decal_width);
+    let error = d
+        .bake
+        .materials
+        .iter()
+        .map(|m| m.error.max * width)
+        .fold(0.0, f64::max);
+    let mut text = format!(
+        "{} · {} curves · error max {error:.2} px",
+        d.network.label(),
+        d.network.line_count()
+    );
+    if let Some(a) = &d.auto {
+        text += &format!(" · chosen in {:.0} ms", a.time_ms);
+        if !a.met {
+            text += " · curve budget reached, tolerance not met";
+        }
+    }
+    let used = NetworkSpec::Uniform {
+        n_r: d.network.r_lines.len(),
+        n_s: d.network.s_lines.len(),
+    };
+    Some((used, text))
+}
+
+/// An optional number: a checkbox that turns it on (at `default`) or off, and its field.
+fn optional_value(
+    ui: &mut egui::Ui,
+    value: &mut Option<f64>,
+    default: f64,
+    range: std::ops::RangeInclusive<f64>,
+    suffix: &str,
+) -> egui::Response {
+    ui.horizontal(|ui| {
+        let mut on = value.is_some();
+        let r = ui.checkbox(&mut on, "");
+        if r.changed() {
+            *value = on.then_some(default);
+        }
+        if let Some(v) = value {
+            ui.add(
+                egui::DragValue::new(v)
+                    .range(range)
+                    .speed(0.01)
+                    .max_decimals(3)
+                    .suffix(suffix),
+            );
+        } else {
+            ui.weak("off");
+        }
+        r
+    })
+    .inner
+}
+
+/// The network choice: `auto` with its tolerance, or the counts n_r × n_s. Switching `auto` off
+/// keeps the network it chose (`chosen`).
+fn network_ui(ui: &mut egui::Ui, d: &mut DecalSpec, chosen: Option<NetworkSpec>) {
+    ui.horizontal(|ui| {
+        let mut auto = d.network == NetworkSpec::Auto;
+        if ui
+            .checkbox(&mut auto, "auto")
+            .on_hover_text(
+                "Insert guiding curves until the max isometry error is within the tolerance",
+            )
+            .changed()
+        {
+            d.network = if auto {
+                NetworkSpec::Auto
+            } else {
+                chosen.unwrap_or(NetworkSpec::DEFAULT)
+            };
+        }
+        match &mut d.network {
+            NetworkSpec::Auto => {
+                let tolerance = d
+                    .auto_tolerance()
+                    .unwrap_or(crate::engine::adaptive_network::DEFAULT_TOLERANCE);
+                let mut percent = tolerance * 100.0;
+                let r = ui
+                    .add(
+                        egui::DragValue::new(&mut percent)
+                            .range(0.001..=10.0)
+                            .speed(0.005)
+                            .max_decimals(3)
+                            .suffix(" %"),
+                    )
+                    .on_hover_text("Tolerance: max isometry error, in % of the frame");
+                if r.changed() {
+                    d.tolerance = Some(percent / 100.0);
+                }
+            }
+            NetworkSpec::Uniform { n_r, n_s } => {
+                ui.add(egui::DragValue::new(n_r).range(NetworkSpec::LINES))
+                    .on_hover_text("Vertical lines (constant r)");
+                ui.label("×");
+                ui.add(egui::DragValue::new(n_s).range(NetworkSpec::LINES))
+                    .on_hover_text("Horizontal lines (constant s)");
+            }
+        }
+    });
+}
+
+/// What the last bake warned about: the model's import, decals left out, and the selected
+/// decal on each material it reaches.
+fn warnings_ui(ui: &mut egui::Ui, state: &EditorState) {
+    let Some(bake) = current_bake(state) else {
+        return;
+    };
+    let words = |w: &BakeWarning| w.describe(UNIQUE_LAYOUT_REMEDY);
+    let mut lines: Vec<String> = bake.warnings().iter().map(words).collect();
+    if let Some(d) = bake.decal(state.doc.selected) {
+        let scene = &bake.model.prepared.scene;
+        lines.extend(d.warnings(scene).iter().map(words));
+        for m in &d.bake.materials {
+            let name = &scene.materials[m.material as usize].name;
+            lines.extend(
+                m.warnings
+                    .iter()
+                    .map(|w| format!("on '{name}': {}", w.describe(UNIQUE_LAYOUT_REMEDY))),
+            );
+        }
+    }
+    if lines.is_empty() {
+        return;
+    }
+    ui.separator();
+    egui::CollapsingHeader::new(format!("Warnings ({})", lines.len()))
+        .default_open(false)
+        .show(ui, |ui| {
+            for l in lines {
+                ui.label(l);
+            }
+        });
+}
+
+/// Texture space: materials whose texels under a decal other surface uses too, with the offer
+/// of a unique layout, and the materials that have one.
+fn layout_ui(ui: &mut egui::Ui, state: &EditorState) -> Vec<AppCommand> {
+    let mut commands = Vec::new();
+    let Some(bake) = current_bake(state) else {
+        return commands;
+    };
+    let needing = materials_needing_layout(bake);
+    let laid = &state.doc.project.unique_layout;
+    if needing.is_empty() && laid.is_empty() {
+        return commands;
+    }
+    let with = |more: &[String]| {
+        let mut names = laid.clone();
+        names.extend(more.iter().cloned());
+        AppCommand::SetUniqueLayout(names)
+    };
+    ui.separator();
+    ui.heading("Texture space");
+    if !needing.is_empty() {
+        let names: Vec<String> = needing.iter().map(|n| format!("'{n}'")).collect();
+        ui.colored_label(
+            egui::Color32::from_rgb(230, 160, 40),
+            format!(
+                "{} reuse{} the texels under the decals (mirrored, tiled or collapsed UVs): the decals would show elsewhere too.",
+                names.join(", "),
+                if needing.len() == 1 { "s" } else { "" }
+            ),
+        );
+    }
+    let hint = "Unwraps the material anew and re-bakes its texture into the new layout; the export's model.glb carries it";
+    if needing.len() > 1
+        && ui
+            .button(format!("Give all {} a unique layout", needing.len()))
+            .on_hover_text(hint)
+            .clicked()
+    {
+        commands.push(with(&needing));
+    }
+    ui.horizontal_wrapped(|ui| {
+        for name in &needing {
+            if ui
+                .button(format!("Give '{name}' a unique layout"))
+                .on_hover_text(hint)
+                .clicked()
+            {
+                commands.push(with(std::slice::from_ref(name)));
+            }
+        }
+    });
+    for name in laid {
+        ui.horizontal(|ui| {
+            let scene = &bake.model.prepared.scene;
+            let charts = bake
+                .model
+                .layouts
+                .iter()
+                .find(|l| scene.materials[l.material as usize].name == *name)
+                .map(|l| format!(" ({} charts, {}²)", l.charts, l.side))
+                .unwrap_or_default();
+            ui.label(format!("'{name}': unique layout{charts}"));
+            if ui.small_button("Use the model's layout").clicked() {
+                let kept = laid.iter().filter(|n| *n != name).cloned().collect();
+                commands.push(AppCommand::SetUniqueLayout(kept));
+            }
+        });
+    }
+    if bake.model.original.is_some() {
+        let mut before = state.view.layout_before;
+        ui.checkbox(
+            &mut before,
+            "Parameter space: show the model's own layout (before)",
+        );
+        commands.push(AppCommand::Show(Overlay::LayoutBefore, before));
+    }
+    commands
+}

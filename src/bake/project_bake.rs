@@ -1,0 +1,374 @@
+//! [`bake_project`]: every shown decal of a project baked (its network fixed or chosen by
+//! `auto`, its limits applied) and composited in order into its materials' textures, then
+//! continued into the gutters beside their charts. The same computation for whoever asks.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::time::Instant;
+
+use crate::engine::adaptive_network::{AutoOutcome, AutoSettings, bake_decal_auto};
+use crate::engine::decal_image::DecalImage;
+use crate::engine::decal_limits;
+use crate::engine::error::{Error, Result};
+use crate::engine::frame::Frame;
+use crate::engine::network::{Network, NetworkSpec};
+use crate::engine::pipeline::{
+    BakeControl, DecalBake, Detail, Method, PreparedScene, bake_decal_under,
+};
+use crate::engine::resample::{composite, composite_gutter};
+use crate::engine::scene::Texture;
+use crate::engine::seam_padding::used_texels;
+use crate::project::{DecalSpec, Project};
+
+use super::scene_cache::{BakeKey, CachedBake};
+use super::{BakeWarning, LoadedModel, SceneCache};
+
+/// The largest side of a texture a project may ask for.
+pub const MAX_RESOLUTION: u32 = 16384;
+
+/// Settings of a bake beyond the project and its detail.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct BakeOptions {
+    /// Overrides the project's resolution for materials without a texture.
+    pub resolution: Option<u32>,
+}
+
+/// Wall times of a project bake, milliseconds.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct BakeTimings {
+    /// Reading and preparing the model (BVH, charts, layouts) and reading the images.
+    pub load: f64,
+    /// Making the unique layouts and re-baking their base colour (part of `load`).
+    pub layout: f64,
+    /// Continuing the decals into the gutters beside their charts.
+    pub padding: f64,
+}
+
+/// One decal of the project, baked.
+pub struct BakedDecal {
+    /// Its index in the project's decals.
+    pub project_index: usize,
+    /// Its parameters as baked.
+    pub spec: DecalSpec,
+    /// Its curves and maps per material.
+    pub bake: Arc<DecalBake>,
+    /// The network used (for `auto`, the one chosen).
+    pub network: Network,
+    /// How `auto` chose the network.
+    pub auto: Option<AutoOutcome>,
+    /// Width of its image in pixels (errors in decal pixels).
+    pub decal_width: u32,
+    /// Time spent compositing it, milliseconds.
+    pub resample_ms: f64,
+}
+
+impl BakedDecal {
+    /// Materials under the decal that it could not decorate, as warnings.
+    pub fn warnings(&self, scene: &crate::engine::scene::Scene) -> Vec<BakeWarning> {
+        self.bake
+            .unmapped
+            .iter()
+            .map(|&m| BakeWarning::MaterialUndecorated {
+                material: scene.materials[m as usize].name.clone(),
+            })
+            .collect()
+    }
+}
+
+/// A decal left out of the bake: its image cannot be read.
+pub struct LeftOutDecal {
+    /// Its index in the project's decals.
+    pub project_index: usize,
+    /// Its name.
+    pub name: String,
+    /// Why.
+    pub error: Error,
+}
+
+/// A project baked, in memory.
+pub struct ProjectBake {
+    /// The model the decals were baked on.
+    pub model: LoadedModel,
+    /// The resolution of textureless materials.
+    pub resolution: u32,
+    /// The detail of the bake.
+    pub detail: Detail,
+    /// The shown decals, in compositing order.
+    pub decals: Vec<BakedDecal>,
+    /// The composited texture of every material a decal reached.
+    pub textures: BTreeMap<u32, Texture>,
+    /// Decals whose image cannot be read, left out (the others are baked).
+    pub left_out: Vec<LeftOutDecal>,
+    /// Wall times.
+    pub timings: BakeTimings,
+}
+
+impl ProjectBake {
+    /// The bake of the project's decal `project_index` (none while it is hidden or left out).
+    pub fn decal(&self, project_index: usize) -> Option<&BakedDecal> {
+        self.decals
+            .iter()
+            .find(|d| d.project_index == project_index)
+    }
+
+    /// The project's index of each baked decal, in compositing order.
+    pub fn project_indices(&self) -> Vec<usize> {
+        self.decals.iter().map(|d| d.project_index).collect()
+    }
+
+    /// The scene the decals were baked on.
+    pub fn prepared(&self) -> &Arc<PreparedScene> {
+        &self.model.prepared
+    }
+
+    /// Every warning of the bake: the model's, then the decals left out.
+    pub fn warnings(&self) -> Vec<BakeWarning> {
+        self.model
+            .warnings()
+            .chain(self.left_out.iter().map(|l| BakeWarning::DecalLeftOut {
+                project_index: l.project_index,
+                name: l.name.clone(),
+                reason: l.error.to_string(),
+            }))
+            .collect()
+    }
+}
+
+/// The decal's index put before a field's name in a parameter error.
+fn field(i: usize, e: Error) -> Error {
+    match e {
+        Error::InvalidParameter { field, reason } => Error::InvalidParameter {
+            field: format!("decals[{i}].{field}"),
+            reason,
+        },
+        other => other,
+    }
+}
+
+/// The resolution of a bake: the option's, else the project's, checked.
+fn resolution(project: &Project, options: &BakeOptions) -> Result<u32> {
+    let resolution = options.resolution.unwrap_or(project.resolution);
+    if resolution == 0 || resolution > MAX_RESOLUTION {
+        return Err(Error::InvalidParameter {
+            field: "resolution".into(),
+            reason: format!("{resolution} must be between 1 and {MAX_RESOLUTION}"),
+        });
+    }
+    Ok(resolution)
+}
+
+/// The shown decals of a project with their frames, every parameter checked before the
+/// expensive work.
+fn shown_decals<'p>(
+    project: &'p Project,
+    project_path: &Path,
+) -> Result<Vec<(usize, &'p DecalSpec, Frame)>> {
+    let project_error = |reason: &str| Error::Project {
+        path: project_path.to_owned(),
+        reason: reason.into(),
+    };
+    if project.decals.is_empty() {
+        return Err(project_error("the project has no decals"));
+    }
+    // Hidden decals stay in the project and out of the bake.
+    let mut shown = Vec::new();
+    for (i, d) in project.decals.iter().enumerate().filter(|(_, d)| !d.hidden) {
+        let frame = Frame::new(&d.frame_spec()).map_err(|e| field(i, e))?;
+        d.auto_tolerance().map_err(|e| field(i, e))?;
+        if let Some(n) = d.network.uniform_network() {
+            n.map_err(|e| field(i, e))?;
+        }
+        d.limits().map_err(|e| field(i, e))?;
+        shown.push((i, d, frame));
+    }
+    if shown.is_empty() {
+        return Err(project_error("every decal of the project is hidden"));
+    }
+    Ok(shown)
+}
+
+/// Bakes every shown decal of `project` (paths relative to `project_path`) at `control`'s detail,
+/// taking the model, images and unchanged decals' bakes from `cache` and keeping the new ones
+/// there. A decal whose image cannot be read is left out (see [`ProjectBake::left_out`]) unless
+/// every one is.
+///
+/// # Errors
+/// Any [`Error`] of loading, parameters or a frame that hits nothing; [`Error::Cancelled`] once
+/// `control` says the bake is no longer wanted.
+pub fn bake_project(
+    project: &Project,
+    project_path: &Path,
+    cache: &mut SceneCache,
+    options: &BakeOptions,
+    control: BakeControl<'_>,
+) -> Result<ProjectBake> {
+    let resolution = resolution(project, options)?;
+    let shown = shown_decals(project, project_path)?;
+    let t = Instant::now();
+    let model_path = Project::resolve(project_path, &project.model);
+    let model = cache.model(&model_path, &project.unique_layout, resolution)?;
+    let image_paths: Vec<PathBuf> = shown
+        .iter()
+        .map(|(_, d, _)| Project::resolve(project_path, &d.image))
+        .collect();
+    let mut left_out = Vec::new();
+    let mut decals = Vec::new();
+    for ((i, d, frame), image) in shown.into_iter().zip(cache.images(&image_paths)) {
+        match image {
+            Ok(image) => decals.push((i, d, frame, image)),
+            Err(error) => left_out.push(LeftOutDecal {
+                project_index: i,
+                name: d.name.clone(),
+                error,
+            }),
+        }
+    }
+    if decals.is_empty() && !left_out.is_empty() {
+        return Err(left_out.swap_remove(0).error);
+    }
+    let timings = BakeTimings {
+        load: t.elapsed().as_secs_f64() * 1e3,
+        layout: model.layout_ms,
+        padding: 0.0,
+    };
+    let mut bake = ProjectBake {
+        resolution,
+        detail: control.detail,
+        decals: Vec::new(),
+        textures: BTreeMap::new(),
+        left_out,
+        timings,
+        model,
+    };
+    let prepared = bake.model.prepared.clone();
+    let mut kept = Vec::new();
+    let mut images = Vec::new();
+    for (i, d, frame, image) in decals {
+        let key = BakeKey::new(d, control.detail, resolution);
+        let (decal, network, auto) = match cache.bake(&key) {
+            Some(cached) => cached,
+            None => bake_decal(&prepared, i, d, &frame, resolution, control)?,
+        };
+        kept.push((key, (decal.clone(), network.clone(), auto.clone())));
+        let t = Instant::now();
+        for m in &decal.materials {
+            let texture = bake
+                .textures
+                .entry(m.material)
+                .or_insert_with(|| base_texture(&prepared, m.material, resolution, control.detail));
+            composite(
+                &m.footprint,
+                &m.map,
+                &m.covered,
+                &m.weights,
+                &image,
+                d.opacity,
+                texture,
+            );
+        }
+        bake.decals.push(BakedDecal {
+            project_index: i,
+            spec: d.clone(),
+            bake: decal,
+            network,
+            auto,
+            decal_width: image.width(),
+            resample_ms: t.elapsed().as_secs_f64() * 1e3,
+        });
+        images.push(image);
+    }
+    cache.keep_bakes(kept);
+    let t = Instant::now();
+    pad_gutters(&prepared, &mut bake, &images);
+    bake.timings.padding = t.elapsed().as_secs_f64() * 1e3;
+    Ok(bake)
+}
+
+/// Continues each decal into the gutters beside its charts, so sampling across a seam shows no
+/// line.
+fn pad_gutters(prepared: &PreparedScene, bake: &mut ProjectBake, images: &[Arc<DecalImage>]) {
+    for (&material, texture) in &mut bake.textures {
+        let used = used_texels(&prepared.scene, material, texture.width, texture.height);
+        for (decal, image) in bake.decals.iter().zip(images) {
+            for m in decal
+                .bake
+                .materials
+                .iter()
+                .filter(|m| m.material == material)
+            {
+                composite_gutter(
+                    &m.footprint,
+                    &m.map,
+                    &m.covered,
+                    &m.weights,
+                    &used,
+                    image,
+                    decal.spec.opacity,
+                    texture,
+                );
+            }
+        }
+    }
+}
+
+/// Bakes decal `i` of the project (its network fixed or chosen by `auto`) and applies its limits.
+fn bake_decal(
+    prepared: &PreparedScene,
+    i: usize,
+    d: &DecalSpec,
+    frame: &Frame,
+    resolution: u32,
+    control: BakeControl<'_>,
+) -> Result<CachedBake> {
+    let baked = match (d.network, d.method) {
+        (NetworkSpec::Auto, Method::Warp) => {
+            let settings = AutoSettings {
+                tolerance: d.auto_tolerance()?,
+                ..AutoSettings::default()
+            };
+            bake_decal_auto(prepared, frame, settings, resolution, control)
+                .map(|(b, outcome)| (b, outcome.network.clone(), Some(outcome)))
+        }
+        // The exact and naive methods use no curves: `auto` bakes them on the boundary.
+        (spec, method) => {
+            let n = spec
+                .uniform_network()
+                .unwrap_or_else(|| Network::uniform(2, 2))?;
+            bake_decal_under(prepared, frame, &n, method, resolution, control).map(|b| (b, n, None))
+        }
+    };
+    let (mut bake, used, auto) = baked.map_err(|e| match e {
+        Error::FrameHitsNothing => Error::InvalidParameter {
+            field: format!("decals[{i}] ('{}')", d.name),
+            reason: Error::FrameHitsNothing.to_string(),
+        },
+        e => e,
+    })?;
+    control.check()?;
+    let limits = d.limits()?;
+    if !limits.is_off() {
+        let first = decal_limits::first_depth(prepared, frame, &bake.materials);
+        for m in &mut bake.materials {
+            decal_limits::apply(&limits, prepared, frame, first, m);
+        }
+    }
+    Ok((Arc::new(bake), used, auto))
+}
+
+/// A material's texture before decals, at the bake's size.
+fn base_texture(
+    prepared: &PreparedScene,
+    material: u32,
+    resolution: u32,
+    detail: Detail,
+) -> Texture {
+    let m = &prepared.scene.materials[material as usize];
+    match &m.texture {
+        Some(t) => t.reduced(detail.reduction(t.width, t.height)),
+        None => {
+            let (w, h) = prepared.bake_size(material, resolution, detail);
+            Texture::filled(w, h, m.base_color_factor)
+        }
+    }
+}

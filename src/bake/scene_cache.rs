@@ -1,0 +1,158 @@
+//! What bakes keep between calls: the model (loaded again only when its file changes, laid out
+//! again only when the layouts asked for change), the decoded decal images and each decal's
+//! bake, keyed by a hash of the parameters it depends on.
+
+use std::collections::BTreeMap;
+use std::hash::{Hash as _, Hasher as _};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use crate::engine::adaptive_network::AutoOutcome;
+use crate::engine::decal_image::DecalImage;
+use crate::engine::error::{Error, Result};
+use crate::engine::gltf_import;
+use crate::engine::network::Network;
+use crate::engine::pipeline::{DecalBake, Detail};
+use crate::engine::scene::Scene;
+use crate::project::DecalSpec;
+
+use super::LoadedModel;
+
+/// A file's identity for the cache: its path and modification time.
+type FileKey = (PathBuf, Option<std::time::SystemTime>);
+
+fn file_key(path: &Path) -> FileKey {
+    let modified = std::fs::metadata(path).and_then(|m| m.modified()).ok();
+    (path.to_owned(), modified)
+}
+
+/// A decal baked, with the network it used and how `auto` chose it.
+pub(super) type CachedBake = (Arc<DecalBake>, Network, Option<AutoOutcome>);
+
+/// What a decal's bake depends on: a hash of its parameters but its name, image and opacity
+/// (those only change the composite) and of the resolution, and the detail it was baked at
+/// (kept apart: a drag's previews do not push out the decal's full bake).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) struct BakeKey {
+    parameters: u64,
+    detail: Detail,
+}
+
+impl BakeKey {
+    pub(super) fn new(d: &DecalSpec, detail: Detail, resolution: u32) -> Self {
+        let mut h = std::collections::hash_map::DefaultHasher::new();
+        let floats = d
+            .center
+            .iter()
+            .chain(&d.view)
+            .chain(&d.up)
+            .chain(&d.size)
+            .chain(d.tolerance.iter())
+            .chain(d.depth_range.iter())
+            .chain(d.angle_limit.iter());
+        for x in floats {
+            x.to_bits().hash(&mut h);
+        }
+        // Options are told apart from each other by their presence.
+        (d.tolerance.is_some(), d.depth_range.is_some()).hash(&mut h);
+        d.angle_limit.is_some().hash(&mut h);
+        (d.network, d.method, resolution).hash(&mut h);
+        Self {
+            parameters: h.finish(),
+            detail,
+        }
+    }
+}
+
+/// A model loaded and prepared once, decal images decoded once, and each decal's bake kept,
+/// reused while their files and parameters are unchanged (changing one decal re-bakes that decal
+/// and the composite only).
+#[derive(Default)]
+pub struct SceneCache {
+    file: Option<FileKey>,
+    original: Option<Arc<Scene>>,
+    model: Option<(LayoutKey, LoadedModel)>,
+    images: BTreeMap<FileKey, Arc<DecalImage>>,
+    bakes: Vec<(BakeKey, CachedBake)>,
+}
+
+/// The materials given a unique layout and the resolution of textureless ones.
+type LayoutKey = (Vec<String>, u32);
+
+impl SceneCache {
+    /// An empty cache.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// The model at `path` with the layouts `unique_layout` asks for: read again only when its
+    /// file changed, laid out again only when the layouts or the resolution changed.
+    ///
+    /// # Errors
+    /// As [`LoadedModel::load`].
+    pub fn model(
+        &mut self,
+        path: &Path,
+        unique_layout: &[String],
+        resolution: u32,
+    ) -> Result<LoadedModel> {
+        let key = file_key(path);
+        if self.file.as_ref() != Some(&key) || self.original.is_none() {
+            self.original = Some(Arc::new(gltf_import::scene(path)?));
+            self.file = Some(key);
+            self.model = None;
+            self.bakes.clear();
+        }
+        let layout_key = (unique_layout.to_vec(), resolution);
+        if let Some((k, loaded)) = &self.model
+            && *k == layout_key
+        {
+            return Ok(loaded.clone());
+        }
+        let original = self.original.clone().ok_or(Error::Cancelled)?;
+        let loaded = LoadedModel::from_scene(original, unique_layout, resolution)?;
+        self.model = Some((layout_key, loaded.clone()));
+        self.bakes.clear();
+        Ok(loaded)
+    }
+
+    /// The decal images of `paths`, decoded where the cache does not hold them (each with its
+    /// own error); images no longer used are dropped.
+    pub(super) fn images(&mut self, paths: &[PathBuf]) -> Vec<Result<Arc<DecalImage>>> {
+        let mut kept = BTreeMap::new();
+        let mut out = Vec::new();
+        for key in paths.iter().map(|p| file_key(p)) {
+            let image = match self.images.get(&key).or_else(|| kept.get(&key)) {
+                Some(i) => Ok(Arc::clone(i)),
+                None => DecalImage::load(&key.0).map(Arc::new),
+            };
+            if let Ok(i) = &image {
+                kept.insert(key, Arc::clone(i));
+            }
+            out.push(image);
+        }
+        self.images = kept;
+        out
+    }
+
+    pub(super) fn bake(&self, key: &BakeKey) -> Option<CachedBake> {
+        self.bakes
+            .iter()
+            .find(|(k, _)| k == key)
+            .map(|(_, b)| b.clone())
+    }
+
+    /// Keeps `fresh`, and the bakes at other details of the same decals (a drag's previews do not
+    /// push out the full bakes of the decals it leaves alone).
+    pub(super) fn keep_bakes(&mut self, fresh: Vec<(BakeKey, CachedBake)>) {
+        let mut kept: Vec<(BakeKey, CachedBake)> = std::mem::take(&mut self.bakes)
+            .into_iter()
+            .filter(|(k, _)| {
+                fresh.iter().any(|(f, _)| f.parameters == k.parameters)
+                    && !fresh.iter().any(|(f, _)| f == k)
+            })
+            .collect();
+        kept.extend(fresh);
+        self.bakes = kept;
+    }
+}

@@ -1,0 +1,7 @@
+//! The ground floor of writing: files replaced atomically, and folders filled with all of a set
+//! of files or none. Project saves, exports and the editor's recent-files list all write
+//! through here.
+
+mod atomic_write;
+
+pub use atomic_write::{atomic_write, write_all_or_nothing};
