@@ -136,14 +136,17 @@ impl EditorState {
             return;
         }
         self.view.framed_model = Some(self.doc.project.model.clone());
-        self.frame_model();
+        // Framed once the view's size is known (the model may arrive before the first frame).
+        self.view.frame_wanted = true;
     }
 
     /// The camera framing the whole model in the 3D view, from where it looks.
     pub fn frame_model(&mut self) {
+        self.view.frame_wanted = false;
         if let Some(model) = &self.shown.model {
             let (lo, hi) = model.prepared.scene.bounds();
             self.view.camera = self.view.camera.fitted(lo, hi, self.view.aspect);
+            self.view.auto_framed = Some(self.view.camera);
         }
     }
 

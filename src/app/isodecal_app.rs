@@ -6,21 +6,21 @@
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use eframe::egui::{self, Rect};
+use eframe::egui;
 
-use super::commands::{Answer, AppCommand};
+use super::commands::AppCommand;
 use super::decal_list::ListAction;
 use super::editor_state::EditorState;
 use super::file_dialogs::{self, FileDialogs};
 use super::frame_handles::FrameHandle;
-use super::gpu_views::{GpuViews, current_bake};
+use super::gpu_views::GpuViews;
 use super::menus::{self, MenuChoice};
 use super::properties_panel::properties_ui;
-use super::uv_view::{UvArrangement, UvImages, heat_legend};
+use super::uv_view::UvPanel;
 use super::view_settings::{Overlay, Panel};
 use super::viewport_panel::ViewportPanel;
+use super::windows;
 use crate::bake::ProjectBake;
-use crate::engine::error_heat::HEAT_TOP_PX;
 use crate::engine::network::NetworkSpec;
 use crate::engine::pipeline::Detail;
 use crate::engine::scene::Texture;
@@ -32,9 +32,7 @@ pub struct IsodecalApp {
     state: EditorState,
     gpu: Option<GpuViews>,
     viewport: ViewportPanel,
-    uv: Option<UvImages>,
-    uv_rects: [Rect; 2],
-    uv_only: Option<usize>,
+    uv: UvPanel,
     dialogs: FileDialogs,
     ctx: egui::Context,
 }
@@ -51,9 +49,7 @@ impl IsodecalApp {
             state: EditorState::new(&project_path, Arc::new(move || ctx.request_repaint())),
             gpu,
             viewport: ViewportPanel::default(),
-            uv: None,
-            uv_rects: [Rect::ZERO; 2],
-            uv_only: None,
+            uv: UvPanel::default(),
             dialogs: FileDialogs::default(),
             ctx: cc.egui_ctx.clone(),
         }
@@ -94,9 +90,9 @@ impl IsodecalApp {
         &self.state.messages.status
     }
 
-    /// Whether a bake is under way.
+    /// Whether a bake is under way, or the document changed since the last one was asked for.
     pub fn busy(&self) -> bool {
-        self.state.shown.busy()
+        self.state.shown.busy() || !self.state.shown.requested_for(&self.state.doc.project)
     }
 
     /// Whether the 3D view has a model to draw (whatever the bake said).
@@ -204,28 +200,7 @@ impl IsodecalApp {
             gpu.show_bake(&self.state);
             gpu.update_lines(&self.state);
         }
-        let heat = self.state.view.heat.then_some(HEAT_TOP_PX);
-        self.uv = current_bake(&self.state).and_then(|bake| {
-            UvImages::new(
-                &self.ctx,
-                bake,
-                self.state.doc.selected,
-                self.uv.take(),
-                heat,
-            )
-        });
-        if let Some(uv) = &self.uv {
-            // Each view starts on the whole texture.
-            let whole = Rect::from_min_size(
-                egui::Pos2::ZERO,
-                egui::vec2(uv.size[0] as f32, uv.size[1] as f32),
-            );
-            for r in &mut self.uv_rects {
-                if *r == Rect::ZERO {
-                    *r = whole;
-                }
-            }
-        }
+        self.uv.refresh(&self.ctx, &self.state);
         self.state.views_stale = false;
     }
 
@@ -240,7 +215,7 @@ impl IsodecalApp {
         }
         if got.model || got.bake || self.state.views_stale {
             if self.state.doc.selected != selected {
-                self.uv_rects = [Rect::ZERO; 2];
+                self.uv.start_over();
             }
             self.refresh_views();
         }
@@ -253,92 +228,8 @@ impl IsodecalApp {
         }
         if self.state.doc.selected != selected {
             // Another decal: its views start over.
-            self.uv_rects = [Rect::ZERO; 2];
+            self.uv.start_over();
         }
-    }
-
-    fn parameter_space_ui(&mut self, ui: &mut egui::Ui) {
-        let Some(uv) = &self.uv else {
-            ui.label("No texture under the decal yet");
-            return;
-        };
-        ui.horizontal(|ui| {
-            ui.label(format!(
-                "Material '{}' ({}×{})",
-                uv.name, uv.size[0], uv.size[1]
-            ));
-            for (choice, label) in [
-                (None, "Both"),
-                (Some(0), "Parameter space"),
-                (Some(1), "Pre-warped"),
-            ] {
-                ui.selectable_value(&mut self.uv_only, choice, label);
-            }
-        });
-        let arrangement = match self.uv_only {
-            Some(k) => UvArrangement::Only(k),
-            None => UvArrangement::fitting(ui.available_size()),
-        };
-        let v = &self.state.view;
-        uv.ui(
-            ui,
-            &mut self.uv_rects,
-            v.curves,
-            v.layout_before,
-            arrangement,
-        );
-        if v.heat {
-            heat_legend(ui, HEAT_TOP_PX);
-        }
-    }
-
-    fn status_ui(&self, ui: &mut egui::Ui) {
-        ui.horizontal(|ui| {
-            if self.state.shown.busy() {
-                ui.add(egui::Spinner::new());
-                ui.label("baking…");
-            }
-            if let Some(dir) = self.state.export.running() {
-                ui.add(egui::Spinner::new());
-                ui.label(format!("exporting into {}…", dir.display()));
-            }
-            ui.label(&self.state.messages.status);
-        });
-    }
-
-    /// The problem window and the question about unsaved changes.
-    fn windows_ui(&mut self, ctx: &egui::Context) -> Vec<AppCommand> {
-        let mut commands = Vec::new();
-        if let Some(e) = &self.state.messages.error {
-            let mut open = true;
-            egui::Window::new("Problem")
-                .collapsible(false)
-                .open(&mut open)
-                .show(ctx, |ui| ui.label(e));
-            if !open {
-                commands.push(AppCommand::DismissError);
-            }
-        }
-        if self.state.pending.is_some() {
-            let name = self.state.doc.name();
-            egui::Modal::new(egui::Id::unique("confirm discard")).show(ctx, |ui| {
-                ui.heading("Unsaved changes");
-                ui.label(format!("{name} has unsaved changes."));
-                ui.horizontal(|ui| {
-                    for (answer, label) in [
-                        (Answer::Save, "Save"),
-                        (Answer::Discard, "Discard"),
-                        (Answer::Cancel, "Cancel"),
-                    ] {
-                        if ui.button(label).clicked() {
-                            commands.push(AppCommand::Answer(answer));
-                        }
-                    }
-                });
-            });
-        }
-        commands.extend(self.dialogs.ui(ctx));
-        commands
     }
 }
 
@@ -361,6 +252,18 @@ impl eframe::App for IsodecalApp {
         if self.state.close_now && !closing {
             ctx.send_viewport_cmd(egui::ViewportCommand::Close);
         }
+        // One undo step per finished interaction; a preview per change while the user is at it.
+        let (down, interacting) = ctx.input(|i| {
+            let down = i.pointer.any_down();
+            (down, down || !i.keys_down.is_empty())
+        });
+        let requested = self.state.after_frame(down, interacting);
+        if let Some(gpu) = &mut self.gpu
+            && (requested || self.state.views_stale)
+        {
+            // The frame follows the edit at once; its bake follows when it is done.
+            gpu.update_lines(&self.state);
+        }
     }
 
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
@@ -381,7 +284,7 @@ impl eframe::App for IsodecalApp {
                 }
             }
         });
-        egui::Panel::bottom("status").show(ui, |ui| self.status_ui(ui));
+        egui::Panel::bottom("status").show(ui, |ui| windows::status_ui(ui, &self.state));
         let mut open = self.state.view.properties_open;
         egui::Panel::left("properties")
             .resizable(true)
@@ -390,31 +293,27 @@ impl eframe::App for IsodecalApp {
             .show_collapsible(ui, &mut open, |ui| {
                 commands.extend(properties_ui(ui, &self.state));
             });
-        commands.push(AppCommand::ShowPanel(Panel::Properties, open));
+        if open != self.state.view.properties_open {
+            commands.push(AppCommand::ShowPanel(Panel::Properties, open));
+        }
         let mut open = self.state.view.parameter_space_open;
         egui::Panel::right("parameter space")
             .resizable(true)
             .default_size(400.0)
             .size_range(220.0..=900.0)
-            .show_collapsible(ui, &mut open, |ui| self.parameter_space_ui(ui));
-        commands.push(AppCommand::ShowPanel(Panel::ParameterSpace, open));
+            .show_collapsible(ui, &mut open, |ui| self.uv.ui(ui, &self.state.view));
+        if open != self.state.view.parameter_space_open {
+            commands.push(AppCommand::ShowPanel(Panel::ParameterSpace, open));
+        }
         egui::CentralPanel::default().show(ui, |ui| {
             commands.extend(self.viewport.ui(ui, &mut self.state, self.gpu.as_ref()));
         });
-        commands.extend(self.windows_ui(&ctx));
-        self.apply_all(commands);
-        // One undo step per finished interaction; a preview per change while the user is at it.
-        let (down, interacting) = ctx.input(|i| {
-            let down = i.pointer.any_down();
-            (down, down || !i.keys_down.is_empty())
-        });
-        let requested = self.state.after_frame(down, interacting);
-        if let Some(gpu) = &mut self.gpu
-            && (requested || self.state.views_stale)
-        {
-            // The frame follows the edit at once; its bake follows when it is done.
-            gpu.update_lines(&self.state);
+        commands.extend(windows::windows_ui(&ctx, &self.state, &mut self.dialogs));
+        if !commands.is_empty() {
+            // `logic` asks for the bake the edits need, on the next pass.
+            ctx.request_repaint();
         }
+        self.apply_all(commands);
         ctx.send_viewport_cmd(egui::ViewportCommand::Title(self.state.title()));
     }
 }

@@ -26,6 +26,7 @@ pub mod shown_bake;
 mod uv_view;
 pub mod view_settings;
 mod viewport_panel;
+mod windows;
 mod worker;
 
 pub use commands::{Answer, AppCommand};

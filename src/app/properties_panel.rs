@@ -40,8 +40,11 @@ pub fn properties_ui(ui: &mut egui::Ui, state: &EditorState) -> Vec<AppCommand> 
                 decal: d,
             });
         }
-        commands.push(AppCommand::Show(Overlay::Heat, heat));
-        commands.push(AppCommand::Show(Overlay::Limits, limits));
+        for (overlay, on) in [(Overlay::Heat, heat), (Overlay::Limits, limits)] {
+            if on != state.view.shows(overlay) {
+                commands.push(AppCommand::Show(overlay, on));
+            }
+        }
         commands.extend(layout_ui(ui, state));
         warnings_ui(ui, state);
         ui.separator();
@@ -389,11 +392,15 @@ fn layout_ui(ui: &mut egui::Ui, state: &EditorState) -> Vec<AppCommand> {
     }
     if bake.model.original.is_some() {
         let mut before = state.view.layout_before;
-        ui.checkbox(
-            &mut before,
-            "Parameter space: show the model's own layout (before)",
-        );
-        commands.push(AppCommand::Show(Overlay::LayoutBefore, before));
+        if ui
+            .checkbox(
+                &mut before,
+                "Parameter space: show the model's own layout (before)",
+            )
+            .changed()
+        {
+            commands.push(AppCommand::Show(Overlay::LayoutBefore, before));
+        }
     }
     commands
 }

@@ -61,6 +61,11 @@ impl ShownBake {
         self.received < self.generation
     }
 
+    /// Whether the last request was for `project` (else its bake is still to be asked for).
+    pub fn requested_for(&self, project: &Project) -> bool {
+        self.requested.as_ref().is_some_and(|(p, _)| p == project)
+    }
+
     /// Asks for a bake of `project` at `detail`.
     pub fn request(&mut self, project: &Project, path: &Path, detail: Detail) {
         self.generation += 1;

@@ -357,3 +357,86 @@ pub fn heat_legend(ui: &mut egui::Ui, top_px: f64) {
         ui.label("above");
     });
 }
+
+/// The right panel: the views of the selected decal's material, how they share the panel, and
+/// where each view looks.
+pub struct UvPanel {
+    images: Option<UvImages>,
+    rects: [Rect; 2],
+    only: Option<usize>,
+}
+
+impl Default for UvPanel {
+    fn default() -> Self {
+        Self {
+            images: None,
+            rects: [Rect::ZERO; 2],
+            only: None,
+        }
+    }
+}
+
+impl UvPanel {
+    /// The views made again from the bake on screen.
+    pub fn refresh(&mut self, ctx: &egui::Context, state: &crate::app::editor_state::EditorState) {
+        let heat = state
+            .view
+            .heat
+            .then_some(crate::engine::error_heat::HEAT_TOP_PX);
+        self.images = super::gpu_views::current_bake(state).and_then(|bake| {
+            UvImages::new(ctx, bake, state.doc.selected, self.images.take(), heat)
+        });
+        if let Some(uv) = &self.images {
+            // Each view starts on the whole texture.
+            let whole =
+                Rect::from_min_size(Pos2::ZERO, Vec2::new(uv.size[0] as f32, uv.size[1] as f32));
+            for r in &mut self.rects {
+                if *r == Rect::ZERO {
+                    *r = whole;
+                }
+            }
+        }
+    }
+
+    /// Another decal: the views start over on its whole texture.
+    pub fn start_over(&mut self) {
+        self.rects = [Rect::ZERO; 2];
+    }
+
+    /// The panel.
+    pub fn ui(&mut self, ui: &mut egui::Ui, view: &crate::app::view_settings::ViewSettings) {
+        // The panel keeps the width it was given whatever its contents.
+        ui.set_min_width(ui.available_width());
+        let Some(uv) = &self.images else {
+            ui.label("No texture under the decal yet");
+            return;
+        };
+        ui.label(format!(
+            "Material '{}' ({}×{})",
+            uv.name, uv.size[0], uv.size[1]
+        ));
+        ui.horizontal_wrapped(|ui| {
+            for (choice, label) in [
+                (None, "Both"),
+                (Some(0), "Parameter space"),
+                (Some(1), "Pre-warped"),
+            ] {
+                ui.selectable_value(&mut self.only, choice, label);
+            }
+        });
+        let arrangement = match self.only {
+            Some(k) => UvArrangement::Only(k),
+            None => UvArrangement::fitting(ui.available_size()),
+        };
+        uv.ui(
+            ui,
+            &mut self.rects,
+            view.curves,
+            view.layout_before,
+            arrangement,
+        );
+        if view.heat {
+            heat_legend(ui, crate::engine::error_heat::HEAT_TOP_PX);
+        }
+    }
+}

@@ -50,6 +50,11 @@ pub struct ViewSettings {
     pub parameter_space_open: bool,
     /// The model file the camera was last framed on.
     pub framed_model: Option<String>,
+    /// The camera is to frame the model when the 3D view is next drawn.
+    pub frame_wanted: bool,
+    /// The camera as framing last left it: while it is unmoved, a view that changes size (a
+    /// panel resized or collapsed) is framed again.
+    pub auto_framed: Option<OrbitCamera>,
 }
 
 impl Default for ViewSettings {
@@ -66,6 +71,8 @@ impl Default for ViewSettings {
             properties_open: true,
             parameter_space_open: true,
             framed_model: None,
+            frame_wanted: false,
+            auto_framed: None,
         }
     }
 }

@@ -72,8 +72,16 @@ impl ViewportPanel {
     ) -> Vec<AppCommand> {
         let (rect, response) =
             ui.allocate_exact_size(ui.available_size(), egui::Sense::click_and_drag());
+        // Framed once the view has its size: the panels beside it settle over the first frames.
+        let settled = rect == self.rect;
+        if !settled && state.view.auto_framed == Some(state.view.camera) {
+            state.view.frame_wanted = true;
+        }
         self.rect = rect;
         state.view.aspect = f64::from(rect.width().max(1.0)) / f64::from(rect.height().max(1.0));
+        if state.view.frame_wanted && settled {
+            state.frame_model();
+        }
         let pointer = response.interact_pointer_pos().or(response.hover_pos());
         let commands = self.interact(ui, &response, pointer, state);
         let Some(gpu) = gpu else {

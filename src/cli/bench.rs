@@ -203,14 +203,17 @@ fn editor_case(
     let (preview_ms, preview) =
         drag_bakes(project, project_path, Detail::Preview(preview_side), repeat)?;
     let scene = &full.prepared().scene;
-    let base: Vec<Texture> = (0..scene.materials.len())
-        .map(|m| {
-            let mat = &scene.materials[m];
-            mat.texture
-                .clone()
-                .unwrap_or_else(|| Texture::filled(4, 4, mat.base_color_factor))
-        })
-        .collect();
+    let base = crate::bake::material_textures(scene, &std::collections::BTreeMap::new());
+    // What a drag step no longer does since the editor's bake is not an export: build and
+    // serialise `report.json`.
+    let mut report_ms = Vec::new();
+    for _ in 0..repeat.max(5) {
+        let t = Instant::now();
+        let report = crate::export::bake_report(project, &preview);
+        let json = serde_json::to_vec_pretty(&report).map_err(|e| fail(e.to_string()))?;
+        std::hint::black_box(json);
+        report_ms.push(t.elapsed().as_secs_f64() * 1e3);
+    }
     let updates = |b: &crate::bake::ProjectBake| -> Vec<(usize, Texture)> {
         b.textures
             .iter()
@@ -226,6 +229,7 @@ fn editor_case(
                 "preview_side": preview_side,
                 "move_to_preview_ms_median": preview_ms + preview_update,
                 "preview_bake_ms_median": preview_ms, "preview_upload_and_frame_ms": preview_update,
+                "preview_report_json_ms_median": median(report_ms),
                 "preview_last_stages_ms": preview.decals[0].bake.timings,
                 "preview_error_px": error_px(&preview),
                 "full_error_px": error_px(&full),

@@ -196,6 +196,20 @@ pub fn export_bake(
     Ok((files, report))
 }
 
+/// The report of a bake as `report.json` holds it (without the encoding and `model.glb`
+/// timings, which only an export has).
+pub fn bake_report(project: &Project, bake: &ProjectBake) -> Report {
+    let names = material_names(&bake.model.prepared);
+    let map_names = map_names(bake, &names);
+    build_report(
+        project,
+        bake,
+        &names,
+        &map_names,
+        &vec![0.0; bake.decals.len()],
+    )
+}
+
 /// The map file of each decal on each of its materials: `<material>.map.exr`, or
 /// `<material>.<decal>.map.exr` where several decals share the material.
 fn map_names(bake: &ProjectBake, names: &[String]) -> Vec<Vec<String>> {

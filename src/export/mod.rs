@@ -8,7 +8,7 @@ mod model_glb;
 mod report;
 
 pub use export_project::{
-    Export, ExportOptions, UNIQUE_LAYOUT_REMEDY, export_bake, export_project, export_project_with,
-    file_safe, run_export, run_export_with,
+    Export, ExportOptions, UNIQUE_LAYOUT_REMEDY, bake_report, export_bake, export_project,
+    export_project_with, file_safe, run_export, run_export_with,
 };
 pub use report::{DecalReport, DecalTimings, LayoutReport, MaterialReport, Report};
