@@ -33,9 +33,11 @@ pub struct Report {
 /// Timings of the whole export.
 #[derive(Clone, Copy, Debug, Default, Serialize)]
 pub struct ExportTimings {
-    /// Reading and preparing the model (BVH, charts) and reading the images.
+    /// Reading and preparing the model (BVH, charts, layouts) and reading the images, in this
+    /// export (near zero where the `--unique-layout auto` search before it loaded the model).
     pub load: f64,
-    /// Making the unique layouts and re-baking their base colour (part of `load`).
+    /// Making the unique layouts and re-baking their base colour, when they were made (by this
+    /// export, or by the search before it).
     pub layout: f64,
     /// Writing `model.glb`.
     pub glb: f64,
