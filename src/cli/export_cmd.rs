@@ -53,11 +53,11 @@ pub struct ExportArgs {
     #[arg(long)]
     pub resolution: Option<u32>,
     /// How far behind the first surface hit along V the decal reaches (world units).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub depth_range: Option<f64>,
     /// Largest angle (degrees) between the surface normal and -V that takes the decal, faded
     /// over the 10 degrees below it.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub angle_limit: Option<f64>,
     /// Also write `<material>.error.png`: each covered texel's isometry error, 0 (blue) to 2
     /// (red) decal pixels, magenta above.
@@ -139,6 +139,20 @@ fn flags_project(args: &ExportArgs, project_path: &Path) -> Result<Project, Fail
         .map(Path::to_owned)
         .unwrap_or_default();
     let rel = |p: &Path| project::relative_path(p, &base);
+    if let Some(r) = args.depth_range
+        && !(r.is_finite() && r > 0.0)
+    {
+        return Err(bad(format!(
+            "--depth-range {r}: must be a positive distance"
+        )));
+    }
+    if let Some(a) = args.angle_limit
+        && !(a.is_finite() && a > 0.0 && a <= 90.0)
+    {
+        return Err(bad(format!(
+            "--angle-limit {a}: must be an angle above 0 and at most 90 degrees"
+        )));
+    }
     Ok(Project {
         version: PROJECT_VERSION,
         model: rel(model),

@@ -30,9 +30,9 @@ impl DecalImage {
     /// # Errors
     /// [`Error::Read`] when it cannot be read, [`Error::Image`] when it cannot be decoded.
     pub fn load(path: &Path) -> Result<Self> {
-        let bytes = std::fs::read(path).map_err(|source| Error::Read {
-            path: path.to_owned(),
-            source,
+        let bytes = super::gltf_import::read_regular_file(path).map_err(|e| match e {
+            Error::Model { path, reason } => Error::Image { path, reason },
+            e => e,
         })?;
         let img = image::load_from_memory(&bytes).map_err(|e| Error::Image {
             path: path.to_owned(),

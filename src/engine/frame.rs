@@ -64,17 +64,12 @@ impl Frame {
         finite(&spec.view, "view")?;
         finite(&spec.up, "up")?;
         finite(&spec.size, "size")?;
-        let view = DVec3::from_array(spec.view);
-        if view.length() < 1e-12 {
-            return Err(invalid("view", "must not be the zero vector"));
-        }
-        let view = view.normalize();
-        let up_in = DVec3::from_array(spec.up);
-        if up_in.length() < 1e-12 {
-            return Err(invalid("up", "must not be the zero vector"));
-        }
+        let view =
+            direction(spec.view).ok_or_else(|| invalid("view", "must not be the zero vector"))?;
+        let up_in =
+            direction(spec.up).ok_or_else(|| invalid("up", "must not be the zero vector"))?;
         let up_ortho = up_in - view * up_in.dot(view);
-        if up_ortho.length() < 1e-6 * up_in.length() {
+        if up_ortho.length() < 1e-6 {
             return Err(invalid("up", "must not be parallel to the view direction"));
         }
         let [width, height] = spec.size;
@@ -125,6 +120,14 @@ pub fn inside_frame(rs: DVec2) -> bool {
     (0.0..=1.0).contains(&rs.x) && (0.0..=1.0).contains(&rs.y)
 }
 
+/// The unit vector along `v`, scaled first so that no length overflows or underflows
+/// (`1e200, 0, -1e200` is the direction of `1, 0, -1`); `None` for the zero vector.
+fn direction(v: [f64; 3]) -> Option<DVec3> {
+    let v = DVec3::from_array(v);
+    let scale = v.abs().max_element();
+    (scale > 0.0 && scale.is_finite()).then(|| (v / scale).normalize())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -158,5 +161,15 @@ mod tests {
         assert!(Frame::new(&spec([0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [1.0, -1.0])).is_err());
         assert!(Frame::new(&spec([f64::NAN, 0.0, 1.0], [0.0, 1.0, 0.0], [1.0, 1.0])).is_err());
         assert!(Frame::new(&spec([0.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 1.0])).is_err());
+    }
+
+    #[test]
+    fn huge_and_tiny_vectors_keep_their_direction() {
+        let plain =
+            Frame::new(&spec([1.0, 0.0, -1.0], [0.0, 1.0, 0.0], [1.0, 1.0])).expect("frame");
+        for k in [1e200, 1e-200] {
+            let f = Frame::new(&spec([k, 0.0, -k], [0.0, k, 0.0], [1.0, 1.0])).expect("frame");
+            assert!((f.view - plain.view).length() < 1e-15 && (f.up - plain.up).length() < 1e-15);
+        }
     }
 }

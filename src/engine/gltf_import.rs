@@ -19,16 +19,42 @@ use super::warning::Warning;
 /// without texture coordinates loads with all of them at (0, 0) and a warning: only a unique
 /// layout lets a decal onto it.
 pub fn scene(path: &Path) -> Result<Scene> {
-    let bytes = std::fs::read(path).map_err(|source| Error::Read {
-        path: path.to_owned(),
-        source,
-    })?;
     let model_err = |reason: String| Error::Model {
         path: path.to_owned(),
         reason,
     };
-    let gltf =
-        gltf::Gltf::from_slice(&bytes).map_err(|e| model_err(describe_invalid(&bytes, &e)))?;
+    let bytes = read_regular_file(path)?;
+    // What the gltf crate would panic on is refused first; a panic it still has is caught.
+    super::gltf_checks::check(&bytes).map_err(model_err)?;
+    super::panic_guard::guarded(|| scene_from_bytes(path, &bytes))
+        .map_err(|panic| model_err(format!("the glTF reader failed: {panic}")))?
+}
+
+/// A file's bytes; a FIFO, a device or a folder is refused rather than read without end.
+///
+/// # Errors
+/// [`Error::Read`], or [`Error::Model`] for what is not a regular file.
+pub fn read_regular_file(path: &Path) -> Result<Vec<u8>> {
+    let read_err = |source| Error::Read {
+        path: path.to_owned(),
+        source,
+    };
+    let meta = std::fs::metadata(path).map_err(read_err)?;
+    if !meta.is_file() {
+        return Err(Error::Model {
+            path: path.to_owned(),
+            reason: "not a regular file".into(),
+        });
+    }
+    std::fs::read(path).map_err(read_err)
+}
+
+fn scene_from_bytes(path: &Path, bytes: &[u8]) -> Result<Scene> {
+    let model_err = |reason: String| Error::Model {
+        path: path.to_owned(),
+        reason,
+    };
+    let gltf = gltf::Gltf::from_slice(bytes).map_err(|e| model_err(describe_invalid(bytes, &e)))?;
     let base = path.parent();
     let buffers = gltf::import_buffers(&gltf.document, base, gltf.blob.clone())
         .map_err(|e| model_err(describe(&e)))?;

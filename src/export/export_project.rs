@@ -46,7 +46,8 @@ pub struct Export {
 /// How the export's report asks for a unique layout: by the command line's flag.
 pub const UNIQUE_LAYOUT_REMEDY: &str = " (--unique-layout)";
 
-/// A material name made safe for a file name.
+/// A material or decal name made safe for a file name: ASCII letters, digits, `-`, `_` and `.`
+/// kept, everything else `_`, at most [`FILE_SAFE_MAX`] characters.
 pub fn file_safe(name: &str) -> String {
     let s: String = name
         .chars()
@@ -58,9 +59,13 @@ pub fn file_safe(name: &str) -> String {
             }
         })
         .collect();
-    let s = s.trim_matches('.').to_owned();
+    // File systems take 255 bytes a name; a texture's name adds a decal's and a suffix.
+    let s: String = s.trim_matches('.').chars().take(FILE_SAFE_MAX).collect();
     if s.is_empty() { "unnamed".into() } else { s }
 }
+
+/// The longest a material's or decal's name is kept in a file name (its characters are ASCII).
+const FILE_SAFE_MAX: usize = 96;
 
 /// Bakes and encodes a project (paths relative to `project_path`) without writing anything.
 ///
@@ -219,19 +224,27 @@ fn map_names(bake: &ProjectBake, names: &[String]) -> Vec<Vec<String>> {
             *decals_on.entry(m.material).or_default() += 1;
         }
     }
+    // Decal names made file-safe may meet ("a b" and "a_b"): the later ones take their index.
+    let mut taken = std::collections::HashSet::new();
     bake.decals
         .iter()
-        .map(|d| {
+        .enumerate()
+        .map(|(k, d)| {
             d.bake
                 .materials
                 .iter()
                 .map(|m| {
                     let material = &names[m.material as usize];
-                    if decals_on[&m.material] > 1 {
+                    let mut name = if decals_on[&m.material] > 1 {
                         format!("{material}.{}.map.exr", file_safe(&d.spec.name))
                     } else {
                         format!("{material}.map.exr")
+                    };
+                    if taken.contains(&name.to_lowercase()) {
+                        name = format!("{material}.{}_{k}.map.exr", file_safe(&d.spec.name));
                     }
+                    taken.insert(name.to_lowercase());
+                    name
                 })
                 .collect()
         })
@@ -263,8 +276,33 @@ pub fn run_export_with(
     cache: &mut SceneCache,
 ) -> Result<Export> {
     let export = export_project_with(project, project_path, options, cache)?;
+    refuse_overwriting_inputs(project, project_path, out, &export.files)?;
     crate::storage::write_all_or_nothing(out, &export.files)?;
     Ok(export)
+}
+
+/// An export into the folder of its own inputs must not replace them (`--out` beside the model
+/// with `--glb`, a decal image named like a texture).
+fn refuse_overwriting_inputs(
+    project: &Project,
+    project_path: &Path,
+    out: &Path,
+    files: &Files,
+) -> Result<()> {
+    let inputs: Vec<std::path::PathBuf> = std::iter::once(&project.model)
+        .chain(project.decals.iter().map(|d| &d.image))
+        .filter_map(|p| Project::resolve(project_path, p).canonicalize().ok())
+        .collect();
+    for (name, _) in files {
+        let target = out.join(name);
+        if target.canonicalize().is_ok_and(|t| inputs.contains(&t)) {
+            return Err(Error::Write {
+                path: target,
+                reason: "it is an input of this export (the model or a decal image); export into another folder".into(),
+            });
+        }
+    }
+    Ok(())
 }
 
 /// A file encoded: its name, the decal it belongs to, its bytes and the time it took (ms).

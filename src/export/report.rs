@@ -139,13 +139,14 @@ pub(super) fn material_names(prepared: &PreparedScene) -> Vec<String> {
         .iter()
         .enumerate()
         .map(|(i, m)| {
+            // Unique whatever the case, as the file systems that ignore it need.
             let base = file_safe(&m.name);
-            let name = if seen.contains(&base) {
+            let name = if seen.contains(&base.to_lowercase()) {
                 format!("{base}_{i}")
             } else {
                 base
             };
-            seen.insert(name.clone());
+            seen.insert(name.to_lowercase());
             name
         })
         .collect()

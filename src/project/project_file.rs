@@ -181,8 +181,8 @@ impl Project {
 /// `target` written relative to the folder `base` (both made absolute) where they share a
 /// prefix, else absolute; forward slashes, as project files store paths.
 pub fn relative_path(target: &Path, base: &Path) -> String {
-    let t = std::path::absolute(target).unwrap_or_else(|_| target.to_owned());
-    let b = std::path::absolute(base).unwrap_or_else(|_| base.to_owned());
+    let t = lexically_absolute(target);
+    let b = lexically_absolute(base);
     let tc: Vec<_> = t.components().collect();
     let bc: Vec<_> = b.components().collect();
     let common = tc.iter().zip(&bc).take_while(|(x, y)| x == y).count();
@@ -196,7 +196,28 @@ pub fn relative_path(target: &Path, base: &Path) -> String {
     for c in &tc[common..] {
         out.push(c);
     }
+    if out.as_os_str().is_empty() {
+        // The folder itself.
+        return ".".into();
+    }
     out.to_string_lossy().replace('\\', "/")
+}
+
+/// `path` made absolute with its `.` and `..` folded away (`/a/b/../c` is `/a/c`), so that
+/// components compare as the folders they name.
+fn lexically_absolute(path: &Path) -> PathBuf {
+    let abs = std::path::absolute(path).unwrap_or_else(|_| path.to_owned());
+    let mut out = PathBuf::new();
+    for c in abs.components() {
+        match c {
+            std::path::Component::ParentDir => {
+                out.pop();
+            }
+            std::path::Component::CurDir => {}
+            c => out.push(c),
+        }
+    }
+    out
 }
 
 /// Parses project text; `path` names the file in errors.
@@ -295,6 +316,20 @@ mod tests {
         let path = dir.path().join("p.ron");
         save(&sample(), &path).expect("save");
         assert_eq!(load(&path).expect("load"), sample());
+    }
+
+    #[test]
+    fn relative_paths_fold_parent_folders() {
+        let base = Path::new("/work/main/projects/..");
+        assert_eq!(
+            relative_path(Path::new("/work/main/assets/m.glb"), base),
+            "assets/m.glb"
+        );
+        assert_eq!(
+            relative_path(Path::new("/work/assets/m.glb"), base),
+            "../assets/m.glb"
+        );
+        assert_eq!(relative_path(Path::new("/work/main"), base), ".");
     }
 
     #[test]

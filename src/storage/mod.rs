@@ -4,4 +4,7 @@
 
 mod atomic_write;
 
-pub use atomic_write::{atomic_write, write_all_or_nothing};
+pub use atomic_write::{
+    TEMP_MARK, atomic_write, remove_stale_temporaries, write_all_or_nothing,
+    write_all_or_nothing_failing_at,
+};

@@ -1,0 +1,138 @@
+//! What an export writes into its folder: names that meet once made file-safe are told apart,
+//! a name taken by a folder or an input of the export stops it before anything is written, and
+//! nothing of a failed export (file or temporary) is left.
+
+mod common;
+
+use std::path::Path;
+use std::process::Command;
+
+fn listing(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .map(|d| {
+            d.map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
+                .collect()
+        })
+        .unwrap_or_default();
+    names.sort();
+    names
+}
+
+fn isodecal(args: &[&std::ffi::OsStr]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_isodecal"))
+        .args(args)
+        .output()
+        .expect("runs")
+}
+
+/// The teapot project in `dir` with its decals renamed, paths made absolute.
+fn teapot_named(dir: &Path, names: [&str; 3]) -> std::path::PathBuf {
+    let repo = common::repo();
+    let path = repo.join("projects/teapot.ron");
+    let mut project = isodecal::project::load(&path).expect("project");
+    project.model = repo.join("assets/teapot.glb").display().to_string();
+    for (d, name) in project.decals.iter_mut().zip(names) {
+        d.name = name.into();
+        d.image = repo.join("assets/decal-grid.png").display().to_string();
+        d.network = isodecal::engine::network::NetworkSpec::DEFAULT;
+    }
+    project.resolution = 256;
+    let out = dir.join("named.ron");
+    isodecal::project::save(&project, &out).expect("save");
+    out
+}
+
+#[test]
+fn decal_names_that_meet_once_file_safe_get_files_of_their_own() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let project = teapot_named(dir.path(), ["a b", "a_b", "a/b"]);
+    let out = dir.path().join("out");
+    let run = isodecal(&[
+        "export".as_ref(),
+        project.as_os_str(),
+        "--out".as_ref(),
+        out.as_os_str(),
+    ]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let files = listing(&out);
+    let report: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("report.json")).expect("report"))
+            .expect("json");
+    let mut maps: Vec<String> = report["decals"]
+        .as_array()
+        .expect("decals")
+        .iter()
+        .flat_map(|d| d["materials"].as_array().expect("materials").iter())
+        .map(|m| m["map"].as_str().expect("map").to_owned())
+        .collect();
+    maps.sort();
+    let distinct: std::collections::BTreeSet<&String> = maps.iter().collect();
+    assert_eq!(distinct.len(), maps.len(), "{maps:?}");
+    for m in &maps {
+        assert!(files.contains(m), "{m} not written: {files:?}");
+    }
+    assert!(files.iter().all(|f| !f.starts_with('.')), "{files:?}");
+}
+
+#[test]
+fn a_name_taken_by_a_folder_or_an_input_stops_the_export_untouched() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let project = teapot_named(dir.path(), ["emblem", "lid", "glaze"]);
+    let out = dir.path().join("out");
+    std::fs::create_dir_all(out.join("porcelain.png")).expect("a folder in the way");
+    std::fs::write(out.join("notes.txt"), "mine").expect("user file");
+    let before = listing(&out);
+    let run = isodecal(&[
+        "export".as_ref(),
+        project.as_os_str(),
+        "--out".as_ref(),
+        out.as_os_str(),
+    ]);
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(!run.status.success());
+    assert!(
+        stderr.contains("porcelain.png") && stderr.contains("folder"),
+        "{stderr}"
+    );
+    assert_eq!(listing(&out), before, "the folder changed");
+
+    // Exporting model.glb beside the model it reads would replace its own source.
+    let model_dir = dir.path().join("model");
+    std::fs::create_dir(&model_dir).expect("folder");
+    let model = model_dir.join("model.glb");
+    std::fs::copy(common::repo().join("assets/teapot.glb"), &model).expect("copy");
+    let source = std::fs::read(&model).expect("model");
+    let decal = common::repo().join("assets/decal-grid.png");
+    let args: Vec<&std::ffi::OsStr> = vec![
+        "export".as_ref(),
+        "--model".as_ref(),
+        model.as_os_str(),
+        "--decal".as_ref(),
+        decal.as_os_str(),
+        "--center".as_ref(),
+        "-0.8,1.2,6".as_ref(),
+        "--view=0,0,-1".as_ref(),
+        "--up".as_ref(),
+        "0,1,0".as_ref(),
+        "--size".as_ref(),
+        "1.4,1.4".as_ref(),
+        "--resolution".as_ref(),
+        "128".as_ref(),
+        "--glb".as_ref(),
+        "--out".as_ref(),
+        model_dir.as_os_str(),
+    ];
+    let run = isodecal(&args);
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(!run.status.success());
+    assert!(
+        stderr.contains("model.glb") && stderr.contains("input"),
+        "{stderr}"
+    );
+    assert_eq!(std::fs::read(&model).expect("model"), source);
+    assert_eq!(listing(&model_dir), vec!["model.glb".to_string()]);
+}

@@ -1,0 +1,338 @@
+//! Malformed and hostile models: each one the `gltf` crate used to panic on (or that looped
+//! without end) is rebuilt here and must fail with exit 2, one line naming the file, and no
+//! output folder; then a fixed-seed mutation run over a valid model's JSON must never panic.
+
+mod common;
+
+use std::path::Path;
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+use serde_json::{Value, json};
+
+/// A one-triangle glTF with its buffer in a data URI: positions, UVs, indices.
+fn triangle() -> Value {
+    let mut bytes = Vec::new();
+    for f in [
+        0.0f32, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 1.0,
+    ] {
+        bytes.extend(f.to_le_bytes());
+    }
+    for i in [0u16, 1, 2, 0] {
+        bytes.extend(i.to_le_bytes());
+    }
+    let uri = format!("data:application/octet-stream;base64,{}", base64(&bytes));
+    json!({
+        "asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}],
+        "nodes": [{"mesh": 0}],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0, "TEXCOORD_0": 1}, "indices": 2}]}],
+        "buffers": [{"byteLength": bytes.len(), "uri": uri}],
+        "bufferViews": [
+            {"buffer": 0, "byteOffset": 0, "byteLength": 36},
+            {"buffer": 0, "byteOffset": 36, "byteLength": 24},
+            {"buffer": 0, "byteOffset": 60, "byteLength": 6}
+        ],
+        "accessors": [
+            {"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0, 0, 0], "max": [1, 1, 0]},
+            {"bufferView": 1, "componentType": 5126, "count": 3, "type": "VEC2"},
+            {"bufferView": 2, "componentType": 5123, "count": 3, "type": "SCALAR"}
+        ]
+    })
+}
+
+fn base64(bytes: &[u8]) -> String {
+    const A: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    let mut out = String::new();
+    for chunk in bytes.chunks(3) {
+        let b = [
+            chunk[0],
+            *chunk.get(1).unwrap_or(&0),
+            *chunk.get(2).unwrap_or(&0),
+        ];
+        let n = (u32::from(b[0]) << 16) | (u32::from(b[1]) << 8) | u32::from(b[2]);
+        for k in 0..4 {
+            if k <= chunk.len() {
+                out.push(A[(n >> (18 - 6 * k) & 63) as usize] as char);
+            } else {
+                out.push('=');
+            }
+        }
+    }
+    out
+}
+
+/// The malformed models, by name: what each breaks.
+fn corpus() -> Vec<(&'static str, Value)> {
+    let edit = |f: &dyn Fn(&mut Value)| {
+        let mut v = triangle();
+        f(&mut v);
+        v
+    };
+    vec![
+        (
+            "stride-shorter-than-element",
+            edit(&|v| v["bufferViews"][0]["byteStride"] = json!(4)),
+        ),
+        (
+            "float-indices",
+            edit(&|v| v["accessors"][2]["componentType"] = json!(5126)),
+        ),
+        (
+            "position-accessor-99",
+            edit(&|v| v["meshes"][0]["primitives"][0]["attributes"]["POSITION"] = json!(99)),
+        ),
+        (
+            "no-accessors",
+            edit(&|v| {
+                v.as_object_mut().map(|o| o.remove("accessors"));
+            }),
+        ),
+        (
+            "node-its-own-child",
+            edit(&|v| v["nodes"][0]["children"] = json!([0])),
+        ),
+        (
+            "node-cycle",
+            edit(&|v| v["nodes"] = json!([{"mesh": 0, "children": [1]}, {"children": [0]}])),
+        ),
+        (
+            "count-past-the-view",
+            edit(&|v| v["accessors"][0]["count"] = json!(1_000_000)),
+        ),
+        (
+            "view-past-the-buffer",
+            edit(&|v| v["bufferViews"][1]["byteLength"] = json!(4096)),
+        ),
+    ]
+}
+
+fn export(model: &Path, out: &Path) -> std::process::Output {
+    let decal = common::repo().join("assets/decal-grid.png");
+    Command::new(env!("CARGO_BIN_EXE_isodecal"))
+        .args(["export", "--model"])
+        .arg(model)
+        .arg("--decal")
+        .arg(&decal)
+        .args(["--center", "0.3,0.3,1", "--view=0,0,-1", "--up", "0,1,0"])
+        .args(["--size", "0.5,0.5", "--resolution", "64", "--out"])
+        .arg(out)
+        .output()
+        .expect("isodecal runs")
+}
+
+#[test]
+fn malformed_models_fail_with_one_line_and_write_nothing() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let good = dir.path().join("good.gltf");
+    std::fs::write(&good, triangle().to_string()).expect("write");
+    let run = export(&good, &dir.path().join("good-out"));
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    for (name, model) in corpus() {
+        let path = dir.path().join(format!("{name}.gltf"));
+        std::fs::write(&path, model.to_string()).expect("write");
+        let out = dir.path().join(format!("{name}-out"));
+        let t = Instant::now();
+        let run = export(&path, &out);
+        let stderr = String::from_utf8_lossy(&run.stderr);
+        assert_eq!(run.status.code(), Some(2), "{name}: {stderr}");
+        assert_eq!(stderr.trim().lines().count(), 1, "{name}: {stderr}");
+        assert!(stderr.contains(&format!("{name}.gltf")), "{name}: {stderr}");
+        assert!(!out.exists(), "{name}: an output folder was made");
+        assert!(
+            t.elapsed() < Duration::from_secs(60),
+            "{name} took {:?}",
+            t.elapsed()
+        );
+    }
+}
+
+#[test]
+fn files_that_never_end_are_refused() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let out = dir.path().join("out");
+    let run = export(Path::new("/dev/zero"), &out);
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(run.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("not a regular file"), "{stderr}");
+    assert!(!out.exists());
+}
+
+/// xorshift64: a fixed sequence, the same on every run.
+struct Rng(u64);
+
+impl Rng {
+    fn next(&mut self) -> u64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        self.0
+    }
+
+    fn pick<T: Clone>(&mut self, items: &[T]) -> T {
+        items[(self.next() % items.len() as u64) as usize].clone()
+    }
+}
+
+/// Every number in `v`, as a path of keys and indices.
+fn number_paths(v: &Value, at: &mut Vec<Value>, out: &mut Vec<Vec<Value>>) {
+    match v {
+        Value::Number(_) => out.push(at.clone()),
+        Value::Array(items) => {
+            for (i, item) in items.iter().enumerate() {
+                at.push(json!(i));
+                number_paths(item, at, out);
+                at.pop();
+            }
+        }
+        Value::Object(map) => {
+            for (k, item) in map {
+                at.push(json!(k));
+                number_paths(item, at, out);
+                at.pop();
+            }
+        }
+        _ => {}
+    }
+}
+
+fn at_mut<'a>(v: &'a mut Value, path: &[Value]) -> Option<&'a mut Value> {
+    path.iter().try_fold(v, |v, key| match key {
+        Value::String(k) => v.get_mut(k.as_str()),
+        k => v.get_mut(k.as_u64()? as usize),
+    })
+}
+
+#[test]
+fn mutated_models_never_panic() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let base = triangle();
+    let mut paths = Vec::new();
+    number_paths(&base, &mut Vec::new(), &mut paths);
+    let values = [
+        json!(0),
+        json!(1),
+        json!(2),
+        json!(3),
+        json!(4),
+        json!(7),
+        json!(99),
+        json!(-1),
+        json!(5120),
+        json!(5126),
+        json!(4096),
+        json!(4_294_967_295u64),
+        json!(1e300),
+    ];
+    let mut rng = Rng(0x1505_0de5_ca1e_2026);
+    let mut failures = 0;
+    let mut caught = Vec::new();
+    let cases = 2000;
+    for case in 0..cases {
+        let mut v = base.clone();
+        for _ in 0..1 + rng.next() % 3 {
+            let path = paths[(rng.next() % paths.len() as u64) as usize].clone();
+            if let Some(slot) = at_mut(&mut v, &path) {
+                *slot = rng.pick(&values);
+            }
+        }
+        let file = dir.path().join(format!("mutant-{case}.gltf"));
+        std::fs::write(&file, v.to_string()).expect("write");
+        // An error is what it should give; a panic caught at the boundary means a check is
+        // missing before the gltf crate.
+        if let Err(e) = isodecal::engine::gltf_import::scene(&file) {
+            failures += 1;
+            if e.to_string().contains("the glTF reader failed") {
+                caught.push(format!("{}: {e}", v));
+            }
+        }
+    }
+    println!(
+        "{cases} mutants: {failures} refused, {} loaded",
+        cases - failures
+    );
+    assert!(failures > cases / 10, "the mutations hardly broke anything");
+    assert!(caught.is_empty(), "panics the checks missed: {caught:#?}");
+}
+
+/// A GLB's JSON and binary chunks.
+fn glb_parts(bytes: &[u8]) -> (Value, Vec<u8>) {
+    let word =
+        |at: usize| u32::from_le_bytes(bytes[at..at + 4].try_into().expect("4 bytes")) as usize;
+    let json_len = word(12);
+    let json = serde_json::from_slice(&bytes[20..20 + json_len]).expect("json chunk");
+    let bin_at = 20 + json_len;
+    let bin = if bytes.len() > bin_at + 8 {
+        bytes[bin_at + 8..bin_at + 8 + word(bin_at)].to_vec()
+    } else {
+        Vec::new()
+    };
+    (json, bin)
+}
+
+/// A GLB of `json` and `bin`.
+fn glb(json: &Value, bin: &[u8]) -> Vec<u8> {
+    let mut j = json.to_string().into_bytes();
+    while !j.len().is_multiple_of(4) {
+        j.push(b' ');
+    }
+    let mut b = bin.to_vec();
+    while !b.len().is_multiple_of(4) {
+        b.push(0);
+    }
+    let total = 12 + 8 + j.len() + 8 + b.len();
+    let mut out = Vec::with_capacity(total);
+    out.extend(b"glTF");
+    out.extend(2u32.to_le_bytes());
+    out.extend((total as u32).to_le_bytes());
+    out.extend((j.len() as u32).to_le_bytes());
+    out.extend(b"JSON");
+    out.extend(j);
+    out.extend((b.len() as u32).to_le_bytes());
+    out.extend(b"BIN\0");
+    out.extend(b);
+    out
+}
+
+#[test]
+fn mutated_teapots_never_panic() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let bytes = std::fs::read(common::repo().join("assets/teapot.glb")).expect("teapot");
+    let (base, bin) = glb_parts(&bytes);
+    let mut paths = Vec::new();
+    number_paths(&base, &mut Vec::new(), &mut paths);
+    let values = [
+        json!(0),
+        json!(1),
+        json!(3),
+        json!(4),
+        json!(99),
+        json!(-1),
+        json!(5121),
+        json!(5126),
+        json!(1e9),
+    ];
+    let mut rng = Rng(0x7ea9_07ea_9070_2026);
+    let (cases, mut refused, mut caught) = (400, 0, Vec::new());
+    for case in 0..cases {
+        let mut v = base.clone();
+        let path = paths[(rng.next() % paths.len() as u64) as usize].clone();
+        if let Some(slot) = at_mut(&mut v, &path) {
+            *slot = rng.pick(&values);
+        }
+        let file = dir.path().join(format!("teapot-{case}.glb"));
+        std::fs::write(&file, glb(&v, &bin)).expect("write");
+        if let Err(e) = isodecal::engine::gltf_import::scene(&file) {
+            refused += 1;
+            if e.to_string().contains("the glTF reader failed") {
+                caught.push(format!("{path:?}: {e}"));
+            }
+        }
+    }
+    println!("{cases} teapot mutants: {refused} refused");
+    assert!(refused > cases / 20, "the mutations hardly broke anything");
+    assert!(caught.is_empty(), "panics the checks missed: {caught:#?}");
+}
