@@ -336,3 +336,92 @@ fn mutated_teapots_never_panic() {
     assert!(refused > cases / 20, "the mutations hardly broke anything");
     assert!(caught.is_empty(), "panics the checks missed: {caught:#?}");
 }
+
+#[test]
+fn buffer_files_are_checked_before_they_are_read() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let models = dir.path().join("models");
+    std::fs::create_dir(&models).expect("folder");
+    // The triangle's buffer as a file beside the models' folder.
+    let mut v = triangle();
+    let uri = v["buffers"][0]["uri"].as_str().expect("uri").to_owned();
+    let b64 = uri.split(',').nth(1).expect("data");
+    let bin = decode_base64(b64);
+    std::fs::write(dir.path().join("outside.bin"), &bin).expect("bin");
+    v["buffers"][0]["uri"] = json!("../outside.bin");
+    let outside = models.join("outside.gltf");
+    std::fs::write(&outside, v.to_string()).expect("write");
+    let run = export(&outside, &dir.path().join("out-a"));
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(run.status.success(), "{stderr}");
+    assert!(
+        stderr.contains("buffers[0] reads '../outside.bin'"),
+        "{stderr}"
+    );
+
+    v["buffers"][0]["uri"] = json!("/dev/zero");
+    let endless = models.join("endless.gltf");
+    std::fs::write(&endless, v.to_string()).expect("write");
+    let out = dir.path().join("out-b");
+    let run = export(&endless, &out);
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(run.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("endless.gltf") && stderr.contains("not a regular file"),
+        "{stderr}"
+    );
+    assert!(!out.exists());
+}
+
+fn decode_base64(text: &str) -> Vec<u8> {
+    const A: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    let values: Vec<u32> = text
+        .bytes()
+        .filter(|&b| b != b'=')
+        .filter_map(|b| A.iter().position(|&a| a == b).map(|p| p as u32))
+        .collect();
+    let mut out = Vec::new();
+    for chunk in values.chunks(4) {
+        let n = chunk
+            .iter()
+            .enumerate()
+            .fold(0u32, |n, (k, &v)| n | v << (18 - 6 * k));
+        for k in 0..chunk.len().saturating_sub(1) {
+            out.push((n >> (16 - 8 * k)) as u8);
+        }
+    }
+    out
+}
+
+#[test]
+fn a_save_project_that_cannot_be_written_stops_before_the_export() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let good = dir.path().join("good.gltf");
+    std::fs::write(&good, triangle().to_string()).expect("write");
+    let decal = common::repo().join("assets/decal-grid.png");
+    let out = dir.path().join("out");
+    let run = Command::new(env!("CARGO_BIN_EXE_isodecal"))
+        .args(["export", "--model"])
+        .arg(&good)
+        .arg("--decal")
+        .arg(&decal)
+        .args([
+            "--center",
+            "0.3,0.3,1",
+            "--view=0,0,-1",
+            "--up",
+            "0,1,0",
+            "--size",
+            "0.5,0.5",
+        ])
+        .arg("--save-project")
+        .arg(dir.path().join("no-such-folder/p.ron"))
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .expect("runs");
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(run.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("--save-project"), "{stderr}");
+    assert!(!out.exists(), "the export ran anyway");
+}

@@ -231,6 +231,9 @@ pub fn run(args: &ExportArgs) -> Result<(), Failure> {
         }
     };
     let mut project = project;
+    if let (None, Some(save)) = (&args.project, &args.save_project) {
+        check_save_path(save)?;
+    }
     let options = ExportOptions {
         resolution: if args.project.is_some() {
             args.resolution
@@ -255,6 +258,28 @@ pub fn run(args: &ExportArgs) -> Result<(), Failure> {
         println!("wrote project {}", save.display());
     }
     summary(&export, &args.out);
+    Ok(())
+}
+
+/// `--save-project` must name a file whose folder exists, checked before the export runs.
+fn check_save_path(save: &Path) -> Result<(), Failure> {
+    let folder = match save.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    if save.is_dir() {
+        return Err(bad(format!(
+            "--save-project {}: a folder of that name is in the way",
+            save.display()
+        )));
+    }
+    if !folder.is_dir() {
+        return Err(bad(format!(
+            "--save-project {}: the folder {} does not exist",
+            save.display(),
+            folder.display()
+        )));
+    }
     Ok(())
 }
 

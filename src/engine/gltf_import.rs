@@ -30,6 +30,68 @@ pub fn scene(path: &Path) -> Result<Scene> {
         .map_err(|panic| model_err(format!("the glTF reader failed: {panic}")))?
 }
 
+/// The files the model's buffers and images name: each must be a regular file (a FIFO or a
+/// device would be read without end); one outside the model's folder is a warning.
+fn check_external_files(
+    doc: &gltf::Document,
+    base: &Path,
+) -> std::result::Result<Vec<Warning>, String> {
+    let buffers = doc.buffers().filter_map(|b| match b.source() {
+        gltf::buffer::Source::Uri(uri) => Some((format!("buffers[{}]", b.index()), uri)),
+        gltf::buffer::Source::Bin => None,
+    });
+    let images = doc.images().filter_map(|i| match i.source() {
+        gltf::image::Source::Uri { uri, .. } => Some((format!("images[{}]", i.index()), uri)),
+        gltf::image::Source::View { .. } => None,
+    });
+    let mut warnings = Vec::new();
+    for (what, uri) in buffers.chain(images) {
+        if uri.starts_with("data:") {
+            continue;
+        }
+        let relative = Path::new(&percent_decoded(uri)).to_owned();
+        let file = base.join(&relative);
+        if std::fs::metadata(&file).is_ok_and(|m| !m.is_file()) {
+            return Err(format!("{what} names '{uri}', which is not a regular file"));
+        }
+        let leaves = relative.is_absolute()
+            || relative
+                .components()
+                .any(|c| matches!(c, std::path::Component::ParentDir));
+        if leaves {
+            warnings.push(Warning::FileOutsideModel {
+                what,
+                uri: uri.to_owned(),
+            });
+        }
+    }
+    Ok(warnings)
+}
+
+/// A URI's `%XX` escapes decoded (as the glTF reader reads the file).
+fn percent_decoded(uri: &str) -> String {
+    let bytes = uri.as_bytes();
+    let mut out = Vec::with_capacity(bytes.len());
+    let mut k = 0;
+    while k < bytes.len() {
+        let hex = bytes
+            .get(k + 1..k + 3)
+            .and_then(|h| std::str::from_utf8(h).ok())
+            .and_then(|h| u8::from_str_radix(h, 16).ok());
+        match (bytes[k], hex) {
+            (b'%', Some(b)) => {
+                out.push(b);
+                k += 3;
+            }
+            (b, _) => {
+                out.push(b);
+                k += 1;
+            }
+        }
+    }
+    String::from_utf8_lossy(&out).into_owned()
+}
+
 /// A file's bytes; a FIFO, a device or a folder is refused rather than read without end.
 ///
 /// # Errors
@@ -56,6 +118,8 @@ fn scene_from_bytes(path: &Path, bytes: &[u8]) -> Result<Scene> {
     };
     let gltf = gltf::Gltf::from_slice(bytes).map_err(|e| model_err(describe_invalid(bytes, &e)))?;
     let base = path.parent();
+    let outside =
+        check_external_files(&gltf.document, base.unwrap_or(Path::new("."))).map_err(model_err)?;
     let buffers = gltf::import_buffers(&gltf.document, base, gltf.blob.clone())
         .map_err(|e| model_err(describe(&e)))?;
     let images =
@@ -73,6 +137,7 @@ fn scene_from_bytes(path: &Path, bytes: &[u8]) -> Result<Scene> {
             })?,
         ..Default::default()
     };
+    out.warnings.extend(outside);
     let default_material = out.materials.len() as u32;
     let mut uses_default = false;
 

@@ -28,6 +28,13 @@ pub enum Warning {
         /// How many.
         count: usize,
     },
+    /// A buffer or image the model reads from a file outside its own folder.
+    FileOutsideModel {
+        /// Which (`buffers[0]`, `images[2]`).
+        what: String,
+        /// The URI as the model gives it.
+        uri: String,
+    },
     /// Part of the visible footprint the guiding curves do not reach.
     CurvesMissFootprint {
         /// Share of the visible footprint.
@@ -62,6 +69,9 @@ impl Warning {
             ),
             Warning::TiledTriangles { count } => format!(
                 "{count} triangles under the frame tile their UVs over the texture more than four times and were left undecorated"
+            ),
+            Warning::FileOutsideModel { what, uri } => format!(
+                "{what} reads '{uri}', a file outside the model's folder (check that you meant it: it is read, and embedded in model.glb)"
             ),
             Warning::CurvesMissFootprint { fraction } => format!(
                 "{:.1}% of the visible footprint is not reached by the guiding curves: refine the network",
