@@ -16,12 +16,9 @@ use isodecal::app::IsodecalApp;
 use isodecal::engine::network::NetworkSpec;
 
 fn editor(project: &Path) -> Harness<'static, IsodecalApp> {
-    let path = project.to_owned();
-    Harness::builder()
-        .with_size([1480.0, 860.0])
-        .with_accessibility_check(false)
-        .wgpu()
-        .build_eframe(move |cc| IsodecalApp::new(cc, path))
+    // Recovery files of the tests' projects stay out of the user's state folder.
+    let folder = std::env::temp_dir().join(format!("isodecal-ui-recovery-{}", std::process::id()));
+    editor_recovering(project, &folder)
 }
 
 /// Steps until the background bake has caught up with the document.
@@ -622,4 +619,57 @@ fn a_bake_error_leaves_the_model_on_screen() {
     assert!(hidden_from_start > 5_000, "{hidden_from_start}");
     assert!(hidden_again > 5_000, "{hidden_again}");
     assert!(h.state().error().is_some_and(|e| e.contains("hidden")));
+}
+
+fn editor_recovering(project: &Path, folder: &Path) -> Harness<'static, IsodecalApp> {
+    let (path, folder) = (project.to_owned(), folder.to_owned());
+    Harness::builder()
+        .with_size([1480.0, 860.0])
+        .with_accessibility_check(false)
+        .wgpu()
+        .build_eframe(move |cc| {
+            let recovery = isodecal::app::recovery::Recovery::new(Some(folder));
+            IsodecalApp::with_recovery(cc, path, recovery)
+        })
+}
+
+#[test]
+fn unsaved_changes_are_recovered_after_the_editor_dies() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let project = default_project(dir.path());
+    let folder = dir.path().join("recovery");
+    let on_disk = std::fs::read(&project).expect("project");
+    {
+        let mut h = editor_recovering(&project, &folder);
+        settle(&mut h);
+        h.state_mut().set_network(3, 3);
+        settle(&mut h);
+        assert!(h.state().unsaved());
+        // The editor goes away without saving or asking (as a crash or a kill would).
+    }
+    assert_eq!(std::fs::read(&project).expect("project"), on_disk);
+    let mut h = editor_recovering(&project, &folder);
+    settle(&mut h);
+    assert_eq!(
+        network(&h),
+        "8x8",
+        "the file as it is on disk, until the user says"
+    );
+    h.get_by_label("Recover").click();
+    settle(&mut h);
+    assert_eq!(network(&h), "3x3", "the unsaved change is back");
+    assert!(h.state().unsaved());
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    settle(&mut h);
+    assert_eq!(network(&h), "8x8", "one undo step away from the file");
+    h.key_press_modifiers(Modifiers::COMMAND | Modifiers::SHIFT, Key::Z);
+    h.key_press_modifiers(Modifiers::COMMAND, Key::S);
+    settle(&mut h);
+    assert!(!h.state().unsaved());
+    drop(h);
+    // Saved: nothing is offered any more.
+    let mut h = editor_recovering(&project, &folder);
+    settle(&mut h);
+    assert!(h.query_by_label("Recover").is_none());
+    assert_eq!(network(&h), "3x3");
 }

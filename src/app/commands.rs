@@ -64,6 +64,8 @@ pub enum AppCommand {
     CloseRequested,
     /// The problem shown was read.
     DismissError,
+    /// Take back the unsaved changes of an earlier run (true), or let them go.
+    Recover(bool),
 }
 
 impl EditorState {
@@ -104,6 +106,22 @@ impl EditorState {
                 }
             }
             AppCommand::DismissError => self.messages.error = None,
+            AppCommand::Recover(take) => self.recover(take),
+        }
+    }
+
+    fn recover(&mut self, take: bool) {
+        let Some(offer) = self.recovery_offer.take() else {
+            return;
+        };
+        if take {
+            // Unsaved, and one undo step away from the file on disk.
+            self.doc.project = offer.project;
+            self.doc.clamp_selection();
+            self.doc.commit();
+            self.messages.status = format!("recovered the unsaved changes to {}", self.doc.name());
+        } else {
+            self.recovery.clear(&self.doc.path);
         }
     }
 
@@ -151,7 +169,9 @@ impl EditorState {
     /// # Errors
     /// The save error, worded for the user; the previous file is untouched.
     pub fn save_to(&mut self, path: &Path) -> Result<(), String> {
+        let before = self.doc.path.clone();
         self.doc.save_to(path, self.view.camera)?;
+        self.recovery.clear(&before);
         self.messages.status = format!("saved {}", path.display());
         self.recent.remember(path);
         Ok(())
@@ -163,6 +183,7 @@ impl EditorState {
     /// The load error, worded for the user.
     pub fn open(&mut self, path: &Path) -> Result<(), String> {
         self.doc = Document::open(path)?;
+        self.recovery_offer = self.recovery.offer(&self.doc.path, &self.doc.project);
         match self.doc.project.camera {
             Some(c) => {
                 self.view.camera = c;
@@ -197,7 +218,7 @@ impl EditorState {
                     return;
                 }
             }
-            Answer::Discard => {}
+            Answer::Discard => self.recovery.clear(&self.doc.path),
         }
         match pending {
             Pending::Close => self.close_now = true,

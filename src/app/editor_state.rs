@@ -10,6 +10,7 @@ use glam::DVec3;
 use super::document::Document;
 use super::export_job::ExportJob;
 use super::recent_files::RecentFiles;
+use super::recovery::{Recovered, Recovery};
 use super::shown_bake::ShownBake;
 use super::view_settings::ViewSettings;
 
@@ -63,6 +64,9 @@ pub struct EditorState {
     pub views_stale: bool,
     /// The user confirmed closing the window.
     pub close_now: bool,
+    /// Unsaved changes of the open project from a run that ended without saving them.
+    pub recovery_offer: Option<Recovered>,
+    pub(super) recovery: Recovery,
     pub(super) wake: Arc<dyn Fn() + Send + Sync>,
 }
 
@@ -70,7 +74,17 @@ impl EditorState {
     /// The editor on the project at `path` (the default project, with the error shown, when it
     /// cannot be loaded); `wake` asks for a repaint from other threads. Its first bake is asked for.
     pub fn new(path: &std::path::Path, wake: Arc<dyn Fn() + Send + Sync>) -> Self {
+        Self::with_recovery(path, wake, Recovery::in_state_folder())
+    }
+
+    /// As [`EditorState::new`], with the recovery files kept by `recovery`.
+    pub fn with_recovery(
+        path: &std::path::Path,
+        wake: Arc<dyn Fn() + Send + Sync>,
+        recovery: Recovery,
+    ) -> Self {
         let (doc, error) = Document::open_or_default(path);
+        let recovery_offer = recovery.offer(&doc.path, &doc.project);
         let repaint = wake.clone();
         let mut view = ViewSettings::default();
         if let Some(c) = doc.project.camera {
@@ -90,6 +104,8 @@ impl EditorState {
             pending: None,
             views_stale: false,
             close_now: false,
+            recovery_offer,
+            recovery,
             wake,
         };
         state.request_full_bake();
@@ -207,6 +223,10 @@ impl EditorState {
             self.doc.commit();
         }
         self.doc.clamp_selection();
+        if self.doc.unsaved() && self.recovery_offer.is_none() {
+            self.recovery
+                .autosave(&self.doc.path, &self.doc.project, std::time::Instant::now());
+        }
         self.shown
             .request_if_changed(&self.doc.project, &self.doc.path, interacting)
     }

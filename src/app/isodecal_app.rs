@@ -16,6 +16,7 @@ use super::frame_handles::FrameHandle;
 use super::gpu_views::GpuViews;
 use super::menus::{self, MenuChoice};
 use super::properties_panel::properties_ui;
+use super::recovery::Recovery;
 use super::uv_view::UvPanel;
 use super::view_settings::{Overlay, Panel};
 use super::viewport_panel::ViewportPanel;
@@ -40,13 +41,26 @@ pub struct IsodecalApp {
 impl IsodecalApp {
     /// The editor on a project file.
     pub fn new(cc: &eframe::CreationContext<'_>, project_path: PathBuf) -> Self {
+        Self::with_recovery(cc, project_path, Recovery::in_state_folder())
+    }
+
+    /// As [`IsodecalApp::new`], with unsaved changes kept (and offered back) by `recovery`.
+    pub fn with_recovery(
+        cc: &eframe::CreationContext<'_>,
+        project_path: PathBuf,
+        recovery: Recovery,
+    ) -> Self {
         let gpu = cc.wgpu_render_state.as_ref().map(|state| {
             ViewportResources::install(state);
             GpuViews::default()
         });
         let ctx = cc.egui_ctx.clone();
         Self {
-            state: EditorState::new(&project_path, Arc::new(move || ctx.request_repaint())),
+            state: EditorState::with_recovery(
+                &project_path,
+                Arc::new(move || ctx.request_repaint()),
+                recovery,
+            ),
             gpu,
             viewport: ViewportPanel::default(),
             uv: UvPanel::default(),

@@ -22,6 +22,7 @@ mod menus;
 pub mod placement;
 mod properties_panel;
 pub mod recent_files;
+pub mod recovery;
 pub mod shown_bake;
 mod uv_view;
 pub mod view_settings;

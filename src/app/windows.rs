@@ -57,6 +57,37 @@ pub fn windows_ui(
             });
         });
     }
+    if let Some(offer) = &state.recovery_offer {
+        let name = state.doc.name();
+        let ago = std::time::SystemTime::now()
+            .duration_since(std::time::SystemTime::UNIX_EPOCH)
+            .map_or(0, |d| d.as_secs())
+            .saturating_sub(offer.written_at);
+        egui::Modal::new(egui::Id::unique("recover")).show(ctx, |ui| {
+            ui.heading("Recover unsaved changes?");
+            ui.label(format!(
+                "{name} had changes that were not saved when isodecal last stopped (kept {} ago).",
+                age(ago)
+            ));
+            ui.horizontal(|ui| {
+                if ui.button("Recover").clicked() {
+                    commands.push(AppCommand::Recover(true));
+                }
+                if ui.button("Discard them").clicked() {
+                    commands.push(AppCommand::Recover(false));
+                }
+            });
+        });
+    }
     commands.extend(dialogs.ui(ctx));
     commands
+}
+
+/// A duration in seconds as people say it.
+fn age(secs: u64) -> String {
+    match secs {
+        0..=119 => format!("{secs} s"),
+        120..=7199 => format!("{} min", secs / 60),
+        _ => format!("{} h", secs / 3600),
+    }
 }
