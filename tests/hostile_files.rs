@@ -425,3 +425,93 @@ fn a_save_project_that_cannot_be_written_stops_before_the_export() {
     assert!(stderr.contains("--save-project"), "{stderr}");
     assert!(!out.exists(), "the export ran anyway");
 }
+
+/// A PNG that claims 11,500² pixels (3 GiB once decoded with its mip levels) in a few bytes:
+/// its size is read from the header and refused before any pixel is decoded.
+fn huge_png(path: &Path) {
+    fn chunk(out: &mut Vec<u8>, kind: &[u8; 4], data: &[u8]) {
+        out.extend((data.len() as u32).to_be_bytes());
+        let start = out.len();
+        out.extend(kind);
+        out.extend(data);
+        out.extend(crc32(&out[start..]).to_be_bytes());
+    }
+    let mut header = Vec::new();
+    header.extend(11_500u32.to_be_bytes());
+    header.extend(11_500u32.to_be_bytes());
+    header.extend([8, 2, 0, 0, 0]);
+    let mut png = b"\x89PNG\r\n\x1a\n".to_vec();
+    chunk(&mut png, b"IHDR", &header);
+    chunk(&mut png, b"IDAT", &[0x78, 0x01]);
+    chunk(&mut png, b"IEND", &[]);
+    std::fs::write(path, png).expect("write");
+}
+
+fn crc32(bytes: &[u8]) -> u32 {
+    let mut c = 0xffff_ffffu32;
+    for &b in bytes {
+        c ^= u32::from(b);
+        for _ in 0..8 {
+            c = if c & 1 == 1 {
+                0xedb8_8320 ^ (c >> 1)
+            } else {
+                c >> 1
+            };
+        }
+    }
+    !c
+}
+
+#[test]
+fn inputs_that_need_more_memory_than_the_budget_are_refused_before_allocating() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let model = dir.path().join("triangle.gltf");
+    std::fs::write(&model, triangle().to_string()).expect("write");
+    let run = |decal: &Path, resolution: &str, out: &Path| {
+        Command::new(env!("CARGO_BIN_EXE_isodecal"))
+            .args(["export", "--model"])
+            .arg(&model)
+            .arg("--decal")
+            .arg(decal)
+            .args([
+                "--center",
+                "0.3,0.3,1",
+                "--view=0,0,-1",
+                "--up",
+                "0,1,0",
+                "--size",
+                "0.5,0.5",
+            ])
+            .args(["--resolution", resolution, "--max-memory", "1G", "--out"])
+            .arg(out)
+            .output()
+            .expect("runs")
+    };
+    let big = dir.path().join("huge.png");
+    huge_png(&big);
+    let out = dir.path().join("out-a");
+    let t = Instant::now();
+    let r = run(&big, "64", &out);
+    let stderr = String::from_utf8_lossy(&r.stderr);
+    assert_eq!(r.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("huge.png") && stderr.contains("11500×11500"),
+        "{stderr}"
+    );
+    assert!(stderr.contains("--max-memory") && !out.exists(), "{stderr}");
+    assert!(t.elapsed() < Duration::from_secs(20));
+    // A textureless material at 8192²: 64 Mi texels of texture and maps.
+    let decal = common::repo().join("assets/decal-grid.png");
+    let out = dir.path().join("out-b");
+    let r = run(&decal, "8192", &out);
+    let stderr = String::from_utf8_lossy(&r.stderr);
+    assert_eq!(r.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("8192×8192") && stderr.contains("memory budget"),
+        "{stderr}"
+    );
+    assert!(!out.exists());
+    // Within the budget it exports.
+    let r = run(&decal, "256", &dir.path().join("out-c"));
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+}

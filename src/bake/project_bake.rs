@@ -12,6 +12,7 @@ use crate::engine::decal_image::DecalImage;
 use crate::engine::decal_limits;
 use crate::engine::error::{Error, Result};
 use crate::engine::frame::Frame;
+use crate::engine::memory_budget::{BAKE_BYTES_PER_TEXEL, MemoryBudget, TEXTURE_BYTES_PER_TEXEL};
 use crate::engine::network::{Network, NetworkSpec};
 use crate::engine::pipeline::{
     BakeControl, DecalBake, Detail, Method, PreparedScene, bake_decal_under,
@@ -32,6 +33,8 @@ pub const MAX_RESOLUTION: u32 = 16384;
 pub struct BakeOptions {
     /// Overrides the project's resolution for materials without a texture.
     pub resolution: Option<u32>,
+    /// The memory the bake may take, bytes (default: [`MemoryBudget::of_machine`]).
+    pub max_memory: Option<u64>,
 }
 
 /// Wall times of a project bake, milliseconds.
@@ -208,13 +211,26 @@ pub fn bake_project(
     let t = Instant::now();
     let model_path = Project::resolve(project_path, &project.model);
     let model = cache.model(&model_path, &project.unique_layout, resolution)?;
-    let image_paths: Vec<PathBuf> = shown
+    let budget = options
+        .max_memory
+        .map_or_else(MemoryBudget::of_machine, MemoryBudget::new);
+    check_texture_budget(
+        &model.prepared,
+        resolution,
+        control.detail,
+        shown.len(),
+        &budget,
+    )?;
+    let image_paths: Vec<(PathBuf, String)> = shown
         .iter()
-        .map(|(_, d, _)| Project::resolve(project_path, &d.image))
+        .map(|(i, d, _)| {
+            let path = Project::resolve(project_path, &d.image);
+            (path, format!("decals[{i}].image"))
+        })
         .collect();
     let mut left_out = Vec::new();
     let mut decals = Vec::new();
-    for ((i, d, frame), image) in shown.into_iter().zip(cache.images(&image_paths)) {
+    for ((i, d, frame), image) in shown.into_iter().zip(cache.images(&image_paths, &budget)) {
         match image {
             Ok(image) => decals.push((i, d, frame, image)),
             Err(error) => left_out.push(LeftOutDecal {
@@ -283,6 +299,38 @@ pub fn bake_project(
     pad_gutters(&prepared, &mut bake, &images);
     bake.timings.padding = t.elapsed().as_secs_f64() * 1e3;
     Ok(bake)
+}
+
+/// The textures and the decals' per-texel maps must fit `budget`: every material composited at
+/// the bake's size, and each decal's maps over the largest texture (an upper bound: a decal's
+/// lookup is as large as the texture it lands on).
+fn check_texture_budget(
+    prepared: &PreparedScene,
+    resolution: u32,
+    detail: Detail,
+    decals: usize,
+    budget: &MemoryBudget,
+) -> Result<()> {
+    let texels: Vec<(u64, u32, u32)> = (0..prepared.scene.materials.len() as u32)
+        .map(|m| {
+            let (w, h) = prepared.bake_size(m, resolution, detail);
+            (u64::from(w) * u64::from(h), w, h)
+        })
+        .collect();
+    let Some(&(largest, w, h)) = texels.iter().max_by_key(|t| t.0) else {
+        return Ok(());
+    };
+    let textures: u64 = texels.iter().map(|t| t.0).sum::<u64>() * TEXTURE_BYTES_PER_TEXEL;
+    let maps = (decals as u64).saturating_mul(largest.saturating_mul(BAKE_BYTES_PER_TEXEL));
+    budget.check(
+        || {
+            format!(
+                "baking {decals} decal(s) on {} material texture(s) up to {w}×{h} (resolution {resolution})",
+                texels.len()
+            )
+        },
+        textures.saturating_add(maps),
+    )
 }
 
 /// Continues each decal into the gutters beside its charts, so sampling across a seam shows no

@@ -11,6 +11,7 @@ use crate::engine::adaptive_network::AutoOutcome;
 use crate::engine::decal_image::DecalImage;
 use crate::engine::error::{Error, Result};
 use crate::engine::gltf_import;
+use crate::engine::memory_budget::MemoryBudget;
 use crate::engine::network::Network;
 use crate::engine::pipeline::{DecalBake, Detail};
 use crate::engine::scene::Scene;
@@ -118,13 +119,18 @@ impl SceneCache {
 
     /// The decal images of `paths`, decoded where the cache does not hold them (each with its
     /// own error); images no longer used are dropped.
-    pub(super) fn images(&mut self, paths: &[PathBuf]) -> Vec<Result<Arc<DecalImage>>> {
+    pub(super) fn images(
+        &mut self,
+        paths: &[(PathBuf, String)],
+        budget: &MemoryBudget,
+    ) -> Vec<Result<Arc<DecalImage>>> {
         let mut kept = BTreeMap::new();
         let mut out = Vec::new();
-        for key in paths.iter().map(|p| file_key(p)) {
+        for (path, field) in paths {
+            let key = file_key(path);
             let image = match self.images.get(&key).or_else(|| kept.get(&key)) {
                 Some(i) => Ok(Arc::clone(i)),
-                None => DecalImage::load(&key.0).map(Arc::new),
+                None => DecalImage::load_within(&key.0, budget, field).map(Arc::new),
             };
             if let Ok(i) = &image {
                 kept.insert(key, Arc::clone(i));

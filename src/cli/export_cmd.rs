@@ -71,9 +71,42 @@ pub struct ExportArgs {
     /// Also write `model.glb`: the model with the decals baked into its textures.
     #[arg(long)]
     pub glb: bool,
+    /// The memory the export may take (`512M`, `4G`, `4GiB`, or bytes); the default is three
+    /// quarters of what the machine has available. Inputs that need more are refused, naming them.
+    #[arg(long)]
+    pub max_memory: Option<Bytes>,
     /// Also write the project the flags describe.
     #[arg(long)]
     pub save_project: Option<PathBuf>,
+}
+
+/// A size in bytes, as `--max-memory` takes it.
+#[derive(Clone, Copy, Debug)]
+pub struct Bytes(pub u64);
+
+impl std::str::FromStr for Bytes {
+    type Err = String;
+
+    fn from_str(text: &str) -> Result<Self, String> {
+        let t = text.trim();
+        let digits = t.trim_end_matches(|c: char| c.is_ascii_alphabetic());
+        let unit = t[digits.len()..].to_ascii_lowercase();
+        let scale: u64 = match unit.as_str() {
+            "" | "b" => 1,
+            "k" | "kb" | "kib" => 1 << 10,
+            "m" | "mb" | "mib" => 1 << 20,
+            "g" | "gb" | "gib" => 1 << 30,
+            _ => return Err(format!("'{text}': the unit must be K, M or G")),
+        };
+        let value: f64 = digits
+            .trim()
+            .parse()
+            .map_err(|_| format!("'{text}' is not a size such as 512M or 4G"))?;
+        if !(value.is_finite() && value > 0.0) {
+            return Err(format!("'{text}' must be above zero"));
+        }
+        Ok(Self((value * scale as f64) as u64))
+    }
 }
 
 fn bad(message: String) -> Failure {
@@ -188,6 +221,7 @@ fn unique_layout(
     if choice.trim() == "auto" {
         let options = BakeOptions {
             resolution: options.resolution,
+            max_memory: options.max_memory,
         };
         return Ok(shared_materials(project, project_path, &options, cache)?);
     }
@@ -242,6 +276,7 @@ pub fn run(args: &ExportArgs) -> Result<(), Failure> {
         },
         error_maps: args.error_map,
         glb: args.glb,
+        max_memory: args.max_memory.map(|m| m.0),
     };
     // The model is loaded once, for the search of `--unique-layout auto` and the export.
     let mut cache = SceneCache::new();

@@ -56,9 +56,13 @@ pub struct Failure {
 
 impl From<crate::engine::Error> for Failure {
     fn from(e: crate::engine::Error) -> Self {
+        let hint = match e {
+            crate::engine::Error::OverBudget { .. } => " (--max-memory sets the budget)",
+            _ => "",
+        };
         Self {
             status: if e.is_bad_input() { 2 } else { 1 },
-            message: e.to_string(),
+            message: format!("{e}{hint}"),
         }
     }
 }

@@ -30,10 +30,35 @@ impl DecalImage {
     /// # Errors
     /// [`Error::Read`] when it cannot be read, [`Error::Image`] when it cannot be decoded.
     pub fn load(path: &Path) -> Result<Self> {
+        Self::load_within(
+            path,
+            &super::memory_budget::MemoryBudget::new(u64::MAX),
+            "image",
+        )
+    }
+
+    /// As [`DecalImage::load`], refusing before decoding an image whose decoded pixels (with
+    /// their mip levels) would not fit `budget`; `field` names it in that error.
+    ///
+    /// # Errors
+    /// As [`DecalImage::load`], and [`Error::OverBudget`].
+    pub fn load_within(
+        path: &Path,
+        budget: &super::memory_budget::MemoryBudget,
+        field: &str,
+    ) -> Result<Self> {
         let bytes = super::gltf_import::read_regular_file(path).map_err(|e| match e {
             Error::Model { path, reason } => Error::Image { path, reason },
             e => e,
         })?;
+        let dimensions = image::ImageReader::new(std::io::Cursor::new(&bytes))
+            .with_guessed_format()
+            .ok()
+            .and_then(|r| r.into_dimensions().ok());
+        if let Some((w, h)) = dimensions {
+            let need = u64::from(w) * u64::from(h) * super::memory_budget::DECAL_BYTES_PER_PIXEL;
+            budget.check(|| format!("{field} ({}, {w}×{h})", path.display()), need)?;
+        }
         let img = image::load_from_memory(&bytes).map_err(|e| Error::Image {
             path: path.to_owned(),
             reason: e.to_string(),

@@ -54,6 +54,16 @@ pub enum Error {
     /// The work was cancelled because a newer request replaced it (the editor's live bakes).
     #[error("cancelled")]
     Cancelled,
+    /// The input asks for more memory than the bake may take.
+    #[error("{what} needs {}, over the memory budget of {}", super::memory_budget::gib(*need), super::memory_budget::gib(*budget))]
+    OverBudget {
+        /// What needs it, as the user names it (`decals[0].image`, `resolution` ...).
+        what: String,
+        /// Bytes it needs.
+        need: u64,
+        /// Bytes the budget allows.
+        budget: u64,
+    },
     /// A project file is malformed.
     #[error("cannot load project {path}: {reason}")]
     Project {

@@ -22,6 +22,7 @@ pub mod gltf_checks;
 pub mod gltf_import;
 pub mod guiding_curves;
 pub mod isometry;
+pub mod memory_budget;
 pub mod multigrid;
 pub mod network;
 pub mod panic_guard;

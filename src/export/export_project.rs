@@ -27,6 +27,8 @@ pub struct ExportOptions {
     /// Also write `model.glb`: the model with the decorated materials' new textures (and new
     /// layouts) embedded.
     pub glb: bool,
+    /// The memory the bake may take, bytes (default: three quarters of what is available).
+    pub max_memory: Option<u64>,
 }
 
 /// Files of an export: name and bytes, in the order they are written.
@@ -92,6 +94,7 @@ pub fn export_project_with(
     let start = Instant::now();
     let bake_options = BakeOptions {
         resolution: options.resolution,
+        max_memory: options.max_memory,
     };
     let bake = bake_project(
         project,
