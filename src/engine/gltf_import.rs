@@ -92,6 +92,19 @@ fn percent_decoded(uri: &str) -> String {
     String::from_utf8_lossy(&out).into_owned()
 }
 
+/// The UV map of a `KHR_texture_transform`: translation × rotation × scale, as the extension's
+/// GLSL has it (`uv' = T R S uv`, the rotation counter-clockwise by `rotation` radians).
+pub fn texture_transform_matrix(t: &gltf::texture::TextureTransform<'_>) -> DMat3 {
+    let [ox, oy] = t.offset().map(f64::from);
+    let [sx, sy] = t.scale().map(f64::from);
+    let r = f64::from(t.rotation());
+    let translation = DMat3::from_translation(DVec2::new(ox, oy));
+    let rotation =
+        DMat3::from_cols_array(&[r.cos(), r.sin(), 0.0, -r.sin(), r.cos(), 0.0, 0.0, 0.0, 1.0]);
+    let scale = DMat3::from_scale(DVec2::new(sx, sy));
+    translation * rotation * scale
+}
+
 /// A file's bytes; a FIFO, a device or a folder is refused rather than read without end.
 ///
 /// # Errors
@@ -168,7 +181,17 @@ fn scene_from_bytes(path: &Path, bytes: &[u8]) -> Result<Scene> {
                 .material()
                 .pbr_metallic_roughness()
                 .base_color_texture();
-            let set = info.as_ref().map_or(0, |i| i.tex_coord());
+            // KHR_texture_transform: the base colour reads its UVs through an affine map (and
+            // maybe another set); the scene holds the UVs as the texture sees them.
+            let transform = info.as_ref().and_then(|i| i.texture_transform());
+            let set = transform
+                .as_ref()
+                .and_then(|t| t.tex_coord())
+                .or_else(|| info.as_ref().map(|i| i.tex_coord()))
+                .unwrap_or(0);
+            let uv_map = transform
+                .as_ref()
+                .map_or(DMat3::IDENTITY, texture_transform_matrix);
             let reader = prim.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
             let positions: Vec<DVec3> = reader
                 .read_positions()
@@ -180,7 +203,10 @@ fn scene_from_bytes(path: &Path, bytes: &[u8]) -> Result<Scene> {
             let uvs: Vec<DVec2> = match reader.read_tex_coords(set) {
                 Some(t) => t
                     .into_f32()
-                    .map(|t| DVec2::new(f64::from(t[0]), f64::from(t[1])))
+                    .map(|t| {
+                        let uv = DVec2::new(f64::from(t[0]), f64::from(t[1]));
+                        uv_map.transform_point2(uv)
+                    })
                     .collect(),
                 None => {
                     out.warnings.push(Warning::NoTexcoords {

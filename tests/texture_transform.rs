@@ -1,0 +1,192 @@
+//! `KHR_texture_transform` (offset, rotation, scale): a model whose base colour reads its UVs
+//! through the extension takes a decal exactly where the same model with the transform already
+//! applied to its UVs does, texel for texel.
+
+mod common;
+
+use std::path::Path;
+
+use glam::{DMat3, DVec2};
+use serde_json::json;
+
+fn base64(bytes: &[u8]) -> String {
+    const A: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    let mut out = String::new();
+    for chunk in bytes.chunks(3) {
+        let b = [
+            chunk[0],
+            *chunk.get(1).unwrap_or(&0),
+            *chunk.get(2).unwrap_or(&0),
+        ];
+        let n = (u32::from(b[0]) << 16) | (u32::from(b[1]) << 8) | u32::from(b[2]);
+        for k in 0..4 {
+            let c = if k <= chunk.len() {
+                A[(n >> (18 - 6 * k) & 63) as usize]
+            } else {
+                b'='
+            };
+            out.push(c as char);
+        }
+    }
+    out
+}
+
+/// A half cylinder, `n`×`n` quads, facing +z, with UVs `uv_of(u, v)` and a 256² texture; the
+/// material's base colour texture carries `transform` when given.
+fn half_cylinder(
+    path: &Path,
+    uv_of: impl Fn(DVec2) -> DVec2,
+    transform: Option<serde_json::Value>,
+) {
+    let n: u32 = 24;
+    let (mut bin, mut uvs, mut idx) = (Vec::new(), Vec::new(), Vec::new());
+    for j in 0..=n {
+        for i in 0..=n {
+            let (u, v) = (f64::from(i) / f64::from(n), f64::from(j) / f64::from(n));
+            let a = std::f64::consts::PI * (u - 0.5) * 0.8;
+            for c in [a.sin(), 1.0 - v, a.cos()] {
+                bin.extend((c as f32).to_le_bytes());
+            }
+            let t = uv_of(DVec2::new(u, v));
+            uvs.extend((t.x as f32).to_le_bytes());
+            uvs.extend((t.y as f32).to_le_bytes());
+        }
+    }
+    let row = n + 1;
+    for j in 0..n {
+        for i in 0..n {
+            let a = j * row + i;
+            for k in [a, a + row, a + 1, a + 1, a + row, a + row + 1] {
+                idx.extend(k.to_le_bytes());
+            }
+        }
+    }
+    let (pos_len, uv_len, idx_len) = (bin.len(), uvs.len(), idx.len());
+    bin.extend(uvs);
+    bin.extend(idx);
+    let texture =
+        image::RgbaImage::from_fn(256, 256, |x, y| image::Rgba([x as u8, y as u8, 128, 255]));
+    let mut png = Vec::new();
+    texture
+        .write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
+        .expect("png");
+    let mut info = json!({ "index": 0 });
+    if let Some(t) = transform {
+        info["extensions"] = json!({ "KHR_texture_transform": t });
+    }
+    let count = (n + 1) * (n + 1);
+    let doc = json!({
+        "asset": {"version": "2.0"}, "extensionsUsed": ["KHR_texture_transform"],
+        "scene": 0, "scenes": [{"nodes": [0]}], "nodes": [{"mesh": 0}],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0, "TEXCOORD_0": 1}, "indices": 2, "material": 0}]}],
+        "materials": [{"name": "skin", "pbrMetallicRoughness": {"baseColorTexture": info}}],
+        "textures": [{"source": 0}],
+        "images": [{"uri": format!("data:image/png;base64,{}", base64(&png))}],
+        "buffers": [{"byteLength": bin.len(), "uri": format!("data:application/octet-stream;base64,{}", base64(&bin))}],
+        "bufferViews": [
+            {"buffer": 0, "byteOffset": 0, "byteLength": pos_len},
+            {"buffer": 0, "byteOffset": pos_len, "byteLength": uv_len},
+            {"buffer": 0, "byteOffset": pos_len + uv_len, "byteLength": idx_len}
+        ],
+        "accessors": [
+            {"bufferView": 0, "componentType": 5126, "count": count, "type": "VEC3", "min": [-1, 0, 0], "max": [1, 1, 1]},
+            {"bufferView": 1, "componentType": 5126, "count": count, "type": "VEC2"},
+            {"bufferView": 2, "componentType": 5125, "count": n * n * 6, "type": "SCALAR"}
+        ]
+    });
+    std::fs::write(path, doc.to_string()).expect("write");
+}
+
+#[test]
+fn a_transformed_texture_takes_the_decal_where_the_transformed_uvs_put_it() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let (offset, rotation, scale) = ([0.1, 0.2], 0.3f64, [0.8, 1.25]);
+    let m = DMat3::from_translation(DVec2::from_array(offset))
+        * DMat3::from_cols_array(&[
+            rotation.cos(),
+            rotation.sin(),
+            0.0,
+            -rotation.sin(),
+            rotation.cos(),
+            0.0,
+            0.0,
+            0.0,
+            1.0,
+        ])
+        * DMat3::from_scale(DVec2::from_array(scale));
+    // The texture sees UVs in [0.05, 0.95]² either way.
+    let seen = |p: DVec2| p * 0.9 + DVec2::splat(0.05);
+    let plain = dir.path().join("plain.gltf");
+    half_cylinder(&plain, seen, None);
+    let transformed = dir.path().join("transformed.gltf");
+    let inverse = m.inverse();
+    let t = json!({ "offset": offset, "rotation": rotation, "scale": scale });
+    half_cylinder(&transformed, |p| inverse.transform_point2(seen(p)), Some(t));
+    // The same UVs read without the transform: where a reader ignoring the extension puts it.
+    let ignored = dir.path().join("ignored.gltf");
+    half_cylinder(&ignored, |p| inverse.transform_point2(seen(p)), None);
+
+    let mut project = isodecal::assets_gen::default_project();
+    project.resolution = 256;
+    let d = &mut project.decals[0];
+    d.image = common::repo()
+        .join("assets/decal-grid.png")
+        .display()
+        .to_string();
+    (d.center, d.view, d.up, d.size) = (
+        [0.0, 0.5, 2.0],
+        [0.0, 0.0, -1.0],
+        [0.0, 1.0, 0.0],
+        [0.9, 0.6],
+    );
+    let bake = |model: &Path| {
+        let mut p = project.clone();
+        p.model = model.display().to_string();
+        common::bake(&p, &dir.path().join("p.ron"))
+    };
+    let (a, b) = (bake(&plain), bake(&transformed));
+    let (ma, mb) = (
+        &a.decals[0].bake.materials[0],
+        &b.decals[0].bake.materials[0],
+    );
+    assert_eq!(
+        (ma.footprint.width, ma.footprint.height),
+        (mb.footprint.width, mb.footprint.height)
+    );
+    let at = |m: &isodecal::engine::pipeline::MaterialBake| {
+        let mut map = std::collections::HashMap::new();
+        for (k, s) in m.footprint.samples.iter().enumerate() {
+            if let (true, Some(rs)) = (m.covered[k], m.map[k]) {
+                map.insert(s.texel, rs);
+            }
+        }
+        map
+    };
+    let (pa, pb) = (at(ma), at(mb));
+    let both = pa.keys().filter(|t| pb.contains_key(t)).count();
+    let worst = pa
+        .iter()
+        .filter_map(|(t, ra)| Some((*ra - *pb.get(t)?).length()))
+        .fold(0.0, f64::max);
+    println!(
+        "covered: {} plain, {} transformed, {both} both; max map difference {worst:.2e}",
+        pa.len(),
+        pb.len()
+    );
+    assert!(pa.len() > 5_000, "{}", pa.len());
+    // The same texels (but for a few the float UVs put on the other side of a texel centre).
+    assert!(both as f64 >= 0.999 * pa.len().max(pb.len()) as f64);
+    assert!(worst < 1e-4, "{worst}");
+    assert_eq!(a.textures.len(), b.textures.len());
+    let c = bake(&ignored);
+    let pc = at(&c.decals[0].bake.materials[0]);
+    let overlap = pa.keys().filter(|t| pc.contains_key(t)).count();
+    println!(
+        "without the transform: {} covered, {overlap} in common with the plain model",
+        pc.len()
+    );
+    assert!(
+        (overlap as f64) < 0.9 * pa.len() as f64,
+        "the check could not tell them apart"
+    );
+}
