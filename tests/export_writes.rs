@@ -136,3 +136,65 @@ fn a_name_taken_by_a_folder_or_an_input_stops_the_export_untouched() {
     assert_eq!(std::fs::read(&model).expect("model"), source);
     assert_eq!(listing(&model_dir), vec!["model.glb".to_string()]);
 }
+
+fn snapshot(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    listing(dir)
+        .into_iter()
+        .map(|n| {
+            let bytes = std::fs::read(dir.join(&n)).unwrap_or_default();
+            (n, bytes)
+        })
+        .collect()
+}
+
+#[test]
+fn an_interrupt_while_writing_leaves_the_folder_as_it_was() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let project = teapot_named(dir.path(), ["emblem", "lid", "glaze"]);
+    let out = dir.path().join("out");
+    let first = isodecal(&[
+        "export".as_ref(),
+        project.as_os_str(),
+        "--out".as_ref(),
+        out.as_os_str(),
+    ]);
+    assert!(
+        first.status.success(),
+        "{}",
+        String::from_utf8_lossy(&first.stderr)
+    );
+    let before = snapshot(&out);
+    // The same project moved: every file would change.
+    let mut moved = isodecal::project::load(&project).expect("project");
+    moved.decals[0].center[0] += 0.1;
+    isodecal::project::save(&moved, &project).expect("save");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_isodecal"))
+        .arg("export")
+        .arg(&project)
+        .arg("--out")
+        .arg(&out)
+        .env("ISODECAL_TEST_WRITE_DELAY_MS", "400")
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("starts");
+    // Wait for the write phase: a temporary appears.
+    let start = std::time::Instant::now();
+    while !listing(&out)
+        .iter()
+        .any(|n| n.contains(isodecal::storage::TEMP_MARK))
+    {
+        assert!(
+            start.elapsed() < std::time::Duration::from_secs(120),
+            "no write phase"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    let term = Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .expect("kill");
+    assert!(term.success());
+    let status = child.wait().expect("ends");
+    assert_eq!(status.code(), Some(130));
+    assert_eq!(snapshot(&out), before, "the folder changed");
+}

@@ -76,6 +76,21 @@ fn edit(project: Option<std::path::PathBuf>) -> Result<(), Failure> {
     })
 }
 
+/// Ctrl-C or SIGTERM: while an export writes its files, they are rolled back first (the folder
+/// stays as it was); at any other moment nothing is half-written, and the process ends at once.
+fn install_interrupt_handler() {
+    let installed = ctrlc::set_handler(|| {
+        if crate::storage::writing() {
+            crate::storage::request_stop();
+        } else {
+            std::process::exit(130);
+        }
+    });
+    // Without a handler (one was set already) the default stays: the writes are still atomic
+    // file by file.
+    installed.ok();
+}
+
 /// Runs the command line; prints errors as one line on stderr.
 pub fn main_with_args(args: Vec<String>) -> ExitCode {
     let cli = match Cli::try_parse_from(&args) {
@@ -94,8 +109,13 @@ pub fn main_with_args(args: Vec<String>) -> ExitCode {
             return ExitCode::SUCCESS;
         }
     };
+    install_interrupt_handler();
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
+        Err(_) if crate::storage::stop_requested() => {
+            eprintln!("error: interrupted; nothing was written");
+            ExitCode::from(130)
+        }
         Err(f) => {
             eprintln!("error: {}", f.message.replace('\n', " "));
             ExitCode::from(f.status)

@@ -6,6 +6,7 @@
 
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::{Duration, SystemTime};
 
 use tempfile::NamedTempFile;
@@ -16,6 +17,60 @@ use crate::engine::error::{Error, Result};
 pub const TEMP_MARK: &str = ".isodecal-tmp-";
 /// A temporary untouched for this long belongs to a run that was interrupted.
 const STALE_AFTER: Duration = Duration::from_secs(10 * 60);
+
+/// Sets of files being written now (an interrupt then waits for them to roll back).
+static WRITING: AtomicUsize = AtomicUsize::new(0);
+/// An interrupt asked the writes under way to stop.
+static STOP: AtomicBool = AtomicBool::new(false);
+
+/// Whether a set of files is being written (an interrupt should ask it to stop, not exit).
+pub fn writing() -> bool {
+    WRITING.load(Ordering::SeqCst) > 0
+}
+
+/// Asks the writes under way to stop and put their folder back as it was.
+pub fn request_stop() {
+    STOP.store(true, Ordering::SeqCst);
+}
+
+/// Whether an interrupt asked the writes to stop.
+pub fn stop_requested() -> bool {
+    STOP.load(Ordering::SeqCst)
+}
+
+/// Counts a set of files as being written while it lives.
+struct Writing;
+
+impl Writing {
+    fn start() -> Self {
+        WRITING.fetch_add(1, Ordering::SeqCst);
+        Self
+    }
+}
+
+impl Drop for Writing {
+    fn drop(&mut self) {
+        WRITING.fetch_sub(1, Ordering::SeqCst);
+    }
+}
+
+/// A pause after each file, for the tests that interrupt a write (`ISODECAL_TEST_WRITE_DELAY_MS`).
+fn test_delay() {
+    if let Some(ms) = std::env::var("ISODECAL_TEST_WRITE_DELAY_MS")
+        .ok()
+        .and_then(|v| v.parse::<u64>().ok())
+    {
+        std::thread::sleep(Duration::from_millis(ms));
+    }
+}
+
+fn interrupted(dir: &Path) -> Result<()> {
+    if stop_requested() {
+        Err(write_error(dir, "interrupted; the folder is as it was"))
+    } else {
+        Ok(())
+    }
+}
 
 fn write_error(path: &Path, reason: impl std::fmt::Display) -> Error {
     Error::Write {
@@ -203,12 +258,15 @@ pub fn write_all_or_nothing_failing_at(
 }
 
 fn write_set(dir: &Path, files: &[(String, Vec<u8>)], fail_at: Option<usize>) -> Result<()> {
+    let _writing = Writing::start();
     check_names(dir, files)?;
     remove_stale_temporaries(dir);
     let mut temps = Vec::with_capacity(files.len());
     for (name, bytes) in files {
-        // A failure drops the temporaries written so far, which removes them.
+        // A failure (or an interrupt) drops the temporaries written so far, which removes them.
+        interrupted(dir)?;
         temps.push(write_temp(&dir.join(name), bytes)?);
+        test_delay();
     }
     let mut placed = Vec::with_capacity(files.len());
     for (k, (tmp, (name, _))) in temps.into_iter().zip(files).enumerate() {
@@ -216,7 +274,7 @@ fn write_set(dir: &Path, files: &[(String, Vec<u8>)], fail_at: Option<usize>) ->
         let result = if fail_at == Some(k) {
             Err(write_error(&path, "rename refused (test)"))
         } else {
-            place(tmp, &path)
+            interrupted(dir).and_then(|()| place(tmp, &path))
         };
         match result {
             Ok(p) => placed.push(p),
