@@ -65,11 +65,113 @@ impl TexelSample {
     }
 }
 
+#[derive(Clone, Copy)]
 struct RawSample {
     texel: u32,
     tile: [i32; 2],
     tri: u32,
     point: DVec3,
+}
+
+/// The samples of one texel, reduced: the nearest visible one near the frame (with its depth
+/// along V), and whether the texel holds surface points apart from each other (texture space
+/// shared by other surface).
+struct TexelGroup {
+    texel: u32,
+    best: Option<(f64, RawSample)>,
+    first: DVec3,
+    differs: bool,
+}
+
+/// Most texels rasterised in one batch of pass A (about 100 MB of samples).
+const BATCH_TEXELS: u64 = 1 << 21;
+
+/// The candidate triangles in batches of at most [`BATCH_TEXELS`] texels of UV bounding box
+/// (one batch where they all fit together, as on any ordinary model).
+fn batches(scene: &Scene, tris: &[usize], w: u32, h: u32, batch_texels: u64) -> Vec<Vec<usize>> {
+    let texels = |t: usize| {
+        let c = texel_corners(scene, t, w, h);
+        let size = c[0].max(c[1]).max(c[2]) - c[0].min(c[1]).min(c[2]);
+        let n = (size.x.max(0.0) + 1.0) * (size.y.max(0.0) + 1.0);
+        if n.is_finite() { n as u64 } else { u64::MAX }
+    };
+    let sizes: Vec<u64> = tris.par_iter().map(|&t| texels(t)).collect();
+    let total = sizes.iter().fold(0u64, |a, &b| a.saturating_add(b));
+    // Up to four times the texture (any ordinary model) the samples all fit at once.
+    let at_once = if batch_texels == BATCH_TEXELS {
+        BATCH_TEXELS.max(4 * u64::from(w) * u64::from(h))
+    } else {
+        batch_texels
+    };
+    if total <= at_once {
+        return vec![tris.to_vec()];
+    }
+    let mut out = vec![Vec::new()];
+    let mut filled = 0u64;
+    for (&t, &n) in tris.iter().zip(&sizes) {
+        if filled > 0 && filled.saturating_add(n) > batch_texels {
+            out.push(Vec::new());
+            filled = 0;
+        }
+        filled = filled.saturating_add(n);
+        if let Some(last) = out.last_mut() {
+            last.push(t);
+        }
+    }
+    out
+}
+
+/// Samples sorted by texel, reduced to one group per texel.
+fn reduce(raw: Vec<RawSample>, keep: &[Option<bool>], frame: &Frame, eps: f64) -> Vec<TexelGroup> {
+    let mut out: Vec<TexelGroup> = Vec::new();
+    for (s, k) in raw.into_iter().zip(keep) {
+        let candidate = (*k == Some(true)).then(|| (frame.depth(s.point), s));
+        match out.last_mut() {
+            Some(g) if g.texel == s.texel => {
+                g.differs |= (s.point - g.first).length() > eps;
+                if let Some(c) = candidate
+                    && g.best.is_none_or(|(d, _)| c.0 < d)
+                {
+                    g.best = Some(c);
+                }
+            }
+            _ => out.push(TexelGroup {
+                texel: s.texel,
+                best: candidate,
+                first: s.point,
+                differs: false,
+            }),
+        }
+    }
+    out
+}
+
+/// Two texel-sorted group lists merged into one (earlier batches win ties).
+fn merge(a: Vec<TexelGroup>, b: Vec<TexelGroup>, eps: f64) -> Vec<TexelGroup> {
+    let mut out = Vec::with_capacity(a.len().max(b.len()));
+    let (mut a, mut b) = (a.into_iter().peekable(), b.into_iter().peekable());
+    loop {
+        let next = match (a.peek(), b.peek()) {
+            (Some(x), Some(y)) if x.texel == y.texel => {
+                let (mut x, y) = (a.next(), b.next());
+                if let (Some(x), Some(y)) = (x.as_mut(), y) {
+                    x.differs |= y.differs || (y.first - x.first).length() > eps;
+                    if let Some(c) = y.best
+                        && x.best.is_none_or(|(d, _)| c.0 < d)
+                    {
+                        x.best = Some(c);
+                    }
+                }
+                x
+            }
+            (Some(x), Some(y)) if x.texel < y.texel => a.next(),
+            (Some(_), Some(_)) | (None, Some(_)) => b.next(),
+            (Some(_), None) => a.next(),
+            (None, None) => break,
+        };
+        out.extend(next);
+    }
+    out
 }
 
 fn barycentric_point(c: [DVec3; 3], w: [f64; 3]) -> DVec3 {
@@ -92,6 +194,21 @@ pub fn footprint(
     width: u32,
     height: u32,
 ) -> Option<Footprint> {
+    let texture = (material, width, height);
+    footprint_batched(scene, charts, visibility, frame, texture, BATCH_TEXELS)
+}
+
+/// As [`footprint`] (`texture`: material, width, height), rasterising at most `batch_texels`
+/// texels at a time.
+fn footprint_batched(
+    scene: &Scene,
+    charts: &[u32],
+    visibility: &Visibility,
+    frame: &Frame,
+    texture: (u32, u32, u32),
+    batch_texels: u64,
+) -> Option<Footprint> {
+    let (material, width, height) = texture;
     let (w, h) = (width, height);
     let tile = u64::from(w) * u64::from(h);
     let tris: Vec<usize> = (0..scene.triangles.len())
@@ -111,79 +228,73 @@ pub fn footprint(
         return None;
     }
     // Pass A: texels of the triangles near the frame, kept where visible and near the frame.
-    let per_tri: Vec<(Vec<RawSample>, bool)> = candidates
-        .par_iter()
-        .map(|&t| {
-            let c = scene.corners(t);
-            let mut out = Vec::new();
-            let ok = rasterize(
-                texel_corners(scene, t, w, h),
-                w,
-                h,
-                4 * tile,
-                |texel, tile, bary| {
-                    out.push(RawSample {
-                        texel,
-                        tile,
-                        tri: t as u32,
-                        point: barycentric_point(c, bary),
-                    });
-                },
-            );
-            (out, ok)
-        })
-        .collect();
-    let skipped_triangles = per_tri.iter().filter(|(_, ok)| !ok).count();
-    let mut raw: Vec<RawSample> = per_tri.into_iter().flat_map(|(v, _)| v).collect();
-    raw.par_sort_unstable_by_key(|s| s.texel);
-    let keep: Vec<Option<bool>> = raw
-        .par_iter()
-        .map(|s| {
-            let rs = frame.frame_coords(s.point);
-            let near = rs.x >= lo && rs.x <= hi && rs.y >= lo && rs.y <= hi;
-            near.then(|| visibility.visible(s.point))
-        })
-        .collect();
+    // Triangles go in batches of at most BATCH_TEXELS rasterised texels, each batch reduced to
+    // one group per texel and merged, so memory follows the texture, not how many times its
+    // texels overlap (a model whose every quad covers the whole texture).
     let same_eps = 1e-5 * scene.diagonal();
+    let mut skipped_triangles = 0;
+    let mut groups: Vec<TexelGroup> = Vec::new();
+    for batch in batches(scene, &candidates, w, h, batch_texels) {
+        let per_tri: Vec<(Vec<RawSample>, bool)> = batch
+            .par_iter()
+            .map(|&t| {
+                let c = scene.corners(t);
+                let mut out = Vec::new();
+                let ok = rasterize(
+                    texel_corners(scene, t, w, h),
+                    w,
+                    h,
+                    4 * tile,
+                    |texel, tile, bary| {
+                        out.push(RawSample {
+                            texel,
+                            tile,
+                            tri: t as u32,
+                            point: barycentric_point(c, bary),
+                        });
+                    },
+                );
+                (out, ok)
+            })
+            .collect();
+        skipped_triangles += per_tri.iter().filter(|(_, ok)| !ok).count();
+        let mut raw: Vec<RawSample> = per_tri.into_iter().flat_map(|(v, _)| v).collect();
+        raw.par_sort_by_key(|s| s.texel);
+        let keep: Vec<Option<bool>> = raw
+            .par_iter()
+            .map(|s| {
+                let rs = frame.frame_coords(s.point);
+                let near = rs.x >= lo && rs.x <= hi && rs.y >= lo && rs.y <= hi;
+                near.then(|| visibility.visible(s.point))
+            })
+            .collect();
+        let reduced = reduce(raw, &keep, frame, same_eps);
+        groups = if groups.is_empty() {
+            reduced
+        } else {
+            merge(groups, reduced, same_eps)
+        };
+    }
     let mut lookup = vec![NONE; (w as usize) * (h as usize)];
     let mut samples: Vec<TexelSample> = Vec::new();
     let mut patches: std::collections::HashMap<(u32, [i32; 2]), u32> =
         std::collections::HashMap::new();
-    let mut start = 0;
-    while start < raw.len() {
-        let texel = raw[start].texel;
-        let mut end = start;
-        while end < raw.len() && raw[end].texel == texel {
-            end += 1;
-        }
-        let group = &raw[start..end];
-        let flags = &keep[start..end];
-        let chosen = (0..group.len())
-            .filter(|&k| flags[k] == Some(true))
-            .min_by(|&a, &b| {
-                frame
-                    .depth(group[a].point)
-                    .total_cmp(&frame.depth(group[b].point))
-            });
-        if let Some(k) = chosen {
-            let p = group[k].point;
-            let shared = group.iter().any(|o| (o.point - p).length() > same_eps);
-            lookup[texel as usize] = samples.len() as u32;
-            let chart = charts[group[k].tri as usize];
-            let next = patches.len() as u32;
-            let patch = *patches.entry((chart, group[k].tile)).or_insert(next);
-            samples.push(TexelSample {
-                texel,
-                tri: group[k].tri,
-                chart,
-                tile: group[k].tile,
-                patch,
-                point: p,
-                exact: frame.frame_coords(p),
-                shared,
-            });
-        }
-        start = end;
+    for g in groups {
+        let Some((_, chosen)) = g.best else { continue };
+        lookup[g.texel as usize] = samples.len() as u32;
+        let chart = charts[chosen.tri as usize];
+        let next = patches.len() as u32;
+        let patch = *patches.entry((chart, chosen.tile)).or_insert(next);
+        samples.push(TexelSample {
+            texel: g.texel,
+            tri: chosen.tri,
+            chart,
+            tile: chosen.tile,
+            patch,
+            point: chosen.point,
+            exact: frame.frame_coords(chosen.point),
+            shared: g.differs,
+        });
     }
     if !samples.iter().any(TexelSample::inside) {
         return None;
@@ -276,5 +387,85 @@ impl Footprint {
     /// Number of texels whose exact projection lies inside the frame.
     pub fn inside_count(&self) -> usize {
         self.samples.iter().filter(|s| s.inside()).count()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::engine::frame::FrameSpec;
+    use crate::engine::pipeline::PreparedScene;
+    use crate::engine::scene::Material;
+
+    /// A 10×10 grid of quads in z = 0 over [-1, 1]², every quad mapped to the whole texture.
+    fn overlapping_quads() -> Scene {
+        let (mut positions, mut uvs, mut tris) = (Vec::new(), Vec::new(), Vec::new());
+        for j in 0..10 {
+            for i in 0..10 {
+                let (x, y) = (-1.0 + 0.2 * f64::from(i), -1.0 + 0.2 * f64::from(j));
+                let k = positions.len() as u32;
+                for (dx, dy, u, v) in [
+                    (0.0, 0.0, 0.0, 1.0),
+                    (0.2, 0.0, 1.0, 1.0),
+                    (0.0, 0.2, 0.0, 0.0),
+                    (0.2, 0.2, 1.0, 0.0),
+                ] {
+                    positions.push(DVec3::new(x + dx, y + dy, 0.0));
+                    uvs.push(DVec2::new(u, v));
+                }
+                tris.push([k, k + 1, k + 2]);
+                tris.push([k + 1, k + 3, k + 2]);
+            }
+        }
+        let mut scene = Scene::default();
+        scene.materials.push(Material {
+            name: "tiles".into(),
+            base_color_factor: [1.0; 4],
+            texture: None,
+        });
+        scene.push_mesh(&positions, &uvs, &tris, 0);
+        scene.compute_missing_normals();
+        scene
+    }
+
+    #[test]
+    fn batches_give_the_footprint_of_one_pass() {
+        let prepared = PreparedScene::new(overlapping_quads());
+        let frame = Frame::new(&FrameSpec {
+            center: [0.0, 0.0, 1.0],
+            view: [0.0, 0.0, -1.0],
+            up: [0.0, 1.0, 0.0],
+            size: [1.6, 1.6],
+        })
+        .expect("frame");
+        let vis = Visibility::new(&prepared.bvh, &prepared.scene, &frame, prepared.diagonal);
+        let run = |batch| {
+            footprint_batched(
+                &prepared.scene,
+                &prepared.charts,
+                &vis,
+                &frame,
+                (0, 32, 32),
+                batch,
+            )
+            .expect("footprint")
+        };
+        let (one, many) = (run(BATCH_TEXELS), run(600));
+        assert_eq!(
+            batches(&prepared.scene, &(0..200).collect::<Vec<_>>(), 32, 32, 600).len(),
+            200,
+            "one triangle a batch"
+        );
+        assert_eq!(one.lookup, many.lookup);
+        assert_eq!(one.samples.len(), many.samples.len());
+        assert!(one.samples.len() > 900, "{}", one.samples.len());
+        for (a, b) in one.samples.iter().zip(&many.samples) {
+            assert_eq!((a.texel, a.tri, a.shared), (b.texel, b.tri, b.shared));
+            assert!((a.point - b.point).length() < 1e-12);
+        }
+        assert!(
+            one.samples.iter().all(|s| s.shared),
+            "every texel is used a hundred times"
+        );
     }
 }
