@@ -515,3 +515,42 @@ fn inputs_that_need_more_memory_than_the_budget_are_refused_before_allocating() 
     let r = run(&decal, "256", &dir.path().join("out-c"));
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
 }
+
+#[test]
+fn instances_past_the_triangle_limit_are_refused_before_the_scene_is_built() {
+    // One 50,000-triangle strip drawn by 1,000 nodes: 50M triangles from a 1.4 MB file.
+    let strip = 50_000u32;
+    let (mut pos, mut idx) = (Vec::new(), Vec::new());
+    for k in 0..strip + 2 {
+        for c in [f64::from(k) * 0.001, f64::from(k % 2), 0.0] {
+            pos.extend((c as f32).to_le_bytes());
+        }
+    }
+    for k in 0..strip {
+        for i in [k, k + 1, k + 2] {
+            idx.extend(i.to_le_bytes());
+        }
+    }
+    let (pos_len, idx_len) = (pos.len(), idx.len());
+    pos.extend(idx);
+    let uri = format!("data:application/octet-stream;base64,{}", base64(&pos));
+    let nodes: Vec<Value> = (0..1000).map(|_| json!({"mesh": 0})).collect();
+    let doc = json!({
+        "asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": (0..1000).collect::<Vec<_>>()}],
+        "nodes": nodes,
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]}],
+        "buffers": [{"byteLength": pos.len(), "uri": uri}],
+        "bufferViews": [{"buffer": 0, "byteLength": pos_len}, {"buffer": 0, "byteOffset": pos_len, "byteLength": idx_len}],
+        "accessors": [
+            {"bufferView": 0, "componentType": 5126, "count": strip + 2, "type": "VEC3", "min": [0, 0, 0], "max": [50, 1, 0]},
+            {"bufferView": 1, "componentType": 5125, "count": strip * 3, "type": "SCALAR"}
+        ]
+    });
+    let dir = tempfile::tempdir().expect("temp dir");
+    let path = dir.path().join("instances.gltf");
+    std::fs::write(&path, doc.to_string()).expect("write");
+    let t = Instant::now();
+    let e = isodecal::engine::gltf_import::scene(&path).expect_err("refused");
+    assert!(e.to_string().contains("draws 50000000 triangles"), "{e}");
+    assert!(t.elapsed() < Duration::from_secs(5), "{:?}", t.elapsed());
+}

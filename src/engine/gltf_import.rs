@@ -11,6 +11,10 @@ use super::error::{Error, Result};
 use super::scene::{Material, PrimitiveSource, Scene, Texture};
 use super::warning::Warning;
 
+/// The most triangles a scene may hold, instances counted (about 5 GiB with its BVH and charts;
+/// the largest model tested has 1M).
+pub const MAX_TRIANGLES: usize = 40_000_000;
+
 /// Loads a `.gltf` or `.glb` file into a [`Scene`].
 ///
 /// # Errors
@@ -105,6 +109,24 @@ pub fn texture_transform_matrix(t: &gltf::texture::TextureTransform<'_>) -> DMat
     translation * rotation * scale
 }
 
+/// Triangles the nodes draw, their children's and every instance's counted, from the accessors'
+/// counts alone (the node graph is a forest: [`super::gltf_checks`] made sure).
+fn drawn_triangles<'a>(roots: impl Iterator<Item = gltf::Node<'a>>) -> u64 {
+    let mut stack: Vec<gltf::Node> = roots.collect();
+    let mut total = 0u64;
+    while let Some(node) = stack.pop() {
+        stack.extend(node.children());
+        for prim in node.mesh().iter().flat_map(|m| m.primitives()) {
+            let count = prim
+                .indices()
+                .map(|a| a.count())
+                .or_else(|| prim.get(&gltf::Semantic::Positions).map(|a| a.count()));
+            total = total.saturating_add(count.unwrap_or(0) as u64 / 3);
+        }
+    }
+    total
+}
+
 /// A file's bytes; a FIFO, a device or a folder is refused rather than read without end.
 ///
 /// # Errors
@@ -157,6 +179,13 @@ fn scene_from_bytes(path: &Path, bytes: &[u8]) -> Result<Scene> {
     let Some(root) = doc.default_scene().or_else(|| doc.scenes().next()) else {
         return Err(model_err("the file has no scene".into()));
     };
+    // Instances multiply a small file into a huge scene: counted before anything is read.
+    let drawn = drawn_triangles(root.nodes());
+    if drawn > MAX_TRIANGLES as u64 {
+        return Err(model_err(format!(
+            "the scene draws {drawn} triangles (instances of its meshes counted), more than the {MAX_TRIANGLES} isodecal holds"
+        )));
+    }
     let mut stack: Vec<(gltf::Node, DMat4)> = root.nodes().map(|n| (n, DMat4::IDENTITY)).collect();
     let mut normals_complete = true;
     while let Some((node, parent)) = stack.pop() {
@@ -177,6 +206,7 @@ fn scene_from_bytes(path: &Path, bytes: &[u8]) -> Result<Scene> {
             else {
                 continue;
             };
+
             let info = prim
                 .material()
                 .pbr_metallic_roughness()
