@@ -25,6 +25,10 @@ const MAP_LO: f64 = -0.06;
 const MAP_HI: f64 = 1.06;
 /// Tolerance of the fast test, in map pixels of depth (world size of a pixel times this).
 const DEPTH_TOLERANCE_PX: f64 = 3.0;
+/// The most map pixels the triangles' bounding boxes may cover together, in maps: past it the
+/// largest triangles (random vertex positions, slivers across the frame) only lower a bound
+/// common to the whole map, so building the maps stays linear in the map and the triangles.
+const OVERDRAW_LIMIT: u64 = 64;
 
 /// Visibility against the whole scene for one frame.
 pub struct Visibility<'a> {
@@ -52,10 +56,14 @@ fn depth_bounds(
     frame: &Frame,
     n: usize,
     tris: std::ops::Range<usize>,
+    large: &[bool],
 ) -> (Vec<f32>, Vec<f32>) {
     let mut map = vec![f32::INFINITY; n * n];
     let mut cover = vec![f32::INFINITY; n * n];
     for t in tris {
+        if large.get(t).copied().unwrap_or(false) {
+            continue;
+        }
         let c = scene.corners(t).map(|p| map_coords(frame, n, p));
         let (lo, hi) = (
             c[0].0.min(c[1].0).min(c[2].0),
@@ -133,6 +141,50 @@ fn depth_bounds(
     (map, cover)
 }
 
+/// Which triangles are left out of the per-pixel maps (the largest, once their bounding boxes
+/// together pass [`OVERDRAW_LIMIT`] maps), and the least depth of those, rounded down (infinite
+/// when none is).
+fn large_triangles(scene: &Scene, frame: &Frame, n: usize, overdraw: u64) -> (Vec<bool>, f32) {
+    let areas: Vec<u64> = (0..scene.triangles.len())
+        .into_par_iter()
+        .map(|t| {
+            let c = scene.corners(t).map(|p| map_coords(frame, n, p).0);
+            let (lo, hi) = (c[0].min(c[1]).min(c[2]), c[0].max(c[1]).max(c[2]));
+            let side = |a: f64, b: f64| (b.min(n as f64) - a.max(0.0)).max(0.0) + 1.0;
+            if hi.x < 0.0 || hi.y < 0.0 || lo.x >= n as f64 || lo.y >= n as f64 {
+                0
+            } else {
+                (side(lo.x, hi.x) * side(lo.y, hi.y)) as u64
+            }
+        })
+        .collect();
+    let limit = overdraw.saturating_mul((n * n) as u64);
+    let mut total = areas.iter().fold(0u64, |a, &b| a.saturating_add(b));
+    let mut large = vec![false; areas.len()];
+    if total <= limit {
+        return (large, f32::INFINITY);
+    }
+    let mut order: Vec<usize> = (0..areas.len()).collect();
+    order.par_sort_unstable_by_key(|&t| std::cmp::Reverse(areas[t]));
+    let mut least = f64::INFINITY;
+    for t in order {
+        if total <= limit {
+            break;
+        }
+        large[t] = true;
+        total -= areas[t];
+        let d = scene.corners(t).map(|p| frame.depth(p));
+        least = least.min(d[0].min(d[1]).min(d[2]));
+    }
+    let b = least as f32;
+    let b = if f64::from(b) > least {
+        b.next_down()
+    } else {
+        b
+    };
+    (large, b)
+}
+
 impl<'a> Visibility<'a> {
     /// Visibility for the frame's view direction over a scene.
     pub fn new(bvh: &'a Bvh, scene: &Scene, frame: &Frame, scene_diagonal: f64) -> Self {
@@ -148,6 +200,19 @@ impl<'a> Visibility<'a> {
         scene_diagonal: f64,
         size: usize,
     ) -> Self {
+        Self::with_overdraw(bvh, scene, frame, scene_diagonal, size, OVERDRAW_LIMIT)
+    }
+
+    /// As [`Visibility::with_map_size`], leaving triangles out of the maps past `overdraw` maps
+    /// of bounding boxes.
+    fn with_overdraw(
+        bvh: &'a Bvh,
+        scene: &Scene,
+        frame: &Frame,
+        scene_diagonal: f64,
+        size: usize,
+        overdraw: u64,
+    ) -> Self {
         let size = size.max(16);
         let chunks = rayon::current_num_threads().max(1);
         let n = scene.triangles.len();
@@ -158,14 +223,27 @@ impl<'a> Visibility<'a> {
                 vec![f32::INFINITY; size * size],
             )
         };
-        let (depth, cover) = (0..n.div_ceil(step))
+        let (large, large_min) = large_triangles(scene, frame, size, overdraw);
+        let (mut depth, cover) = (0..n.div_ceil(step))
             .into_par_iter()
-            .map(|k| depth_bounds(scene, frame, size, k * step..((k + 1) * step).min(n)))
+            .map(|k| {
+                depth_bounds(
+                    scene,
+                    frame,
+                    size,
+                    k * step..((k + 1) * step).min(n),
+                    &large,
+                )
+            })
             .reduce(empty, |mut a, b| {
                 a.0.iter_mut().zip(&b.0).for_each(|(x, y)| *x = x.min(*y));
                 a.1.iter_mut().zip(&b.1).for_each(|(x, y)| *x = x.min(*y));
                 a
             });
+        if large_min.is_finite() {
+            // A lower bound for every pixel: the large triangles' nearest corner.
+            depth.iter_mut().for_each(|d| *d = d.min(large_min));
+        }
         let pixel_world = frame.width.max(frame.height) * (MAP_HI - MAP_LO) / size as f64;
         Self {
             bvh,
@@ -254,6 +332,9 @@ mod tests {
         })
         .expect("frame");
         let vis = Visibility::new(&bvh, &scene, &frame, scene.diagonal());
+        // Every triangle left out of the maps: the common bound sends the points to the rays.
+        let capped = Visibility::with_overdraw(&bvh, &scene, &frame, scene.diagonal(), MAP_SIZE, 0);
+        assert!(capped.depth.iter().all(|d| d.is_finite()));
         let (mut hidden, mut differ) = (0, 0);
         for t in 0..scene.triangles.len() {
             let [a, b, c] = scene.corners(t);
@@ -263,6 +344,7 @@ mod tests {
                     let exact = vis.visible_exact(p);
                     hidden += usize::from(!exact);
                     differ += usize::from(vis.visible(p) != exact);
+                    differ += usize::from(capped.visible(p) != exact);
                 }
             }
         }
