@@ -123,12 +123,15 @@ fn batches(scene: &Scene, tris: &[usize], w: u32, h: u32, batch_texels: u64) -> 
 
 /// Samples sorted by texel, reduced to one group per texel.
 fn reduce(raw: Vec<RawSample>, keep: &[Option<bool>], frame: &Frame, eps: f64) -> Vec<TexelGroup> {
+    let eps2 = eps * eps;
     let mut out: Vec<TexelGroup> = Vec::new();
     for (s, k) in raw.into_iter().zip(keep) {
         let candidate = (*k == Some(true)).then(|| (frame.depth(s.point), s));
         match out.last_mut() {
             Some(g) if g.texel == s.texel => {
-                g.differs |= (s.point - g.first).length() > eps;
+                if !g.differs {
+                    g.differs = (s.point - g.first).length_squared() > eps2;
+                }
                 if let Some(c) = candidate
                     && g.best.is_none_or(|(d, _)| c.0 < d)
                 {
@@ -259,7 +262,8 @@ fn footprint_batched(
             .collect();
         skipped_triangles += per_tri.iter().filter(|(_, ok)| !ok).count();
         let mut raw: Vec<RawSample> = per_tri.into_iter().flat_map(|(v, _)| v).collect();
-        raw.par_sort_by_key(|s| s.texel);
+        // Fully ordered, so ties in depth go the same way on every run.
+        raw.par_sort_unstable_by_key(|s| (s.texel, s.tri, s.tile));
         let keep: Vec<Option<bool>> = raw
             .par_iter()
             .map(|s| {
