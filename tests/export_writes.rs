@@ -198,3 +198,29 @@ fn an_interrupt_while_writing_leaves_the_folder_as_it_was() {
     assert_eq!(status.code(), Some(130));
     assert_eq!(snapshot(&out), before, "the folder changed");
 }
+
+#[test]
+fn names_longer_than_a_file_name_may_be_still_export() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let long = "ü".repeat(150) + &"n".repeat(300);
+    let project = teapot_named(dir.path(), [long.as_str(), long.as_str(), "glaze"]);
+    let out = dir.path().join("out");
+    let run = isodecal(&[
+        "export".as_ref(),
+        project.as_os_str(),
+        "--out".as_ref(),
+        out.as_os_str(),
+    ]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let files = listing(&out);
+    assert!(files.iter().all(|f| f.len() <= 255), "{files:?}");
+    assert_eq!(
+        files.iter().filter(|f| f.ends_with(".map.exr")).count(),
+        3,
+        "{files:?}"
+    );
+}
