@@ -8,6 +8,7 @@ use glam::{DMat3, DMat4, DVec2, DVec3};
 use gltf::mesh::Mode;
 
 use super::error::{Error, Result};
+use super::gltf_accessors::read_components;
 use super::scene::{Material, PrimitiveSource, Scene, Texture};
 use super::warning::Warning;
 
@@ -222,21 +223,24 @@ fn scene_from_bytes(path: &Path, bytes: &[u8]) -> Result<Scene> {
             let uv_map = transform
                 .as_ref()
                 .map_or(DMat3::IDENTITY, texture_transform_matrix);
-            let reader = prim.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
-            let positions: Vec<DVec3> = reader
-                .read_positions()
-                .ok_or_else(|| model_err(format!("{name} has no POSITION attribute")))?
-                .map(|p| world.transform_point3(DVec3::from_array(p.map(f64::from))))
+            let attribute = |semantic: gltf::Semantic| prim.get(&semantic);
+            let positions: Vec<DVec3> = attribute(gltf::Semantic::Positions)
+                .ok_or_else(|| model_err(format!("{name} has no POSITION attribute")))
+                .and_then(|a| {
+                    read_components::<3>(&a, &buffers)
+                        .ok_or_else(|| model_err(format!("{name}: POSITION cannot be read (sparse or outside its buffer)")))
+                })?
+                .into_iter()
+                .map(|p| world.transform_point3(DVec3::from_array(p)))
                 .collect();
             // Without texture coordinates every vertex sits at UV (0, 0): nothing can carry a
             // decal there until the material gets a unique layout.
-            let uvs: Vec<DVec2> = match reader.read_tex_coords(set) {
+            let texcoords = attribute(gltf::Semantic::TexCoords(set))
+                .and_then(|a| read_components::<2>(&a, &buffers));
+            let uvs: Vec<DVec2> = match texcoords {
                 Some(t) => t
-                    .into_f32()
-                    .map(|t| {
-                        let uv = DVec2::new(f64::from(t[0]), f64::from(t[1]));
-                        uv_map.transform_point2(uv)
-                    })
+                    .into_iter()
+                    .map(|t| uv_map.transform_point2(DVec2::from_array(t)))
                     .collect(),
                 None => {
                     out.warnings.push(Warning::NoTexcoords {
@@ -258,11 +262,14 @@ fn scene_from_bytes(path: &Path, bytes: &[u8]) -> Result<Scene> {
             {
                 return Err(model_err(format!("{name}: index {i} is out of range")));
             }
-            match reader.read_normals() {
-                Some(ns) if normals_complete => {
-                    out.normals.extend(ns.map(|n| {
-                        (normal_matrix * DVec3::from_array(n.map(f64::from))).normalize_or_zero()
-                    }));
+            let normals = attribute(gltf::Semantic::Normals)
+                .and_then(|a| read_components::<3>(&a, &buffers));
+            match normals {
+                Some(ns) if normals_complete && ns.len() == positions.len() => {
+                    out.normals.extend(
+                        ns.into_iter()
+                            .map(|n| (normal_matrix * DVec3::from_array(n)).normalize_or_zero()),
+                    );
                 }
                 _ => normals_complete = false,
             }

@@ -18,6 +18,7 @@ pub mod error;
 pub mod error_heat;
 pub mod footprint;
 pub mod frame;
+pub mod gltf_accessors;
 pub mod gltf_checks;
 pub mod gltf_import;
 pub mod guiding_curves;
