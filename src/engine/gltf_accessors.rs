@@ -32,7 +32,11 @@ pub fn read_components<const N: usize>(
             }
             DataType::I16 => {
                 let v = f64::from(i16::from_le_bytes([b[0], b[1]]));
-                if normalized { (v / 32767.0).max(-1.0) } else { v }
+                if normalized {
+                    (v / 32767.0).max(-1.0)
+                } else {
+                    v
+                }
             }
             DataType::U16 => {
                 let v = f64::from(u16::from_le_bytes([b[0], b[1]]));

@@ -35,7 +35,18 @@ struct Counts<'a> {
     root: &'a Value,
 }
 
+/// The extension whose integer attributes isodecal reads itself.
+pub const QUANTIZATION: &str = "KHR_mesh_quantization";
+
 impl Counts<'_> {
+    /// Whether the document names `extension` among those it uses.
+    fn uses(&self, extension: &str) -> bool {
+        self.root
+            .get("extensionsUsed")
+            .and_then(Value::as_array)
+            .is_some_and(|a| a.iter().any(|e| e.as_str() == Some(extension)))
+    }
+
     fn len(&self, array: &str) -> usize {
         self.root
             .get(array)
@@ -191,13 +202,23 @@ fn check_accessors(c: &Counts<'_>) -> Result<(), String> {
 
 /// The component types and element types the core glTF spec allows for an attribute (the gltf
 /// crate's readers assume them), by its name; `None` for attributes the loader does not read.
-fn attribute_kinds(name: &str) -> Option<(&'static [u64], &'static [&'static str])> {
+fn attribute_kinds(
+    name: &str,
+    quantized: bool,
+) -> Option<(&'static [u64], &'static [&'static str])> {
     const FLOAT: &[u64] = &[5126];
     const COLOURS: &[u64] = &[5126, 5121, 5123];
+    // KHR_mesh_quantization: positions and UVs of any integer type, normals of signed ones.
+    const ANY: &[u64] = &[5126, 5120, 5121, 5122, 5123];
+    const SIGNED: &[u64] = &[5126, 5120, 5122];
     let prefix = name.split('_').next().unwrap_or(name);
     Some(match (name, prefix) {
+        ("POSITION", _) if quantized => (ANY, &["VEC3"]),
+        ("NORMAL", _) if quantized => (SIGNED, &["VEC3"]),
         ("POSITION" | "NORMAL", _) => (FLOAT, &["VEC3"]),
+        ("TANGENT", _) if quantized => (SIGNED, &["VEC4"]),
         ("TANGENT", _) => (FLOAT, &["VEC4"]),
+        (_, "TEXCOORD") if quantized => (ANY, &["VEC2"]),
         (_, "TEXCOORD") => (COLOURS, &["VEC2"]),
         (_, "COLOR") => (COLOURS, &["VEC3", "VEC4"]),
         (_, "JOINTS") => (&[5121, 5123], &["VEC4"]),
@@ -208,7 +229,7 @@ fn attribute_kinds(name: &str) -> Option<(&'static [u64], &'static [&'static str
 
 /// An attribute's accessor is of a kind the spec allows for it.
 fn check_attribute(c: &Counts<'_>, at: &str, name: &str, accessor: &Value) -> Result<(), String> {
-    let Some((components, kinds)) = attribute_kinds(name) else {
+    let Some((components, kinds)) = attribute_kinds(name, c.uses(QUANTIZATION)) else {
         return Ok(());
     };
     let Some(k) = accessor.as_u64() else {
@@ -376,6 +397,48 @@ fn check_nodes(c: &Counts<'_>) -> Result<(), String> {
         }
     }
     reference(c.root, "scene", "scenes", c.len("scenes"), "the document")
+}
+
+/// The file with `extension` taken out of its `extensionsRequired`, for an extension isodecal
+/// reads itself (the `gltf` crate refuses a file that requires one it does not know); the file as
+/// it is when it does not require it.
+pub fn without_required<'a>(bytes: &'a [u8], extension: &str) -> std::borrow::Cow<'a, [u8]> {
+    let unchanged = std::borrow::Cow::Borrowed(bytes);
+    let Ok(json) = json_bytes(bytes) else {
+        return unchanged;
+    };
+    let Ok(mut root) = serde_json::from_slice::<Value>(json) else {
+        return unchanged;
+    };
+    let Some(required) = root
+        .get_mut("extensionsRequired")
+        .and_then(Value::as_array_mut)
+    else {
+        return unchanged;
+    };
+    let before = required.len();
+    required.retain(|e| e.as_str() != Some(extension));
+    if required.len() == before {
+        return unchanged;
+    }
+    let mut new_json = root.to_string().into_bytes();
+    if !bytes.starts_with(b"glTF") {
+        return std::borrow::Cow::Owned(new_json);
+    }
+    while !new_json.len().is_multiple_of(4) {
+        new_json.push(b' ');
+    }
+    // The GLB: its header, the new JSON chunk, then the chunks after the old one as they were.
+    let rest = &bytes[(20 + json.len()).min(bytes.len())..];
+    let total = 12 + 8 + new_json.len() + rest.len();
+    let mut out = Vec::with_capacity(total);
+    out.extend(&bytes[..8]);
+    out.extend((total as u32).to_le_bytes());
+    out.extend((new_json.len() as u32).to_le_bytes());
+    out.extend(b"JSON");
+    out.extend(new_json);
+    out.extend(rest);
+    std::borrow::Cow::Owned(out)
 }
 
 /// Checks a glTF or GLB file's JSON for what the `gltf` crate would panic on or loop over.

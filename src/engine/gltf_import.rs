@@ -152,6 +152,8 @@ fn scene_from_bytes(path: &Path, bytes: &[u8]) -> Result<Scene> {
         path: path.to_owned(),
         reason,
     };
+    // KHR_mesh_quantization is read here (gltf_accessors), so the gltf crate need not know it.
+    let bytes = &*super::gltf_checks::without_required(bytes, super::gltf_checks::QUANTIZATION);
     let gltf = gltf::Gltf::from_slice(bytes).map_err(|e| model_err(describe_invalid(bytes, &e)))?;
     let base = path.parent();
     let outside =
@@ -227,8 +229,11 @@ fn scene_from_bytes(path: &Path, bytes: &[u8]) -> Result<Scene> {
             let positions: Vec<DVec3> = attribute(gltf::Semantic::Positions)
                 .ok_or_else(|| model_err(format!("{name} has no POSITION attribute")))
                 .and_then(|a| {
-                    read_components::<3>(&a, &buffers)
-                        .ok_or_else(|| model_err(format!("{name}: POSITION cannot be read (sparse or outside its buffer)")))
+                    read_components::<3>(&a, &buffers).ok_or_else(|| {
+                        model_err(format!(
+                            "{name}: POSITION cannot be read (sparse or outside its buffer)"
+                        ))
+                    })
                 })?
                 .into_iter()
                 .map(|p| world.transform_point3(DVec3::from_array(p)))
@@ -262,8 +267,8 @@ fn scene_from_bytes(path: &Path, bytes: &[u8]) -> Result<Scene> {
             {
                 return Err(model_err(format!("{name}: index {i} is out of range")));
             }
-            let normals = attribute(gltf::Semantic::Normals)
-                .and_then(|a| read_components::<3>(&a, &buffers));
+            let normals =
+                attribute(gltf::Semantic::Normals).and_then(|a| read_components::<3>(&a, &buffers));
             match normals {
                 Some(ns) if normals_complete && ns.len() == positions.len() => {
                     out.normals.extend(
