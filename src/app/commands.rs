@@ -242,7 +242,12 @@ mod tests {
         let text = text.replace("../assets/", &format!("{}/assets/", repo.display()));
         let path = dir.join("wineglass.ron");
         std::fs::write(&path, text).expect("write");
-        EditorState::new(&path, Arc::new(|| {}))
+        // Recovery files off: the tests leave nothing in the user's state folder.
+        EditorState::with_recovery(
+            &path,
+            Arc::new(|| {}),
+            super::super::recovery::Recovery::new(None),
+        )
     }
 
     #[test]
