@@ -25,6 +25,16 @@ fn isodecal(args: &[&std::ffi::OsStr]) -> std::process::Output {
         .expect("runs")
 }
 
+/// `isodecal export PROJECT --out OUT`.
+fn export_into(project: &Path, out: &Path) -> std::process::Output {
+    isodecal(&[
+        "export".as_ref(),
+        project.as_os_str(),
+        "--out".as_ref(),
+        out.as_os_str(),
+    ])
+}
+
 /// The teapot project in `dir` with its decals renamed, paths made absolute.
 fn teapot_named(dir: &Path, names: [&str; 3]) -> std::path::PathBuf {
     let repo = common::repo();
@@ -47,12 +57,7 @@ fn decal_names_that_meet_once_file_safe_get_files_of_their_own() {
     let dir = tempfile::tempdir().expect("temp dir");
     let project = teapot_named(dir.path(), ["a b", "a_b", "a/b"]);
     let out = dir.path().join("out");
-    let run = isodecal(&[
-        "export".as_ref(),
-        project.as_os_str(),
-        "--out".as_ref(),
-        out.as_os_str(),
-    ]);
+    let run = export_into(&project, &out);
     assert!(
         run.status.success(),
         "{}",
@@ -86,12 +91,7 @@ fn a_name_taken_by_a_folder_or_an_input_stops_the_export_untouched() {
     std::fs::create_dir_all(out.join("porcelain.png")).expect("a folder in the way");
     std::fs::write(out.join("notes.txt"), "mine").expect("user file");
     let before = listing(&out);
-    let run = isodecal(&[
-        "export".as_ref(),
-        project.as_os_str(),
-        "--out".as_ref(),
-        out.as_os_str(),
-    ]);
+    let run = export_into(&project, &out);
     let stderr = String::from_utf8_lossy(&run.stderr);
     assert!(!run.status.success());
     assert!(
@@ -152,12 +152,7 @@ fn an_interrupt_while_writing_leaves_the_folder_as_it_was() {
     let dir = tempfile::tempdir().expect("temp dir");
     let project = teapot_named(dir.path(), ["emblem", "lid", "glaze"]);
     let out = dir.path().join("out");
-    let first = isodecal(&[
-        "export".as_ref(),
-        project.as_os_str(),
-        "--out".as_ref(),
-        out.as_os_str(),
-    ]);
+    let first = export_into(&project, &out);
     assert!(
         first.status.success(),
         "{}",
@@ -205,12 +200,7 @@ fn names_longer_than_a_file_name_may_be_still_export() {
     let long = "ü".repeat(150) + &"n".repeat(300);
     let project = teapot_named(dir.path(), [long.as_str(), long.as_str(), "glaze"]);
     let out = dir.path().join("out");
-    let run = isodecal(&[
-        "export".as_ref(),
-        project.as_os_str(),
-        "--out".as_ref(),
-        out.as_os_str(),
-    ]);
+    let run = export_into(&project, &out);
     assert!(
         run.status.success(),
         "{}",

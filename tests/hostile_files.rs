@@ -10,8 +10,8 @@ use std::time::{Duration, Instant};
 
 use serde_json::{Value, json};
 
-/// A one-triangle glTF with its buffer in a data URI: positions, UVs, indices.
-fn triangle() -> Value {
+/// The triangle's buffer: positions, UVs, indices.
+fn triangle_bin() -> Vec<u8> {
     let mut bytes = Vec::new();
     for f in [
         0.0f32, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 1.0,
@@ -21,7 +21,16 @@ fn triangle() -> Value {
     for i in [0u16, 1, 2, 0] {
         bytes.extend(i.to_le_bytes());
     }
-    let uri = format!("data:application/octet-stream;base64,{}", base64(&bytes));
+    bytes
+}
+
+/// A one-triangle glTF with its buffer in a data URI.
+fn triangle() -> Value {
+    let bytes = triangle_bin();
+    let uri = format!(
+        "data:application/octet-stream;base64,{}",
+        common::base64(&bytes)
+    );
     json!({
         "asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}],
         "nodes": [{"mesh": 0}],
@@ -38,27 +47,6 @@ fn triangle() -> Value {
             {"bufferView": 2, "componentType": 5123, "count": 3, "type": "SCALAR"}
         ]
     })
-}
-
-fn base64(bytes: &[u8]) -> String {
-    const A: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-    let mut out = String::new();
-    for chunk in bytes.chunks(3) {
-        let b = [
-            chunk[0],
-            *chunk.get(1).unwrap_or(&0),
-            *chunk.get(2).unwrap_or(&0),
-        ];
-        let n = (u32::from(b[0]) << 16) | (u32::from(b[1]) << 8) | u32::from(b[2]);
-        for k in 0..4 {
-            if k <= chunk.len() {
-                out.push(A[(n >> (18 - 6 * k) & 63) as usize] as char);
-            } else {
-                out.push('=');
-            }
-        }
-    }
-    out
 }
 
 /// The malformed models, by name: what each breaks.
@@ -108,13 +96,30 @@ fn corpus() -> Vec<(&'static str, Value)> {
 
 fn export(model: &Path, out: &Path) -> std::process::Output {
     let decal = common::repo().join("assets/decal-grid.png");
+    export_with(
+        model,
+        &decal,
+        &["--resolution".as_ref(), "64".as_ref()],
+        out,
+    )
+}
+
+/// `isodecal export` of one decal over the triangle's middle, with `extra` flags.
+fn export_with(
+    model: &Path,
+    decal: &Path,
+    extra: &[&std::ffi::OsStr],
+    out: &Path,
+) -> std::process::Output {
     Command::new(env!("CARGO_BIN_EXE_isodecal"))
         .args(["export", "--model"])
         .arg(model)
         .arg("--decal")
-        .arg(&decal)
+        .arg(decal)
         .args(["--center", "0.3,0.3,1", "--view=0,0,-1", "--up", "0,1,0"])
-        .args(["--size", "0.5,0.5", "--resolution", "64", "--out"])
+        .args(["--size", "0.5,0.5"])
+        .args(extra)
+        .arg("--out")
         .arg(out)
         .output()
         .expect("isodecal runs")
@@ -273,30 +278,6 @@ fn glb_parts(bytes: &[u8]) -> (Value, Vec<u8>) {
     (json, bin)
 }
 
-/// A GLB of `json` and `bin`.
-fn glb(json: &Value, bin: &[u8]) -> Vec<u8> {
-    let mut j = json.to_string().into_bytes();
-    while !j.len().is_multiple_of(4) {
-        j.push(b' ');
-    }
-    let mut b = bin.to_vec();
-    while !b.len().is_multiple_of(4) {
-        b.push(0);
-    }
-    let total = 12 + 8 + j.len() + 8 + b.len();
-    let mut out = Vec::with_capacity(total);
-    out.extend(b"glTF");
-    out.extend(2u32.to_le_bytes());
-    out.extend((total as u32).to_le_bytes());
-    out.extend((j.len() as u32).to_le_bytes());
-    out.extend(b"JSON");
-    out.extend(j);
-    out.extend((b.len() as u32).to_le_bytes());
-    out.extend(b"BIN\0");
-    out.extend(b);
-    out
-}
-
 #[test]
 fn mutated_teapots_never_panic() {
     let dir = tempfile::tempdir().expect("temp dir");
@@ -324,7 +305,7 @@ fn mutated_teapots_never_panic() {
             *slot = rng.pick(&values);
         }
         let file = dir.path().join(format!("teapot-{case}.glb"));
-        std::fs::write(&file, glb(&v, &bin)).expect("write");
+        std::fs::write(&file, isodecal::export::glb_binary::container(&v, &bin)).expect("write");
         if let Err(e) = isodecal::engine::gltf_import::scene(&file) {
             refused += 1;
             if e.to_string().contains("the glTF reader failed") {
@@ -344,10 +325,7 @@ fn buffer_files_are_checked_before_they_are_read() {
     std::fs::create_dir(&models).expect("folder");
     // The triangle's buffer as a file beside the models' folder.
     let mut v = triangle();
-    let uri = v["buffers"][0]["uri"].as_str().expect("uri").to_owned();
-    let b64 = uri.split(',').nth(1).expect("data");
-    let bin = decode_base64(b64);
-    std::fs::write(dir.path().join("outside.bin"), &bin).expect("bin");
+    std::fs::write(dir.path().join("outside.bin"), triangle_bin()).expect("bin");
     v["buffers"][0]["uri"] = json!("../outside.bin");
     let outside = models.join("outside.gltf");
     std::fs::write(&outside, v.to_string()).expect("write");
@@ -373,26 +351,6 @@ fn buffer_files_are_checked_before_they_are_read() {
     assert!(!out.exists());
 }
 
-fn decode_base64(text: &str) -> Vec<u8> {
-    const A: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-    let values: Vec<u32> = text
-        .bytes()
-        .filter(|&b| b != b'=')
-        .filter_map(|b| A.iter().position(|&a| a == b).map(|p| p as u32))
-        .collect();
-    let mut out = Vec::new();
-    for chunk in values.chunks(4) {
-        let n = chunk
-            .iter()
-            .enumerate()
-            .fold(0u32, |n, (k, &v)| n | v << (18 - 6 * k));
-        for k in 0..chunk.len().saturating_sub(1) {
-            out.push((n >> (16 - 8 * k)) as u8);
-        }
-    }
-    out
-}
-
 #[test]
 fn a_save_project_that_cannot_be_written_stops_before_the_export() {
     let dir = tempfile::tempdir().expect("temp dir");
@@ -400,26 +358,13 @@ fn a_save_project_that_cannot_be_written_stops_before_the_export() {
     std::fs::write(&good, triangle().to_string()).expect("write");
     let decal = common::repo().join("assets/decal-grid.png");
     let out = dir.path().join("out");
-    let run = Command::new(env!("CARGO_BIN_EXE_isodecal"))
-        .args(["export", "--model"])
-        .arg(&good)
-        .arg("--decal")
-        .arg(&decal)
-        .args([
-            "--center",
-            "0.3,0.3,1",
-            "--view=0,0,-1",
-            "--up",
-            "0,1,0",
-            "--size",
-            "0.5,0.5",
-        ])
-        .arg("--save-project")
-        .arg(dir.path().join("no-such-folder/p.ron"))
-        .arg("--out")
-        .arg(&out)
-        .output()
-        .expect("runs");
+    let save = dir.path().join("no-such-folder/p.ron");
+    let run = export_with(
+        &good,
+        &decal,
+        &["--save-project".as_ref(), save.as_os_str()],
+        &out,
+    );
     let stderr = String::from_utf8_lossy(&run.stderr);
     assert_eq!(run.status.code(), Some(2), "{stderr}");
     assert!(stderr.contains("--save-project"), "{stderr}");
@@ -468,24 +413,8 @@ fn inputs_that_need_more_memory_than_the_budget_are_refused_before_allocating() 
     let model = dir.path().join("triangle.gltf");
     std::fs::write(&model, triangle().to_string()).expect("write");
     let run = |decal: &Path, resolution: &str, out: &Path| {
-        Command::new(env!("CARGO_BIN_EXE_isodecal"))
-            .args(["export", "--model"])
-            .arg(&model)
-            .arg("--decal")
-            .arg(decal)
-            .args([
-                "--center",
-                "0.3,0.3,1",
-                "--view=0,0,-1",
-                "--up",
-                "0,1,0",
-                "--size",
-                "0.5,0.5",
-            ])
-            .args(["--resolution", resolution, "--max-memory", "1G", "--out"])
-            .arg(out)
-            .output()
-            .expect("runs")
+        let extra = ["--resolution", resolution, "--max-memory", "1G"].map(std::ffi::OsStr::new);
+        export_with(&model, decal, &extra, out)
     };
     let big = dir.path().join("huge.png");
     huge_png(&big);
@@ -533,7 +462,10 @@ fn instances_past_the_triangle_limit_are_refused_before_the_scene_is_built() {
     }
     let (pos_len, idx_len) = (pos.len(), idx.len());
     pos.extend(idx);
-    let uri = format!("data:application/octet-stream;base64,{}", base64(&pos));
+    let uri = format!(
+        "data:application/octet-stream;base64,{}",
+        common::base64(&pos)
+    );
     let nodes: Vec<Value> = (0..1000).map(|_| json!({"mesh": 0})).collect();
     let doc = json!({
         "asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": (0..1000).collect::<Vec<_>>()}],

@@ -8,28 +8,6 @@ use std::path::Path;
 
 use serde_json::json;
 
-fn base64(bytes: &[u8]) -> String {
-    const A: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-    let mut out = String::new();
-    for chunk in bytes.chunks(3) {
-        let b = [
-            chunk[0],
-            *chunk.get(1).unwrap_or(&0),
-            *chunk.get(2).unwrap_or(&0),
-        ];
-        let n = (u32::from(b[0]) << 16) | (u32::from(b[1]) << 8) | u32::from(b[2]);
-        for k in 0..4 {
-            let c = if k <= chunk.len() {
-                A[(n >> (18 - 6 * k) & 63) as usize]
-            } else {
-                b'='
-            };
-            out.push(c as char);
-        }
-    }
-    out
-}
-
 /// A half cylinder of `n`×`n` quads over [-1, 1] × [0, 1] × [0, 1]: in floats, or quantised
 /// (u16 normalised positions in the unit cube, scaled back by the node; u16 normalised UVs).
 fn half_cylinder(path: &Path, quantized: bool) {
@@ -106,8 +84,8 @@ fn half_cylinder(path: &Path, quantized: bool) {
         "meshes": [{"primitives": [{"attributes": {"POSITION": 0, "TEXCOORD_0": 1}, "indices": 2, "material": 0}]}],
         "materials": [{"name": "skin", "pbrMetallicRoughness": {"baseColorTexture": {"index": 0}}}],
         "textures": [{"source": 0}],
-        "images": [{"uri": format!("data:image/png;base64,{}", base64(&png))}],
-        "buffers": [{"byteLength": bin.len(), "uri": format!("data:application/octet-stream;base64,{}", base64(&bin))}],
+        "images": [{"uri": format!("data:image/png;base64,{}", common::base64(&png))}],
+        "buffers": [{"byteLength": bin.len(), "uri": format!("data:application/octet-stream;base64,{}", common::base64(&bin))}],
         "bufferViews": [
             {"buffer": 0, "byteOffset": 0, "byteLength": pos_len, "byteStride": stride},
             {"buffer": 0, "byteOffset": pos_len, "byteLength": uv_len},
@@ -150,24 +128,11 @@ fn a_quantized_model_takes_the_decal_where_its_float_twin_does() {
         common::bake(&p, &dir.path().join("p.ron"))
     };
     let (a, b) = (bake(&float), bake(&quantized));
-    let at = |m: &isodecal::engine::pipeline::MaterialBake| {
-        let mut map = std::collections::HashMap::new();
-        for (k, s) in m.footprint.samples.iter().enumerate() {
-            if let (true, Some(rs)) = (m.covered[k], m.map[k]) {
-                map.insert(s.texel, rs);
-            }
-        }
-        map
-    };
     let (pa, pb) = (
-        at(&a.decals[0].bake.materials[0]),
-        at(&b.decals[0].bake.materials[0]),
+        common::covered_map(&a.decals[0].bake.materials[0]),
+        common::covered_map(&b.decals[0].bake.materials[0]),
     );
-    let both = pa.keys().filter(|t| pb.contains_key(t)).count();
-    let worst = pa
-        .iter()
-        .filter_map(|(t, ra)| Some((*ra - *pb.get(t)?).length()))
-        .fold(0.0, f64::max);
+    let (both, worst) = common::map_agreement(&pa, &pb);
     println!(
         "covered: {} float, {} quantised, {both} both; max map difference {worst:.2e}",
         pa.len(),

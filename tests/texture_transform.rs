@@ -9,28 +9,6 @@ use std::path::Path;
 use glam::{DMat3, DVec2};
 use serde_json::json;
 
-fn base64(bytes: &[u8]) -> String {
-    const A: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-    let mut out = String::new();
-    for chunk in bytes.chunks(3) {
-        let b = [
-            chunk[0],
-            *chunk.get(1).unwrap_or(&0),
-            *chunk.get(2).unwrap_or(&0),
-        ];
-        let n = (u32::from(b[0]) << 16) | (u32::from(b[1]) << 8) | u32::from(b[2]);
-        for k in 0..4 {
-            let c = if k <= chunk.len() {
-                A[(n >> (18 - 6 * k) & 63) as usize]
-            } else {
-                b'='
-            };
-            out.push(c as char);
-        }
-    }
-    out
-}
-
 /// A half cylinder, `n`×`n` quads, facing +z, with UVs `uv_of(u, v)` and a 256² texture; the
 /// material's base colour texture carries `transform` when given.
 fn half_cylinder(
@@ -81,8 +59,8 @@ fn half_cylinder(
         "meshes": [{"primitives": [{"attributes": {"POSITION": 0, "TEXCOORD_0": 1}, "indices": 2, "material": 0}]}],
         "materials": [{"name": "skin", "pbrMetallicRoughness": {"baseColorTexture": info}}],
         "textures": [{"source": 0}],
-        "images": [{"uri": format!("data:image/png;base64,{}", base64(&png))}],
-        "buffers": [{"byteLength": bin.len(), "uri": format!("data:application/octet-stream;base64,{}", base64(&bin))}],
+        "images": [{"uri": format!("data:image/png;base64,{}", common::base64(&png))}],
+        "buffers": [{"byteLength": bin.len(), "uri": format!("data:application/octet-stream;base64,{}", common::base64(&bin))}],
         "bufferViews": [
             {"buffer": 0, "byteOffset": 0, "byteLength": pos_len},
             {"buffer": 0, "byteOffset": pos_len, "byteLength": uv_len},
@@ -153,21 +131,8 @@ fn a_transformed_texture_takes_the_decal_where_the_transformed_uvs_put_it() {
         (ma.footprint.width, ma.footprint.height),
         (mb.footprint.width, mb.footprint.height)
     );
-    let at = |m: &isodecal::engine::pipeline::MaterialBake| {
-        let mut map = std::collections::HashMap::new();
-        for (k, s) in m.footprint.samples.iter().enumerate() {
-            if let (true, Some(rs)) = (m.covered[k], m.map[k]) {
-                map.insert(s.texel, rs);
-            }
-        }
-        map
-    };
-    let (pa, pb) = (at(ma), at(mb));
-    let both = pa.keys().filter(|t| pb.contains_key(t)).count();
-    let worst = pa
-        .iter()
-        .filter_map(|(t, ra)| Some((*ra - *pb.get(t)?).length()))
-        .fold(0.0, f64::max);
+    let (pa, pb) = (common::covered_map(ma), common::covered_map(mb));
+    let (both, worst) = common::map_agreement(&pa, &pb);
     println!(
         "covered: {} plain, {} transformed, {both} both; max map difference {worst:.2e}",
         pa.len(),
@@ -179,7 +144,7 @@ fn a_transformed_texture_takes_the_decal_where_the_transformed_uvs_put_it() {
     assert!(worst < 1e-4, "{worst}");
     assert_eq!(a.textures.len(), b.textures.len());
     let c = bake(&ignored);
-    let pc = at(&c.decals[0].bake.materials[0]);
+    let pc = common::covered_map(&c.decals[0].bake.materials[0]);
     let overlap = pa.keys().filter(|t| pc.contains_key(t)).count();
     println!(
         "without the transform: {} covered, {overlap} in common with the plain model",

@@ -99,11 +99,6 @@ impl IsodecalApp {
         self.state.messages.error.clone()
     }
 
-    /// The status line.
-    pub fn status(&self) -> &str {
-        &self.state.messages.status
-    }
-
     /// Whether a bake is under way, or the document changed since the last one was asked for.
     pub fn busy(&self) -> bool {
         self.state.shown.busy() || !self.state.shown.requested_for(&self.state.doc.project)
@@ -220,7 +215,6 @@ impl IsodecalApp {
 
     /// Takes in the worker's replies and remakes what they change.
     fn take_in(&mut self) {
-        let selected = self.state.doc.selected;
         let got = self.state.receive();
         if got.model
             && let (Some(gpu), Some(model)) = (&mut self.gpu, &self.state.shown.model)
@@ -228,9 +222,6 @@ impl IsodecalApp {
             gpu.show_model(model);
         }
         if got.model || got.bake || self.state.views_stale {
-            if self.state.doc.selected != selected {
-                self.uv.start_over();
-            }
             self.refresh_views();
         }
     }

@@ -93,7 +93,7 @@ impl LoadedModel {
 ///
 /// A name the model lacks (it changed since the project was saved) is left out, with a warning
 /// naming `unique_layout[i]`: the rest of the project still exports.
-pub fn layout_requests(
+fn layout_requests(
     scene: &Scene,
     names: &[String],
     resolution: u32,

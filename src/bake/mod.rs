@@ -15,7 +15,7 @@ mod scene_cache;
 mod shared_materials;
 
 pub use bake_warning::BakeWarning;
-pub use loaded_model::{LoadedModel, layout_requests};
+pub use loaded_model::LoadedModel;
 pub use material_textures::material_textures;
 pub use project_bake::{
     BakeOptions, BakeTimings, BakedDecal, LeftOutDecal, ProjectBake, bake_project,

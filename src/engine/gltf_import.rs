@@ -54,7 +54,8 @@ fn check_external_files(
         if uri.starts_with("data:") {
             continue;
         }
-        let relative = Path::new(&percent_decoded(uri)).to_owned();
+        let decoded = urlencoding::decode(uri).map_err(|e| format!("{what}: '{uri}': {e}"))?;
+        let relative = Path::new(decoded.as_ref()).to_owned();
         let file = base.join(&relative);
         if std::fs::metadata(&file).is_ok_and(|m| !m.is_file()) {
             return Err(format!("{what} names '{uri}', which is not a regular file"));
@@ -71,30 +72,6 @@ fn check_external_files(
         }
     }
     Ok(warnings)
-}
-
-/// A URI's `%XX` escapes decoded (as the glTF reader reads the file).
-fn percent_decoded(uri: &str) -> String {
-    let bytes = uri.as_bytes();
-    let mut out = Vec::with_capacity(bytes.len());
-    let mut k = 0;
-    while k < bytes.len() {
-        let hex = bytes
-            .get(k + 1..k + 3)
-            .and_then(|h| std::str::from_utf8(h).ok())
-            .and_then(|h| u8::from_str_radix(h, 16).ok());
-        match (bytes[k], hex) {
-            (b'%', Some(b)) => {
-                out.push(b);
-                k += 3;
-            }
-            (b, _) => {
-                out.push(b);
-                k += 1;
-            }
-        }
-    }
-    String::from_utf8_lossy(&out).into_owned()
 }
 
 /// The UV map of a `KHR_texture_transform`: translation × rotation × scale, as the extension's

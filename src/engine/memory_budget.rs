@@ -30,15 +30,20 @@ impl MemoryBudget {
         Self { bytes }
     }
 
-    /// Three quarters of the memory this machine has available now (Linux's `MemAvailable`),
-    /// or 8 GiB where that cannot be read.
+    /// Three quarters of the memory this machine had available when first asked (Linux's
+    /// `MemAvailable`), or 8 GiB where that cannot be read. Read once a process: every bake
+    /// (each drag step of the editor) asks, and what the process itself holds by then must not
+    /// shrink its own budget.
     pub fn of_machine() -> Self {
-        let available = std::fs::read_to_string("/proc/meminfo").ok().and_then(|t| {
-            let line = t.lines().find(|l| l.starts_with("MemAvailable:"))?;
-            let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
-            Some(kib * 1024)
-        });
-        Self::new(available.map_or(FALLBACK, |a| (a as f64 * DEFAULT_SHARE) as u64))
+        static AT_START: std::sync::OnceLock<u64> = std::sync::OnceLock::new();
+        Self::new(*AT_START.get_or_init(|| {
+            let available = std::fs::read_to_string("/proc/meminfo").ok().and_then(|t| {
+                let line = t.lines().find(|l| l.starts_with("MemAvailable:"))?;
+                let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+                Some(kib * 1024)
+            });
+            available.map_or(FALLBACK, |a| (a as f64 * DEFAULT_SHARE) as u64)
+        }))
     }
 
     /// `Ok` when `need` bytes fit; else [`Error::OverBudget`] naming `what`.

@@ -43,14 +43,6 @@ pub enum Warning {
 }
 
 impl Warning {
-    /// Whether a unique layout of the material is what cures it.
-    pub fn wants_unique_layout(&self) -> bool {
-        matches!(
-            self,
-            Warning::NoTexcoords { .. } | Warning::SharedTexels { .. }
-        )
-    }
-
     /// The sentence, with `unique_layout` (how the front end asks for a unique layout, for
     /// example ` (--unique-layout)`) where the remedy is one.
     pub fn describe(&self, unique_layout: &str) -> String {

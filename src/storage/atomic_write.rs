@@ -134,7 +134,7 @@ pub fn atomic_write(path: &Path, bytes: &[u8]) -> Result<()> {
 
 /// Removes temporaries of earlier, interrupted runs from `dir` (those not touched for
 /// [`STALE_AFTER`]); the number removed.
-pub fn remove_stale_temporaries(dir: &Path) -> usize {
+fn remove_stale_temporaries(dir: &Path) -> usize {
     let Ok(entries) = std::fs::read_dir(dir) else {
         return 0;
     };
@@ -242,8 +242,7 @@ pub fn write_all_or_nothing(dir: &Path, files: &[(String, Vec<u8>)]) -> Result<(
 
 /// As [`write_all_or_nothing`]; `fail_at` makes the rename of that file fail (tests of the
 /// rollback).
-#[doc(hidden)]
-pub fn write_all_or_nothing_failing_at(
+fn write_all_or_nothing_failing_at(
     dir: &Path,
     files: &[(String, Vec<u8>)],
     fail_at: Option<usize>,

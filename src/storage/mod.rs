@@ -5,6 +5,5 @@
 mod atomic_write;
 
 pub use atomic_write::{
-    TEMP_MARK, atomic_write, remove_stale_temporaries, request_stop, stop_requested,
-    write_all_or_nothing, write_all_or_nothing_failing_at, writing,
+    TEMP_MARK, atomic_write, request_stop, stop_requested, write_all_or_nothing, writing,
 };

@@ -207,3 +207,51 @@ pub fn shared_materials(
     )
     .expect("detection")
 }
+
+/// Standard base64 of `bytes`, for the data URIs of the glTF files tests write.
+pub fn base64(bytes: &[u8]) -> String {
+    const A: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    let mut out = String::new();
+    for chunk in bytes.chunks(3) {
+        let b = [
+            chunk[0],
+            *chunk.get(1).unwrap_or(&0),
+            *chunk.get(2).unwrap_or(&0),
+        ];
+        let n = (u32::from(b[0]) << 16) | (u32::from(b[1]) << 8) | u32::from(b[2]);
+        for k in 0..4 {
+            let c = if k <= chunk.len() {
+                A[(n >> (18 - 6 * k) & 63) as usize]
+            } else {
+                b'='
+            };
+            out.push(c as char);
+        }
+    }
+    out
+}
+
+/// The frame coordinates of each covered texel of a decal on a material.
+pub fn covered_map(
+    m: &isodecal::engine::pipeline::MaterialBake,
+) -> std::collections::HashMap<u32, DVec2> {
+    m.footprint
+        .samples
+        .iter()
+        .enumerate()
+        .filter_map(|(k, s)| m.map[k].filter(|_| m.covered[k]).map(|rs| (s.texel, rs)))
+        .collect()
+}
+
+/// Of two covered maps: the texels both cover, and the largest difference between them there.
+pub fn map_agreement(
+    a: &std::collections::HashMap<u32, DVec2>,
+    b: &std::collections::HashMap<u32, DVec2>,
+) -> (usize, f64) {
+    let both = a.keys().filter(|t| b.contains_key(t)).count();
+    let worst = a
+        .iter()
+        .filter_map(|(t, ra)| Some((*ra - *b.get(t)?).length()))
+        .fold(0.0, f64::max);
+    (both, worst)
+}
