@@ -110,23 +110,7 @@ fn a_quantized_model_takes_the_decal_where_its_float_twin_does() {
     );
     half_cylinder(&float, false);
     half_cylinder(&quantized, true);
-    let mut project = isodecal::assets_gen::default_project();
-    let d = &mut project.decals[0];
-    d.image = common::repo()
-        .join("assets/decal-grid.png")
-        .display()
-        .to_string();
-    (d.center, d.view, d.up, d.size) = (
-        [0.0, 0.5, 2.0],
-        [0.0, 0.0, -1.0],
-        [0.0, 1.0, 0.0],
-        [0.9, 0.6],
-    );
-    let bake = |model: &Path| {
-        let mut p = project.clone();
-        p.model = model.display().to_string();
-        common::bake(&p, &dir.path().join("p.ron"))
-    };
+    let bake = common::half_cylinder_bake;
     let (a, b) = (bake(&float), bake(&quantized));
     let (pa, pb) = (
         common::covered_map(&a.decals[0].bake.materials[0]),

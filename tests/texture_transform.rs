@@ -104,24 +104,7 @@ fn a_transformed_texture_takes_the_decal_where_the_transformed_uvs_put_it() {
     let ignored = dir.path().join("ignored.gltf");
     half_cylinder(&ignored, |p| inverse.transform_point2(seen(p)), None);
 
-    let mut project = isodecal::assets_gen::default_project();
-    project.resolution = 256;
-    let d = &mut project.decals[0];
-    d.image = common::repo()
-        .join("assets/decal-grid.png")
-        .display()
-        .to_string();
-    (d.center, d.view, d.up, d.size) = (
-        [0.0, 0.5, 2.0],
-        [0.0, 0.0, -1.0],
-        [0.0, 1.0, 0.0],
-        [0.9, 0.6],
-    );
-    let bake = |model: &Path| {
-        let mut p = project.clone();
-        p.model = model.display().to_string();
-        common::bake(&p, &dir.path().join("p.ron"))
-    };
+    let bake = common::half_cylinder_bake;
     let (a, b) = (bake(&plain), bake(&transformed));
     let (ma, mb) = (
         &a.decals[0].bake.materials[0],

@@ -255,3 +255,20 @@ pub fn map_agreement(
         .fold(0.0, f64::max);
     (both, worst)
 }
+
+/// The decal of the textured half-cylinder tests (0.9 × 0.6, from +z, over the middle) baked on
+/// `model`.
+pub fn half_cylinder_bake(model: &std::path::Path) -> isodecal::bake::ProjectBake {
+    let mut project = isodecal::assets_gen::default_project();
+    project.model = model.display().to_string();
+    let d = &mut project.decals[0];
+    d.image = repo().join("assets/decal-grid.png").display().to_string();
+    (d.center, d.view, d.up, d.size) = (
+        [0.0, 0.5, 2.0],
+        [0.0, 0.0, -1.0],
+        [0.0, 1.0, 0.0],
+        [0.9, 0.6],
+    );
+    let path = model.with_file_name("project.ron");
+    bake(&project, &path)
+}
