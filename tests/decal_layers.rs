@@ -21,7 +21,7 @@ fn the_later_decal_wins_where_opaque_and_blends_where_translucent() {
     let mut project = base.clone();
     let mut top = project.decals[0].clone();
     top.name = "red".into();
-    top.image = red.display().to_string();
+    top.image = Some(red.display().to_string());
     project.decals.push(top);
     let mut texels = 0;
     for opacity in [1.0f32, 0.5] {

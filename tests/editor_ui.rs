@@ -156,7 +156,7 @@ fn bad_input_shows_an_error_and_keeps_the_work() {
     // A corrupt decal image.
     let bad_png = dir.path().join("corrupt.png");
     std::fs::write(&bad_png, b"\x89PNG\r\n\x1a\nbroken").expect("write");
-    h.state_mut().project_mut().decals[0].image = bad_png.to_string_lossy().into_owned();
+    h.state_mut().project_mut().decals[0].image = Some(bad_png.to_string_lossy().into_owned());
     settle(&mut h);
     let e = h.state().error().expect("an error is shown");
     assert!(e.contains("corrupt.png"), "{e}");

@@ -43,7 +43,7 @@ fn teapot_named(dir: &Path, names: [&str; 3]) -> std::path::PathBuf {
     project.model = repo.join("assets/teapot.glb").display().to_string();
     for (d, name) in project.decals.iter_mut().zip(names) {
         d.name = name.into();
-        d.image = repo.join("assets/decal-grid.png").display().to_string();
+        d.image = Some(repo.join("assets/decal-grid.png").display().to_string());
         d.network = isodecal::engine::network::NetworkSpec::DEFAULT;
     }
     project.resolution = 256;

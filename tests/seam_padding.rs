@@ -23,7 +23,7 @@ fn gutter_texels_beside_the_decal_are_padded_and_nothing_else_changes() {
         resolution: 1024,
         decals: vec![DecalSpec {
             name: "emblem".into(),
-            image: repo.join("assets/decal-grid.png").display().to_string(),
+            image: Some(repo.join("assets/decal-grid.png").display().to_string()),
             center: (center + glam::DVec3::Z * extent).to_array(),
             view: [0.0, 0.0, -1.0],
             up: [0.0, 1.0, 0.0],
@@ -35,6 +35,7 @@ fn gutter_texels_beside_the_decal_are_padded_and_nothing_else_changes() {
             depth_range: None,
             angle_limit: None,
             hidden: false,
+            ..DecalSpec::default()
         }],
         camera: None,
         unique_layout: Vec::new(),

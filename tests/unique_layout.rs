@@ -21,7 +21,7 @@ const SIZE: u32 = 512;
 fn decal(name: &str, center: [f64; 3], view: [f64; 3], side: f64, image: &str) -> DecalSpec {
     DecalSpec {
         name: name.into(),
-        image: image.into(),
+        image: Some(image.into()),
         center,
         view,
         up: [0.0, 1.0, 0.0],
@@ -33,6 +33,7 @@ fn decal(name: &str, center: [f64; 3], view: [f64; 3], side: f64, image: &str) -
         hidden: false,
         depth_range: None,
         angle_limit: None,
+        ..DecalSpec::default()
     }
 }
 

@@ -151,7 +151,7 @@ impl EditorState {
             PathKind::DecalImage => {
                 let image = self.doc.relative(path);
                 if let Some(d) = self.doc.project.decals.get_mut(self.doc.selected) {
-                    d.image = image;
+                    d.image = Some(image);
                 }
             }
         }

@@ -145,7 +145,17 @@ fn rebase_paths(project: &mut Project, from: &Path, to: &Path) {
     let fix = |p: &str| project::relative_path(&Project::resolve(from, p), &new_base);
     project.model = fix(&project.model);
     for d in &mut project.decals {
-        d.image = fix(&d.image);
+        for path in [
+            &mut d.image,
+            &mut d.normal,
+            &mut d.orm,
+            &mut d.emissive,
+            &mut d.mask,
+        ] {
+            if let Some(p) = path.as_mut() {
+                *p = fix(p);
+            }
+        }
     }
 }
 
@@ -160,7 +170,7 @@ mod tests {
         std::fs::create_dir_all(original.parent().expect("folder")).expect("folder");
         let mut project = crate::assets_gen::default_project();
         project.model = "m.glb".into();
-        project.decals[0].image = "img/d.png".into();
+        project.decals[0].image = Some("img/d.png".into());
         let mut doc = Document::new(project, original.clone(), false);
         let moved = dir.path().join("b/c/p.ron");
         std::fs::create_dir_all(moved.parent().expect("folder")).expect("folder");
@@ -171,7 +181,7 @@ mod tests {
         .expect("save");
         assert_eq!(doc.project.model, "../../a/m.glb");
         assert_eq!(
-            Project::resolve(&moved, &doc.project.decals[0].image),
+            Project::resolve(&moved, doc.project.decals[0].image.as_deref().unwrap_or("")),
             moved.parent().expect("folder").join("../../a/img/d.png")
         );
         assert!(!doc.unsaved());

@@ -86,7 +86,7 @@ fn decal_grid_ui(
             ui.text_edit_singleline(&mut d.name);
             ui.end_row();
             ui.label("Image");
-            ui.label(&d.image);
+            ui.label(d.image.as_deref().unwrap_or("(none)"));
             ui.end_row();
             for (label, v) in [("Center", &mut d.center), ("View", &mut d.view), ("Up", &mut d.up)] {
                 ui.label(label);

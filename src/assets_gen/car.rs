@@ -11,7 +11,7 @@ use crate::project::{DecalSpec, PROJECT_VERSION, Project};
 pub fn car_project(model: &str, image: &str) -> Project {
     let decal = |name: &str, center: [f64; 3], view: [f64; 3], up: [f64; 3], side: f64| DecalSpec {
         name: name.into(),
-        image: image.into(),
+        image: Some(image.into()),
         center,
         view,
         up,
@@ -23,6 +23,7 @@ pub fn car_project(model: &str, image: &str) -> Project {
         hidden: false,
         depth_range: Some(100.0),
         angle_limit: Some(80.0),
+        ..DecalSpec::default()
     };
     Project {
         version: PROJECT_VERSION,

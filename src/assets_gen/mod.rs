@@ -35,7 +35,7 @@ pub fn default_project() -> Project {
         resolution: 1024,
         decals: vec![DecalSpec {
             name: "label".into(),
-            image: "../assets/decal-grid.png".into(),
+            image: Some("../assets/decal-grid.png".into()),
             tolerance: None,
             depth_range: None,
             angle_limit: None,
@@ -47,6 +47,7 @@ pub fn default_project() -> Project {
             network: NetworkSpec::DEFAULT,
             method: Method::Warp,
             opacity: 1.0,
+            ..DecalSpec::default()
         }],
         camera: None,
         unique_layout: Vec::new(),
@@ -103,7 +104,7 @@ pub fn files(repo: &Path) -> Result<Vec<(String, Vec<u8>)>, String> {
 pub fn teapot_project() -> Project {
     let emblem = DecalSpec {
         name: "emblem".into(),
-        image: "../assets/decal-grid.png".into(),
+        image: Some("../assets/decal-grid.png".into()),
         center: [2.0, 1.6, 6.0],
         view: [0.0, 0.0, -1.0],
         up: [0.0, 1.0, 0.0],
@@ -115,6 +116,7 @@ pub fn teapot_project() -> Project {
         depth_range: None,
         angle_limit: Some(80.0),
         hidden: false,
+        ..DecalSpec::default()
     };
     let lid = DecalSpec {
         name: "lid".into(),

@@ -113,6 +113,7 @@ pub fn scene(around: usize, along: usize, texels: u32) -> Scene {
         name: "glass".into(),
         base_color_factor: [1.0; 4],
         texture: Some(Texture::filled(texels, texels, [0.8, 0.82, 0.85, 1.0])),
+        maps: Default::default(),
     });
     let positions: Vec<DVec3> = m
         .positions

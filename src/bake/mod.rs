@@ -8,6 +8,7 @@
 //! model once.
 
 mod bake_warning;
+mod decal_sources;
 mod loaded_model;
 mod material_textures;
 mod project_bake;

@@ -3,7 +3,7 @@
 //! continued into the gutters beside their charts. The same computation for whoever asks.
 
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -17,7 +17,9 @@ use crate::engine::network::{Network, NetworkSpec};
 use crate::engine::pipeline::{
     BakeControl, DecalBake, Detail, Method, PreparedScene, bake_decal_under,
 };
-use crate::engine::resample::{composite, composite_gutter};
+use crate::engine::decal_layers::{Channel, DecalLayers, LayerTextures, Surface, composite_layers};
+use crate::engine::material_channels::base_channel_textures;
+use crate::engine::resample::{covered_taps, gutter_taps};
 use crate::engine::scene::Texture;
 use crate::engine::seam_padding::used_texels;
 use crate::project::{DecalSpec, Project};
@@ -62,6 +64,8 @@ pub struct BakedDecal {
     pub auto: Option<AutoOutcome>,
     /// Width of its image in pixels (errors in decal pixels).
     pub decal_width: u32,
+    /// The material channels it changes.
+    pub channels: Vec<Channel>,
     /// Time spent compositing it, milliseconds.
     pub resample_ms: f64,
 }
@@ -99,8 +103,11 @@ pub struct ProjectBake {
     pub detail: Detail,
     /// The shown decals, in compositing order.
     pub decals: Vec<BakedDecal>,
-    /// The composited texture of every material a decal reached.
+    /// The composited base colour texture of every material a decal with a colour reached.
     pub textures: BTreeMap<u32, Texture>,
+    /// The composited normal, occlusion/roughness/metallic and emissive textures of every
+    /// material a decal with such a channel reached (`colour` unused).
+    pub channels: BTreeMap<u32, LayerTextures>,
     /// Decals whose image cannot be read, left out (the others are baked).
     pub left_out: Vec<LeftOutDecal>,
     /// Wall times.
@@ -221,18 +228,13 @@ pub fn bake_project(
         shown.len(),
         &budget,
     )?;
-    let image_paths: Vec<(PathBuf, String)> = shown
-        .iter()
-        .map(|(i, d, _)| {
-            let path = Project::resolve(project_path, &d.image);
-            (path, format!("decals[{i}].image"))
-        })
-        .collect();
+    let specs: Vec<(usize, &DecalSpec)> = shown.iter().map(|(i, d, _)| (*i, *d)).collect();
+    let layers = super::decal_sources::decal_layers(cache, project_path, &specs, &budget);
     let mut left_out = Vec::new();
     let mut decals = Vec::new();
-    for ((i, d, frame), image) in shown.into_iter().zip(cache.images(&image_paths, &budget)) {
-        match image {
-            Ok(image) => decals.push((i, d, frame, image)),
+    for ((i, d, frame), layers) in shown.into_iter().zip(layers) {
+        match layers {
+            Ok(layers) => decals.push((i, d, frame, layers)),
             Err(error) => left_out.push(LeftOutDecal {
                 project_index: i,
                 name: d.name.clone(),
@@ -253,35 +255,42 @@ pub fn bake_project(
         detail: control.detail,
         decals: Vec::new(),
         textures: BTreeMap::new(),
+        channels: BTreeMap::new(),
         left_out,
         timings,
         model,
     };
     let prepared = bake.model.prepared.clone();
     let mut kept = Vec::new();
-    let mut images = Vec::new();
-    for (i, d, frame, image) in decals {
+    let mut baked = Vec::new();
+    for (i, d, frame, layers) in decals {
         let key = BakeKey::new(d, control.detail, resolution);
         let (decal, network, auto) = match cache.bake(&key) {
             Some(cached) => cached,
             None => bake_decal(&prepared, i, d, &frame, resolution, control)?,
         };
         kept.push((key, (decal.clone(), network.clone(), auto.clone())));
+        baked.push((i, d, frame, layers, decal, network, auto));
+    }
+    cache.keep_bakes(kept);
+    let scales = emissive_scales(&baked);
+    let mut all_layers = Vec::new();
+    for (i, d, frame, layers, decal, network, auto) in baked {
         let t = Instant::now();
         for m in &decal.materials {
-            let texture = bake
-                .textures
-                .entry(m.material)
-                .or_insert_with(|| base_texture(&prepared, m.material, resolution, control.detail));
-            composite(
-                &m.footprint,
-                &m.map,
-                &m.covered,
-                &m.weights,
-                &image,
-                d.opacity,
-                texture,
-            );
+            let taps = covered_taps(&m.footprint, &m.map, &m.covered, &m.weights);
+            let scale = scales.get(&m.material).copied().unwrap_or(1.0);
+            let mut targets = bake.targets(m.material, &layers, scale, control.detail);
+            let surface = Surface {
+                scene: &prepared.scene,
+                tangents: layers
+                    .normal
+                    .as_ref()
+                    .map_or(&[], |_| prepared.tangents().world.as_slice()),
+                frame: &frame,
+            };
+            composite_layers(&taps, &layers, surface, &mut targets);
+            bake.put_back(m.material, targets);
         }
         bake.decals.push(BakedDecal {
             project_index: i,
@@ -289,16 +298,91 @@ pub fn bake_project(
             bake: decal,
             network,
             auto,
-            decal_width: image.width(),
+            decal_width: layers.main_image().map_or(1, DecalImage::width),
+            channels: layers.channels(),
             resample_ms: t.elapsed().as_secs_f64() * 1e3,
         });
-        images.push(image);
+        all_layers.push((layers, frame));
     }
-    cache.keep_bakes(kept);
     let t = Instant::now();
-    pad_gutters(&prepared, &mut bake, &images);
+    pad_gutters(&prepared, &mut bake, &all_layers);
     bake.timings.padding = t.elapsed().as_secs_f64() * 1e3;
     Ok(bake)
+}
+
+/// What each decorated material's emissive texels are multiplied by: the brightest emissive
+/// strength of the decals on it, at least 1.
+fn emissive_scales(
+    baked: &[(
+        usize,
+        &DecalSpec,
+        Frame,
+        DecalLayers,
+        Arc<DecalBake>,
+        Network,
+        Option<AutoOutcome>,
+    )],
+) -> BTreeMap<u32, f32> {
+    let mut scales = BTreeMap::new();
+    for (_, _, _, layers, decal, _, _) in baked {
+        if let Some((_, strength)) = &layers.emissive {
+            for m in &decal.materials {
+                let s = scales.entry(m.material).or_insert(1.0f32);
+                *s = s.max(*strength);
+            }
+        }
+    }
+    scales
+}
+
+impl ProjectBake {
+    /// The textures of `material` the decal `layers` composites into, made from the material
+    /// where no decal made them yet.
+    fn targets(
+        &mut self,
+        material: u32,
+        layers: &DecalLayers,
+        emissive_scale: f32,
+        detail: Detail,
+    ) -> LayerTextures {
+        let prepared = self.model.prepared.clone();
+        let (w, h) = prepared.bake_size(material, self.resolution, detail);
+        let mut have = self.channels.remove(&material).unwrap_or_default();
+        let wanted: Vec<Channel> = layers
+            .channels()
+            .into_iter()
+            .filter(|c| match c {
+                Channel::BaseColor => false,
+                Channel::Normal => have.normal.is_none(),
+                Channel::Emissive => have.emissive.is_none(),
+                _ => have.orm.is_none(),
+            })
+            .collect();
+        let mat = &prepared.scene.materials[material as usize];
+        let made = base_channel_textures(mat, w, h, &wanted, emissive_scale);
+        have.normal = have.normal.or(made.normal);
+        have.orm = have.orm.or(made.orm);
+        have.emissive = have.emissive.or(made.emissive);
+        have.emissive_scale = if have.emissive.is_some() { emissive_scale } else { 1.0 };
+        have.colour = if layers.colour.is_some() {
+            Some(self.textures.remove(&material).unwrap_or_else(|| {
+                base_texture(&prepared, material, self.resolution, detail)
+            }))
+        } else {
+            self.textures.remove(&material)
+        };
+        have
+    }
+
+    /// Keeps the textures [`ProjectBake::targets`] lent.
+    fn put_back(&mut self, material: u32, mut targets: LayerTextures) {
+        if let Some(colour) = targets.colour.take() {
+            self.textures.insert(material, colour);
+        }
+        if targets.normal.is_some() || targets.orm.is_some() || targets.emissive.is_some() {
+            self.channels.insert(material, targets);
+        }
+    }
 }
 
 /// The textures and the decals' per-texel maps must fit `budget`: every material composited at
@@ -333,30 +417,40 @@ fn check_texture_budget(
     )
 }
 
-/// Continues each decal into the gutters beside its charts, so sampling across a seam shows no
-/// line.
-fn pad_gutters(prepared: &PreparedScene, bake: &mut ProjectBake, images: &[Arc<DecalImage>]) {
-    for (&material, texture) in &mut bake.textures {
-        let used = used_texels(&prepared.scene, material, texture.width, texture.height);
-        for (decal, image) in bake.decals.iter().zip(images) {
+/// Continues each decal into the gutters beside its charts, in every channel it has, so
+/// sampling across a seam shows no line.
+fn pad_gutters(prepared: &PreparedScene, bake: &mut ProjectBake, layers: &[(DecalLayers, Frame)]) {
+    let materials: std::collections::BTreeSet<u32> = bake
+        .textures
+        .keys()
+        .chain(bake.channels.keys())
+        .copied()
+        .collect();
+    for material in materials {
+        let (w, h) = prepared.bake_size(material, bake.resolution, bake.detail);
+        let used = used_texels(&prepared.scene, material, w, h);
+        let mut targets = bake.channels.remove(&material).unwrap_or_default();
+        targets.colour = bake.textures.remove(&material);
+        for (decal, (layers, frame)) in bake.decals.iter().zip(layers) {
             for m in decal
                 .bake
                 .materials
                 .iter()
                 .filter(|m| m.material == material)
             {
-                composite_gutter(
-                    &m.footprint,
-                    &m.map,
-                    &m.covered,
-                    &m.weights,
-                    &used,
-                    image,
-                    decal.spec.opacity,
-                    texture,
-                );
+                let taps = gutter_taps(&m.footprint, &m.map, &m.covered, &m.weights, &used);
+                let surface = Surface {
+                    scene: &prepared.scene,
+                    tangents: layers
+                        .normal
+                        .as_ref()
+                        .map_or(&[], |_| prepared.tangents().world.as_slice()),
+                    frame,
+                };
+                composite_layers(&taps, layers, surface, &mut targets);
             }
         }
+        bake.put_back(material, targets);
     }
 }
 

@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use crate::engine::adaptive_network::AutoOutcome;
-use crate::engine::decal_image::DecalImage;
+use crate::engine::decal_image::{DecalImage, ImageKind};
 use crate::engine::error::{Error, Result};
 use crate::engine::gltf_import;
 use crate::engine::memory_budget::MemoryBudget;
@@ -73,7 +73,7 @@ pub struct SceneCache {
     file: Option<FileKey>,
     original: Option<Arc<Scene>>,
     model: Option<(LayoutKey, LoadedModel)>,
-    images: BTreeMap<FileKey, Arc<DecalImage>>,
+    images: BTreeMap<(FileKey, ImageKind), Arc<DecalImage>>,
     bakes: Vec<(BakeKey, CachedBake)>,
 }
 
@@ -117,20 +117,20 @@ impl SceneCache {
         Ok(loaded)
     }
 
-    /// The decal images of `paths`, decoded where the cache does not hold them (each with its
+    /// The decal images of `paths` (each read as its kind says), decoded where the cache does not hold them (each with its
     /// own error); images no longer used are dropped.
     pub(super) fn images(
         &mut self,
-        paths: &[(PathBuf, String)],
+        paths: &[(PathBuf, String, ImageKind)],
         budget: &MemoryBudget,
     ) -> Vec<Result<Arc<DecalImage>>> {
         let mut kept = BTreeMap::new();
         let mut out = Vec::new();
-        for (path, field) in paths {
-            let key = file_key(path);
+        for (path, field, kind) in paths {
+            let key = (file_key(path), *kind);
             let image = match self.images.get(&key).or_else(|| kept.get(&key)) {
                 Some(i) => Ok(Arc::clone(i)),
-                None => DecalImage::load_within(&key.0, budget, field).map(Arc::new),
+                None => DecalImage::load_as(path, budget, field, *kind).map(Arc::new),
             };
             if let Ok(i) = &image {
                 kept.insert(key, Arc::clone(i));

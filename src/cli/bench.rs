@@ -178,7 +178,7 @@ fn editor_figures(repeat: usize) -> Result<(), Failure> {
         let mut project = glass.clone();
         project.model = duck.display().to_string();
         let d = &mut project.decals[0];
-        d.image = root.join("assets/decal-grid.png").display().to_string();
+        d.image = Some(root.join("assets/decal-grid.png").display().to_string());
         d.view = [0.0, 0.0, -1.0];
         d.up = [0.0, 1.0, 0.0];
         d.center = (center + glam::DVec3::Z * extent).to_array();

@@ -192,7 +192,7 @@ fn flags_project(args: &ExportArgs, project_path: &Path) -> Result<Project, Fail
         resolution: args.resolution.unwrap_or(2048),
         decals: vec![DecalSpec {
             name: "decal".into(),
-            image: rel(decal),
+            image: Some(rel(decal)),
             center: numbers("center", args.center.as_ref())?,
             view: numbers("view", args.view.as_ref())?,
             up: numbers("up", args.up.as_ref())?,
@@ -204,6 +204,7 @@ fn flags_project(args: &ExportArgs, project_path: &Path) -> Result<Project, Fail
             hidden: false,
             method: args.method.unwrap_or_default(),
             opacity: 1.0,
+            ..DecalSpec::default()
         }],
         camera: None,
         unique_layout: Vec::new(),

@@ -17,6 +17,21 @@ pub struct MipLevel {
     pub pixels: Vec<[f32; 4]>,
 }
 
+/// How an image's values are read.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum ImageKind {
+    /// Base colour: sRGB, alpha the coverage (held linear, premultiplied).
+    Colour,
+    /// Emissive colour: sRGB, alpha ignored.
+    Emissive,
+    /// A tangent-space normal map: raw values, RGB required, alpha ignored.
+    Normal,
+    /// Linear data (occlusion, roughness, metallic): raw values, alpha ignored.
+    Data,
+    /// A grey mask: luminance of the raw values times alpha, in every channel.
+    Mask,
+}
+
 /// A decal ready for sampling.
 #[derive(Clone, Debug)]
 pub struct DecalImage {
@@ -47,6 +62,20 @@ impl DecalImage {
         budget: &super::memory_budget::MemoryBudget,
         field: &str,
     ) -> Result<Self> {
+        Self::load_as(path, budget, field, ImageKind::Colour)
+    }
+
+    /// As [`DecalImage::load_within`], the values read as `kind` says.
+    ///
+    /// # Errors
+    /// As [`DecalImage::load_within`]; [`Error::InvalidParameter`] naming `field` for a grey
+    /// image given as a normal map.
+    pub fn load_as(
+        path: &Path,
+        budget: &super::memory_budget::MemoryBudget,
+        field: &str,
+        kind: ImageKind,
+    ) -> Result<Self> {
         let bytes = super::gltf_import::read_regular_file(path).map_err(|e| match e {
             Error::Model { path, reason } => Error::Image { path, reason },
             e => e,
@@ -69,28 +98,38 @@ impl DecalImage {
                 reason: "the image is empty".into(),
             });
         }
+        if kind == ImageKind::Normal && !img.color().has_color() {
+            return Err(Error::InvalidParameter {
+                field: format!("{field} ({})", path.display()),
+                reason: "a normal map needs red, green and blue; this image is grey".into(),
+            });
+        }
+        // 8-bit values divided by 255, 16-bit by 65535; no colour-space chunk is applied.
         let rgba = img.to_rgba32f();
-        Ok(Self::from_srgb_rgba(
-            rgba.width(),
-            rgba.height(),
-            rgba.pixels().map(|p| p.0).collect(),
-        ))
+        let (w, h) = (rgba.width(), rgba.height());
+        let pixels = rgba.pixels().map(|p| p.0);
+        Ok(match kind {
+            ImageKind::Colour => Self::from_srgb_rgba(w, h, pixels.collect()),
+            ImageKind::Emissive => {
+                Self::from_srgb_rgba(w, h, pixels.map(|[r, g, b, _]| [r, g, b, 1.0]).collect())
+            }
+            ImageKind::Normal | ImageKind::Data => {
+                Self::from_pixels(w, h, pixels.map(|[r, g, b, _]| [r, g, b, 1.0]).collect())
+            }
+            ImageKind::Mask => {
+                let grey = |[r, g, b, a]: [f32; 4]| (0.2126 * r + 0.7152 * g + 0.0722 * b) * a;
+                Self::from_pixels(w, h, pixels.map(|p| [grey(p); 4]).collect())
+            }
+        })
     }
 
-    /// A decal from sRGB-encoded straight-alpha RGBA in [0,1].
-    pub fn from_srgb_rgba(width: u32, height: u32, srgb: Vec<[f32; 4]>) -> Self {
-        let pixels = srgb
-            .into_iter()
-            .map(|[r, g, b, a]| {
-                let a = a.clamp(0.0, 1.0);
-                [
-                    srgb_to_linear(r) * a,
-                    srgb_to_linear(g) * a,
-                    srgb_to_linear(b) * a,
-                    a,
-                ]
-            })
-            .collect();
+    /// The aspect ratio (width over height).
+    pub fn aspect(&self) -> f64 {
+        f64::from(self.width()) / f64::from(self.height())
+    }
+
+    /// A decal whose values are sampled as they are (linear data: normal maps, ORM, masks).
+    pub fn from_pixels(width: u32, height: u32, pixels: Vec<[f32; 4]>) -> Self {
         let mut levels = vec![MipLevel {
             width,
             height,
@@ -106,6 +145,27 @@ impl DecalImage {
         Self { levels }
     }
 
+    /// A decal from sRGB-encoded straight-alpha RGBA in [0,1].
+    pub fn from_srgb_rgba(width: u32, height: u32, srgb: Vec<[f32; 4]>) -> Self {
+        Self::from_pixels(width, height, premultiplied_linear(srgb))
+    }
+}
+
+fn premultiplied_linear(srgb: Vec<[f32; 4]>) -> Vec<[f32; 4]> {
+    srgb.into_iter()
+        .map(|[r, g, b, a]| {
+            let a = a.clamp(0.0, 1.0);
+            [
+                srgb_to_linear(r) * a,
+                srgb_to_linear(g) * a,
+                srgb_to_linear(b) * a,
+                a,
+            ]
+        })
+        .collect()
+}
+
+impl DecalImage {
     /// Width of the image in pixels.
     pub fn width(&self) -> u32 {
         self.levels[0].width

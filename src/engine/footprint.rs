@@ -426,6 +426,7 @@ mod tests {
             name: "tiles".into(),
             base_color_factor: [1.0; 4],
             texture: None,
+            maps: Default::default(),
         });
         scene.push_mesh(&positions, &uvs, &tris, 0);
         scene.compute_missing_normals();

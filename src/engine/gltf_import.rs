@@ -4,12 +4,12 @@
 
 use std::path::Path;
 
-use glam::{DMat3, DMat4, DVec2, DVec3};
+use glam::{DMat3, DMat4, DVec2, DVec3, DVec4};
 use gltf::mesh::Mode;
 
 use super::error::{Error, Result};
 use super::gltf_accessors::read_components;
-use super::scene::{Material, PrimitiveSource, Scene, Texture};
+use super::scene::{Material, MaterialMaps, PrimitiveSource, Scene, Texture};
 use super::warning::Warning;
 
 /// The most triangles a scene may hold, instances counted (about 5 GiB with its BVH and charts;
@@ -167,13 +167,11 @@ fn scene_from_bytes(path: &Path, bytes: &[u8]) -> Result<Scene> {
         )));
     }
     let mut stack: Vec<(gltf::Node, DMat4)> = root.nodes().map(|n| (n, DMat4::IDENTITY)).collect();
-    let mut normals_complete = true;
     while let Some((node, parent)) = stack.pop() {
         let local = DMat4::from_cols_array_2d(&node.transform().matrix().map(|c| c.map(f64::from)));
         let world = parent * local;
         stack.extend(node.children().map(|c| (c, world)));
         let Some(mesh) = node.mesh() else { continue };
-        let normal_matrix = DMat3::from_mat4(world).inverse().transpose();
         for prim in mesh.primitives() {
             let name = format!(
                 "mesh {} ('{}') primitive {}",
@@ -203,7 +201,7 @@ fn scene_from_bytes(path: &Path, bytes: &[u8]) -> Result<Scene> {
                 .as_ref()
                 .map_or(DMat3::IDENTITY, texture_transform_matrix);
             let attribute = |semantic: gltf::Semantic| prim.get(&semantic);
-            let positions: Vec<DVec3> = attribute(gltf::Semantic::Positions)
+            let local: Vec<DVec3> = attribute(gltf::Semantic::Positions)
                 .ok_or_else(|| model_err(format!("{name} has no POSITION attribute")))
                 .and_then(|a| {
                     read_components::<3>(&a, &buffers).ok_or_else(|| {
@@ -213,7 +211,7 @@ fn scene_from_bytes(path: &Path, bytes: &[u8]) -> Result<Scene> {
                     })
                 })?
                 .into_iter()
-                .map(|p| world.transform_point3(DVec3::from_array(p)))
+                .map(DVec3::from_array)
                 .collect();
             // Without texture coordinates every vertex sits at UV (0, 0): nothing can carry a
             // decal there until the material gets a unique layout.
@@ -229,10 +227,10 @@ fn scene_from_bytes(path: &Path, bytes: &[u8]) -> Result<Scene> {
                         primitive: name.clone(),
                         set,
                     });
-                    vec![DVec2::ZERO; positions.len()]
+                    vec![DVec2::ZERO; local.len()]
                 }
             };
-            if uvs.len() != positions.len() {
+            if uvs.len() != local.len() {
                 return Err(model_err(format!(
                     "{name}: TEXCOORD_{set} and POSITION differ in length"
                 )));
@@ -240,21 +238,14 @@ fn scene_from_bytes(path: &Path, bytes: &[u8]) -> Result<Scene> {
             if let Some(i) = tris
                 .iter()
                 .flatten()
-                .find(|&&i| i as usize >= positions.len())
+                .find(|&&i| i as usize >= local.len())
             {
                 return Err(model_err(format!("{name}: index {i} is out of range")));
             }
-            let normals =
-                attribute(gltf::Semantic::Normals).and_then(|a| read_components::<3>(&a, &buffers));
-            match normals {
-                Some(ns) if normals_complete && ns.len() == positions.len() => {
-                    out.normals.extend(
-                        ns.into_iter()
-                            .map(|n| (normal_matrix * DVec3::from_array(n)).normalize_or_zero()),
-                    );
-                }
-                _ => normals_complete = false,
-            }
+            let frames = VertexFrames::read(&prim, &buffers, &local, &tris, world);
+            out.normals.extend(frames.normals);
+            out.tangents.extend(frames.tangents);
+            let positions: Vec<DVec3> = local.iter().map(|&p| world.transform_point3(p)).collect();
             let mat = prim.material().index().map_or_else(
                 || {
                     uses_default = true;
@@ -269,6 +260,9 @@ fn scene_from_bytes(path: &Path, bytes: &[u8]) -> Result<Scene> {
                 texcoord_set: set,
             };
             out.push_primitive(&positions, &uvs, &tris, mat, Some(source));
+            if let Some(span) = out.primitives.last_mut() {
+                span.world = world;
+            }
         }
     }
     if uses_default {
@@ -276,16 +270,78 @@ fn scene_from_bytes(path: &Path, bytes: &[u8]) -> Result<Scene> {
             name: "default".into(),
             base_color_factor: [1.0; 4],
             texture: None,
+            maps: Default::default(),
         });
     }
     if out.triangles.is_empty() {
         return Err(model_err("the default scene holds no triangles".into()));
     }
-    if !normals_complete {
-        out.normals.clear();
-    }
     out.compute_missing_normals();
     Ok(out)
+}
+
+/// A primitive's vertex normals and tangents in world space.
+struct VertexFrames {
+    normals: Vec<DVec3>,
+    /// Zero where the file has no TANGENT (made when a bake needs them).
+    tangents: Vec<DVec4>,
+}
+
+impl VertexFrames {
+    /// The file's NORMAL and TANGENT where they are whole, else area-weighted normals (and
+    /// zero tangents); taken to world space (normals by the inverse transpose, tangents by the
+    /// transform, w kept).
+    fn read(
+        prim: &gltf::Primitive,
+        buffers: &[gltf::buffer::Data],
+        local: &[DVec3],
+        tris: &[[u32; 3]],
+        world: DMat4,
+    ) -> Self {
+        let n = local.len();
+        let normals: Vec<DVec3> = prim
+            .get(&gltf::Semantic::Normals)
+            .and_then(|a| read_components::<3>(&a, buffers))
+            .filter(|ns| ns.len() == n)
+            .map_or_else(
+                || area_weighted_normals(local, tris),
+                |ns| ns.into_iter().map(DVec3::from_array).collect(),
+            );
+        let local_tangents: Vec<[f64; 4]> = prim
+            .get(&gltf::Semantic::Tangents)
+            .and_then(|a| read_components::<4>(&a, buffers))
+            .filter(|ts| ts.len() == n)
+            .unwrap_or_else(|| vec![[0.0; 4]; n]);
+        let linear = DMat3::from_mat4(world);
+        let normal_matrix = linear.inverse().transpose();
+        Self {
+            normals: normals
+                .iter()
+                .map(|&v| (normal_matrix * v).normalize_or_zero())
+                .collect(),
+            tangents: local_tangents
+                .iter()
+                .map(|t| {
+                    let xyz = (linear * DVec3::new(t[0], t[1], t[2])).normalize_or_zero();
+                    let w = if t[3] < 0.0 { -1.0 } else { 1.0 };
+                    if xyz == DVec3::ZERO { DVec4::ZERO } else { xyz.extend(w) }
+                })
+                .collect(),
+        }
+    }
+}
+
+/// Vertex normals as the sum of their triangles' area-weighted face normals.
+fn area_weighted_normals(positions: &[DVec3], tris: &[[u32; 3]]) -> Vec<DVec3> {
+    let mut n = vec![DVec3::ZERO; positions.len()];
+    for t in tris {
+        let [a, b, c] = t.map(|i| positions[i as usize]);
+        let face = (b - a).cross(c - a);
+        for &v in t {
+            n[v as usize] += face;
+        }
+    }
+    n.into_iter().map(DVec3::normalize_or_zero).collect()
 }
 
 /// The triangles of a primitive (strips and fans converted); `None` for points and lines.
@@ -340,24 +396,47 @@ fn material(m: &gltf::Material, images: &[gltf::image::Data]) -> Result<Material
         str::to_owned,
     );
     let pbr = m.pbr_metallic_roughness();
-    let texture = match pbr.base_color_texture() {
-        Some(info) => {
-            let index = info.texture().source().index();
-            let data = images.get(index).ok_or_else(|| Error::Model {
-                path: Default::default(),
-                reason: format!("material '{name}' names image {index}, which does not exist"),
-            })?;
-            Some(texture(data).map_err(|reason| Error::Model {
-                path: Default::default(),
-                reason: format!("material '{name}': {reason}"),
-            })?)
-        }
-        None => None,
+    let load = |t: gltf::Texture| -> Result<Texture> {
+        let index = t.source().index();
+        let data = images.get(index).ok_or_else(|| Error::Model {
+            path: Default::default(),
+            reason: format!("material '{name}' names image {index}, which does not exist"),
+        })?;
+        texture(data).map_err(|reason| Error::Model {
+            path: Default::default(),
+            reason: format!("material '{name}': {reason}"),
+        })
     };
+    let texture = pbr.base_color_texture().map(|i| load(i.texture())).transpose()?;
+    let normal = m
+        .normal_texture()
+        .map(|n| load(n.texture()).map(|t| (t, n.scale())))
+        .transpose()?;
+    let mr_info = pbr.metallic_roughness_texture();
+    let occlusion_info = m.occlusion_texture();
+    let orm_shared = match (&mr_info, &occlusion_info) {
+        (Some(a), Some(b)) => a.texture().source().index() == b.texture().source().index(),
+        _ => false,
+    };
+    let metallic_roughness = mr_info.map(|i| load(i.texture())).transpose()?;
+    let occlusion = occlusion_info
+        .map(|o| load(o.texture()).map(|t| (t, o.strength())))
+        .transpose()?;
+    let emissive = m.emissive_texture().map(|i| load(i.texture())).transpose()?;
     Ok(Material {
-        name,
         base_color_factor: pbr.base_color_factor(),
         texture,
+        maps: MaterialMaps {
+            normal,
+            metallic_roughness,
+            occlusion,
+            orm_shared,
+            emissive,
+            metallic: pbr.metallic_factor(),
+            roughness: pbr.roughness_factor(),
+            emissive_factor: m.emissive_factor(),
+        },
+        name,
     })
 }
 

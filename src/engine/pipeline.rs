@@ -170,6 +170,7 @@ pub struct PreparedScene {
     pub diagonal: f64,
     /// The middle of the scene's bounding box (the renderer's origin).
     pub center: DVec3,
+    tangents: std::sync::OnceLock<super::scene::SceneTangents>,
 }
 
 impl PreparedScene {
@@ -191,7 +192,14 @@ impl PreparedScene {
             welded,
             diagonal,
             center: (lo + hi) * 0.5,
+            tangents: std::sync::OnceLock::new(),
         }
+    }
+
+    /// Every vertex's tangent, made on first use (MikkTSpace costs about 1.7 µs a triangle:
+    /// only normal decals, the lit viewport and `model.glb` need them).
+    pub fn tangents(&self) -> &super::scene::SceneTangents {
+        self.tangents.get_or_init(|| self.scene.complete_tangents())
     }
 
     /// Texture size of a material: its own texture's, else `resolution` square.

@@ -13,10 +13,68 @@ use super::decal_image::DecalImage;
 use super::footprint::{Footprint, NONE};
 use super::scene::Texture;
 
-/// Composites a decal into `texture` at the footprint's covered texels.
-///
-/// `map[k]` holds the frame coordinates of sample `k`; `covered[k]` whether it takes the decal,
-/// `weights[k]` how strongly (a decal limit's fade; missing weights count as 1).
+/// One texel the decal reaches, with what every channel's resampling reads: its frame
+/// coordinates, their change per texel step (the filter footprint), the decal's weight there
+/// and the triangle whose surface the texel shows (the tangent frame of a normal decal).
+#[derive(Clone, Copy, Debug)]
+pub struct Tap {
+    /// Texel index, `j * width + i`.
+    pub texel: u32,
+    /// Scene triangle (for a gutter texel, the one of the chart texel it continues).
+    pub tri: u32,
+    /// Which repetition of the texture the texel's unwrapped UV lies in.
+    pub tile: [i32; 2],
+    /// Frame coordinates.
+    pub rs: DVec2,
+    /// Their change one texel to the right.
+    pub dx: DVec2,
+    /// Their change one texel down.
+    pub dy: DVec2,
+    /// The decal's weight (1; less where a limit fades it).
+    pub weight: f32,
+}
+
+/// The footprint's covered texels as taps. `map[k]` holds the frame coordinates of sample
+/// `k`; `covered[k]` whether it takes the decal, `weights[k]` how strongly (missing weights
+/// count as 1).
+pub fn covered_taps(
+    fp: &Footprint,
+    map: &[Option<DVec2>],
+    covered: &[bool],
+    weights: &[f32],
+) -> Vec<Tap> {
+    (0..fp.samples.len())
+        .into_par_iter()
+        .filter(|&k| covered[k])
+        .filter_map(|k| {
+            let rs = map[k]?;
+            let (dx, dy) = derivatives(fp, map, k);
+            let s = fp.samples[k];
+            Some(Tap {
+                texel: s.texel,
+                tri: s.tri,
+                tile: s.tile,
+                rs,
+                dx,
+                dy,
+                weight: weights.get(k).copied().unwrap_or(1.0),
+            })
+        })
+        .collect()
+}
+
+/// The decal's colour at a tap (premultiplied linear RGBA, filtered over its footprint).
+pub fn colour_at(decal: &DecalImage, tap: &Tap) -> [f32; 4] {
+    let scale = DVec2::new(f64::from(decal.width()), f64::from(decal.height()));
+    filtered_sample(decal, tap.rs * scale, tap.dx * scale, tap.dy * scale)
+}
+
+/// `c` (premultiplied) at `alpha` over the sRGB-encoded texel `base`.
+pub fn colour_over(c: [f32; 4], alpha: f32, base: [u16; 4]) -> [u16; 4] {
+    encode_srgb16(over(c, alpha, decode_srgb16(base)))
+}
+
+/// Composites a decal into `texture` at the footprint's covered texels (see [`covered_taps`]).
 pub fn composite(
     fp: &Footprint,
     map: &[Option<DVec2>],
@@ -26,18 +84,17 @@ pub fn composite(
     opacity: f32,
     texture: &mut Texture,
 ) {
-    let scale = DVec2::new(f64::from(decal.width()), f64::from(decal.height()));
-    let updates: Vec<(u32, [u16; 4])> = (0..fp.samples.len())
-        .into_par_iter()
-        .filter(|&k| covered[k])
-        .filter_map(|k| {
-            let rs = map[k]?;
-            let (dx, dy) = derivatives(fp, map, k);
-            let c = filtered_sample(decal, rs * scale, dx * scale, dy * scale);
-            let texel = fp.samples[k].texel;
-            let base = decode_srgb16(texture.texels[texel as usize]);
-            let alpha = opacity * weights.get(k).copied().unwrap_or(1.0);
-            Some((texel, encode_srgb16(over(c, alpha, base))))
+    composite_taps(&covered_taps(fp, map, covered, weights), decal, opacity, texture);
+}
+
+/// Composites a decal's colour into `texture` at `taps`.
+pub fn composite_taps(taps: &[Tap], decal: &DecalImage, opacity: f32, texture: &mut Texture) {
+    let updates: Vec<(u32, [u16; 4])> = taps
+        .par_iter()
+        .map(|tap| {
+            let c = colour_at(decal, tap);
+            let base = texture.texels[tap.texel as usize];
+            (tap.texel, colour_over(c, opacity * tap.weight, base))
         })
         .collect();
     for (texel, value) in updates {
@@ -45,13 +102,8 @@ pub fn composite(
     }
 }
 
-/// Continues a decal into the gutter around its covered texels (texels no triangle uses,
-/// `used` false), [`PADDING_TEXELS`] rings deep: each gutter texel's frame coordinates extend
-/// the map of the texels inward linearly (from the neighbour and the one beyond it), so that
-/// bilinear and mip-mapped sampling across a chart border reads the decal's continuation, not a
-/// repeated edge. Returns how many gutter texels took the decal.
-///
-/// [`PADDING_TEXELS`]: super::seam_padding::PADDING_TEXELS
+/// Continues a decal into the gutter around its covered texels (see [`gutter_taps`]); returns
+/// how many gutter texels took the decal.
 #[allow(clippy::too_many_arguments)]
 pub fn composite_gutter(
     fp: &Footprint,
@@ -63,13 +115,33 @@ pub fn composite_gutter(
     opacity: f32,
     texture: &mut Texture,
 ) -> usize {
+    let taps = gutter_taps(fp, map, covered, weights, used);
+    composite_taps(&taps, decal, opacity, texture);
+    taps.len()
+}
+
+/// The gutter around a decal's covered texels (texels no triangle uses, `used` false),
+/// [`PADDING_TEXELS`] rings deep, as taps: each gutter texel's frame coordinates extend the map
+/// of the texels inward linearly (from the neighbour and the one beyond it), so that bilinear
+/// and mip-mapped sampling across a chart border reads the decal's continuation, not a repeated
+/// edge.
+///
+/// [`PADDING_TEXELS`]: super::seam_padding::PADDING_TEXELS
+pub fn gutter_taps(
+    fp: &Footprint,
+    map: &[Option<DVec2>],
+    covered: &[bool],
+    weights: &[f32],
+    used: &[bool],
+) -> Vec<Tap> {
     let (w, h) = (fp.width as usize, fp.height as usize);
     // Sparse: a 4096² texture holds far fewer decal texels than texels.
-    let mut grid: HashMap<usize, (DVec2, f32)> = HashMap::with_capacity(fp.samples.len());
+    let mut grid: HashMap<usize, GridTexel> = HashMap::with_capacity(fp.samples.len());
     for (k, s) in fp.samples.iter().enumerate() {
         let weight = weights.get(k).copied().unwrap_or(1.0);
         if let (true, Some(rs)) = (covered[k] && weight > 0.0, map[k]) {
-            grid.insert(s.texel as usize, (rs, weight));
+            let from = (s.tri, s.tile);
+            grid.insert(s.texel as usize, GridTexel { rs, weight, from });
         }
     }
     let mut gutter = Vec::new();
@@ -87,43 +159,54 @@ pub fn composite_gutter(
             .collect();
         candidates.sort_unstable();
         candidates.dedup();
-        let ring: Vec<(usize, DVec2, f32)> = candidates
+        let ring: Vec<(usize, GridTexel)> = candidates
             .into_par_iter()
-            .filter_map(|q| extended(&grid, w, h, q).map(|(rs, wt)| (q, rs, wt)))
+            .filter_map(|q| extended(&grid, w, h, q).map(|g| (q, g)))
             .collect();
         if ring.is_empty() {
             break;
         }
-        for &(q, rs, wt) in &ring {
-            grid.insert(q, (rs, wt));
+        for &(q, g) in &ring {
+            grid.insert(q, g);
         }
         frontier = ring.iter().map(|r| r.0).collect();
         gutter.extend(ring);
     }
-    let scale = DVec2::new(f64::from(decal.width()), f64::from(decal.height()));
-    let updates: Vec<(usize, [u16; 4])> = gutter
+    gutter
         .par_iter()
-        .map(|&(q, rs, wt)| {
+        .map(|&(q, g)| {
             let step = |di, dj| {
                 neighbour(w, h, q, di, dj)
                     .and_then(|n| grid.get(&n))
-                    .map(|g| g.0)
+                    .map(|g| g.rs)
             };
+            let rs = g.rs;
             let dx = step(1, 0)
                 .or(step(-1, 0).map(|m| 2.0 * rs - m))
                 .map_or(DVec2::ZERO, |m| m - rs);
             let dy = step(0, 1)
                 .or(step(0, -1).map(|m| 2.0 * rs - m))
                 .map_or(DVec2::ZERO, |m| m - rs);
-            let c = filtered_sample(decal, rs * scale, dx.abs() * scale, dy.abs() * scale);
-            let base = decode_srgb16(texture.texels[q]);
-            (q, encode_srgb16(over(c, opacity * wt, base)))
+            Tap {
+                texel: q as u32,
+                tri: g.from.0,
+                tile: g.from.1,
+                rs,
+                dx: dx.abs(),
+                dy: dy.abs(),
+                weight: g.weight,
+            }
         })
-        .collect();
-    for &(q, value) in &updates {
-        texture.texels[q] = value;
-    }
-    updates.len()
+        .collect()
+}
+
+/// A texel of the decal while the gutter grows: its frame coordinates, weight, and the
+/// triangle and tile of the chart texel it continues.
+#[derive(Clone, Copy)]
+struct GridTexel {
+    rs: DVec2,
+    weight: f32,
+    from: (u32, [i32; 2]),
 }
 
 /// The texel `(di, dj)` from `q` in a row-major `w × h` grid.
@@ -133,28 +216,29 @@ fn neighbour(w: usize, h: usize, q: usize, di: isize, dj: isize) -> Option<usize
 }
 
 /// Frame coordinates for gutter texel `q`, extended from its filled 4-neighbours (mean over
-/// them), with the largest of their weights.
-fn extended(
-    grid: &HashMap<usize, (DVec2, f32)>,
-    w: usize,
-    h: usize,
-    q: usize,
-) -> Option<(DVec2, f32)> {
+/// them), with the largest of their weights and the first one's triangle.
+fn extended(grid: &HashMap<usize, GridTexel>, w: usize, h: usize, q: usize) -> Option<GridTexel> {
     let mut sum = DVec2::ZERO;
     let mut n = 0.0;
     let mut weight = 0.0f32;
+    let mut from = None;
     for (di, dj) in [(1, 0), (-1, 0), (0, 1), (0, -1)] {
-        let Some(&(near, wt)) = neighbour(w, h, q, di, dj).and_then(|p| grid.get(&p)) else {
+        let Some(near) = neighbour(w, h, q, di, dj).and_then(|p| grid.get(&p)) else {
             continue;
         };
         let beyond = neighbour(w, h, q, 2 * di, 2 * dj)
             .and_then(|p2| grid.get(&p2))
-            .map(|g| g.0);
-        sum += beyond.map_or(near, |b| 2.0 * near - b);
+            .map(|g| g.rs);
+        sum += beyond.map_or(near.rs, |b| 2.0 * near.rs - b);
         n += 1.0;
-        weight = weight.max(wt);
+        weight = weight.max(near.weight);
+        from = from.or(Some(near.from));
     }
-    (n > 0.0).then(|| (sum / n, weight))
+    Some(GridTexel {
+        rs: sum / n,
+        weight,
+        from: from?,
+    })
 }
 
 /// `c` (premultiplied) × opacity over `base` (straight alpha), both linear.
@@ -198,7 +282,7 @@ fn derivatives(fp: &Footprint, map: &[Option<DVec2>], k: usize) -> (DVec2, DVec2
 }
 
 /// A sample of the decal over the parallelogram spanned by `dx`, `dy` (decal pixels).
-fn filtered_sample(decal: &DecalImage, center: DVec2, dx: DVec2, dy: DVec2) -> [f32; 4] {
+pub fn filtered_sample(decal: &DecalImage, center: DVec2, dx: DVec2, dy: DVec2) -> [f32; 4] {
     let (lx, ly) = (dx.length(), dy.length());
     let (major, minor, axis) = if lx >= ly { (lx, ly, dx) } else { (ly, lx, dy) };
     let taps = if minor > 1e-12 {

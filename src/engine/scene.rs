@@ -1,7 +1,7 @@
 //! The scene: every triangle of the model in world space with its texture coordinates and
 //! material, and the materials' base color textures.
 
-use glam::{DVec2, DVec3};
+use glam::{DVec2, DVec3, DVec4};
 
 /// A base color texture as stored in the file: sRGB-encoded RGBA, 16 bits per channel
 /// (8-bit sources are widened by ×257, so they round-trip exactly).
@@ -90,6 +90,58 @@ pub struct Material {
     pub base_color_factor: [f32; 4],
     /// The base color texture, when the material has one.
     pub texture: Option<Texture>,
+    /// Its other channels: normal, occlusion, metallic-roughness, emission.
+    pub maps: MaterialMaps,
+}
+
+impl Material {
+    /// A material of a colour and maybe a base colour texture, its other channels at glTF's
+    /// defaults.
+    pub fn plain(name: impl Into<String>, base_color_factor: [f32; 4], texture: Option<Texture>) -> Self {
+        Self {
+            name: name.into(),
+            base_color_factor,
+            texture,
+            maps: MaterialMaps::default(),
+        }
+    }
+}
+
+/// A material's channels beyond the base colour, as the file has them. Texture texels hold the
+/// file's raw values (normal and occlusion/roughness/metallic linear, emission sRGB), 16 bits.
+#[derive(Clone, Debug)]
+pub struct MaterialMaps {
+    /// The tangent-space normal texture and its `scale`.
+    pub normal: Option<(Texture, f32)>,
+    /// The metallic-roughness texture (G roughness, B metallic).
+    pub metallic_roughness: Option<Texture>,
+    /// The occlusion texture (R) and its `strength`.
+    pub occlusion: Option<(Texture, f32)>,
+    /// Whether occlusion and metallic-roughness read one image (an ORM texture).
+    pub orm_shared: bool,
+    /// The emissive texture.
+    pub emissive: Option<Texture>,
+    /// `metallicFactor`.
+    pub metallic: f32,
+    /// `roughnessFactor`.
+    pub roughness: f32,
+    /// `emissiveFactor` (linear).
+    pub emissive_factor: [f32; 3],
+}
+
+impl Default for MaterialMaps {
+    fn default() -> Self {
+        Self {
+            normal: None,
+            metallic_roughness: None,
+            occlusion: None,
+            orm_shared: false,
+            emissive: None,
+            metallic: 1.0,
+            roughness: 1.0,
+            emissive_factor: [0.0; 3],
+        }
+    }
 }
 
 /// All triangles of the default scene, node transforms applied (world space).
@@ -101,6 +153,9 @@ pub struct Scene {
     pub normals: Vec<DVec3>,
     /// Vertex texture coordinates of the set the material's base color texture uses.
     pub uvs: Vec<DVec2>,
+    /// Vertex tangents from the file's TANGENT, world space (unit xyz, the bitangent's sign
+    /// w); zero where the file has none (made when needed: [`Scene::complete_tangents`]).
+    pub tangents: Vec<DVec4>,
     /// Triangles as vertex indices.
     pub triangles: Vec<[u32; 3]>,
     /// Material index of each triangle.
@@ -125,6 +180,12 @@ pub struct PrimitiveSpan {
     pub material: u32,
     /// The glTF node, mesh and primitive, for primitives read from a file.
     pub source: Option<PrimitiveSource>,
+    /// The node transform that took the primitive to world space (identity for meshes built
+    /// in world space).
+    pub world: glam::DMat4,
+    /// Its [`Scene::tangents`] were made by isodecal, not read from the file (a unique layout
+    /// keeps the tangents its normals were made in): `model.glb` adds them.
+    pub tangents_made: bool,
 }
 
 /// A glTF primitive as drawn by one node.
@@ -211,6 +272,8 @@ impl Scene {
             triangles: first_triangle..first_triangle + triangles.len() as u32,
             material,
             source,
+            world: glam::DMat4::IDENTITY,
+            tangents_made: false,
         });
         self.positions.extend_from_slice(positions);
         self.uvs.extend_from_slice(uvs);
@@ -238,6 +301,69 @@ impl Scene {
         }
         self.normals = n.into_iter().map(|v| v.normalize_or_zero()).collect();
     }
+
+    /// Every vertex's tangent (world space): the file's where [`Scene::tangents`] holds one,
+    /// else MikkTSpace run on the primitive in its own space (the node transform undone), so
+    /// the tangents `model.glb` adds are the ones the bake encoded its normals in.
+    pub fn complete_tangents(&self) -> SceneTangents {
+        let mut world = vec![DVec4::ZERO; self.positions.len()];
+        let mut generated = vec![None; self.primitives.len()];
+        let normals_whole = self.normals.len() == self.positions.len();
+        for (k, span) in self.primitives.iter().enumerate() {
+            let v = span.vertices.start as usize..span.vertices.end as usize;
+            let given = self.tangents.get(v.clone()).filter(|t| t.iter().all(|t| t.w != 0.0));
+            let inverse = span.world.inverse();
+            let linear = glam::DMat3::from_mat4(span.world);
+            if let Some(given) = given {
+                world[v].copy_from_slice(given);
+                if span.tangents_made {
+                    let back = linear.inverse();
+                    let local = given.iter().map(|t| {
+                        let xyz = (back * t.truncate()).normalize_or_zero().as_vec3();
+                        [xyz.x, xyz.y, xyz.z, t.w as f32]
+                    });
+                    generated[k] = Some(std::sync::Arc::new(local.collect()));
+                }
+                continue;
+            }
+            let local: Vec<DVec3> = self.positions[v.clone()]
+                .iter()
+                .map(|&p| inverse.transform_point3(p))
+                .collect();
+            let normals: Vec<DVec3> = if normals_whole {
+                self.normals[v.clone()]
+                    .iter()
+                    .map(|&n| (linear.transpose() * n).normalize_or_zero())
+                    .collect()
+            } else {
+                vec![DVec3::Z; local.len()]
+            };
+            let base = span.vertices.start;
+            let tris: Vec<[u32; 3]> = self.triangles
+                [span.triangles.start as usize..span.triangles.end as usize]
+                .iter()
+                .map(|t| t.map(|i| i - base))
+                .collect();
+            let made =
+                super::tangents::mikktspace_tangents(&local, &normals, &self.uvs[v.clone()], &tris);
+            for (slot, t) in world[v].iter_mut().zip(&made) {
+                let xyz = linear * DVec3::new(f64::from(t[0]), f64::from(t[1]), f64::from(t[2]));
+                *slot = xyz.normalize_or_zero().extend(if t[3] < 0.0 { -1.0 } else { 1.0 });
+            }
+            generated[k] = Some(std::sync::Arc::new(made));
+        }
+        SceneTangents { world, generated }
+    }
+}
+
+/// Tangents of every vertex of a scene, and those made for primitives the file gave none.
+#[derive(Clone, Debug, Default)]
+pub struct SceneTangents {
+    /// Per vertex, world space: unit xyz and the bitangent's sign w (B = (N × T)·w).
+    pub world: Vec<DVec4>,
+    /// Per primitive span, the MikkTSpace tangents made for it in its own space and vertex
+    /// order (what `model.glb` adds to it), `None` where the file had TANGENT.
+    pub generated: Vec<Option<std::sync::Arc<Vec<[f32; 4]>>>>,
 }
 
 #[cfg(test)]

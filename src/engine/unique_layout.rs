@@ -9,7 +9,7 @@ use rayon::prelude::*;
 
 use super::color::{decode_srgb16, encode_srgb16};
 use super::error::{Error, Result};
-use super::scene::{Scene, Texture};
+use super::scene::{MaterialMaps, Scene, SceneTangents, Texture};
 use super::seam_padding::{pad, used_texels};
 use super::uv_raster::rasterize;
 
@@ -62,11 +62,23 @@ pub fn relayout(scene: &Scene, requests: &[(u32, u32)]) -> Result<Relayout> {
     for &(material, side) in requests {
         layouts.push(unwrap_material(scene, material, side)?);
     }
-    let mut new_scene = rebuild(scene, &layouts);
+    // Relaid primitives whose material has a normal texture keep the tangents it was made in
+    // (others get MikkTSpace on their new UVs when a bake needs them).
+    let keeps_frame = requests
+        .iter()
+        .any(|&(m, _)| scene.materials[m as usize].maps.normal.is_some());
+    let tangents = if keeps_frame {
+        scene.complete_tangents()
+    } else {
+        SceneTangents::default()
+    };
+    let mut new_scene = rebuild(scene, &tangents, &layouts);
     for layout in &layouts {
         let m = layout.material as usize;
         let texture = rebake_base(scene, &new_scene, layout.material, layout.side);
+        let maps = rebake_maps(scene, &new_scene, layout.material, layout.side);
         let mat = &mut new_scene.materials[m];
+        mat.maps = maps;
         if mat.texture.is_none() {
             // The new texture holds the factor; the material multiplies by white.
             mat.base_color_factor = [1.0; 4];
@@ -172,7 +184,7 @@ fn unwrap_material(scene: &Scene, material: u32, side: u32) -> Result<MaterialLa
 }
 
 /// The scene with the relaid primitives' vertices replaced, everything else copied.
-fn rebuild(scene: &Scene, layouts: &[MaterialLayout]) -> Scene {
+fn rebuild(scene: &Scene, tangents: &SceneTangents, layouts: &[MaterialLayout]) -> Scene {
     let relaid: std::collections::HashMap<usize, &RelaidSpan> = layouts
         .iter()
         .flat_map(|l| l.spans.iter().map(|s| (s.span, s)))
@@ -211,7 +223,21 @@ fn rebuild(scene: &Scene, layouts: &[MaterialLayout]) -> Scene {
             xref.iter()
                 .filter_map(|&x| scene.normals.get(v0 + x as usize)),
         );
+        // Tangents follow their vertices through the split (`model.glb` copies a file's
+        // TANGENT the same way): the material's normal texture, re-baked into the new layout,
+        // keeps the frame it was made in.
+        let made = relaid.contains_key(&k)
+            && scene.materials[span.material as usize].maps.normal.is_some()
+            && tangents.generated.get(k).is_some_and(Option::is_some);
+        out.tangents.extend(xref.iter().map(|&x| {
+            let from = if made { &tangents.world } else { &scene.tangents };
+            from.get(v0 + x as usize).copied().unwrap_or(glam::DVec4::ZERO)
+        }));
         out.push_primitive(&positions, &uvs, &tris, span.material, span.source);
+        if let Some(new) = out.primitives.last_mut() {
+            new.world = span.world;
+            new.tangents_made = made || span.tangents_made;
+        }
     }
     if out.normals.len() != out.positions.len() {
         out.normals.clear();
@@ -225,6 +251,23 @@ fn rebuild(scene: &Scene, layouts: &[MaterialLayout]) -> Scene {
 fn rebake_base(old: &Scene, new: &Scene, material: u32, side: u32) -> Texture {
     let m = &old.materials[material as usize];
     let factor = m.base_color_factor;
+    let sixteen = m.texture.as_ref().is_some_and(|t| t.sixteen_bit);
+    rebake_with(old, new, material, side, sixteen, |uv| match &m.texture {
+        Some(tex) => sample_bilinear(tex, uv),
+        None => encode_srgb16(factor),
+    })
+}
+
+/// A `side`² texture on the new layout whose texels are `sample` at the old UVs of the same
+/// surface points; gutters take the texels of the charts beside them.
+fn rebake_with(
+    old: &Scene,
+    new: &Scene,
+    material: u32,
+    side: u32,
+    sixteen_bit: bool,
+    sample: impl Fn(DVec2) -> [u16; 4] + Sync,
+) -> Texture {
     let scale = DVec2::splat(f64::from(side));
     let tris: Vec<usize> = (0..new.triangles.len())
         .filter(|&t| new.triangle_material[t] == material)
@@ -237,17 +280,13 @@ fn rebake_base(old: &Scene, new: &Scene, material: u32, side: u32) -> Texture {
             let corners = new.uv_corners(t).map(|uv| uv * scale);
             rasterize(corners, side, side, u64::MAX, |texel, _, w| {
                 let uv = old_uv[0] * w[0] + old_uv[1] * w[1] + old_uv[2] * w[2];
-                let colour = match &m.texture {
-                    Some(tex) => sample_bilinear(tex, uv),
-                    None => encode_srgb16(factor),
-                };
-                out.push((texel, colour));
+                out.push((texel, sample(uv)));
             });
             out
         })
         .collect();
     let mut texture = Texture::filled(side, side, [0.0, 0.0, 0.0, 1.0]);
-    texture.sixteen_bit = m.texture.as_ref().is_some_and(|t| t.sixteen_bit);
+    texture.sixteen_bit = sixteen_bit;
     let mut written = vec![false; side as usize * side as usize];
     for (texel, colour) in writes {
         texture.texels[texel as usize] = colour;
@@ -256,6 +295,41 @@ fn rebake_base(old: &Scene, new: &Scene, material: u32, side: u32) -> Texture {
     let used = used_texels(new, material, side, side);
     pad(&mut texture, &used, &written);
     texture
+}
+
+/// The material's normal, occlusion, metallic-roughness and emissive textures, read through
+/// the old UVs, on the new layout (raw values; the factors stay as they were).
+fn rebake_maps(old: &Scene, new: &Scene, material: u32, side: u32) -> MaterialMaps {
+    let m = &old.materials[material as usize].maps;
+    let again = |t: &Texture| {
+        rebake_with(old, new, material, side, t.sixteen_bit, |uv| {
+            sample_bilinear_raw(t, uv)
+        })
+    };
+    MaterialMaps {
+        normal: m.normal.as_ref().map(|(t, s)| (again(t), *s)),
+        metallic_roughness: m.metallic_roughness.as_ref().map(again),
+        occlusion: m.occlusion.as_ref().map(|(t, s)| (again(t), *s)),
+        emissive: m.emissive.as_ref().map(again),
+        ..m.clone()
+    }
+}
+
+/// Bilinear sample of the raw texel values with repeat wrapping.
+fn sample_bilinear_raw(tex: &Texture, uv: DVec2) -> [u16; 4] {
+    let (w, h) = (i64::from(tex.width), i64::from(tex.height));
+    let x = uv.x * w as f64 - 0.5;
+    let y = uv.y * h as f64 - 0.5;
+    let (x0, y0) = (x.floor(), y.floor());
+    let (fx, fy) = (x - x0, y - y0);
+    let at = |i: i64, j: i64| tex.texels[(j.rem_euclid(h) * w + i.rem_euclid(w)) as usize];
+    let (i, j) = (x0 as i64, y0 as i64);
+    let (a, b, c, d) = (at(i, j), at(i + 1, j), at(i, j + 1), at(i + 1, j + 1));
+    std::array::from_fn(|k| {
+        let top = f64::from(a[k]) + (f64::from(b[k]) - f64::from(a[k])) * fx;
+        let bottom = f64::from(c[k]) + (f64::from(d[k]) - f64::from(c[k])) * fx;
+        (top + (bottom - top) * fy).round() as u16
+    })
 }
 
 /// Bilinear sample in linear light with repeat wrapping (glTF's default sampler).
@@ -300,6 +374,7 @@ mod tests {
                         .collect(),
                     sixteen_bit: false,
                 }),
+                maps: Default::default(),
             }],
             ..Default::default()
         };

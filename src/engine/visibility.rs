@@ -303,6 +303,7 @@ mod tests {
             name: "m".into(),
             base_color_factor: [1.0; 4],
             texture: None,
+            maps: Default::default(),
         });
         // A sloped back plane, a front plane hiding part of it, and a tilted sheet crossing both.
         quad(

@@ -159,6 +159,9 @@ pub fn export_bake(
         let name = format!("{}.png", names[m as usize]);
         jobs.push((name, None, EncodeJob::Texture(texture)));
     }
+    for (name, texture) in channel_files(bake, &names) {
+        jobs.push((name, None, EncodeJob::Texture(texture)));
+    }
     for (k, decal) in bake.decals.iter().enumerate() {
         for (m, map_name) in decal.bake.materials.iter().zip(&map_names[k]) {
             jobs.push((map_name.clone(), Some(k), EncodeJob::Map(m)));
@@ -188,7 +191,7 @@ pub fn export_bake(
     let mut glb_ms = 0.0;
     if options.glb {
         let t = Instant::now();
-        let glb = super::model_glb::model_glb(model_path, &bake.model, &bake.textures)?;
+        let glb = super::model_glb::model_glb(model_path, &bake.model, &bake.textures, &bake.channels)?;
         files.push(("model.glb".into(), glb));
         glb_ms = t.elapsed().as_secs_f64() * 1e3;
     }
@@ -202,6 +205,32 @@ pub fn export_bake(
     })?;
     files.push(("report.json".into(), json));
     Ok((files, report))
+}
+
+/// The channel textures of every material a decal changed them on, by file name:
+/// `<material>.normal.png`, `<material>.orm.png` where the material reads occlusion and
+/// metallic-roughness from one image (else `<material>.metallic_roughness.png` and
+/// `<material>.occlusion.png`, the same texels), `<material>.emissive.png`.
+pub fn channel_files<'b>(bake: &'b ProjectBake, names: &[String]) -> Vec<(String, &'b Texture)> {
+    let mut out = Vec::new();
+    for (&m, layers) in &bake.channels {
+        let name = &names[m as usize];
+        if let Some(t) = &layers.normal {
+            out.push((format!("{name}.normal.png"), t));
+        }
+        if let Some(t) = &layers.orm {
+            if bake.prepared().scene.materials[m as usize].maps.orm_shared {
+                out.push((format!("{name}.orm.png"), t));
+            } else {
+                out.push((format!("{name}.metallic_roughness.png"), t));
+                out.push((format!("{name}.occlusion.png"), t));
+            }
+        }
+        if let Some(t) = &layers.emissive {
+            out.push((format!("{name}.emissive.png"), t));
+        }
+    }
+    out
 }
 
 /// The report of a bake as `report.json` holds it (without the encoding and `model.glb`
@@ -293,7 +322,13 @@ fn refuse_overwriting_inputs(
     files: &Files,
 ) -> Result<()> {
     let inputs: Vec<std::path::PathBuf> = std::iter::once(&project.model)
-        .chain(project.decals.iter().map(|d| &d.image))
+        .map(String::as_str)
+        .chain(
+            project
+                .decals
+                .iter()
+                .flat_map(|d| d.sources().into_iter().map(|(_, p)| p)),
+        )
         .filter_map(|p| Project::resolve(project_path, p).canonicalize().ok())
         .collect();
     for (name, _) in files {

@@ -4,6 +4,7 @@
 pub mod encode;
 mod export_project;
 pub mod glb_binary;
+mod glb_channels;
 mod model_glb;
 mod report;
 

@@ -13,6 +13,7 @@ use std::path::Path;
 use serde_json::{Map, Value, json};
 
 use crate::engine::error::{Error, Result};
+use crate::engine::decal_layers::LayerTextures;
 use crate::engine::scene::{PrimitiveSource, Texture};
 use crate::engine::unique_layout::{MaterialLayout, RelaidSpan};
 
@@ -20,12 +21,13 @@ use super::encode;
 use super::glb_binary::{BinBuilder, container, floats};
 use crate::bake::LoadedModel;
 
-const ARRAY_BUFFER: u32 = 34962;
+pub(super) const ARRAY_BUFFER: u32 = 34962;
 const ELEMENT_ARRAY_BUFFER: u32 = 34963;
-const FLOAT: u64 = 5126;
+pub(super) const FLOAT: u64 = 5126;
 
-/// The GLB bytes of the model at `model_path` with `textures` (composited, per material index)
-/// and the unique layouts of `model`.
+/// The GLB bytes of the model at `model_path` with `textures` (composited base colours, per
+/// material index), `channels` (the other channels the decals changed) and the unique layouts
+/// of `model`.
 ///
 /// # Errors
 /// [`Error::Model`] when the source cannot be read again or uses what the copy cannot carry
@@ -34,6 +36,7 @@ pub fn model_glb(
     model_path: &Path,
     model: &LoadedModel,
     textures: &BTreeMap<u32, Texture>,
+    channels: &BTreeMap<u32, LayerTextures>,
 ) -> Result<Vec<u8>> {
     let err = |reason: String| Error::Model {
         path: model_path.to_owned(),
@@ -62,6 +65,24 @@ pub fn model_glb(
     let scene = &model.prepared.scene;
     let gltf_materials = array(&writer.doc, "materials").len();
 
+    let relaid: Vec<u32> = model.layouts.iter().map(|l| l.material).collect();
+    let normals: Vec<bool> = (0..scene.materials.len() as u32)
+        .map(|m| Writer::gets_normals(m, model, channels))
+        .collect();
+    let tangents = normals
+        .iter()
+        .any(|&n| n)
+        .then(|| &model.prepared.tangents().generated);
+    // Primitives keeping their vertices get the tangents the normals were baked in.
+    for (k, span) in scene.primitives.iter().enumerate() {
+        let made = tangents.and_then(|t| t[k].as_ref());
+        if let (Some(src), Some(made)) = (span.source, made)
+            && normals[span.material as usize]
+            && !relaid.contains(&span.material)
+        {
+            writer.add_tangents(src.mesh as usize, src.primitive as usize, made);
+        }
+    }
     let mut copies = MeshCopies::new(&writer.doc);
     for layout in model.layouts.iter() {
         let set = writer.layout_set(layout, scene, gltf_materials);
@@ -73,12 +94,20 @@ pub fn model_glb(
             writer
                 .relay_primitive(mesh, source.primitive as usize, span, set)
                 .map_err(err)?;
+            if let Some(made) = tangents.and_then(|t| t[span.span].as_ref())
+                && normals[layout.material as usize]
+            {
+                writer.add_tangents(mesh, source.primitive as usize, made);
+            }
         }
         writer.set_texture(layout.material, Some(set), model, textures, gltf_materials)?;
+        writer.channels_of(layout.material, Some(set), model, channels, gltf_materials)?;
     }
-    let relaid: Vec<u32> = model.layouts.iter().map(|l| l.material).collect();
     for &m in textures.keys().filter(|m| !relaid.contains(m)) {
         writer.set_texture(m, None, model, textures, gltf_materials)?;
+    }
+    for &m in channels.keys().filter(|m| !relaid.contains(m)) {
+        writer.channels_of(m, None, model, channels, gltf_materials)?;
     }
     let Writer { mut doc, bin } = writer;
     doc["bufferViews"] = Value::Array(bin.views.clone());
@@ -92,7 +121,7 @@ fn array<'a>(doc: &'a Value, key: &str) -> &'a [Value] {
         .map_or(&[], Vec::as_slice)
 }
 
-fn array_mut<'a>(doc: &'a mut Value, key: &str) -> &'a mut Vec<Value> {
+pub(super) fn array_mut<'a>(doc: &'a mut Value, key: &str) -> &'a mut Vec<Value> {
     if !doc.get(key).is_some_and(Value::is_array) {
         doc[key] = json!([]);
     }
@@ -195,9 +224,9 @@ impl MeshCopies {
     }
 }
 
-struct Writer {
-    doc: Value,
-    bin: BinBuilder,
+pub(super) struct Writer {
+    pub(super) doc: Value,
+    pub(super) bin: BinBuilder,
 }
 
 /// Bytes per component and components per element of an accessor.
@@ -247,12 +276,19 @@ impl Writer {
         }
         let m = layout.material as usize;
         let shared = m < gltf_materials && {
+            // Its base colour and channel textures all move to the new layout.
             let mut material = self.doc["materials"][m].clone();
             if let Some(pbr) = material
                 .get_mut("pbrMetallicRoughness")
                 .and_then(Value::as_object_mut)
             {
                 pbr.remove("baseColorTexture");
+                pbr.remove("metallicRoughnessTexture");
+            }
+            if let Some(obj) = material.as_object_mut() {
+                for key in ["normalTexture", "occlusionTexture", "emissiveTexture"] {
+                    obj.remove(key);
+                }
             }
             texture_sets(&material).contains(&old)
         };
@@ -306,6 +342,10 @@ impl Writer {
             }
         }
         Ok(self.push_accessor(out))
+    }
+
+    pub(super) fn push_accessor_value(&mut self, accessor: Value) -> usize {
+        self.push_accessor(accessor)
     }
 
     fn push_accessor(&mut self, accessor: Value) -> usize {
@@ -408,27 +448,82 @@ impl Writer {
         let images = array_mut(&mut self.doc, "images");
         images.push(json!({ "bufferView": view, "mimeType": "image/png", "name": material.name }));
         let image = images.len() - 1;
-        let m = m as usize;
-        if m >= gltf_materials {
-            // The default material of primitives that named none becomes a real one.
-            let materials = array_mut(&mut self.doc, "materials");
-            materials.push(json!({ "name": material.name, "pbrMetallicRoughness": {} }));
-            let index = materials.len() - 1;
-            for mesh in array_mut(&mut self.doc, "meshes") {
-                for prim in array_mut(mesh, "primitives") {
-                    if prim.get("material").is_none() {
-                        prim["material"] = json!(index);
-                    }
-                }
-            }
+        if m as usize >= gltf_materials {
+            let index = self.ensure_material(m, model, gltf_materials);
             return self.point_material(index, image, relaid, None, true);
         }
+        let m = m as usize;
         let info = self.doc["materials"][m]
             .get("pbrMetallicRoughness")
             .and_then(|p| p.get("baseColorTexture"))
             .cloned();
         let had_texture = info.is_some();
         self.point_material(m, image, relaid, info, !had_texture)
+    }
+
+    /// The glTF index of the scene's material `m`: the default material of primitives that
+    /// named none (past the file's `gltf_materials`) becomes a real one the first time.
+    fn ensure_material(&mut self, m: u32, model: &LoadedModel, gltf_materials: usize) -> usize {
+        if (m as usize) < gltf_materials {
+            return m as usize;
+        }
+        let name = model.prepared.scene.materials[m as usize].name.clone();
+        if array(&self.doc, "materials").len() > gltf_materials {
+            return gltf_materials;
+        }
+        let materials = array_mut(&mut self.doc, "materials");
+        materials.push(json!({ "name": name, "pbrMetallicRoughness": {} }));
+        let index = materials.len() - 1;
+        for mesh in array_mut(&mut self.doc, "meshes") {
+            for prim in array_mut(mesh, "primitives") {
+                if prim.get("material").is_none() {
+                    prim["material"] = json!(index);
+                }
+            }
+        }
+        index
+    }
+
+    /// Gives material `m` the channel textures the decals changed (and, relaid through set
+    /// `relaid`, its own on the new layout), read like its base colour.
+    fn channels_of(
+        &mut self,
+        m: u32,
+        relaid: Option<u32>,
+        model: &LoadedModel,
+        channels: &BTreeMap<u32, LayerTextures>,
+        gltf_materials: usize,
+    ) -> Result<()> {
+        let index = self.ensure_material(m, model, gltf_materials);
+        let base = self.doc["materials"][index]
+            .get("pbrMetallicRoughness")
+            .and_then(|p| p.get("baseColorTexture"))
+            .cloned();
+        let sampler = base
+            .as_ref()
+            .and_then(|i| usize_at(i, "index"))
+            .and_then(|t| self.doc["textures"].get(t))
+            .and_then(|t| t.get("sampler"))
+            .cloned();
+        let set = model
+            .prepared
+            .scene
+            .primitives
+            .iter()
+            .find(|p| p.material == m)
+            .and_then(|p| p.source)
+            .map_or(0, |s| s.texcoord_set);
+        let info = match (relaid, base) {
+            (Some(set), _) => json!({ "texCoord": set }),
+            (None, Some(mut info)) => {
+                if let Some(obj) = info.as_object_mut() {
+                    obj.remove("index");
+                }
+                info
+            }
+            (None, None) => json!({ "texCoord": set }),
+        };
+        self.set_channels(m, index, &info, sampler.as_ref(), model, channels)
     }
 
     fn point_material(

@@ -3,6 +3,8 @@
 
 use serde::Serialize;
 
+use crate::engine::decal_layers::Channel;
+
 use crate::bake::{BakeWarning, ProjectBake};
 use crate::engine::adaptive_network::AutoOutcome;
 use crate::engine::isometry::ErrorStats;
@@ -108,8 +110,12 @@ pub struct MaterialReport {
     pub material: String,
     /// The material's index in the model.
     pub material_index: u32,
-    /// The texture file.
-    pub texture: String,
+    /// The base colour texture file (absent when the decal has no colour).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub texture: Option<String>,
+    /// The material channels the decal changes (`base_color`, `normal`, `occlusion`,
+    /// `roughness`, `metallic`, `emissive`).
+    pub channels: Vec<&'static str>,
     /// The map file.
     pub map: String,
     /// Texture width × height.
@@ -180,7 +186,11 @@ pub(super) fn build_report(
                     MaterialReport {
                         material: material.clone(),
                         material_index: m.material,
-                        texture: format!("{material}.png"),
+                        texture: d
+                            .channels
+                            .contains(&Channel::BaseColor)
+                            .then(|| format!("{material}.png")),
+                        channels: d.channels.iter().map(|c| c.name()).collect(),
                         map: map.clone(),
                         texture_size: [m.footprint.width, m.footprint.height],
                         texels_covered: m.texels_covered,

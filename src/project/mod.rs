@@ -6,4 +6,6 @@ mod project_file;
 
 pub use camera::OrbitCamera;
 
-pub use project_file::{DecalSpec, PROJECT_VERSION, Project, load, parse, relative_path, save};
+pub use project_file::{
+    DecalSpec, NormalGreen, PROJECT_VERSION, Project, load, parse, relative_path, save,
+};

@@ -1,10 +1,11 @@
-//! Project file format, version 2 (version 1, the same without the decals' `hidden`, `tolerance`,
-//! `depth_range` and `angle_limit`, still opens). `unique_layout` names the materials given a
-//! unique UV layout of their own (an optional field of version 2).
+//! Project file format, version 3: a decal's channels (`image` optional; `normal`,
+//! `normal_green`, `normal_strength`, `orm`, `emissive`, `emissive_strength`, `mask`). Versions
+//! 2 and 1 (without the decals' `hidden`, `tolerance`, `depth_range` and `angle_limit`, and
+//! `unique_layout`) still open: each only adds optional fields.
 //!
 //! ```ron
 //! (
-//!     version: 2,
+//!     version: 3,
 //!     model: "../assets/wineglass.glb",
 //!     resolution: 2048,
 //!     decals: [
@@ -35,7 +36,7 @@ use crate::engine::network::NetworkSpec;
 use crate::engine::pipeline::Method;
 
 /// The format version this build writes.
-pub const PROJECT_VERSION: u32 = 2;
+pub const PROJECT_VERSION: u32 = 3;
 /// The oldest format version this build reads.
 pub const OLDEST_VERSION: u32 = 1;
 
@@ -45,6 +46,49 @@ fn default_resolution() -> u32 {
 
 fn default_opacity() -> f32 {
     1.0
+}
+
+fn one() -> f32 {
+    1.0
+}
+
+#[allow(clippy::trivially_copy_pass_by_ref, clippy::float_cmp)] // serde's signature
+fn is_one(x: &f32) -> bool {
+    *x == 1.0
+}
+
+/// Which way a normal map's green channel points.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum NormalGreen {
+    /// Toward the image's top (glTF, OpenGL, Blender).
+    #[default]
+    Up,
+    /// Toward the image's bottom (DirectX-style maps).
+    Down,
+}
+
+impl NormalGreen {
+    #[allow(clippy::trivially_copy_pass_by_ref)] // serde's signature
+    fn is_up(&self) -> bool {
+        *self == NormalGreen::Up
+    }
+}
+
+/// Optional paths written as plain strings (`normal: "relief.png"`), as the project format has
+/// them, rather than RON's `Some("relief.png")`.
+mod plain_path {
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    #[allow(clippy::ref_option)] // serde's signature
+    pub fn serialize<S: Serializer>(path: &Option<String>, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(path.as_deref().unwrap_or(""))
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Option<String>, D::Error> {
+        let path = String::deserialize(d)?;
+        Ok((!path.is_empty()).then_some(path))
+    }
 }
 
 /// A project as stored.
@@ -73,8 +117,32 @@ pub struct Project {
 pub struct DecalSpec {
     /// Name, used in reports and map file names.
     pub name: String,
-    /// The decal image (PNG or JPEG), relative to the project file.
-    pub image: String,
+    /// The base colour image (PNG or JPEG, sRGB, alpha the coverage), relative to the project
+    /// file; may be left out when another channel is given.
+    #[serde(default, with = "plain_path", skip_serializing_if = "Option::is_none")]
+    pub image: Option<String>,
+    /// Tangent-space normal map of the decal's relief, in the decal's own frame.
+    #[serde(default, with = "plain_path", skip_serializing_if = "Option::is_none")]
+    pub normal: Option<String>,
+    /// Which way the normal map's green channel points.
+    #[serde(default, skip_serializing_if = "NormalGreen::is_up")]
+    pub normal_green: NormalGreen,
+    /// Scales the decal normal's x and y before renormalising.
+    #[serde(default = "one", skip_serializing_if = "is_one")]
+    pub normal_strength: f32,
+    /// Occlusion (R), roughness (G) and metallic (B), linear.
+    #[serde(default, with = "plain_path", skip_serializing_if = "Option::is_none")]
+    pub orm: Option<String>,
+    /// Emissive colour, sRGB.
+    #[serde(default, with = "plain_path", skip_serializing_if = "Option::is_none")]
+    pub emissive: Option<String>,
+    /// Multiplies the emissive colour.
+    #[serde(default = "one", skip_serializing_if = "is_one")]
+    pub emissive_strength: f32,
+    /// Grey mask multiplying every channel's coverage (default: the base colour's alpha, else
+    /// opaque).
+    #[serde(default, with = "plain_path", skip_serializing_if = "Option::is_none")]
+    pub mask: Option<String>,
     /// Frame center C, world space.
     pub center: [f64; 3],
     /// Viewing direction V.
@@ -110,7 +178,51 @@ pub struct DecalSpec {
     pub angle_limit: Option<f64>,
 }
 
+impl Default for DecalSpec {
+    /// A colour decal named "decal" without an image yet, a unit frame at the origin looking
+    /// along −z, every option at its default.
+    fn default() -> Self {
+        Self {
+            name: "decal".into(),
+            image: None,
+            normal: None,
+            normal_green: NormalGreen::Up,
+            normal_strength: 1.0,
+            orm: None,
+            emissive: None,
+            emissive_strength: 1.0,
+            mask: None,
+            center: [0.0; 3],
+            view: [0.0, 0.0, -1.0],
+            up: [0.0, 1.0, 0.0],
+            size: [1.0, 1.0],
+            network: NetworkSpec::default(),
+            tolerance: None,
+            method: Method::default(),
+            opacity: 1.0,
+            hidden: false,
+            depth_range: None,
+            angle_limit: None,
+        }
+    }
+}
+
 impl DecalSpec {
+    /// The decal's image files by field name (`image`, `normal`, `orm`, `emissive`, `mask`),
+    /// those given.
+    pub fn sources(&self) -> Vec<(&'static str, &str)> {
+        [
+            ("image", &self.image),
+            ("normal", &self.normal),
+            ("orm", &self.orm),
+            ("emissive", &self.emissive),
+            ("mask", &self.mask),
+        ]
+        .into_iter()
+        .filter_map(|(field, p)| p.as_deref().map(|p| (field, p)))
+        .collect()
+    }
+
     /// The frame part of the parameters.
     pub fn frame_spec(&self) -> FrameSpec {
         FrameSpec {
@@ -151,6 +263,37 @@ impl DecalSpec {
             depth_range: self.depth_range,
             angle_limit: self.angle_limit,
         })
+    }
+
+    /// The channel fields: some image besides the mask, finite strengths in range.
+    ///
+    /// # Errors
+    /// The field at fault and why, as one line (`normal_strength: ...`).
+    pub fn check_channels(&self) -> std::result::Result<(), String> {
+        if self.image.is_none()
+            && self.normal.is_none()
+            && self.orm.is_none()
+            && self.emissive.is_none()
+        {
+            return Err(
+                "image: the decal has no image: give image, normal, orm or emissive".into(),
+            );
+        }
+        if !(self.normal_strength.is_finite() && (0.0..=100.0).contains(&self.normal_strength)) {
+            return Err(format!(
+                "normal_strength: {} must be between 0 and 100",
+                self.normal_strength
+            ));
+        }
+        if !(self.emissive_strength.is_finite()
+            && (0.0..=10_000.0).contains(&self.emissive_strength))
+        {
+            return Err(format!(
+                "emissive_strength: {} must be between 0 and 10000",
+                self.emissive_strength
+            ));
+        }
+        Ok(())
     }
 
     /// The `auto` network's tolerance, the default where none is given.
@@ -251,6 +394,9 @@ pub fn parse(text: &str, path: &Path) -> Result<Project> {
                 d.opacity
             )));
         }
+        if let Err(reason) = d.check_channels() {
+            return Err(err(format!("decals[{i}].{reason}")));
+        }
     }
     Ok(project)
 }
@@ -292,7 +438,14 @@ mod tests {
             resolution: 512,
             decals: vec![DecalSpec {
                 name: "d".into(),
-                image: "d.png".into(),
+                image: Some("d.png".into()),
+                normal: Some("n.png".into()),
+                normal_green: NormalGreen::Down,
+                normal_strength: 0.5,
+                orm: None,
+                emissive: Some("e.png".into()),
+                emissive_strength: 4.0,
+                mask: Some("m.png".into()),
                 center: [0.1, -2.0, 3.5],
                 view: [0.0, 0.0, -1.0],
                 up: [0.0, 1.0, 0.0],
@@ -340,6 +493,24 @@ mod tests {
         let e = parse("(version: 7, model: \"a\", decals: [])", Path::new("x.ron"))
             .expect_err("version");
         assert!(e.to_string().contains("version 7"));
+    }
+
+    #[test]
+    fn channel_paths_are_plain_strings_and_one_image_is_needed() {
+        let v3 = r#"(version: 3, model: "m.glb", decals: [(name: "d", normal: "n.png",
+            normal_green: down, orm: "orm.png", center: (0, 0, 1), view: (0, 0, -1),
+            up: (0, 1, 0), size: (1, 1))])"#;
+        let p = parse(v3, Path::new("v3.ron")).expect("version 3 opens");
+        let d = &p.decals[0];
+        assert_eq!(d.image, None);
+        assert_eq!(d.normal.as_deref(), Some("n.png"));
+        assert_eq!((d.normal_green, d.normal_strength), (NormalGreen::Down, 1.0));
+        assert_eq!(d.sources(), vec![("normal", "n.png"), ("orm", "orm.png")]);
+        let text = ron::ser::to_string(&p).expect("serialise");
+        assert!(text.contains("normal:\"n.png\"") && !text.contains("Some"), "{text}");
+        let none = v3.replace(r#"normal: "n.png","#, "").replace(r#"orm: "orm.png","#, "");
+        let e = parse(&none, Path::new("v3.ron")).expect_err("no image");
+        assert!(e.to_string().contains("decals[0].image"), "{e}");
     }
 
     #[test]

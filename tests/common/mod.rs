@@ -43,6 +43,7 @@ pub fn grid_scene(nu: usize, nv: usize, texture: u32, point: impl Fn(f64, f64) -
         name: "surface".into(),
         base_color_factor: [1.0; 4],
         texture: Some(Texture::filled(texture, texture, [0.8, 0.8, 0.8, 1.0])),
+        maps: Default::default(),
     });
     scene.push_mesh(&positions, &uvs, &tris, 0);
     scene.compute_missing_normals();
@@ -262,7 +263,7 @@ pub fn half_cylinder_bake(model: &std::path::Path) -> isodecal::bake::ProjectBak
     let mut project = isodecal::assets_gen::default_project();
     project.model = model.display().to_string();
     let d = &mut project.decals[0];
-    d.image = repo().join("assets/decal-grid.png").display().to_string();
+    d.image = Some(repo().join("assets/decal-grid.png").display().to_string());
     (d.center, d.view, d.up, d.size) = (
         [0.0, 0.5, 2.0],
         [0.0, 0.0, -1.0],
