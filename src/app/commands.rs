@@ -30,7 +30,7 @@ pub enum AppCommand {
         /// The decal.
         index: usize,
         /// Its new parameters.
-        decal: DecalSpec,
+        decal: Box<DecalSpec>,
     },
     /// Select, add, duplicate, delete, reorder or hide decals.
     List(ListAction),
@@ -74,7 +74,7 @@ impl EditorState {
         match command {
             AppCommand::EditDecal { index, decal } => {
                 if let Some(d) = self.doc.project.decals.get_mut(index) {
-                    *d = decal;
+                    *d = *decal;
                 }
             }
             AppCommand::List(action) => self.list(action),
@@ -258,7 +258,10 @@ mod tests {
         for k in 1..=3 {
             let mut d = s.doc.project.decals[0].clone();
             d.size[0] = before.size[0] + 0.1 * f64::from(k);
-            s.apply(AppCommand::EditDecal { index: 0, decal: d });
+            s.apply(AppCommand::EditDecal {
+                index: 0,
+                decal: Box::new(d),
+            });
             s.after_frame(true, true);
         }
         s.after_frame(false, false);

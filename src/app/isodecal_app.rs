@@ -144,7 +144,10 @@ impl IsodecalApp {
         if let Some(mut decal) = self.state.doc.decal().cloned() {
             decal.network = NetworkSpec::Uniform { n_r, n_s };
             let index = self.state.doc.selected;
-            self.apply(AppCommand::EditDecal { index, decal });
+            self.apply(AppCommand::EditDecal {
+                index,
+                decal: Box::new(decal),
+            });
         }
     }
 

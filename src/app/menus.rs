@@ -153,7 +153,7 @@ pub fn shortcuts(ctx: &egui::Context, state: &EditorState) -> Vec<AppCommand> {
     {
         commands.push(AppCommand::EditDecal {
             index: state.doc.selected,
-            decal: nudged(d, &f, dx, dy),
+            decal: Box::new(nudged(d, &f, dx, dy)),
         });
     }
     commands

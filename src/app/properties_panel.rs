@@ -37,7 +37,7 @@ pub fn properties_ui(ui: &mut egui::Ui, state: &EditorState) -> Vec<AppCommand> 
         if d != *decal {
             commands.push(AppCommand::EditDecal {
                 index: state.doc.selected,
-                decal: d,
+                decal: Box::new(d),
             });
         }
         for (overlay, on) in [(Overlay::Heat, heat), (Overlay::Limits, limits)] {

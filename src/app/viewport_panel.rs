@@ -173,14 +173,20 @@ impl ViewportPanel {
                 d,
                 state.view.place_along_camera,
             )?;
-            Some(AppCommand::EditDecal { index, decal })
+            Some(AppCommand::EditDecal {
+                index,
+                decal: Box::new(decal),
+            })
         };
         let mut commands = Vec::new();
         if let (Some(handle), Some(p), Some(f)) = (self.handle_drag, pointer, frame.as_ref()) {
             let (o, d) = ray_at(p);
             if let Some(mut decal) = state.doc.decal().cloned() {
                 frame_handles::drag(handle, f, &mut decal, o, d);
-                commands.push(AppCommand::EditDecal { index, decal });
+                commands.push(AppCommand::EditDecal {
+                    index,
+                    decal: Box::new(decal),
+                });
             }
         } else if response.dragged_by(egui::PointerButton::Primary) && shift {
             commands.extend(pointer.and_then(place));

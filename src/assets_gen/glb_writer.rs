@@ -15,6 +15,8 @@ pub struct MeshData {
     pub normals: Vec<[f32; 3]>,
     /// Texture coordinates (glTF: v downward).
     pub uvs: Vec<[f32; 2]>,
+    /// Tangents (xyz, w the bitangent's sign); empty for none.
+    pub tangents: Vec<[f32; 4]>,
     /// Triangles.
     pub indices: Vec<u32>,
     /// Index into the model's materials.
@@ -55,10 +57,16 @@ pub fn glb(meshes: &[MeshData], materials: &[MaterialData]) -> Vec<u8> {
         let iv = bin.push(&idx, Some(34963));
         accessors.push(json!({ "bufferView": iv, "componentType": 5125, "count": m.indices.len(), "type": "SCALAR" }));
         let a = accessors.len() - 4;
+        let mut attributes = json!({ "POSITION": a, "NORMAL": a + 1, "TEXCOORD_0": a + 2 });
+        if !m.tangents.is_empty() {
+            let v = bin.push(&floats(&m.tangents), Some(34962));
+            accessors.push(json!({ "bufferView": v, "componentType": 5126, "count": m.tangents.len(), "type": "VEC4" }));
+            attributes["TANGENT"] = json!(accessors.len() - 1);
+        }
         gltf_meshes.push(json!({
             "name": m.name,
             "primitives": [{
-                "attributes": { "POSITION": a, "NORMAL": a + 1, "TEXCOORD_0": a + 2 },
+                "attributes": attributes,
                 "indices": a + 3,
                 "material": m.material,
                 "mode": 4

@@ -5,6 +5,7 @@
 pub mod car;
 pub mod glb_writer;
 pub mod pictures;
+pub mod relief;
 pub mod teapot;
 pub mod wineglass;
 
@@ -95,6 +96,18 @@ pub fn files(repo: &Path) -> Result<Vec<(String, Vec<u8>)>, String> {
     let teapot = ron::ser::to_string_pretty(&teapot_project(), ron::ser::PrettyConfig::new())
         .map_err(|e| e.to_string())?;
     out.push(("projects/teapot.ron".into(), teapot.into_bytes()));
+
+    for (name, img) in [
+        ("panel-normal", relief::panel_normal(512, 0.02)),
+        ("panel-orm", relief::panel_orm(512)),
+        ("sign", relief::sign_colour(256)),
+        ("sign-emissive", relief::sign_emissive(256)),
+    ] {
+        out.push((format!("assets/{name}.png"), pictures::png_bytes(&img)?));
+    }
+    let relief = ron::ser::to_string_pretty(&relief_project(), ron::ser::PrettyConfig::new())
+        .map_err(|e| e.to_string())?;
+    out.push(("projects/relief.ron".into(), relief.into_bytes()));
     Ok(out)
 }
 
@@ -142,6 +155,41 @@ pub fn teapot_project() -> Project {
         model: "../assets/teapot.glb".into(),
         resolution: 1024,
         decals: vec![emblem, lid, glaze],
+        camera: None,
+        unique_layout: Vec::new(),
+    }
+}
+
+/// Material decals on the teapot: a riveted panel across the body (relief and ORM, no colour)
+/// and a glowing sign on the other side (colour and emission at strength 4).
+pub fn relief_project() -> Project {
+    let panel = DecalSpec {
+        name: "panel".into(),
+        normal: Some("../assets/panel-normal.png".into()),
+        orm: Some("../assets/panel-orm.png".into()),
+        center: [0.0, 1.6, 6.0],
+        size: [2.4, 2.4],
+        network: NetworkSpec::Auto,
+        angle_limit: Some(80.0),
+        ..DecalSpec::default()
+    };
+    let sign = DecalSpec {
+        name: "sign".into(),
+        image: Some("../assets/sign.png".into()),
+        emissive: Some("../assets/sign-emissive.png".into()),
+        emissive_strength: 4.0,
+        center: [0.0, 1.6, -6.0],
+        view: [0.0, 0.0, 1.0],
+        size: [1.8, 1.8],
+        network: NetworkSpec::DEFAULT,
+        angle_limit: Some(80.0),
+        ..DecalSpec::default()
+    };
+    Project {
+        version: PROJECT_VERSION,
+        model: "../assets/teapot.glb".into(),
+        resolution: 1024,
+        decals: vec![panel, sign],
         camera: None,
         unique_layout: Vec::new(),
     }

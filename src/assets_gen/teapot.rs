@@ -131,6 +131,7 @@ pub fn meshes(patches: &[[DVec3; 16]], n: usize) -> Result<Vec<MeshData>, String
             positions: vec![],
             normals: vec![],
             uvs: vec![],
+            tangents: Vec::new(),
             indices: vec![],
             material: 0,
         };

@@ -99,6 +99,7 @@ pub fn mesh(around: usize, along: usize) -> MeshData {
         positions,
         normals,
         uvs,
+        tangents: Vec::new(),
         indices,
         material: 0,
     }

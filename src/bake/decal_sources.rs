@@ -17,6 +17,9 @@ use super::SceneCache;
 /// image sizes).
 const ASPECT_TOLERANCE: f64 = 0.01;
 
+/// One decal's images, by field, as read.
+type Loaded<'a> = Vec<(&'a str, Result<Arc<DecalImage>>)>;
+
 fn kind(field: &str) -> ImageKind {
     match field {
         "image" => ImageKind::Colour,
@@ -48,8 +51,7 @@ pub(super) fn decal_layers(
             owners.push((k, field));
         }
     }
-    let mut images: Vec<Vec<(&str, Result<Arc<DecalImage>>)>> =
-        decals.iter().map(|_| Vec::new()).collect();
+    let mut images: Vec<Loaded<'_>> = decals.iter().map(|_| Vec::new()).collect();
     for ((k, field), image) in owners.into_iter().zip(cache.images(&requests, budget)) {
         images[k].push((field, image));
     }
@@ -60,18 +62,30 @@ pub(super) fn decal_layers(
         .collect()
 }
 
-fn assemble(
-    i: usize,
-    d: &DecalSpec,
-    loaded: Vec<(&str, Result<Arc<DecalImage>>)>,
-) -> Result<DecalLayers> {
+/// A decal image's read or decode error with the field that names the file.
+fn named(i: usize, field: &str, e: Error) -> Error {
+    let field = |path: &Path| format!("decals[{i}].{field} ({})", path.display());
+    match e {
+        Error::Read { path, source } => Error::InvalidParameter {
+            field: field(&path),
+            reason: format!("cannot read the file: {source}"),
+        },
+        Error::Image { path, reason } => Error::InvalidParameter {
+            field: field(&path),
+            reason: format!("cannot decode the image: {reason}"),
+        },
+        e => e,
+    }
+}
+
+fn assemble(i: usize, d: &DecalSpec, loaded: Loaded<'_>) -> Result<DecalLayers> {
     let mut layers = DecalLayers {
         opacity: d.opacity,
         ..DecalLayers::default()
     };
     let mut first: Option<(&str, f64)> = None;
     for (field, image) in loaded {
-        let image = image?;
+        let image = image.map_err(|e| named(i, field, e))?;
         match first {
             None => first = Some((field, image.aspect())),
             Some((main, aspect)) if (image.aspect() / aspect - 1.0).abs() > ASPECT_TOLERANCE => {

@@ -9,16 +9,16 @@ use std::time::Instant;
 
 use crate::engine::adaptive_network::{AutoOutcome, AutoSettings, bake_decal_auto};
 use crate::engine::decal_image::DecalImage;
+use crate::engine::decal_layers::{Channel, DecalLayers, LayerTextures, Surface, composite_layers};
 use crate::engine::decal_limits;
 use crate::engine::error::{Error, Result};
 use crate::engine::frame::Frame;
+use crate::engine::material_channels::base_channel_textures;
 use crate::engine::memory_budget::{BAKE_BYTES_PER_TEXEL, MemoryBudget, TEXTURE_BYTES_PER_TEXEL};
 use crate::engine::network::{Network, NetworkSpec};
 use crate::engine::pipeline::{
     BakeControl, DecalBake, Detail, Method, PreparedScene, bake_decal_under,
 };
-use crate::engine::decal_layers::{Channel, DecalLayers, LayerTextures, Surface, composite_layers};
-use crate::engine::material_channels::base_channel_textures;
 use crate::engine::resample::{covered_taps, gutter_taps};
 use crate::engine::scene::Texture;
 use crate::engine::seam_padding::used_texels;
@@ -273,7 +273,7 @@ pub fn bake_project(
         baked.push((i, d, frame, layers, decal, network, auto));
     }
     cache.keep_bakes(kept);
-    let scales = emissive_scales(&baked);
+    let scales = emissive_scales(baked.iter().map(|b| (&b.3, &*b.4)));
     let mut all_layers = Vec::new();
     for (i, d, frame, layers, decal, network, auto) in baked {
         let t = Instant::now();
@@ -312,19 +312,11 @@ pub fn bake_project(
 
 /// What each decorated material's emissive texels are multiplied by: the brightest emissive
 /// strength of the decals on it, at least 1.
-fn emissive_scales(
-    baked: &[(
-        usize,
-        &DecalSpec,
-        Frame,
-        DecalLayers,
-        Arc<DecalBake>,
-        Network,
-        Option<AutoOutcome>,
-    )],
+fn emissive_scales<'a>(
+    baked: impl Iterator<Item = (&'a DecalLayers, &'a DecalBake)>,
 ) -> BTreeMap<u32, f32> {
     let mut scales = BTreeMap::new();
-    for (_, _, _, layers, decal, _, _) in baked {
+    for (layers, decal) in baked {
         if let Some((_, strength)) = &layers.emissive {
             for m in &decal.materials {
                 let s = scales.entry(m.material).or_insert(1.0f32);
@@ -363,11 +355,17 @@ impl ProjectBake {
         have.normal = have.normal.or(made.normal);
         have.orm = have.orm.or(made.orm);
         have.emissive = have.emissive.or(made.emissive);
-        have.emissive_scale = if have.emissive.is_some() { emissive_scale } else { 1.0 };
+        have.emissive_scale = if have.emissive.is_some() {
+            emissive_scale
+        } else {
+            1.0
+        };
         have.colour = if layers.colour.is_some() {
-            Some(self.textures.remove(&material).unwrap_or_else(|| {
-                base_texture(&prepared, material, self.resolution, detail)
-            }))
+            Some(
+                self.textures
+                    .remove(&material)
+                    .unwrap_or_else(|| base_texture(&prepared, material, self.resolution, detail)),
+            )
         } else {
             self.textures.remove(&material)
         };

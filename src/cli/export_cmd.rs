@@ -23,9 +23,21 @@ pub struct ExportArgs {
     /// The model (one-decal form).
     #[arg(long)]
     pub model: Option<PathBuf>,
-    /// The decal image (one-decal form).
+    /// The decal's base colour image (one-decal form; optional when another channel is given).
     #[arg(long)]
     pub decal: Option<PathBuf>,
+    /// The decal's tangent-space normal map (its relief; green up).
+    #[arg(long)]
+    pub decal_normal: Option<PathBuf>,
+    /// The decal's occlusion (R), roughness (G) and metallic (B) image.
+    #[arg(long)]
+    pub decal_orm: Option<PathBuf>,
+    /// The decal's emissive colour image.
+    #[arg(long)]
+    pub decal_emissive: Option<PathBuf>,
+    /// A grey mask multiplying every channel's coverage.
+    #[arg(long)]
+    pub decal_mask: Option<PathBuf>,
     /// Frame center x,y,z.
     #[arg(long, allow_hyphen_values = true)]
     pub center: Option<String>,
@@ -163,10 +175,16 @@ fn flags_project(args: &ExportArgs, project_path: &Path) -> Result<Project, Fail
         .model
         .as_ref()
         .ok_or_else(|| bad("give a PROJECT.ron, or --model with --decal".into()))?;
-    let decal = args
-        .decal
-        .as_ref()
-        .ok_or_else(|| bad("--decal is required with --model".into()))?;
+    if args.decal.is_none()
+        && args.decal_normal.is_none()
+        && args.decal_orm.is_none()
+        && args.decal_emissive.is_none()
+    {
+        return Err(bad(
+            "--decal (or --decal-normal, --decal-orm, --decal-emissive) is required with --model"
+                .into(),
+        ));
+    }
     let base = absolute(project_path)
         .parent()
         .map(Path::to_owned)
@@ -192,7 +210,11 @@ fn flags_project(args: &ExportArgs, project_path: &Path) -> Result<Project, Fail
         resolution: args.resolution.unwrap_or(2048),
         decals: vec![DecalSpec {
             name: "decal".into(),
-            image: Some(rel(decal)),
+            image: args.decal.as_deref().map(&rel),
+            normal: args.decal_normal.as_deref().map(&rel),
+            orm: args.decal_orm.as_deref().map(&rel),
+            emissive: args.decal_emissive.as_deref().map(&rel),
+            mask: args.decal_mask.as_deref().map(&rel),
             center: numbers("center", args.center.as_ref())?,
             view: numbers("view", args.view.as_ref())?,
             up: numbers("up", args.up.as_ref())?,
@@ -243,7 +265,14 @@ fn unique_layout(
 pub fn run(args: &ExportArgs) -> Result<(), Failure> {
     let (project, project_path) = match &args.project {
         Some(path) => {
-            if args.model.is_some() || args.decal.is_some() {
+            let one_decal = [
+                &args.decal,
+                &args.decal_normal,
+                &args.decal_orm,
+                &args.decal_emissive,
+                &args.decal_mask,
+            ];
+            if args.model.is_some() || one_decal.iter().any(|p| p.is_some()) {
                 return Err(bad(
                     "give either PROJECT.ron or --model/--decal, not both".into()
                 ));

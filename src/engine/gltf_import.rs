@@ -235,11 +235,7 @@ fn scene_from_bytes(path: &Path, bytes: &[u8]) -> Result<Scene> {
                     "{name}: TEXCOORD_{set} and POSITION differ in length"
                 )));
             }
-            if let Some(i) = tris
-                .iter()
-                .flatten()
-                .find(|&&i| i as usize >= local.len())
-            {
+            if let Some(i) = tris.iter().flatten().find(|&&i| i as usize >= local.len()) {
                 return Err(model_err(format!("{name}: index {i} is out of range")));
             }
             let frames = VertexFrames::read(&prim, &buffers, &local, &tris, world);
@@ -324,7 +320,11 @@ impl VertexFrames {
                 .map(|t| {
                     let xyz = (linear * DVec3::new(t[0], t[1], t[2])).normalize_or_zero();
                     let w = if t[3] < 0.0 { -1.0 } else { 1.0 };
-                    if xyz == DVec3::ZERO { DVec4::ZERO } else { xyz.extend(w) }
+                    if xyz == DVec3::ZERO {
+                        DVec4::ZERO
+                    } else {
+                        xyz.extend(w)
+                    }
                 })
                 .collect(),
         }
@@ -407,7 +407,10 @@ fn material(m: &gltf::Material, images: &[gltf::image::Data]) -> Result<Material
             reason: format!("material '{name}': {reason}"),
         })
     };
-    let texture = pbr.base_color_texture().map(|i| load(i.texture())).transpose()?;
+    let texture = pbr
+        .base_color_texture()
+        .map(|i| load(i.texture()))
+        .transpose()?;
     let normal = m
         .normal_texture()
         .map(|n| load(n.texture()).map(|t| (t, n.scale())))
@@ -422,7 +425,10 @@ fn material(m: &gltf::Material, images: &[gltf::image::Data]) -> Result<Material
     let occlusion = occlusion_info
         .map(|o| load(o.texture()).map(|t| (t, o.strength())))
         .transpose()?;
-    let emissive = m.emissive_texture().map(|i| load(i.texture())).transpose()?;
+    let emissive = m
+        .emissive_texture()
+        .map(|i| load(i.texture()))
+        .transpose()?;
     Ok(Material {
         base_color_factor: pbr.base_color_factor(),
         texture,

@@ -43,8 +43,13 @@ pub fn base_channel_textures(
         let sixteen = t.sixteen_bit;
         for texel in &mut t.texels {
             let c = decode_srgb16(*texel);
-            let scaled: [f32; 4] =
-                std::array::from_fn(|k| if k < 3 { c[k] * factor[k] / emissive_scale } else { 1.0 });
+            let scaled: [f32; 4] = std::array::from_fn(|k| {
+                if k < 3 {
+                    c[k] * factor[k] / emissive_scale
+                } else {
+                    1.0
+                }
+            });
             *texel = encode_srgb16(scaled);
         }
         t.sixteen_bit = sixteen;

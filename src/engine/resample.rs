@@ -84,7 +84,12 @@ pub fn composite(
     opacity: f32,
     texture: &mut Texture,
 ) {
-    composite_taps(&covered_taps(fp, map, covered, weights), decal, opacity, texture);
+    composite_taps(
+        &covered_taps(fp, map, covered, weights),
+        decal,
+        opacity,
+        texture,
+    );
 }
 
 /// Composites a decal's colour into `texture` at `taps`.

@@ -97,7 +97,11 @@ pub struct Material {
 impl Material {
     /// A material of a colour and maybe a base colour texture, its other channels at glTF's
     /// defaults.
-    pub fn plain(name: impl Into<String>, base_color_factor: [f32; 4], texture: Option<Texture>) -> Self {
+    pub fn plain(
+        name: impl Into<String>,
+        base_color_factor: [f32; 4],
+        texture: Option<Texture>,
+    ) -> Self {
         Self {
             name: name.into(),
             base_color_factor,
@@ -311,7 +315,10 @@ impl Scene {
         let normals_whole = self.normals.len() == self.positions.len();
         for (k, span) in self.primitives.iter().enumerate() {
             let v = span.vertices.start as usize..span.vertices.end as usize;
-            let given = self.tangents.get(v.clone()).filter(|t| t.iter().all(|t| t.w != 0.0));
+            let given = self
+                .tangents
+                .get(v.clone())
+                .filter(|t| t.iter().all(|t| t.w != 0.0));
             let inverse = span.world.inverse();
             let linear = glam::DMat3::from_mat4(span.world);
             if let Some(given) = given {
@@ -348,7 +355,9 @@ impl Scene {
                 super::tangents::mikktspace_tangents(&local, &normals, &self.uvs[v.clone()], &tris);
             for (slot, t) in world[v].iter_mut().zip(&made) {
                 let xyz = linear * DVec3::new(f64::from(t[0]), f64::from(t[1]), f64::from(t[2]));
-                *slot = xyz.normalize_or_zero().extend(if t[3] < 0.0 { -1.0 } else { 1.0 });
+                *slot = xyz
+                    .normalize_or_zero()
+                    .extend(if t[3] < 0.0 { -1.0 } else { 1.0 });
             }
             generated[k] = Some(std::sync::Arc::new(made));
         }

@@ -227,11 +227,20 @@ fn rebuild(scene: &Scene, tangents: &SceneTangents, layouts: &[MaterialLayout]) 
         // TANGENT the same way): the material's normal texture, re-baked into the new layout,
         // keeps the frame it was made in.
         let made = relaid.contains_key(&k)
-            && scene.materials[span.material as usize].maps.normal.is_some()
+            && scene.materials[span.material as usize]
+                .maps
+                .normal
+                .is_some()
             && tangents.generated.get(k).is_some_and(Option::is_some);
         out.tangents.extend(xref.iter().map(|&x| {
-            let from = if made { &tangents.world } else { &scene.tangents };
-            from.get(v0 + x as usize).copied().unwrap_or(glam::DVec4::ZERO)
+            let from = if made {
+                &tangents.world
+            } else {
+                &scene.tangents
+            };
+            from.get(v0 + x as usize)
+                .copied()
+                .unwrap_or(glam::DVec4::ZERO)
         }));
         out.push_primitive(&positions, &uvs, &tris, span.material, span.source);
         if let Some(new) = out.primitives.last_mut() {

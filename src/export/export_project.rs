@@ -191,7 +191,8 @@ pub fn export_bake(
     let mut glb_ms = 0.0;
     if options.glb {
         let t = Instant::now();
-        let glb = super::model_glb::model_glb(model_path, &bake.model, &bake.textures, &bake.channels)?;
+        let glb =
+            super::model_glb::model_glb(model_path, &bake.model, &bake.textures, &bake.channels)?;
         files.push(("model.glb".into(), glb));
         glb_ms = t.elapsed().as_secs_f64() * 1e3;
     }

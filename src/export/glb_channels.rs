@@ -42,10 +42,17 @@ fn material_channels<'a>(
 ) -> MaterialChannels<'a> {
     let maps = &model.prepared.scene.materials[m as usize].maps;
     let baked = channels.get(&m);
-    let from_bake = |t: Option<&'a Texture>| t.map(|texture| ChannelImage { texture, folded: true });
+    let from_bake = |t: Option<&'a Texture>| {
+        t.map(|texture| ChannelImage {
+            texture,
+            folded: true,
+        })
+    };
     let own = |t: Option<&'a Texture>| {
-        t.filter(|_| relaid)
-            .map(|texture| ChannelImage { texture, folded: false })
+        t.filter(|_| relaid).map(|texture| ChannelImage {
+            texture,
+            folded: false,
+        })
     };
     let orm = baked.and_then(|b| b.orm.as_ref());
     MaterialChannels {
@@ -82,18 +89,27 @@ impl Writer {
         };
         if let Some(n) = &c.normal {
             let mut i = self.texture_info(n.texture, &format!("{name}.normal"), info, sampler)?;
-            if !n.folded && let Some(scale) = self.material_field(index, &["normalTexture", "scale"]) {
+            if !n.folded
+                && let Some(scale) = self.material_field(index, &["normalTexture", "scale"])
+            {
                 i["scale"] = scale;
             }
             self.doc["materials"][index]["normalTexture"] = i;
         }
         let mut mr_info = None;
         if let Some(mr) = &c.metallic_roughness {
-            let i = self.texture_info(mr.texture, &format!("{name}.metallic_roughness"), info, sampler)?;
+            let i = self.texture_info(
+                mr.texture,
+                &format!("{name}.metallic_roughness"),
+                info,
+                sampler,
+            )?;
             mr_info = Some(i.clone());
             let pbr = self.pbr(index);
             pbr["metallicRoughnessTexture"] = i;
-            if mr.folded && let Some(obj) = pbr.as_object_mut() {
+            if mr.folded
+                && let Some(obj) = pbr.as_object_mut()
+            {
                 obj.remove("metallicFactor");
                 obj.remove("roughnessFactor");
             }
@@ -103,7 +119,9 @@ impl Writer {
                 (Some(mr), true) => mr.clone(),
                 _ => self.texture_info(o.texture, &format!("{name}.occlusion"), info, sampler)?,
             };
-            if !o.folded && let Some(s) = self.material_field(index, &["occlusionTexture", "strength"]) {
+            if !o.folded
+                && let Some(s) = self.material_field(index, &["occlusionTexture", "strength"])
+            {
                 i["strength"] = s;
             }
             self.doc["materials"][index]["occlusionTexture"] = i;
@@ -140,7 +158,9 @@ impl Writer {
         channels: &BTreeMap<u32, LayerTextures>,
     ) -> bool {
         let relaid = model.layouts.iter().any(|l| l.material == m);
-        material_channels(m, relaid, model, channels).normal.is_some()
+        material_channels(m, relaid, model, channels)
+            .normal
+            .is_some()
     }
 
     /// Adds the tangents `tangents` (the primitive's vertex order) as its TANGENT, unless it has

@@ -12,8 +12,8 @@ use std::path::Path;
 
 use serde_json::{Map, Value, json};
 
-use crate::engine::error::{Error, Result};
 use crate::engine::decal_layers::LayerTextures;
+use crate::engine::error::{Error, Result};
 use crate::engine::scene::{PrimitiveSource, Texture};
 use crate::engine::unique_layout::{MaterialLayout, RelaidSpan};
 

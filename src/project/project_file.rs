@@ -504,11 +504,19 @@ mod tests {
         let d = &p.decals[0];
         assert_eq!(d.image, None);
         assert_eq!(d.normal.as_deref(), Some("n.png"));
-        assert_eq!((d.normal_green, d.normal_strength), (NormalGreen::Down, 1.0));
+        assert_eq!(
+            (d.normal_green, d.normal_strength),
+            (NormalGreen::Down, 1.0)
+        );
         assert_eq!(d.sources(), vec![("normal", "n.png"), ("orm", "orm.png")]);
         let text = ron::ser::to_string(&p).expect("serialise");
-        assert!(text.contains("normal:\"n.png\"") && !text.contains("Some"), "{text}");
-        let none = v3.replace(r#"normal: "n.png","#, "").replace(r#"orm: "orm.png","#, "");
+        assert!(
+            text.contains("normal:\"n.png\"") && !text.contains("Some"),
+            "{text}"
+        );
+        let none = v3
+            .replace(r#"normal: "n.png","#, "")
+            .replace(r#"orm: "orm.png","#, "");
         let e = parse(&none, Path::new("v3.ron")).expect_err("no image");
         assert!(e.to_string().contains("decals[0].image"), "{e}");
     }
