@@ -2,11 +2,11 @@
 //! before any bake), one texture per material (the bake's, with the heat map or the limits'
 //! tint over it when asked) and the overlay lines (frame, swept tube, guiding curves).
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 use std::sync::Arc;
 
 use super::editor_state::EditorState;
-use crate::bake::{LoadedModel, ProjectBake, material_textures};
+use crate::bake::{LoadedModel, ProjectBake, material_shading, material_textures, shading_of};
 use crate::engine::decal_limits::{limits_overlay, overlay_over};
 use crate::engine::error_heat::{HEAT_TOP_PX, heat_over, heat_texture};
 use crate::engine::scene::Texture;
@@ -24,6 +24,11 @@ pub struct GpuViews {
     /// The overlay lines.
     pub lines: Arc<Vec<LineVertex>>,
     serial: u64,
+    /// Materials last sent with channels a bake changed (sent again, as their own, once no
+    /// decal changes them).
+    shaded: BTreeSet<usize>,
+    /// Whether the scene on the GPU has its tangents.
+    tangents_sent: bool,
 }
 
 impl GpuViews {
@@ -31,6 +36,11 @@ impl GpuViews {
     pub fn show_model(&mut self, model: &LoadedModel) {
         self.serial += 1;
         let scene = &model.prepared.scene;
+        let shading = material_shading(scene, &BTreeMap::new());
+        // Tangents cost MikkTSpace on the whole model: made only for a model with relief.
+        let relief = shading.iter().any(|s| s.has_relief);
+        self.tangents_sent = relief;
+        self.shaded.clear();
         self.scene = Some(Arc::new(SceneUpload {
             generation: self.serial,
             scene: Arc::new(scene.clone()),
@@ -38,6 +48,8 @@ impl GpuViews {
                 .into_iter()
                 .map(Arc::new)
                 .collect(),
+            shading: shading.into_iter().map(Arc::new).collect(),
+            tangents: relief.then(|| Arc::new(model.prepared.tangents().world.clone())),
         }));
         self.textures = None;
     }
@@ -48,12 +60,25 @@ impl GpuViews {
             return;
         };
         self.serial += 1;
+        let scene = &bake.prepared().scene;
+        let now: BTreeSet<usize> = bake.channels.keys().map(|&m| m as usize).collect();
+        let shading = now
+            .union(&self.shaded)
+            .map(|&m| (m, Arc::new(shading_of(scene, &bake.channels, m as u32))))
+            .collect();
+        let relief = bake.channels.values().any(|c| c.normal.is_some());
+        let tangents = (relief && !self.tangents_sent)
+            .then(|| Arc::new(bake.prepared().tangents().world.clone()));
+        self.tangents_sent |= relief;
+        self.shaded = now;
         self.textures = Some(Arc::new(TextureUpdate {
             generation: self.serial,
             textures: shown_textures(bake, state)
                 .into_iter()
                 .enumerate()
                 .collect(),
+            shading,
+            tangents,
         }));
     }
 

@@ -17,7 +17,7 @@ mod shared_materials;
 
 pub use bake_warning::BakeWarning;
 pub use loaded_model::LoadedModel;
-pub use material_textures::material_textures;
+pub use material_textures::{MaterialShading, material_shading, material_textures, shading_of};
 pub use project_bake::{
     BakeOptions, BakeTimings, BakedDecal, LeftOutDecal, ProjectBake, bake_project,
 };

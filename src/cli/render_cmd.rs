@@ -8,8 +8,8 @@ use crate::bake::{BakeOptions, SceneCache, bake_project};
 use crate::engine::frame::Frame;
 use crate::engine::pipeline::BakeControl;
 use crate::project::{self, OrbitCamera};
-use crate::render::camera::along_decal;
-use crate::render::offscreen::Headless;
+use crate::render::camera::{DEFAULT_LIGHT, along_decal, key_light};
+use crate::render::offscreen::{Headless, RenderScene};
 use crate::render::scene_renderer::View;
 
 use super::Failure;
@@ -95,12 +95,24 @@ pub fn run(args: &RenderArgs) -> Result<(), Failure> {
         .camera
         .unwrap_or_else(|| OrbitCamera::framing(lo, hi));
     let diagonal = bake.prepared().diagonal;
+    let (azimuth, elevation) = DEFAULT_LIGHT;
     let light = match &frame {
-        Some(f) => f.view.as_vec3(),
-        None => camera.forward().as_vec3(),
+        Some(f) => key_light(f.view, f.up, azimuth, elevation),
+        None => key_light(camera.forward(), glam::DVec3::Y, azimuth, elevation),
+    };
+    let shading = bake.material_shading();
+    let tangents = shading
+        .iter()
+        .any(|s| s.has_relief)
+        .then(|| bake.prepared().tangents().world.as_slice());
+    let input = RenderScene {
+        scene,
+        textures: &textures,
+        shading: &shading,
+        tangents,
     };
     let image = gpu
-        .render(scene, &textures, &[], |origin| View {
+        .render(&input, &[], |origin| View {
             size,
             clip_from_world: match &frame {
                 Some(f) => along_decal(f, diagonal, origin),

@@ -19,6 +19,22 @@ pub fn along_decal(frame: &Frame, scene_diagonal: f64, origin: DVec3) -> Mat4 {
     (proj * view).as_mat4()
 }
 
+/// The key light: the direction it travels, from a view looking along `forward` with `up`,
+/// turned `azimuth` degrees to the viewer's left and `elevation` degrees above (0, 0: a
+/// headlight). The relief of a normal map shows under a light from the side.
+pub fn key_light(forward: DVec3, up: DVec3, azimuth: f64, elevation: f64) -> glam::Vec3 {
+    let f = forward.normalize_or_zero();
+    let right = f.cross(up).normalize_or_zero();
+    let true_up = right.cross(f);
+    let (a, e) = (azimuth.to_radians(), elevation.to_radians());
+    // Where the light sits, seen from the scene: toward the viewer, turned left and up.
+    let toward = -f * (a.cos() * e.cos()) - right * (a.sin() * e.cos()) + true_up * e.sin();
+    (-toward).normalize_or_zero().as_vec3()
+}
+
+/// The key light's default place: 30° to the left of the view and 35° above it.
+pub const DEFAULT_LIGHT: (f64, f64) = (30.0, 35.0);
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -6,11 +6,12 @@ use std::sync::Arc;
 
 use eframe::egui_wgpu::{self, CallbackResources, CallbackTrait, ScreenDescriptor};
 use eframe::wgpu;
-use glam::{Mat4, Vec3};
+use glam::{DVec4, Mat4, Vec3};
 
 use super::scene_renderer::{
     LineVertex, SceneRenderer, View, texture_and_sampler_bindings, texture_and_sampler_entries,
 };
+use crate::bake::MaterialShading;
 use crate::engine::scene::{Scene, Texture};
 
 /// A scene to upload, tagged so it is uploaded once.
@@ -19,16 +20,24 @@ pub struct SceneUpload {
     pub generation: u64,
     /// The scene.
     pub scene: Arc<Scene>,
-    /// One texture per material.
+    /// One base colour texture per material.
     pub textures: Vec<Arc<Texture>>,
+    /// The other channels, per material.
+    pub shading: Vec<Arc<MaterialShading>>,
+    /// Vertex tangents, where a material has relief.
+    pub tangents: Option<Arc<Vec<DVec4>>>,
 }
 
 /// Textures to replace in place, tagged so they are written once.
 pub struct TextureUpdate {
     /// Changes with every new bake.
     pub generation: u64,
-    /// (material, texture).
+    /// (material, base colour texture).
     pub textures: Vec<(usize, Arc<Texture>)>,
+    /// (material, its other channels) where they changed.
+    pub shading: Vec<(usize, Arc<MaterialShading>)>,
+    /// Vertex tangents, when a bake brought the first relief.
+    pub tangents: Option<Arc<Vec<DVec4>>>,
 }
 
 /// What one frame of the viewport needs.
@@ -144,15 +153,24 @@ impl CallbackTrait for ViewportCallback {
             && up.generation != r.scene_generation
         {
             let textures: Vec<Texture> = up.textures.iter().map(|t| (**t).clone()).collect();
-            r.renderer.set_scene(device, queue, &up.scene, &textures);
+            let shading: Vec<MaterialShading> = up.shading.iter().map(|s| (**s).clone()).collect();
+            let tangents = up.tangents.as_deref().map(Vec::as_slice);
+            r.renderer
+                .set_scene(device, queue, &up.scene, &textures, &shading, tangents);
             r.scene_generation = up.generation;
             r.texture_generation = u64::MAX;
         }
         if let Some(up) = &self.textures
             && up.generation != r.texture_generation
         {
+            if let Some(t) = &up.tangents {
+                r.renderer.set_tangents(device, t);
+            }
             for (m, t) in &up.textures {
-                r.renderer.update_texture(device, queue, *m, t);
+                match up.shading.iter().find(|(k, _)| k == m) {
+                    Some((_, s)) => r.renderer.update_material(device, queue, *m, t, s),
+                    None => r.renderer.update_texture(device, queue, *m, t),
+                }
             }
             r.texture_generation = up.generation;
         }

@@ -3,6 +3,8 @@
 
 pub mod camera;
 pub mod egui_callback;
+pub mod gpu_material;
 pub mod offscreen;
 pub mod overlays;
 pub mod scene_renderer;
+pub mod texture_upload;

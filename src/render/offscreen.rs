@@ -47,16 +47,22 @@ impl Headless {
         })
     }
 
-    /// Renders a scene with its textures into an image; `view` is given the renderer's origin.
+    /// Renders a scene with its materials into an image; `view` is given the renderer's origin.
     pub fn render(
         &self,
-        scene: &Scene,
-        textures: &[Texture],
+        input: &RenderScene<'_>,
         lines: &[LineVertex],
         view: impl FnOnce(glam::DVec3) -> View,
     ) -> Result<RgbaImage, String> {
         let mut renderer = SceneRenderer::new(&self.device);
-        renderer.set_scene(&self.device, &self.queue, scene, textures);
+        renderer.set_scene(
+            &self.device,
+            &self.queue,
+            input.scene,
+            input.textures,
+            input.shading,
+            input.tangents,
+        );
         renderer.set_lines(&self.device, lines);
         let view = view(renderer.origin);
         let mut encoder = self
@@ -71,6 +77,19 @@ impl Headless {
     }
 }
 
+/// What an offscreen render draws: the scene, per material its base colour and other
+/// channels, and the vertex tangents where a material has relief.
+pub struct RenderScene<'a> {
+    /// The scene.
+    pub scene: &'a Scene,
+    /// Base colour per material.
+    pub textures: &'a [Texture],
+    /// The other channels per material.
+    pub shading: &'a [crate::bake::MaterialShading],
+    /// Vertex tangents (world).
+    pub tangents: Option<&'a [glam::DVec4]>,
+}
+
 impl Headless {
     /// Frame times (ms) of `frames` renders orbiting the scene at `size`, each waited for, and
     /// the time to replace the textures in `updates` and render once more.
@@ -83,7 +102,8 @@ impl Headless {
         frames: usize,
     ) -> (Vec<f64>, f64) {
         let mut renderer = SceneRenderer::new(&self.device);
-        renderer.set_scene(&self.device, &self.queue, scene, textures);
+        let shading = crate::bake::material_shading(scene, &std::collections::BTreeMap::new());
+        renderer.set_scene(&self.device, &self.queue, scene, textures, &shading, None);
         let (lo, hi) = scene.bounds();
         let mut camera = crate::project::OrbitCamera::framing(lo, hi);
         let aspect = f64::from(size[0]) / f64::from(size[1]);

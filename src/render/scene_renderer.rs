@@ -8,6 +8,8 @@ use eframe::wgpu;
 use glam::{DVec3, Mat4, Vec3};
 use wgpu::util::DeviceExt as _;
 
+use super::gpu_material::{GpuMaterial, MaterialInput};
+use crate::bake::MaterialShading;
 use crate::engine::scene::{Scene, Texture};
 
 /// Colour format of the offscreen target (sRGB: shading happens in linear light).
@@ -20,6 +22,9 @@ struct Globals {
     clip_from_world: [[f32; 4]; 4],
     light_dir: [f32; 4],
     params: [f32; 4],
+    /// The camera: its position (w = 1), or for an orthographic view the direction toward
+    /// it (w = 0).
+    eye: [f32; 4],
 }
 
 #[repr(C)]
@@ -40,14 +45,10 @@ pub struct LineVertex {
     pub color: [f32; 4],
 }
 
-struct GpuMaterial {
-    texture: wgpu::Texture,
-    bind_group: wgpu::BindGroup,
-    factor: [f32; 4],
-}
-
 struct GpuMesh {
     vertices: wgpu::Buffer,
+    /// Per vertex xyz and the bitangent's sign (zero where the scene has none yet).
+    tangents: wgpu::Buffer,
     indices: wgpu::Buffer,
     /// Per material: index range.
     draws: Vec<(usize, std::ops::Range<u32>)>,
@@ -72,6 +73,20 @@ pub struct View {
     pub unlit: bool,
 }
 
+/// Where the camera is, from the clip matrix: its position for a perspective view (w = 1), else
+/// the direction toward the viewer (w = 0).
+fn eye_of(clip_from_world: Mat4) -> glam::Vec4 {
+    let inv = clip_from_world.inverse();
+    let e = inv * glam::Vec4::new(0.0, 0.0, 1.0, 0.0);
+    if e.w.abs() > 1e-6 * e.truncate().length().max(1e-30) {
+        (e.truncate() / e.w).extend(1.0)
+    } else {
+        let near = inv.project_point3(Vec3::new(0.0, 0.0, 0.0));
+        let far = inv.project_point3(Vec3::new(0.0, 0.0, 1.0));
+        (near - far).normalize_or_zero().extend(0.0)
+    }
+}
+
 /// Pipelines, the uploaded scene and the offscreen target.
 pub struct SceneRenderer {
     mesh_pipeline: wgpu::RenderPipeline,
@@ -82,6 +97,8 @@ pub struct SceneRenderer {
     globals_bind: wgpu::BindGroup,
     mesh: Option<GpuMesh>,
     materials: Vec<GpuMaterial>,
+    /// The base colour factor of each material (kept for texture replacements).
+    factors: Vec<[f32; 4]>,
     lines: Option<(wgpu::Buffer, u32)>,
     target: Option<Target>,
     /// World point all positions are taken relative to (precision with large coordinates).
@@ -127,59 +144,6 @@ pub fn texture_and_sampler_bindings<'a>(
     ]
 }
 
-fn mip_count(w: u32, h: u32) -> u32 {
-    32 - w.max(h).max(1).leading_zeros()
-}
-
-/// sRGB 8-bit mip chain of a texture (box filter in linear light).
-fn mip_chain(t: &Texture) -> Vec<(u32, u32, Vec<u8>)> {
-    use crate::engine::color::{decode_srgb16, encode_srgb8_fast};
-    // Level 0 is the texture's own sRGB bytes; smaller levels average in linear light.
-    let mut levels = vec![(
-        t.width,
-        t.height,
-        t.texels
-            .iter()
-            .flat_map(|c| c.map(|v| (v >> 8) as u8))
-            .collect(),
-    )];
-    let (mut w, mut h) = (t.width, t.height);
-    let mut linear: Vec<[f32; 4]> = t.texels.iter().map(|&c| decode_srgb16(c)).collect();
-    while w > 1 || h > 1 {
-        let (nw, nh) = ((w / 2).max(1), (h / 2).max(1));
-        let mut next = Vec::with_capacity((nw * nh) as usize);
-        for j in 0..nh {
-            for i in 0..nw {
-                let mut acc = [0.0f32; 4];
-                for (di, dj) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
-                    let (x, y) = ((2 * i + di).min(w - 1), (2 * j + dj).min(h - 1));
-                    let c = linear[(y * w + x) as usize];
-                    for k in 0..4 {
-                        acc[k] += 0.25 * c[k];
-                    }
-                }
-                next.push(acc);
-            }
-        }
-        linear = next;
-        w = nw;
-        h = nh;
-        let bytes = linear
-            .iter()
-            .flat_map(|c| {
-                [
-                    encode_srgb8_fast(c[0]),
-                    encode_srgb8_fast(c[1]),
-                    encode_srgb8_fast(c[2]),
-                    (c[3].clamp(0.0, 1.0) * 255.0 + 0.5) as u8,
-                ]
-            })
-            .collect();
-        levels.push((w, h, bytes));
-    }
-    levels
-}
-
 impl SceneRenderer {
     /// Creates the pipelines.
     pub fn new(device: &wgpu::Device) -> Self {
@@ -201,11 +165,7 @@ impl SceneRenderer {
             label: Some("globals"),
             entries: &[uniform_entry(0, std::mem::size_of::<Globals>())],
         });
-        let texture_entries = texture_and_sampler_entries();
-        let material_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("material"),
-            entries: &[texture_entries[0], texture_entries[1], uniform_entry(2, 16)],
-        });
+        let material_layout = super::gpu_material::layout(device);
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("scene"),
             bind_group_layouts: &[Some(&globals_layout), Some(&material_layout)],
@@ -261,17 +221,25 @@ impl SceneRenderer {
             })
         };
         let mesh_attrs = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x2];
+        let tangent_attrs = wgpu::vertex_attr_array![3 => Float32x4];
         let line_attrs = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x4];
         let mesh_pipeline = pipeline(
             "mesh",
             &layout,
             "vs_mesh",
             "fs_mesh",
-            &[Some(wgpu::VertexBufferLayout {
-                array_stride: std::mem::size_of::<MeshVertex>() as u64,
-                step_mode: wgpu::VertexStepMode::Vertex,
-                attributes: &mesh_attrs,
-            })],
+            &[
+                Some(wgpu::VertexBufferLayout {
+                    array_stride: std::mem::size_of::<MeshVertex>() as u64,
+                    step_mode: wgpu::VertexStepMode::Vertex,
+                    attributes: &mesh_attrs,
+                }),
+                Some(wgpu::VertexBufferLayout {
+                    array_stride: 16,
+                    step_mode: wgpu::VertexStepMode::Vertex,
+                    attributes: &tangent_attrs,
+                }),
+            ],
             wgpu::PrimitiveTopology::TriangleList,
             true,
         );
@@ -320,19 +288,23 @@ impl SceneRenderer {
             globals_bind,
             mesh: None,
             materials: Vec::new(),
+            factors: Vec::new(),
             lines: None,
             target: None,
             origin: DVec3::ZERO,
         }
     }
 
-    /// Uploads a scene's geometry and one texture per material (`textures[m]`).
+    /// Uploads a scene's geometry (with `tangents` per vertex when a material has relief),
+    /// and per material its base colour `textures[m]` and `shading[m]`.
     pub fn set_scene(
         &mut self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
         scene: &Scene,
         textures: &[Texture],
+        shading: &[MaterialShading],
+        tangents: Option<&[glam::DVec4]>,
     ) {
         let (lo, hi) = scene.bounds();
         self.origin = (lo + hi) * 0.5;
@@ -372,78 +344,53 @@ impl SceneRenderer {
             contents: bytemuck::cast_slice(&indices),
             usage: wgpu::BufferUsages::INDEX,
         });
+        let zero = vec![glam::DVec4::ZERO; scene.positions.len()];
+        let tangents = tangent_buffer(device, tangents.unwrap_or(&zero));
         self.mesh = Some(GpuMesh {
             vertices,
+            tangents,
             indices,
             draws,
         });
-        self.materials = scene
+        // A texture made for a material without one already holds its factor.
+        self.factors = scene
             .materials
             .iter()
-            .zip(textures)
-            .map(|(m, t)| {
-                // A texture made for a material without one already holds its factor.
-                let factor = if m.texture.is_some() {
+            .map(|m| {
+                if m.texture.is_some() {
                     m.base_color_factor
                 } else {
                     [1.0; 4]
+                }
+            })
+            .collect();
+        self.materials = (0..scene.materials.len())
+            .filter_map(|m| {
+                let input = MaterialInput {
+                    base: textures.get(m)?,
+                    shading: shading.get(m)?,
+                    factor: self.factors[m],
                 };
-                self.material(device, queue, t, factor)
+                Some(GpuMaterial::new(
+                    device,
+                    queue,
+                    &self.material_layout,
+                    &self.sampler,
+                    &input,
+                ))
             })
             .collect();
     }
 
-    fn material(
-        &self,
-        device: &wgpu::Device,
-        queue: &wgpu::Queue,
-        t: &Texture,
-        factor: [f32; 4],
-    ) -> GpuMaterial {
-        let factor_value = factor;
-        let texture = device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("base color"),
-            size: wgpu::Extent3d {
-                width: t.width,
-                height: t.height,
-                depth_or_array_layers: 1,
-            },
-            mip_level_count: mip_count(t.width, t.height),
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: wgpu::TextureFormat::Rgba8UnormSrgb,
-            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
-            view_formats: &[],
-        });
-        write_mips(queue, &texture, t);
-        let factor = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("material factor"),
-            contents: bytemuck::cast_slice(&factor),
-            usage: wgpu::BufferUsages::UNIFORM,
-        });
-        let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
-        let [texture_binding, sampler_binding] = texture_and_sampler_bindings(&view, &self.sampler);
-        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("material"),
-            layout: &self.material_layout,
-            entries: &[
-                texture_binding,
-                sampler_binding,
-                wgpu::BindGroupEntry {
-                    binding: 2,
-                    resource: factor.as_entire_binding(),
-                },
-            ],
-        });
-        GpuMaterial {
-            texture,
-            bind_group,
-            factor: factor_value,
+    /// Replaces the vertex tangents (a bake brought relief to a scene uploaded without them).
+    pub fn set_tangents(&mut self, device: &wgpu::Device, tangents: &[glam::DVec4]) {
+        if let Some(mesh) = &mut self.mesh {
+            mesh.tangents = tangent_buffer(device, tangents);
         }
     }
 
-    /// Replaces a material's texture: in place when the size is unchanged, else by a new GPU
-    /// texture (a reduced-detail preview and back).
+    /// Replaces a material's base colour: in place when the size is unchanged, else by a new
+    /// GPU texture (a reduced-detail preview and back).
     pub fn update_texture(
         &mut self,
         device: &wgpu::Device,
@@ -454,12 +401,31 @@ impl SceneRenderer {
         let Some(m) = self.materials.get(material) else {
             return;
         };
-        if m.texture.width() == t.width && m.texture.height() == t.height {
-            write_mips(queue, &m.texture, t);
-        } else {
-            let factor = m.factor;
-            self.materials[material] = self.material(device, queue, t, factor);
+        if !m.write_base(queue, t) {
+            let new = m.with_base(device, queue, &self.material_layout, &self.sampler, t);
+            self.materials[material] = new;
         }
+    }
+
+    /// Replaces a material's base colour and its other channels.
+    pub fn update_material(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        material: usize,
+        base: &Texture,
+        shading: &MaterialShading,
+    ) {
+        let Some(&factor) = self.factors.get(material) else {
+            return;
+        };
+        let input = MaterialInput {
+            base,
+            shading,
+            factor,
+        };
+        self.materials[material] =
+            GpuMaterial::new(device, queue, &self.material_layout, &self.sampler, &input);
     }
 
     /// Replaces the overlay lines (pairs of vertices).
@@ -534,6 +500,7 @@ impl SceneRenderer {
             clip_from_world: clip_from_world.to_cols_array_2d(),
             light_dir: light_dir.normalize_or_zero().extend(0.0).to_array(),
             params: [if unlit { 1.0 } else { 0.0 }, 0.0, 0.0, 0.0],
+            eye: eye_of(clip_from_world).to_array(),
         };
         queue.write_buffer(&self.globals, 0, bytemuck::bytes_of(&globals));
         let Some(target) = &self.target else { return };
@@ -570,6 +537,7 @@ impl SceneRenderer {
         if let Some(mesh) = &self.mesh {
             pass.set_pipeline(&self.mesh_pipeline);
             pass.set_vertex_buffer(0, mesh.vertices.slice(..));
+            pass.set_vertex_buffer(1, mesh.tangents.slice(..));
             pass.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
             for (m, range) in &mesh.draws {
                 if let Some(mat) = self.materials.get(*m) {
@@ -586,26 +554,11 @@ impl SceneRenderer {
     }
 }
 
-fn write_mips(queue: &wgpu::Queue, texture: &wgpu::Texture, t: &Texture) {
-    for (level, (w, h, bytes)) in mip_chain(t).into_iter().enumerate() {
-        queue.write_texture(
-            wgpu::TexelCopyTextureInfo {
-                texture,
-                mip_level: level as u32,
-                origin: wgpu::Origin3d::ZERO,
-                aspect: wgpu::TextureAspect::All,
-            },
-            &bytes,
-            wgpu::TexelCopyBufferLayout {
-                offset: 0,
-                bytes_per_row: Some(4 * w),
-                rows_per_image: Some(h),
-            },
-            wgpu::Extent3d {
-                width: w,
-                height: h,
-                depth_or_array_layers: 1,
-            },
-        );
-    }
+fn tangent_buffer(device: &wgpu::Device, tangents: &[glam::DVec4]) -> wgpu::Buffer {
+    let data: Vec<[f32; 4]> = tangents.iter().map(|t| t.as_vec4().to_array()).collect();
+    device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some("mesh tangents"),
+        contents: bytemuck::cast_slice(&data),
+        usage: wgpu::BufferUsages::VERTEX,
+    })
 }

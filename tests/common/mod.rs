@@ -150,19 +150,32 @@ fn barycentric(p: DVec3, a: DVec3, b: DVec3, c: DVec3) -> [f64; 3] {
 /// Renders `project` through `isodecal render` along decal `decal`, unlit, `size`² pixels;
 /// `None` without a graphics adapter (the message says so).
 pub fn render_along(project: &std::path::Path, decal: &str, size: u32) -> Option<image::RgbaImage> {
+    render_along_shaded(project, decal, size, false)
+}
+
+/// As [`render_along`], lit (the default key light) when `lit`.
+pub fn render_along_shaded(
+    project: &std::path::Path,
+    decal: &str,
+    size: u32,
+    lit: bool,
+) -> Option<image::RgbaImage> {
     let out = project.with_extension(format!("{decal}.png"));
+    let mut args = vec![
+        "render".to_string(),
+        project.to_string_lossy().into_owned(),
+        "--out".into(),
+        out.to_string_lossy().into_owned(),
+        "--size".into(),
+        format!("{size}x{size}"),
+        "--along-decal".into(),
+        decal.into(),
+    ];
+    if !lit {
+        args.push("--unlit".into());
+    }
     let run = std::process::Command::new(env!("CARGO_BIN_EXE_isodecal"))
-        .args([
-            "render",
-            &project.to_string_lossy(),
-            "--out",
-            &out.to_string_lossy(),
-            "--size",
-            &format!("{size}x{size}"),
-            "--along-decal",
-            decal,
-            "--unlit",
-        ])
+        .args(&args)
         .output()
         .expect("runs");
     let stderr = String::from_utf8_lossy(&run.stderr);
