@@ -673,3 +673,53 @@ fn unsaved_changes_are_recovered_after_the_editor_dies() {
     assert!(h.query_by_label("Recover").is_none());
     assert_eq!(network(&h), "3x3");
 }
+
+#[test]
+fn a_relief_decal_is_baked_lit_and_its_channel_cleared_and_undone() {
+    let repo = common::repo();
+    let dir = tempfile::tempdir().expect("temp dir");
+    let text = std::fs::read_to_string(repo.join("projects/relief.ron")).expect("project");
+    let text = text.replace("../assets/", &format!("{}/assets/", repo.display()));
+    let project = dir.path().join("relief.ron");
+    std::fs::write(&project, text).expect("write");
+    let mut h = editor(&project);
+    settle(&mut h);
+    let baked = h.state().baked().cloned().expect("baked");
+    let relief = |b: &isodecal::bake::ProjectBake| b.channels.values().any(|c| c.normal.is_some());
+    assert!(relief(&baked), "the panel's relief is baked");
+    assert_eq!(h.state().selected(), 0);
+    assert!(h.state().project().decals[0].normal.is_some());
+    let lit_with = h.render().expect("render");
+    // The first Clear of the panel's channels is its relief's.
+    h.get_all_by_label("Clear")
+        .next()
+        .expect("a Clear button")
+        .click();
+    settle(&mut h);
+    assert!(
+        h.state().project().decals[0].normal.is_none(),
+        "relief cleared"
+    );
+    assert!(
+        !relief(h.state().baked().expect("baked")),
+        "no relief baked"
+    );
+    let lit_without = h.render().expect("render");
+    let changed = lit_with
+        .pixels()
+        .zip(lit_without.pixels())
+        .filter(|(a, b)| (0..3).any(|k| a[k].abs_diff(b[k]) > 8))
+        .count();
+    println!("pixels the relief changes in the lit view: {changed}");
+    assert!(
+        changed > 500,
+        "the relief shows in the 3D view ({changed} pixels)"
+    );
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    settle(&mut h);
+    assert!(
+        h.state().project().decals[0].normal.is_some(),
+        "undo brings it back"
+    );
+    assert!(relief(h.state().baked().expect("baked")));
+}

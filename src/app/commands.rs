@@ -52,6 +52,8 @@ pub enum AppCommand {
     ShowPanel(Panel, bool),
     /// The camera orthographic or perspective.
     Orthographic(bool),
+    /// The key light's place: degrees to the left of the view, degrees above it.
+    Light(f64, f64),
     /// Clicks place the frame along the camera (else straight at the surface).
     PlaceAlongCamera(bool),
     /// An orthographic camera along the selected decal's V.
@@ -94,6 +96,7 @@ impl EditorState {
             }
             AppCommand::ShowPanel(panel, open) => self.view.set_panel(panel, open),
             AppCommand::Orthographic(on) => self.view.camera.orthographic = on,
+            AppCommand::Light(azimuth, elevation) => self.view.light = [azimuth, elevation],
             AppCommand::PlaceAlongCamera(on) => self.view.place_along_camera = on,
             AppCommand::LookAlongV => self.look_along_v(),
             AppCommand::FrameModel => self.frame_model(),
@@ -148,10 +151,10 @@ impl EditorState {
                 );
             }
             PathKind::Model => self.doc.project.model = self.doc.relative(path),
-            PathKind::DecalImage => {
+            PathKind::DecalImage(field) => {
                 let image = self.doc.relative(path);
                 if let Some(d) = self.doc.project.decals.get_mut(self.doc.selected) {
-                    d.image = Some(image);
+                    *field.slot(d) = Some(image);
                 }
             }
         }

@@ -5,6 +5,7 @@ use std::path::{Path, PathBuf};
 
 use eframe::egui::{self, Key};
 
+use super::channel_fields::{ImageField, field_at};
 use super::commands::AppCommand;
 
 /// Which file a dialog asks for.
@@ -16,8 +17,8 @@ pub enum PathKind {
     SaveProjectAs,
     /// The model.
     Model,
-    /// The selected decal's image.
-    DecalImage,
+    /// One of the selected decal's images.
+    DecalImage(ImageField),
     /// A folder to export into.
     ExportFolder,
     /// A folder to export into, with `model.glb`.
@@ -31,7 +32,7 @@ impl PathKind {
             PathKind::OpenProject => "Open project",
             PathKind::SaveProjectAs => "Save project as",
             PathKind::Model => "Open model",
-            PathKind::DecalImage => "Choose decal image",
+            PathKind::DecalImage(field) => field.title(),
             PathKind::ExportFolder => "Export into folder",
             PathKind::ExportGlb => "Export model.glb into folder",
         }
@@ -46,7 +47,7 @@ impl PathKind {
         match ext.as_str() {
             "ron" => Some(PathKind::OpenProject),
             "glb" | "gltf" => Some(PathKind::Model),
-            "png" | "jpg" | "jpeg" => Some(PathKind::DecalImage),
+            "png" | "jpg" | "jpeg" => Some(PathKind::DecalImage(ImageField::Image)),
             _ => None,
         }
     }
@@ -70,7 +71,7 @@ impl FileDialogs {
             PathKind::SaveProjectAs => dialog.add_filter("isodecal project", &["ron"]).save_file(),
             PathKind::OpenProject => dialog.add_filter("isodecal project", &["ron"]).pick_file(),
             PathKind::Model => dialog.add_filter("glTF", &["glb", "gltf"]).pick_file(),
-            PathKind::DecalImage => dialog
+            PathKind::DecalImage(_) => dialog
                 .add_filter("image", &["png", "jpg", "jpeg"])
                 .pick_file(),
         };
@@ -120,10 +121,17 @@ pub fn dropped_files(ctx: &egui::Context) -> Vec<Result<AppCommand, String>> {
             .filter(|p| !p.as_os_str().is_empty())
             .collect()
     });
+    // An image dropped on one of the decal's channel fields goes there.
+    let pointer = ctx.input(|i| i.pointer.latest_pos());
+    let field = field_at(ctx, pointer);
     files
         .into_iter()
         .map(|path| match PathKind::of_dropped(&path) {
             Some(PathKind::OpenProject) => Ok(AppCommand::OpenAsking(path)),
+            Some(PathKind::DecalImage(_)) => Ok(AppCommand::UsePath(
+                PathKind::DecalImage(field.unwrap_or(ImageField::Image)),
+                path,
+            )),
             Some(kind) => Ok(AppCommand::UsePath(kind, path)),
             None => Err(format!(
                 "{}: not a project (.ron), model (.glb, .gltf) or image (.png, .jpg)",

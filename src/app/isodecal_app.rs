@@ -277,14 +277,14 @@ impl eframe::App for IsodecalApp {
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         let ctx = ui.ctx().clone();
         let mut commands = Vec::new();
+        let folder = self
+            .state
+            .doc
+            .path
+            .parent()
+            .map(Path::to_owned)
+            .unwrap_or_default();
         egui::Panel::top("menu").show(ui, |ui| {
-            let folder = self
-                .state
-                .doc
-                .path
-                .parent()
-                .map(Path::to_owned)
-                .unwrap_or_default();
             for choice in menus::menu_ui(ui, &self.state) {
                 match choice {
                     MenuChoice::Command(c) => commands.push(*c),
@@ -299,7 +299,12 @@ impl eframe::App for IsodecalApp {
             .default_size(330.0)
             .size_range(240.0..=560.0)
             .show_collapsible(ui, &mut open, |ui| {
-                commands.extend(properties_ui(ui, &self.state));
+                for choice in properties_ui(ui, &self.state) {
+                    match choice {
+                        MenuChoice::Command(c) => commands.push(*c),
+                        MenuChoice::Ask(kind) => commands.extend(self.dialogs.ask(kind, &folder)),
+                    }
+                }
             });
         if open != self.state.view.properties_open {
             commands.push(AppCommand::ShowPanel(Panel::Properties, open));
@@ -309,7 +314,7 @@ impl eframe::App for IsodecalApp {
             .resizable(true)
             .default_size(400.0)
             .size_range(220.0..=900.0)
-            .show_collapsible(ui, &mut open, |ui| self.uv.ui(ui, &self.state.view));
+            .show_collapsible(ui, &mut open, |ui| self.uv.ui(ui, &self.state));
         if open != self.state.view.parameter_space_open {
             commands.push(AppCommand::ShowPanel(Panel::ParameterSpace, open));
         }

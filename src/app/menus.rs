@@ -3,6 +3,7 @@
 
 use eframe::egui::{self, Key, Modifiers};
 
+use super::channel_fields::ImageField;
 use super::commands::AppCommand;
 use super::editor_state::EditorState;
 use super::file_dialogs::PathKind;
@@ -24,7 +25,11 @@ pub fn menu_ui(ui: &mut egui::Ui, state: &EditorState) -> Vec<MenuChoice> {
     let mut asks = Vec::new();
     egui::MenuBar::new().ui(ui, |ui| {
         ui.menu_button("File", |ui| {
-            for kind in [PathKind::OpenProject, PathKind::Model, PathKind::DecalImage] {
+            for kind in [
+                PathKind::OpenProject,
+                PathKind::Model,
+                PathKind::DecalImage(ImageField::Image),
+            ] {
                 if ui.button(format!("{}…", kind.title())).clicked() {
                     asks.push(kind);
                 }
@@ -83,6 +88,13 @@ fn view_menu_ui(ui: &mut egui::Ui, state: &EditorState, command: &mut impl FnMut
         if ui.checkbox(&mut on, label).changed() {
             command(AppCommand::Show(overlay, on));
         }
+    }
+    ui.label("Light (moves with the view)");
+    let [mut azimuth, mut elevation] = state.view.light;
+    let a = ui.add(egui::Slider::new(&mut azimuth, -90.0..=90.0).text("° to the left"));
+    let e = ui.add(egui::Slider::new(&mut elevation, -60.0..=85.0).text("° above"));
+    if a.changed() || e.changed() {
+        command(AppCommand::Light(azimuth, elevation));
     }
     let mut ortho = state.view.camera.orthographic;
     if ui.checkbox(&mut ortho, "Orthographic").changed() {

@@ -8,6 +8,7 @@
 //! [`file_dialogs`] read it and emit [`AppCommand`]s, carried out in one place
 //! ([`commands`]). [`gpu_views`] turns the state into what the renderer draws.
 
+pub mod channel_fields;
 pub mod commands;
 mod decal_list;
 pub mod document;
@@ -18,7 +19,7 @@ mod frame_handles;
 mod gpu_views;
 mod history;
 mod isodecal_app;
-mod menus;
+pub mod menus;
 pub mod placement;
 mod properties_panel;
 pub mod recent_files;

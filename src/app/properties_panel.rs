@@ -4,10 +4,12 @@
 use eframe::egui;
 use glam::DVec3;
 
+use super::channel_fields::channel_fields_ui;
 use super::commands::AppCommand;
 use super::decal_list;
 use super::editor_state::EditorState;
 use super::gpu_views::current_bake;
+use super::menus::MenuChoice;
 use super::view_settings::Overlay;
 use crate::bake::{BakeWarning, materials_needing_layout};
 use crate::engine::network::NetworkSpec;
@@ -18,8 +20,9 @@ use crate::project::DecalSpec;
 const UNIQUE_LAYOUT_REMEDY: &str = " (Texture space: Give … a unique layout)";
 
 /// The panel; what the user asked for.
-pub fn properties_ui(ui: &mut egui::Ui, state: &EditorState) -> Vec<AppCommand> {
+pub fn properties_ui(ui: &mut egui::Ui, state: &EditorState) -> Vec<MenuChoice> {
     let mut commands = Vec::new();
+    let mut asks = Vec::new();
     egui::ScrollArea::vertical().show(ui, |ui| {
         if let Some(action) = decal_list::list_ui(ui, &state.doc.project, state.doc.selected) {
             commands.push(AppCommand::List(action));
@@ -34,6 +37,8 @@ pub fn properties_ui(ui: &mut egui::Ui, state: &EditorState) -> Vec<AppCommand> 
         let mut heat = state.view.heat;
         let mut limits = state.view.limits;
         decal_grid_ui(ui, state, &mut d, &mut heat, &mut limits);
+        ui.label(egui::RichText::new("Channels").strong());
+        channel_fields_ui(ui, &mut d, &mut asks);
         if d != *decal {
             commands.push(AppCommand::EditDecal {
                 index: state.doc.selected,
@@ -67,6 +72,10 @@ pub fn properties_ui(ui: &mut egui::Ui, state: &EditorState) -> Vec<AppCommand> 
         }
     });
     commands
+        .into_iter()
+        .map(|c| MenuChoice::Command(Box::new(c)))
+        .chain(asks)
+        .collect()
 }
 
 /// The parameters' grid, editing `d`.
@@ -84,9 +93,6 @@ fn decal_grid_ui(
         .show(ui, |ui| {
             ui.label("Name");
             ui.text_edit_singleline(&mut d.name);
-            ui.end_row();
-            ui.label("Image");
-            ui.label(d.image.as_deref().unwrap_or("(none)"));
             ui.end_row();
             for (label, v) in [("Center", &mut d.center), ("View", &mut d.view), ("Up", &mut d.up)] {
                 ui.label(label);

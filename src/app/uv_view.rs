@@ -7,6 +7,7 @@ use eframe::egui::{
 };
 
 use crate::bake::ProjectBake;
+use crate::engine::decal_layers::Channel;
 use crate::engine::error_heat::{heat_color, heat_texture};
 use crate::engine::guiding_curves::Family;
 use crate::engine::pipeline::MaterialBake;
@@ -107,6 +108,37 @@ fn layout_views(
     })
 }
 
+/// The pre-warped texture of one channel of material `m` as the bake made it (or the
+/// material's own where no decal changed it); occlusion, roughness and metallic as grey.
+fn channel_texture(export: &ProjectBake, m: u32, channel: Channel, w: u32, h: u32) -> Texture {
+    let scene = &export.model.prepared.scene;
+    let material = &scene.materials[m as usize];
+    if channel == Channel::BaseColor {
+        return export
+            .textures
+            .get(&m)
+            .or(material.texture.as_ref())
+            .cloned()
+            .unwrap_or_else(|| Texture::filled(w, h, material.base_color_factor));
+    }
+    let shading = crate::bake::shading_of(scene, &export.channels, m);
+    let grey = |t: &Texture, k: usize| Texture {
+        texels: t
+            .texels
+            .iter()
+            .map(|c| [c[k], c[k], c[k], u16::MAX])
+            .collect(),
+        ..t.clone()
+    };
+    match channel {
+        Channel::Normal => shading.normal,
+        Channel::Occlusion => grey(&shading.orm, 0),
+        Channel::Roughness => grey(&shading.orm, 1),
+        Channel::Metallic => grey(&shading.orm, 2),
+        _ => shading.emissive,
+    }
+}
+
 fn color_image(t: &Texture) -> ColorImage {
     let pixels: Vec<u8> = t
         .texels
@@ -157,6 +189,7 @@ impl UvImages {
         decal: usize,
         previous: Option<UvImages>,
         heat_top_px: Option<f64>,
+        channel: Channel,
     ) -> Option<Self> {
         let baked = export.decal(decal)?;
         let bake = &baked.bake;
@@ -177,7 +210,8 @@ impl UvImages {
                 ctx.load_texture("uv-base", color_image(&image), opts)
             }
         };
-        let warped = export.textures.get(&m.material)?;
+        let warped = channel_texture(export, m.material, channel, w, h);
+        let warped = &warped;
         let curves = bake
             .curves
             .iter()
@@ -364,6 +398,8 @@ pub struct UvPanel {
     images: Option<UvImages>,
     rects: [Rect; 2],
     only: Option<usize>,
+    /// The channel the pre-warped view shows.
+    channel: Channel,
 }
 
 impl Default for UvPanel {
@@ -372,7 +408,20 @@ impl Default for UvPanel {
             images: None,
             rects: [Rect::ZERO; 2],
             only: None,
+            channel: Channel::BaseColor,
         }
+    }
+}
+
+/// A channel as the picker names it.
+fn channel_label(c: Channel) -> &'static str {
+    match c {
+        Channel::BaseColor => "Base colour",
+        Channel::Normal => "Normal",
+        Channel::Occlusion => "Occlusion",
+        Channel::Roughness => "Roughness",
+        Channel::Metallic => "Metallic",
+        Channel::Emissive => "Emissive",
     }
 }
 
@@ -384,7 +433,14 @@ impl UvPanel {
             .heat
             .then_some(crate::engine::error_heat::HEAT_TOP_PX);
         self.images = super::gpu_views::current_bake(state).and_then(|bake| {
-            UvImages::new(ctx, bake, state.doc.selected, self.images.take(), heat)
+            UvImages::new(
+                ctx,
+                bake,
+                state.doc.selected,
+                self.images.take(),
+                heat,
+                self.channel,
+            )
         });
         if let Some(uv) = &self.images {
             // Each view starts on the whole texture.
@@ -404,7 +460,8 @@ impl UvPanel {
     }
 
     /// The panel.
-    pub fn ui(&mut self, ui: &mut egui::Ui, view: &crate::app::view_settings::ViewSettings) {
+    pub fn ui(&mut self, ui: &mut egui::Ui, state: &crate::app::editor_state::EditorState) {
+        let view = &state.view;
         // The panel keeps the width it was given whatever its contents.
         ui.set_min_width(ui.available_width());
         let Some(uv) = &self.images else {
@@ -424,6 +481,20 @@ impl UvPanel {
                 ui.selectable_value(&mut self.only, choice, label);
             }
         });
+        let before = self.channel;
+        egui::ComboBox::from_label("Pre-warped channel")
+            .selected_text(channel_label(self.channel))
+            .show_ui(ui, |ui| {
+                for c in Channel::ALL {
+                    ui.selectable_value(&mut self.channel, c, channel_label(c));
+                }
+            });
+        if self.channel != before {
+            self.refresh(ui.ctx(), state);
+        }
+        let Some(uv) = &self.images else {
+            return;
+        };
         let arrangement = match self.only {
             Some(k) => UvArrangement::Only(k),
             None => UvArrangement::fitting(ui.available_size()),

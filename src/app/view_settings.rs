@@ -55,6 +55,8 @@ pub struct ViewSettings {
     /// The camera as framing last left it: while it is unmoved, a view that changes size (a
     /// panel resized or collapsed) is framed again.
     pub auto_framed: Option<OrbitCamera>,
+    /// The key light, degrees to the left of the view and above it (it moves with the camera).
+    pub light: [f64; 2],
 }
 
 impl Default for ViewSettings {
@@ -73,6 +75,10 @@ impl Default for ViewSettings {
             framed_model: None,
             frame_wanted: false,
             auto_framed: None,
+            light: [
+                crate::render::camera::DEFAULT_LIGHT.0,
+                crate::render::camera::DEFAULT_LIGHT.1,
+            ],
         }
     }
 }

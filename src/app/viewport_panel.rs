@@ -105,7 +105,12 @@ impl ViewportPanel {
             textures: gpu.textures.clone(),
             lines: gpu.lines.clone(),
             clip_from_world: camera.clip_from_world(state.view.aspect, state.origin()),
-            light_dir: camera.forward().as_vec3(),
+            light_dir: crate::render::camera::key_light(
+                camera.forward(),
+                glam::DVec3::Y,
+                state.view.light[0],
+                state.view.light[1],
+            ),
             size,
         };
         ui.painter()

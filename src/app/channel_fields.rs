@@ -1,0 +1,145 @@
+//! The decal's channel images in the properties panel: base colour, normal map (with its green
+//! direction and strength), ORM, emission (with its strength) and mask, each with Choose… and
+//! clear buttons; an image dropped on a field goes into that field.
+
+use eframe::egui;
+
+use super::file_dialogs::PathKind;
+use super::menus::MenuChoice;
+use crate::project::{DecalSpec, NormalGreen};
+
+/// Which image of a decal.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ImageField {
+    /// Base colour.
+    Image,
+    /// Normal map.
+    Normal,
+    /// Occlusion, roughness, metallic.
+    Orm,
+    /// Emission.
+    Emissive,
+    /// Coverage mask.
+    Mask,
+}
+
+impl ImageField {
+    /// Every field, in the panel's order.
+    pub const ALL: [ImageField; 5] = [
+        ImageField::Image,
+        ImageField::Normal,
+        ImageField::Orm,
+        ImageField::Emissive,
+        ImageField::Mask,
+    ];
+
+    /// The panel's label.
+    pub fn label(self) -> &'static str {
+        match self {
+            ImageField::Image => "Colour",
+            ImageField::Normal => "Relief (normal)",
+            ImageField::Orm => "Occl./rough./metal",
+            ImageField::Emissive => "Glow (emissive)",
+            ImageField::Mask => "Mask",
+        }
+    }
+
+    /// The file dialog's title.
+    pub fn title(self) -> &'static str {
+        match self {
+            ImageField::Image => "Choose decal image",
+            ImageField::Normal => "Choose the decal's normal map",
+            ImageField::Orm => "Choose the decal's occlusion/roughness/metallic image",
+            ImageField::Emissive => "Choose the decal's emissive image",
+            ImageField::Mask => "Choose the decal's mask",
+        }
+    }
+
+    /// The field's path in `d`.
+    pub fn slot(self, d: &mut DecalSpec) -> &mut Option<String> {
+        match self {
+            ImageField::Image => &mut d.image,
+            ImageField::Normal => &mut d.normal,
+            ImageField::Orm => &mut d.orm,
+            ImageField::Emissive => &mut d.emissive,
+            ImageField::Mask => &mut d.mask,
+        }
+    }
+}
+
+fn zones_id() -> egui::Id {
+    egui::Id::unique("isodecal channel drop zones")
+}
+
+/// The field under `pos`, from the rectangles the panel drew last frame.
+pub fn field_at(ctx: &egui::Context, pos: Option<egui::Pos2>) -> Option<ImageField> {
+    let pos = pos?;
+    let zones: Vec<(ImageField, egui::Rect)> =
+        ctx.data(|d| d.get_temp(zones_id())).unwrap_or_default();
+    zones
+        .into_iter()
+        .find(|(_, r)| r.contains(pos))
+        .map(|(f, _)| f)
+}
+
+/// The channel rows, editing `d`; Choose… asks for a path.
+pub fn channel_fields_ui(ui: &mut egui::Ui, d: &mut DecalSpec, out: &mut Vec<MenuChoice>) {
+    let mut zones = Vec::new();
+    for field in ImageField::ALL {
+        let row = ui.horizontal(|ui| {
+            ui.add_sized([118.0, 18.0], egui::Label::new(field.label()));
+            let slot = field.slot(d);
+            let name = slot.as_deref().map_or("none", |p| {
+                std::path::Path::new(p)
+                    .file_name()
+                    .and_then(|n| n.to_str())
+                    .unwrap_or(p)
+            });
+            let shown = ui.label(name);
+            if let Some(p) = slot.as_deref() {
+                shown.on_hover_text(p.to_owned());
+            }
+            if ui.small_button("Choose…").clicked() {
+                out.push(MenuChoice::Ask(PathKind::DecalImage(field)));
+            }
+            if slot.is_some() && ui.small_button("Clear").clicked() {
+                *slot = None;
+            }
+        });
+        zones.push((field, row.response.rect));
+        match field {
+            ImageField::Normal if d.normal.is_some() => {
+                ui.horizontal(|ui| {
+                    ui.add_space(122.0);
+                    let mut down = d.normal_green == NormalGreen::Down;
+                    ui.checkbox(&mut down, "green down (DirectX)");
+                    d.normal_green = if down {
+                        NormalGreen::Down
+                    } else {
+                        NormalGreen::Up
+                    };
+                    ui.label("strength");
+                    ui.add(
+                        egui::DragValue::new(&mut d.normal_strength)
+                            .speed(0.01)
+                            .range(0.0..=100.0),
+                    );
+                });
+            }
+            ImageField::Emissive if d.emissive.is_some() => {
+                ui.horizontal(|ui| {
+                    ui.add_space(122.0);
+                    ui.label("strength");
+                    ui.add(
+                        egui::DragValue::new(&mut d.emissive_strength)
+                            .speed(0.05)
+                            .range(0.0..=10_000.0),
+                    );
+                });
+            }
+            _ => {}
+        }
+    }
+    ui.ctx()
+        .data_mut(|data| data.insert_temp(zones_id(), zones));
+}
