@@ -273,7 +273,7 @@ pub fn bake_project(
         baked.push((i, d, frame, layers, decal, network, auto));
     }
     cache.keep_bakes(kept);
-    let scales = emissive_scales(baked.iter().map(|b| (&b.3, &*b.4)));
+    let scales = emissive_scales(&prepared.scene, baked.iter().map(|b| (&b.3, &*b.4)));
     let mut all_layers = Vec::new();
     for (i, d, frame, layers, decal, network, auto) in baked {
         let t = Instant::now();
@@ -313,13 +313,20 @@ pub fn bake_project(
 /// What each decorated material's emissive texels are multiplied by: the brightest emissive
 /// strength of the decals on it, at least 1.
 fn emissive_scales<'a>(
+    scene: &crate::engine::scene::Scene,
     baked: impl Iterator<Item = (&'a DecalLayers, &'a DecalBake)>,
 ) -> BTreeMap<u32, f32> {
     let mut scales = BTreeMap::new();
     for (layers, decal) in baked {
         if let Some((_, strength)) = &layers.emissive {
             for m in &decal.materials {
-                let s = scales.entry(m.material).or_insert(1.0f32);
+                // The material's own glow may be brighter than 1 already.
+                let own = scene.materials[m.material as usize]
+                    .maps
+                    .emissive_factor
+                    .into_iter()
+                    .fold(1.0f32, f32::max);
+                let s = scales.entry(m.material).or_insert(own);
                 *s = s.max(*strength);
             }
         }

@@ -381,6 +381,9 @@ pub fn run(args: &BenchArgs) -> Result<(), Failure> {
     if "editor".contains(args.only.as_str()) || args.only == "editor" {
         editor_figures(args.repeat)?;
     }
+    if "channels wineglass 1024".contains(args.only.as_str()) {
+        println!("{}", super::bench_channels::channel_cost(args.repeat)?);
+    }
     if "car project 4096".contains(args.only.as_str()) {
         car_export(4096)?;
     }

@@ -2,6 +2,7 @@
 //! `bench`, and `generate-assets`. Exit status 0 success, 2 bad input, 1 anything else.
 
 mod bench;
+mod bench_channels;
 mod export_cmd;
 #[cfg(feature = "gui")]
 mod render_cmd;

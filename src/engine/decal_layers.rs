@@ -114,12 +114,12 @@ impl DecalLayers {
         out
     }
 
-    /// Coverage of the channels besides the colour at a tap: the mask, else the colour's
-    /// alpha, else opaque; times opacity and the tap's weight.
-    fn coverage(&self, tap: &Tap) -> f32 {
-        let shape = match (&self.mask, &self.colour) {
-            (Some(mask), _) => colour_at(mask, tap)[0],
-            (None, Some(colour)) => colour_at(colour, tap)[3],
+    /// Coverage of the channels besides the colour at a tap: the mask's value `mask`, else
+    /// the colour's alpha, else opaque; times opacity and the tap's weight.
+    fn coverage(&self, tap: &Tap, mask: Option<f32>, colour: Option<[f32; 4]>) -> f32 {
+        let shape = match (mask, colour) {
+            (Some(m), _) => m,
+            (None, Some(c)) => c[3],
             (None, None) => 1.0,
         };
         shape.clamp(0.0, 1.0) * self.opacity * tap.weight
@@ -181,12 +181,15 @@ pub fn composite_layers(
         .par_iter()
         .map(|tap| {
             let texel = tap.texel as usize;
-            let alpha = layers.coverage(tap);
+            let mask = layers
+                .mask
+                .as_ref()
+                .map(|m| colour_at(m, tap)[0].clamp(0.0, 1.0));
+            let colour = layers.colour.as_ref().map(|c| colour_at(c, tap));
+            let alpha = layers.coverage(tap, mask, colour);
             let mut u = TexelUpdate::default();
-            if let (Some(image), Some(tex)) = (&layers.colour, &t.colour) {
-                let mut c = colour_at(image, tap);
-                if let Some(mask) = &layers.mask {
-                    let m = colour_at(mask, tap)[0].clamp(0.0, 1.0);
+            if let (Some(mut c), Some(tex)) = (colour, &t.colour) {
+                if let Some(m) = mask {
                     c = c.map(|v| v * m);
                 }
                 u.colour = Some(colour_over(

@@ -440,7 +440,10 @@ fn material(m: &gltf::Material, images: &[gltf::image::Data]) -> Result<Material
             emissive,
             metallic: pbr.metallic_factor(),
             roughness: pbr.roughness_factor(),
-            emissive_factor: m.emissive_factor(),
+            // KHR_materials_emissive_strength multiplies the factor (brighter than 1).
+            emissive_factor: m
+                .emissive_factor()
+                .map(|f| f * m.emissive_strength().unwrap_or(1.0)),
         },
         name,
     })

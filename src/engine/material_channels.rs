@@ -3,6 +3,7 @@
 //! normal scale folded into the texels, flat textures where the material has none.
 
 use glam::DVec3;
+use rayon::prelude::*;
 
 use super::color::{decode_srgb16, encode_srgb16};
 use super::decal_layers::{Channel, LayerTextures, decode_unit, encode_unit};
@@ -36,24 +37,28 @@ pub fn base_channel_textures(
         .then(|| orm_texture(material, w, h));
     let emissive = wants(Channel::Emissive).then(|| {
         let factor = maps.emissive_factor;
-        let mut t = match &maps.emissive {
-            Some(t) => resized(t, w, h),
-            None => filled(w, h, [u16::MAX; 4]),
-        };
-        let sixteen = t.sixteen_bit;
-        for texel in &mut t.texels {
-            let c = decode_srgb16(*texel);
-            let scaled: [f32; 4] = std::array::from_fn(|k| {
+        let scaled = move |c: [f32; 4]| -> [u16; 4] {
+            encode_srgb16(std::array::from_fn(|k| {
                 if k < 3 {
                     c[k] * factor[k] / emissive_scale
                 } else {
                     1.0
                 }
-            });
-            *texel = encode_srgb16(scaled);
+            }))
+        };
+        match &maps.emissive {
+            Some(t) => {
+                let mut t = resized(t, w, h);
+                let identity = factor == [1.0; 3] && emissive_scale == 1.0;
+                if !identity {
+                    t.texels
+                        .par_iter_mut()
+                        .for_each(|texel| *texel = scaled(decode_srgb16(*texel)));
+                }
+                t
+            }
+            None => filled(w, h, scaled([1.0; 4])),
         }
-        t.sixteen_bit = sixteen;
-        t
     });
     LayerTextures {
         colour: None,
@@ -68,6 +73,14 @@ pub fn base_channel_textures(
 /// their factors folded).
 fn orm_texture(material: &Material, w: u32, h: u32) -> Texture {
     let maps = &material.maps;
+    if maps.occlusion.is_none() && maps.metallic_roughness.is_none() {
+        let q = |x: f32| (x.clamp(0.0, 1.0) * 65535.0).round() as u16;
+        return filled(
+            w,
+            h,
+            [u16::MAX, q(maps.roughness), q(maps.metallic), u16::MAX],
+        );
+    }
     let occlusion = maps.occlusion.as_ref().map(|(t, s)| (resized(t, w, h), *s));
     let mr = maps.metallic_roughness.as_ref().map(|t| resized(t, w, h));
     let n = w as usize * h as usize;
