@@ -679,3 +679,100 @@ fn the_relief_project_exports_a_model_glb_with_every_channel_and_tangents() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The can of `../shared/models` has its own normal map (and no tangents): the decal's relief
+/// sits on the can's, N being the can's normal-mapped normal (decoded with the tangents
+/// `model.glb` carries); outside the decal the baked texture still decodes to the can's own.
+#[test]
+fn a_relief_decal_sits_on_the_models_own_normal_map() {
+    let Some(can) = common::shared_model("can.glb") else {
+        return;
+    };
+    let dir = scratch("can");
+    let normal = relief_png(&dir, false);
+    let out = dir.join("out");
+    isodecal(&[
+        "export",
+        "--model",
+        &can.display().to_string(),
+        "--decal-normal",
+        &normal.display().to_string(),
+        "--center",
+        "0,0.005,0.1",
+        "--view",
+        "0,0,-1",
+        "--up",
+        "0,1,0",
+        "--size",
+        "0.04,0.06",
+        "--glb",
+        "--out",
+        &out.display().to_string(),
+    ]);
+    let baked = decode(&out.join("model.glb"));
+    // The can's own normal texture, texel for texel (same size), read with the same tangents.
+    let (doc, _, images) = gltf::import(&can).expect("can");
+    let source = doc
+        .materials()
+        .next()
+        .and_then(|m| m.normal_texture())
+        .map(|n| &images[n.texture().source().index()])
+        .expect("the can has a normal map");
+    assert_eq!(
+        (source.width, source.height),
+        baked.normal_texture.dimensions()
+    );
+    let rgb = |i: usize| source.pixels[3 * i..3 * i + 3].to_vec();
+    let mut own = baked.normal_texture.clone();
+    for (i, p) in own.pixels_mut().enumerate() {
+        let c = rgb(i);
+        *p = image::Rgba([c[0], c[1], c[2], 255]);
+    }
+    let own_decoded = decoded_normals(&Decoded {
+        normal_texture: own,
+        positions: baked.positions.clone(),
+        normals: baked.normals.clone(),
+        tangents: baked.tangents.clone(),
+        uvs: baked.uvs.clone(),
+        triangles: baked.triangles.clone(),
+    });
+    let frame = Frame {
+        center: DVec3::new(0.0, 0.005, 0.1),
+        right: DVec3::X,
+        up: DVec3::Y,
+        size: DVec2::new(0.04, 0.06),
+    };
+    let mut inside = Vec::new();
+    let mut outside: Vec<f64> = Vec::new();
+    for ((p, world, _), (_, n_own, _)) in decoded_normals(&baked).into_iter().zip(own_decoded) {
+        let rs = frame.coords(p);
+        // Only the front: the back of the can is hidden along V.
+        if p.z < 0.0 {
+            continue;
+        }
+        if rs.min_element() > 0.03 && rs.max_element() < 0.97 {
+            inside.push(
+                world
+                    .angle_between(spec_normal(&frame, rs, n_own))
+                    .to_degrees(),
+            );
+        } else if rs.min_element() < -0.03 || rs.max_element() > 1.03 {
+            outside.push(world.angle_between(n_own).to_degrees());
+        }
+    }
+    for v in [&mut inside, &mut outside] {
+        v.sort_by(f64::total_cmp);
+    }
+    let p99 = |v: &[f64]| v[(v.len() as f64 * 0.99) as usize];
+    eprintln!(
+        "can: {} texels inside, p99 {:.2}°; {} outside, p99 {:.2}°",
+        inside.len(),
+        p99(&inside),
+        outside.len(),
+        p99(&outside)
+    );
+    assert!(inside.len() > 5_000, "{} texels inside", inside.len());
+    assert!(p99(&inside) < 2.0, "p99 {:.2}° inside", p99(&inside));
+    assert!(p99(&outside) < 1.0, "p99 {:.2}° outside", p99(&outside));
+    let _ = std::fs::remove_dir_all(&dir);
+}
