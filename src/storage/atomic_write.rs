@@ -89,10 +89,18 @@ fn write_temp(path: &Path, bytes: &[u8]) -> Result<NamedTempFile> {
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
-    let mut tmp = tempfile::Builder::new()
-        .prefix(&format!(".{name}{TEMP_MARK}"))
-        .tempfile_in(dir)
-        .map_err(|e| write_error(path, e))?;
+    let prefix = format!(".{name}{TEMP_MARK}");
+    let mut builder = tempfile::Builder::new();
+    builder.prefix(&prefix);
+    // The file gets the permissions any new file would (the umask applies), or those of the
+    // file it replaces; not the temporary's private 0600.
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt as _;
+        let mode = std::fs::metadata(path).map_or(0o666, |m| m.permissions().mode() & 0o777);
+        builder.permissions(std::fs::Permissions::from_mode(mode));
+    }
+    let mut tmp = builder.tempfile_in(dir).map_err(|e| write_error(path, e))?;
     tmp.write_all(bytes)
         .and_then(|()| tmp.as_file().sync_all())
         .map_err(|e| write_error(path, e))?;
@@ -314,6 +322,27 @@ mod tests {
             .iter()
             .map(|n| ((*n).to_owned(), content.as_bytes().to_vec()))
             .collect()
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn written_files_get_ordinary_permissions_and_replaced_ones_keep_theirs() {
+        use std::os::unix::fs::PermissionsExt as _;
+        let dir = tempfile::tempdir().expect("temp dir");
+        let mode = |p: &Path| std::fs::metadata(p).expect("metadata").permissions().mode() & 0o777;
+        // What the umask makes of a new file here.
+        let plain = dir.path().join("plain");
+        std::fs::write(&plain, b"x").expect("plain file");
+        let new = dir.path().join("new.png");
+        atomic_write(&new, b"png").expect("write");
+        assert_eq!(
+            mode(&new),
+            mode(&plain),
+            "a new file is not the temporary's 0600"
+        );
+        std::fs::set_permissions(&new, std::fs::Permissions::from_mode(0o640)).expect("chmod");
+        atomic_write(&new, b"png again").expect("replace");
+        assert_eq!(mode(&new), 0o640, "a replaced file keeps its permissions");
     }
 
     #[test]
