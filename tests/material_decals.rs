@@ -23,6 +23,23 @@ fn model(
     point: impl Fn(f64, f64) -> DVec3,
     tangent: Option<&dyn Fn(f64, f64) -> [f32; 4]>,
 ) {
+    let grey = image::RgbaImage::from_pixel(TEXTURE, TEXTURE, image::Rgba([180, 180, 180, 255]));
+    let material = MaterialData {
+        name: "surface".into(),
+        png: png_bytes(&grey).expect("png"),
+        ..Default::default()
+    };
+    model_with(path, n, point, tangent, material);
+}
+
+/// As [`model`], with its material given.
+fn model_with(
+    path: &Path,
+    n: u32,
+    point: impl Fn(f64, f64) -> DVec3,
+    tangent: Option<&dyn Fn(f64, f64) -> [f32; 4]>,
+    material: MaterialData,
+) {
     let (mut positions, mut normals, mut uvs, mut tangents, mut indices) =
         (vec![], vec![], vec![], vec![], vec![]);
     let e = 1e-5;
@@ -49,7 +66,6 @@ fn model(
             indices.extend_from_slice(&[a, a + row, a + 1, a + 1, a + row, a + row + 1]);
         }
     }
-    let grey = image::RgbaImage::from_pixel(TEXTURE, TEXTURE, image::Rgba([180, 180, 180, 255]));
     let mesh = MeshData {
         name: "surface".into(),
         positions,
@@ -58,10 +74,6 @@ fn model(
         tangents,
         indices,
         material: 0,
-    };
-    let material = MaterialData {
-        name: "surface".into(),
-        png: png_bytes(&grey).expect("png"),
     };
     std::fs::write(path, glb(&[mesh], &[material])).expect("write model");
 }
@@ -774,5 +786,115 @@ fn a_relief_decal_sits_on_the_models_own_normal_map() {
     assert!(inside.len() > 5_000, "{} texels inside", inside.len());
     assert!(p99(&inside) < 2.0, "p99 {:.2}° inside", p99(&inside));
     assert!(p99(&outside) < 1.0, "p99 {:.2}° outside", p99(&outside));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Channel textures of other sizes than the base colour (a 128² normal map, a 512²
+/// metallic-roughness, the 256² base colour) are written at their own sizes; the relief sits on
+/// the plane's own (tilted) normal map, and untouched texels keep the source's values.
+#[test]
+fn channel_textures_keep_their_own_sizes() {
+    let dir = scratch("sizes");
+    let glb_path = dir.join("model.glb");
+    // The plane's own normal map tilts every normal toward +x.
+    let tilt = DVec3::new(0.25, 0.0, 1.0).normalize();
+    let q = |v: f64| ((v + 1.0) * 0.5 * 255.0).round() as u8;
+    let own_normal = image::RgbaImage::from_pixel(
+        128,
+        128,
+        image::Rgba([q(tilt.x), q(tilt.y), q(tilt.z), 255]),
+    );
+    let own_mr = image::RgbaImage::from_pixel(512, 512, image::Rgba([0, 100, 50, 255]));
+    let grey = image::RgbaImage::from_pixel(TEXTURE, TEXTURE, image::Rgba([180, 180, 180, 255]));
+    let material = MaterialData {
+        name: "surface".into(),
+        png: png_bytes(&grey).expect("png"),
+        normal_png: Some(png_bytes(&own_normal).expect("png")),
+        metallic_roughness_png: Some(png_bytes(&own_mr).expect("png")),
+    };
+    model_with(
+        &glb_path,
+        8,
+        |u, v| DVec3::new(2.0 * u - 1.0, 1.0 - 2.0 * v, 0.0),
+        None,
+        material,
+    );
+    let normal = relief_png(&dir, false);
+    let orm = solid_png(&dir, "orm.png", 32, 32, [51, 179, 230, 255]);
+    let out = dir.join("out");
+    isodecal(&[
+        "export",
+        "--model",
+        &glb_path.display().to_string(),
+        "--decal-normal",
+        &normal.display().to_string(),
+        "--decal-orm",
+        &orm.display().to_string(),
+        "--center",
+        "0,0,3",
+        "--view",
+        "0,0,-1",
+        "--up",
+        "0,1,0",
+        "--size",
+        "1.4,1.4",
+        "--glb",
+        "--out",
+        &out.display().to_string(),
+    ]);
+    let size = |name: &str| image::image_dimensions(out.join(name)).expect(name);
+    assert_eq!(size("surface.normal.png"), (128, 128));
+    assert_eq!(size("surface.metallic_roughness.png"), (512, 512));
+    assert_eq!(
+        size("surface.occlusion.png"),
+        (TEXTURE, TEXTURE),
+        "no source: the base colour's size"
+    );
+    let mr = image::open(out.join("surface.metallic_roughness.png"))
+        .expect("mr")
+        .to_rgba8();
+    // The source's values with its factors (roughness 0.6, metallic 0) folded in.
+    assert_eq!(
+        &mr.get_pixel(4, 4).0[1..3],
+        &[60, 0],
+        "untouched texels keep the source's"
+    );
+    assert_eq!(
+        &mr.get_pixel(256, 256).0[1..3],
+        &[179, 230],
+        "the decal's where it is opaque"
+    );
+    let decoded = decode(&out.join("model.glb"));
+    assert_eq!(decoded.normal_texture.dimensions(), (128, 128));
+    let frame = Frame {
+        center: DVec3::new(0.0, 0.0, 3.0),
+        right: DVec3::X,
+        up: DVec3::Y,
+        size: DVec2::new(1.4, 1.4),
+    };
+    let mut inside = Vec::new();
+    let mut outside: f64 = 0.0;
+    for (p, world, n_g) in decoded_normals(&decoded) {
+        // The plane's shading normal: its own map decoded in the (x, y, z) frame MikkTSpace gives.
+        let n = (tilt.x * DVec3::X + tilt.y * DVec3::Y + tilt.z * n_g).normalize();
+        let rs = frame.coords(p);
+        if rs.min_element() > 0.05 && rs.max_element() < 0.95 {
+            inside.push(world.angle_between(spec_normal(&frame, rs, n)).to_degrees());
+        } else if rs.min_element() < -0.05 || rs.max_element() > 1.05 {
+            outside = outside.max(world.angle_between(n).to_degrees());
+        }
+    }
+    inside.sort_by(f64::total_cmp);
+    let p99 = inside[(inside.len() as f64 * 0.99) as usize];
+    eprintln!(
+        "128² normal map: {} texels inside, p99 {p99:.2}°, outside max {outside:.2}°",
+        inside.len()
+    );
+    assert!(
+        inside.len() > 4_000 && p99 < 2.0,
+        "p99 {p99:.2}° over {}",
+        inside.len()
+    );
+    assert!(outside < 1.0, "outside {outside:.2}°");
     let _ = std::fs::remove_dir_all(&dir);
 }

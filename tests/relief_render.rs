@@ -52,6 +52,7 @@ fn plane(path: &Path) {
     let material = MaterialData {
         name: "plane".into(),
         png: png_bytes(&parameter_grid(512, [232, 236, 242])).expect("png"),
+        ..Default::default()
     };
     std::fs::write(path, glb(&[mesh], &[material])).expect("plane");
 }

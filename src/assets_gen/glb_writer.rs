@@ -23,12 +23,17 @@ pub struct MeshData {
     pub material: usize,
 }
 
-/// A material with an embedded PNG base color texture.
+/// A material with an embedded PNG base color texture (and maybe others).
+#[derive(Default)]
 pub struct MaterialData {
     /// Name.
     pub name: String,
     /// PNG bytes.
     pub png: Vec<u8>,
+    /// PNG bytes of a normal texture.
+    pub normal_png: Option<Vec<u8>>,
+    /// PNG bytes of a metallic-roughness texture.
+    pub metallic_roughness_png: Option<Vec<u8>>,
 }
 
 /// The GLB bytes of a model.
@@ -75,16 +80,27 @@ pub fn glb(meshes: &[MeshData], materials: &[MaterialData]) -> Vec<u8> {
     }
     let mut images = Vec::new();
     let mut gltf_materials = Vec::new();
-    for (i, mat) in materials.iter().enumerate() {
-        let v = bin.push(&mat.png, None);
-        images.push(json!({ "bufferView": v, "mimeType": "image/png" }));
-        gltf_materials.push(json!({
+    for mat in materials {
+        let mut image = |png: &[u8]| {
+            let v = bin.push(png, None);
+            images.push(json!({ "bufferView": v, "mimeType": "image/png" }));
+            images.len() - 1
+        };
+        let base = image(&mat.png);
+        let mut m = json!({
             "name": mat.name,
-            "pbrMetallicRoughness": { "baseColorTexture": { "index": i }, "metallicFactor": 0.0, "roughnessFactor": 0.6 }
-        }));
+            "pbrMetallicRoughness": { "baseColorTexture": { "index": base }, "metallicFactor": 0.0, "roughnessFactor": 0.6 }
+        });
+        if let Some(png) = &mat.normal_png {
+            m["normalTexture"] = json!({ "index": image(png) });
+        }
+        if let Some(png) = &mat.metallic_roughness_png {
+            m["pbrMetallicRoughness"]["metallicRoughnessTexture"] = json!({ "index": image(png) });
+        }
+        gltf_materials.push(m);
     }
     bin.align(4);
-    let textures: Vec<Value> = (0..materials.len())
+    let textures: Vec<Value> = (0..images.len())
         .map(|i| json!({ "sampler": 0, "source": i }))
         .collect();
     let nodes: Vec<Value> = meshes

@@ -69,6 +69,7 @@ pub fn files(repo: &Path) -> Result<Vec<(String, Vec<u8>)>, String> {
     let glass_mat = glb_writer::MaterialData {
         name: "glass".into(),
         png: glass_tex,
+        ..Default::default()
     };
     out.push((
         "assets/wineglass.glb".into(),
@@ -84,6 +85,7 @@ pub fn files(repo: &Path) -> Result<Vec<(String, Vec<u8>)>, String> {
     let teapot_mat = glb_writer::MaterialData {
         name: "porcelain".into(),
         png: teapot_tex,
+        ..Default::default()
     };
     out.push((
         "assets/teapot.glb".into(),

@@ -1,6 +1,7 @@
 //! A project exported: its [`ProjectBake`] turned into files (textures, maps, error maps,
 //! `model.glb`) and `report.json`, all encoded in memory before anything is written.
 
+use std::collections::BTreeMap;
 use std::path::Path;
 use std::time::Instant;
 
@@ -13,6 +14,7 @@ use crate::engine::pipeline::{BakeControl, MaterialBake};
 use crate::engine::scene::Texture;
 use crate::project::Project;
 
+use super::channel_sizes::{WrittenChannels, written_channels};
 use super::encode;
 use super::report::{Report, build_report, material_names};
 
@@ -159,8 +161,10 @@ pub fn export_bake(
         let name = format!("{}.png", names[m as usize]);
         jobs.push((name, None, EncodeJob::Texture(texture)));
     }
-    for (name, texture) in channel_files(bake, &names) {
-        jobs.push((name, None, EncodeJob::Texture(texture)));
+    let written = written_channels(bake);
+    let channel_textures = channel_files(bake, &written, &names);
+    for (name, texture) in &channel_textures {
+        jobs.push((name.clone(), None, EncodeJob::Texture(texture)));
     }
     for (k, decal) in bake.decals.iter().enumerate() {
         for (m, map_name) in decal.bake.materials.iter().zip(&map_names[k]) {
@@ -191,8 +195,7 @@ pub fn export_bake(
     let mut glb_ms = 0.0;
     if options.glb {
         let t = Instant::now();
-        let glb =
-            super::model_glb::model_glb(model_path, &bake.model, &bake.textures, &bake.channels)?;
+        let glb = super::model_glb::model_glb(model_path, &bake.model, &bake.textures, &written)?;
         files.push(("model.glb".into(), glb));
         glb_ms = t.elapsed().as_secs_f64() * 1e3;
     }
@@ -208,27 +211,32 @@ pub fn export_bake(
     Ok((files, report))
 }
 
-/// The channel textures of every material a decal changed them on, by file name:
-/// `<material>.normal.png`, `<material>.orm.png` where the material reads occlusion and
-/// metallic-roughness from one image (else `<material>.metallic_roughness.png` and
-/// `<material>.occlusion.png`, the same texels), `<material>.emissive.png`.
-pub fn channel_files<'b>(bake: &'b ProjectBake, names: &[String]) -> Vec<(String, &'b Texture)> {
+/// The channel textures of every material a decal changed them on, by file name, each at its
+/// source's size: `<material>.normal.png`, `<material>.orm.png` where the material reads
+/// occlusion and metallic-roughness from one image (else `<material>.metallic_roughness.png`
+/// and `<material>.occlusion.png`), `<material>.emissive.png`.
+fn channel_files(
+    bake: &ProjectBake,
+    written: &BTreeMap<u32, WrittenChannels>,
+    names: &[String],
+) -> Vec<(String, Texture)> {
     let mut out = Vec::new();
-    for (&m, layers) in &bake.channels {
+    for (&m, c) in written {
         let name = &names[m as usize];
-        if let Some(t) = &layers.normal {
-            out.push((format!("{name}.normal.png"), t));
-        }
-        if let Some(t) = &layers.orm {
-            if bake.prepared().scene.materials[m as usize].maps.orm_shared {
-                out.push((format!("{name}.orm.png"), t));
-            } else {
-                out.push((format!("{name}.metallic_roughness.png"), t));
-                out.push((format!("{name}.occlusion.png"), t));
+        let shared = bake.prepared().scene.materials[m as usize].maps.orm_shared;
+        let files = [
+            ("normal", &c.normal),
+            (
+                if shared { "orm" } else { "metallic_roughness" },
+                &c.metallic_roughness,
+            ),
+            ("occlusion", if shared { &None } else { &c.occlusion }),
+            ("emissive", &c.emissive),
+        ];
+        for (kind, t) in files {
+            if let Some(t) = t {
+                out.push((format!("{name}.{kind}.png"), t.clone()));
             }
-        }
-        if let Some(t) = &layers.emissive {
-            out.push((format!("{name}.emissive.png"), t));
         }
     }
     out

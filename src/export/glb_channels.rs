@@ -7,8 +7,8 @@ use std::collections::BTreeMap;
 
 use serde_json::{Value, json};
 
+use super::channel_sizes::WrittenChannels;
 use crate::bake::LoadedModel;
-use crate::engine::decal_layers::LayerTextures;
 use crate::engine::error::Result;
 use crate::engine::scene::Texture;
 
@@ -38,7 +38,7 @@ fn material_channels<'a>(
     m: u32,
     relaid: bool,
     model: &'a LoadedModel,
-    channels: &'a BTreeMap<u32, LayerTextures>,
+    channels: &'a BTreeMap<u32, WrittenChannels>,
 ) -> MaterialChannels<'a> {
     let maps = &model.prepared.scene.materials[m as usize].maps;
     let baked = channels.get(&m);
@@ -54,12 +54,13 @@ fn material_channels<'a>(
             folded: false,
         })
     };
-    let orm = baked.and_then(|b| b.orm.as_ref());
     MaterialChannels {
         normal: from_bake(baked.and_then(|b| b.normal.as_ref()))
             .or_else(|| own(maps.normal.as_ref().map(|n| &n.0))),
-        metallic_roughness: from_bake(orm).or_else(|| own(maps.metallic_roughness.as_ref())),
-        occlusion: from_bake(orm).or_else(|| own(maps.occlusion.as_ref().map(|o| &o.0))),
+        metallic_roughness: from_bake(baked.and_then(|b| b.metallic_roughness.as_ref()))
+            .or_else(|| own(maps.metallic_roughness.as_ref())),
+        occlusion: from_bake(baked.and_then(|b| b.occlusion.as_ref()))
+            .or_else(|| own(maps.occlusion.as_ref().map(|o| &o.0))),
         emissive: from_bake(baked.and_then(|b| b.emissive.as_ref()))
             .or_else(|| own(maps.emissive.as_ref())),
         emissive_scale: baked
@@ -78,15 +79,14 @@ impl Writer {
         info: &Value,
         sampler: Option<&Value>,
         model: &LoadedModel,
-        channels: &BTreeMap<u32, LayerTextures>,
+        channels: &BTreeMap<u32, WrittenChannels>,
     ) -> Result<()> {
         let relaid = model.layouts.iter().any(|l| l.material == m);
         let c = material_channels(m, relaid, model, channels);
         let name = model.prepared.scene.materials[m as usize].name.clone();
-        let shared_orm = match (&c.metallic_roughness, &c.occlusion) {
-            (Some(a), Some(b)) => std::ptr::eq(a.texture, b.texture),
-            _ => false,
-        };
+        // Occlusion and metallic-roughness in one image where the source had them so.
+        let shared_orm = model.prepared.scene.materials[m as usize].maps.orm_shared
+            || matches!((&c.metallic_roughness, &c.occlusion), (Some(a), Some(b)) if std::ptr::eq(a.texture, b.texture));
         if let Some(n) = &c.normal {
             let mut i = self.texture_info(n.texture, &format!("{name}.normal"), info, sampler)?;
             if !n.folded
@@ -155,7 +155,7 @@ impl Writer {
     pub(super) fn gets_normals(
         m: u32,
         model: &LoadedModel,
-        channels: &BTreeMap<u32, LayerTextures>,
+        channels: &BTreeMap<u32, WrittenChannels>,
     ) -> bool {
         let relaid = model.layouts.iter().any(|l| l.material == m);
         material_channels(m, relaid, model, channels)

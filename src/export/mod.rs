@@ -1,6 +1,7 @@
 //! Export: a project's [`crate::bake::ProjectBake`] turned into textures, maps, `model.glb` and
 //! a report, written all or nothing (SPEC "What an export writes"). Nothing here bakes.
 
+mod channel_sizes;
 pub mod encode;
 mod export_project;
 pub mod glb_binary;

@@ -12,7 +12,7 @@ use std::path::Path;
 
 use serde_json::{Map, Value, json};
 
-use crate::engine::decal_layers::LayerTextures;
+use super::channel_sizes::WrittenChannels;
 use crate::engine::error::{Error, Result};
 use crate::engine::scene::{PrimitiveSource, Texture};
 use crate::engine::unique_layout::{MaterialLayout, RelaidSpan};
@@ -36,7 +36,7 @@ pub fn model_glb(
     model_path: &Path,
     model: &LoadedModel,
     textures: &BTreeMap<u32, Texture>,
-    channels: &BTreeMap<u32, LayerTextures>,
+    channels: &BTreeMap<u32, WrittenChannels>,
 ) -> Result<Vec<u8>> {
     let err = |reason: String| Error::Model {
         path: model_path.to_owned(),
@@ -491,7 +491,7 @@ impl Writer {
         m: u32,
         relaid: Option<u32>,
         model: &LoadedModel,
-        channels: &BTreeMap<u32, LayerTextures>,
+        channels: &BTreeMap<u32, WrittenChannels>,
         gltf_materials: usize,
     ) -> Result<()> {
         let index = self.ensure_material(m, model, gltf_materials);
