@@ -898,3 +898,131 @@ fn channel_textures_keep_their_own_sizes() {
     assert!(outside < 1.0, "outside {outside:.2}°");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A mirrored plane (both halves on one UV half, as the duck has) with its own varying normal
+/// map, given a unique layout: `model.glb`'s re-laid normal texture decodes, with the tangents
+/// it carries, to the plane's own relief everywhere and to the decal's on top of it inside the
+/// frame; nothing reads the old UVs.
+#[test]
+fn a_unique_layout_re_bakes_the_models_own_normal_map() {
+    let dir = scratch("relaid");
+    let glb_path = dir.join("model.glb");
+    // Own relief: n = normalize(0.35·sin(2πu), 0, 1) in tangent space, over the shared UVs.
+    let own_at =
+        |u: f64| DVec3::new(0.35 * (std::f64::consts::TAU * u).sin(), 0.0, 1.0).normalize();
+    let q = |v: f64| ((v + 1.0) * 0.5 * 255.0).round() as u8;
+    let own_map = image::RgbaImage::from_fn(TEXTURE, TEXTURE, |i, _| {
+        let n = own_at((f64::from(i) + 0.5) / f64::from(TEXTURE));
+        image::Rgba([q(n.x), q(n.y), q(n.z), 255])
+    });
+    let grey = image::RgbaImage::from_pixel(TEXTURE, TEXTURE, image::Rgba([180, 180, 180, 255]));
+    let material = MaterialData {
+        name: "surface".into(),
+        png: png_bytes(&grey).expect("png"),
+        normal_png: Some(png_bytes(&own_map).expect("png")),
+        ..Default::default()
+    };
+    // u_old = |x| over x in [-1, 1]: the left half mirrors the right one in texture space.
+    mirrored_plane(&glb_path, material);
+    let normal = relief_png(&dir, false);
+    let out = dir.join("out");
+    isodecal(&[
+        "export",
+        "--model",
+        &glb_path.display().to_string(),
+        "--decal-normal",
+        &normal.display().to_string(),
+        "--center",
+        "0.5,0,3",
+        "--view",
+        "0,0,-1",
+        "--up",
+        "0,1,0",
+        "--size",
+        "0.8,1.2",
+        "--unique-layout",
+        "auto",
+        "--glb",
+        "--out",
+        &out.display().to_string(),
+    ]);
+    let report = std::fs::read_to_string(out.join("report.json")).expect("report");
+    assert!(
+        report.contains("\"unique_layout\": [\n    {"),
+        "a unique layout was made: {report}"
+    );
+    let decoded = decode(&out.join("model.glb"));
+    let frame = Frame {
+        center: DVec3::new(0.5, 0.0, 3.0),
+        right: DVec3::X,
+        up: DVec3::Y,
+        size: DVec2::new(0.8, 1.2),
+    };
+    let (mut inside, mut outside) = (Vec::new(), Vec::new());
+    for (p, world, n_g) in decoded_normals(&decoded) {
+        // The own map's normal at the point's old UV, in the frame the file's tangents span
+        // there (MikkTSpace: +x on the right half, −x mirrored on the left).
+        let t = if p.x >= 0.0 { DVec3::X } else { -DVec3::X };
+        let o = own_at(p.x.abs().min(1.0));
+        let n = (o.x * t + o.y * n_g.cross(t) * if p.x >= 0.0 { 1.0 } else { -1.0 } + o.z * n_g)
+            .normalize();
+        let rs = frame.coords(p);
+        if p.x.abs() < 0.05 {
+            continue; // the mirror seam, where the tangent frame flips
+        }
+        if rs.min_element() > 0.05 && rs.max_element() < 0.95 {
+            inside.push(world.angle_between(spec_normal(&frame, rs, n)).to_degrees());
+        } else if rs.min_element() < -0.05 || rs.max_element() > 1.05 {
+            outside.push(world.angle_between(n).to_degrees());
+        }
+    }
+    for v in [&mut inside, &mut outside] {
+        v.sort_by(f64::total_cmp);
+    }
+    let p99 = |v: &[f64]| v[(v.len() as f64 * 0.99) as usize];
+    eprintln!(
+        "relaid: {} texels inside, p99 {:.2}°; {} outside, p99 {:.2}°",
+        inside.len(),
+        p99(&inside),
+        outside.len(),
+        p99(&outside)
+    );
+    assert!(inside.len() > 2_000 && outside.len() > 2_000);
+    assert!(p99(&inside) < 2.0, "inside p99 {:.2}°", p99(&inside));
+    assert!(p99(&outside) < 2.0, "outside p99 {:.2}°", p99(&outside));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A 2×2 plane facing +z whose left half mirrors its right half in texture space.
+fn mirrored_plane(path: &Path, material: MaterialData) {
+    let n = 16u32;
+    let (mut positions, mut normals, mut uvs, mut indices) = (vec![], vec![], vec![], vec![]);
+    for j in 0..=n {
+        for i in 0..=n {
+            let (x, y) = (
+                2.0 * f64::from(i) / f64::from(n) - 1.0,
+                1.0 - 2.0 * f64::from(j) / f64::from(n),
+            );
+            positions.push([x as f32, y as f32, 0.0]);
+            normals.push([0.0, 0.0, 1.0]);
+            uvs.push([x.abs() as f32, ((1.0 - y) / 2.0) as f32]);
+        }
+    }
+    let row = n + 1;
+    for j in 0..n {
+        for i in 0..n {
+            let a = j * row + i;
+            indices.extend_from_slice(&[a, a + row, a + 1, a + 1, a + row, a + row + 1]);
+        }
+    }
+    let mesh = MeshData {
+        name: "surface".into(),
+        positions,
+        normals,
+        uvs,
+        tangents: Vec::new(),
+        indices,
+        material: 0,
+    };
+    std::fs::write(path, glb(&[mesh], &[material])).expect("write model");
+}
