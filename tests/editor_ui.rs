@@ -492,6 +492,13 @@ fn angle_limit_and_depth_range_are_shown_on_the_model() {
         let t = s.texel as usize;
         let differs = shown.texels[t] != baked.texels[t];
         let w = m.weights[k];
+        let (i, j) = m.footprint.texel_xy(s.texel);
+        // Hatching: only texels on its stripes are tinted.
+        if w < 1.0 && !isodecal::engine::decal_limits::on_hatch(i, j, w <= 0.0) {
+            kept += usize::from(!differs);
+            full += 1;
+            continue;
+        }
         if w >= 1.0 {
             full += 1;
             kept += usize::from(!differs);

@@ -54,12 +54,16 @@ pub enum AppCommand {
     Orthographic(bool),
     /// The key light's place: degrees to the left of the view, degrees above it.
     Light(f64, f64),
+    /// Width and height keep their ratio while edited.
+    LockAspect(bool),
     /// Clicks place the frame along the camera (else straight at the surface).
     PlaceAlongCamera(bool),
     /// An orthographic camera along the selected decal's V.
     LookAlongV,
     /// The camera framing the whole model.
     FrameModel,
+    /// The camera framing the selected decal where it meets the surface.
+    FrameDecal,
     /// The answer to the question about unsaved changes.
     Answer(Answer),
     /// The window is asked to close.
@@ -97,9 +101,11 @@ impl EditorState {
             AppCommand::ShowPanel(panel, open) => self.view.set_panel(panel, open),
             AppCommand::Orthographic(on) => self.view.camera.orthographic = on,
             AppCommand::Light(azimuth, elevation) => self.view.light = [azimuth, elevation],
+            AppCommand::LockAspect(on) => self.view.lock_aspect = on,
             AppCommand::PlaceAlongCamera(on) => self.view.place_along_camera = on,
             AppCommand::LookAlongV => self.look_along_v(),
             AppCommand::FrameModel => self.frame_model(),
+            AppCommand::FrameDecal => self.frame_decal(),
             AppCommand::Answer(answer) => self.answer(answer),
             AppCommand::CloseRequested => {
                 if self.doc.unsaved() {
@@ -131,8 +137,36 @@ impl EditorState {
     fn list(&mut self, action: ListAction) {
         let before = self.doc.selected;
         self.doc.selected = decal_list::apply(&mut self.doc.project, before, action);
+        if action == ListAction::Add && self.doc.selected != before {
+            self.place_new_decal();
+        }
         if self.doc.selected != before {
             self.views_stale = true;
+        }
+    }
+
+    /// A new decal sized to a quarter of the model (its aspect kept) and placed where the view's
+    /// centre meets the surface, so it shows at once; left beside the old one where the view's
+    /// centre misses the model.
+    fn place_new_decal(&mut self) {
+        let Some(model) = self.shown.model.clone() else {
+            return;
+        };
+        let Some(d) = self.doc.project.decals.get_mut(self.doc.selected) else {
+            return;
+        };
+        let (lo, hi) = model.prepared.scene.bounds();
+        let side = 0.25 * (hi - lo).max_element();
+        let aspect = d.size[1] / d.size[0].max(1e-12);
+        let mut sized = d.clone();
+        sized.size = [side, side * aspect];
+        let camera = self.view.camera;
+        let along = self.view.place_along_camera;
+        let eye = camera.eye();
+        if let Some(p) =
+            super::placement::placed(&sized, &model.prepared, eye, camera.forward(), along)
+        {
+            *d = p;
         }
     }
 

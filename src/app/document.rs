@@ -92,6 +92,16 @@ impl Document {
         self.history.can_redo()
     }
 
+    /// The steps to undo, named, the latest first.
+    pub fn undo_names(&self) -> Vec<String> {
+        self.history.undo_names(&self.project)
+    }
+
+    /// The steps to redo, named, the next first.
+    pub fn redo_names(&self) -> Vec<String> {
+        self.history.redo_names()
+    }
+
     /// Undoes one step.
     pub fn undo(&mut self) {
         if let Some(p) = self.history.undo(&self.project) {

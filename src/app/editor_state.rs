@@ -128,7 +128,7 @@ impl EditorState {
             self.messages.error = None;
         }
         if let Some(problem) = &got.problem {
-            self.messages.error = Some(problem.clone());
+            self.messages.error = Some(for_people(problem, &self.doc.project));
             self.messages.error_from_bake = true;
         }
         if got.model {
@@ -164,6 +164,22 @@ impl EditorState {
             self.view.camera = self.view.camera.fitted(lo, hi, self.view.aspect);
             self.view.auto_framed = Some(self.view.camera);
         }
+    }
+
+    /// The camera, turned as it is, on the selected decal where it meets the surface, the
+    /// frame filling most of the view.
+    pub fn frame_decal(&mut self) {
+        let Some(f) = self.doc.frame() else { return };
+        let hit = self
+            .shown
+            .model
+            .as_ref()
+            .and_then(|m| m.prepared.bvh.first_hit(f.center, f.view))
+            .map_or(0.0, |(t, _)| t);
+        let c = &mut self.view.camera;
+        c.target = (f.center + f.view * hit).to_array();
+        let half = 0.5 * 1.4 * f.height.max(f.width / self.view.aspect.max(1e-3));
+        c.distance = half / (c.fov_y * 0.5).tan();
     }
 
     /// An orthographic camera on the decal's viewing direction, the whole frame in view.
@@ -229,5 +245,40 @@ impl EditorState {
         }
         self.shown
             .request_if_changed(&self.doc.project, &self.doc.path, interacting)
+    }
+}
+
+/// A bake's message in the editor's words: `decals[2].view` becomes the decal's name and the
+/// field (`decal 'lid', view`), as the user knows them.
+pub fn for_people(message: &str, project: &crate::project::Project) -> String {
+    let mut out = message.replacen("invalid decals[", "decals[", 1);
+    for (i, d) in project.decals.iter().enumerate().rev() {
+        out = out
+            .replace(&format!("decals[{i}]."), &format!("decal '{}', ", d.name))
+            .replace(
+                &format!("decals[{i}] ('{}')", d.name),
+                &format!("decal '{}'", d.name),
+            )
+            .replace(&format!("decals[{i}]"), &format!("decal '{}'", d.name));
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn messages_name_the_decal_not_its_index() {
+        let p = crate::assets_gen::teapot_project();
+        assert_eq!(
+            super::for_people("invalid decals[1].view: must not be the zero vector", &p),
+            "decal 'lid', view: must not be the zero vector"
+        );
+        assert_eq!(
+            super::for_people(
+                "invalid decals[0] ('emblem'): the decal frame hits nothing",
+                &p
+            ),
+            "decal 'emblem': the decal frame hits nothing"
+        );
     }
 }

@@ -89,18 +89,20 @@ impl GpuViews {
         let model = state.shown.model.as_ref();
         if let Some(frame) = state.doc.frame() {
             let range = state.doc.decal().and_then(|d| d.depth_range);
-            let depth = match model {
-                Some(m) if state.view.tube => match range {
-                    Some(r) => m
-                        .prepared
-                        .bvh
-                        .first_hit(frame.center, frame.view)
-                        .map_or(m.prepared.diagonal, |(t, _)| t + r),
-                    None => m.prepared.diagonal,
-                },
+            let surface = model.and_then(|m| {
+                m.prepared
+                    .bvh
+                    .first_hit(frame.center, frame.view)
+                    .map(|(t, _)| t)
+            });
+            // The tube ends a little past the surface (at the depth range where there is one).
+            let size = frame.width.max(frame.height);
+            let depth = match (model, surface) {
+                (Some(_), Some(t)) if state.view.tube => t + range.unwrap_or(0.25 * size),
+                (Some(m), None) if state.view.tube => m.prepared.diagonal.min(4.0 * size),
                 _ => 0.0,
             };
-            lines.extend(frame_lines(&frame, depth, origin));
+            lines.extend(frame_lines(&frame, surface, depth, origin));
         }
         if state.view.curves
             && let Some(d) = current_bake(state).and_then(|b| b.decal(state.doc.selected))

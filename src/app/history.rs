@@ -4,8 +4,9 @@ use crate::project::Project;
 
 /// The undo history.
 pub struct History {
-    undo: Vec<Project>,
-    redo: Vec<Project>,
+    /// Earlier states, each with the name of the step that left it.
+    undo: Vec<(Project, String)>,
+    redo: Vec<(Project, String)>,
     committed: Project,
     saved: Option<Project>,
 }
@@ -27,8 +28,9 @@ impl History {
     /// an interaction ends, so a whole drag is one step.
     pub fn commit(&mut self, current: &Project) {
         if *current != self.committed {
-            self.undo
-                .push(std::mem::replace(&mut self.committed, current.clone()));
+            let name = super::step_names::step_name(&self.committed, current);
+            let before = std::mem::replace(&mut self.committed, current.clone());
+            self.undo.push((before, name));
             if self.undo.len() > MAX_UNDO {
                 self.undo.remove(0);
             }
@@ -39,17 +41,17 @@ impl History {
     /// The state before the last step.
     pub fn undo(&mut self, current: &Project) -> Option<Project> {
         self.commit(current);
-        let previous = self.undo.pop()?;
-        self.redo
-            .push(std::mem::replace(&mut self.committed, previous.clone()));
+        let (previous, name) = self.undo.pop()?;
+        let left = std::mem::replace(&mut self.committed, previous.clone());
+        self.redo.push((left, name));
         Some(previous)
     }
 
     /// The state the last undo left.
     pub fn redo(&mut self) -> Option<Project> {
-        let next = self.redo.pop()?;
-        self.undo
-            .push(std::mem::replace(&mut self.committed, next.clone()));
+        let (next, name) = self.redo.pop()?;
+        let left = std::mem::replace(&mut self.committed, next.clone());
+        self.undo.push((left, name));
         Some(next)
     }
 
@@ -71,5 +73,21 @@ impl History {
     /// Whether there is something to redo.
     pub fn can_redo(&self) -> bool {
         !self.redo.is_empty()
+    }
+
+    /// The names of the steps to undo, the latest first (a change not yet committed, an
+    /// interaction in progress, first of all).
+    pub fn undo_names(&self, current: &Project) -> Vec<String> {
+        let pending = (*current != self.committed)
+            .then(|| super::step_names::step_name(&self.committed, current));
+        pending
+            .into_iter()
+            .chain(self.undo.iter().rev().map(|(_, n)| n.clone()))
+            .collect()
+    }
+
+    /// The names of the steps to redo, the next first.
+    pub fn redo_names(&self) -> Vec<String> {
+        self.redo.iter().rev().map(|(_, n)| n.clone()).collect()
     }
 }

@@ -57,24 +57,49 @@ pub fn menu_ui(ui: &mut egui::Ui, state: &EditorState) -> Vec<MenuChoice> {
                 }
             }
         });
-        ui.menu_button("Edit", |ui| {
-            if ui
-                .add_enabled(state.doc.can_undo(), egui::Button::new("Undo"))
-                .clicked()
-            {
-                command(AppCommand::Undo);
-            }
-            if ui
-                .add_enabled(state.doc.can_redo(), egui::Button::new("Redo"))
-                .clicked()
-            {
-                command(AppCommand::Redo);
-            }
-        });
+        ui.menu_button("Edit", |ui| edit_menu_ui(ui, state, &mut command));
         ui.menu_button("View", |ui| view_menu_ui(ui, state, &mut command));
     });
     out.extend(asks.into_iter().map(MenuChoice::Ask));
     out
+}
+
+/// Undo and Redo with the steps they take back, and the history: a click on an earlier step
+/// undoes down to it.
+fn edit_menu_ui(ui: &mut egui::Ui, state: &EditorState, command: &mut impl FnMut(AppCommand)) {
+    let undo = state.doc.undo_names();
+    let redo = state.doc.redo_names();
+    let undo_button = egui::Button::new("Undo");
+    let r = ui.add_enabled(state.doc.can_undo(), undo_button);
+    if r.clicked() {
+        command(AppCommand::Undo);
+    }
+    let redo_button = egui::Button::new("Redo");
+    if ui.add_enabled(state.doc.can_redo(), redo_button).clicked() {
+        command(AppCommand::Redo);
+    }
+    if undo.is_empty() && redo.is_empty() {
+        return;
+    }
+    ui.separator();
+    ui.weak("History (a click goes back or forward to a step)");
+    for (k, name) in redo.iter().enumerate().take(6).rev() {
+        if ui
+            .button(egui::RichText::new(format!("  {name}")).weak())
+            .clicked()
+        {
+            for _ in 0..=k {
+                command(AppCommand::Redo);
+            }
+        }
+    }
+    for (k, name) in undo.iter().enumerate().take(12) {
+        if ui.button(format!("  {name}")).clicked() {
+            for _ in 0..=k {
+                command(AppCommand::Undo);
+            }
+        }
+    }
 }
 
 fn view_menu_ui(ui: &mut egui::Ui, state: &EditorState, command: &mut impl FnMut(AppCommand)) {
@@ -119,10 +144,16 @@ fn view_menu_ui(ui: &mut egui::Ui, state: &EditorState, command: &mut impl FnMut
     }
     ui.separator();
     if ui
-        .add(egui::Button::new("Frame model").shortcut_text("F"))
+        .add(egui::Button::new("Frame model").shortcut_text("F / Home"))
         .clicked()
     {
         command(AppCommand::FrameModel);
+    }
+    if ui
+        .add(egui::Button::new("Frame decal").shortcut_text("."))
+        .clicked()
+    {
+        command(AppCommand::FrameDecal);
     }
     if ui.button("Look along V").clicked() {
         command(AppCommand::LookAlongV);
@@ -151,14 +182,20 @@ pub fn shortcuts(ctx: &egui::Context, state: &EditorState) -> Vec<AppCommand> {
     if ctx.egui_wants_keyboard_input() {
         return commands;
     }
-    let (dx, dy, frame_model) = ctx.input(|i| {
+    let (dx, dy, frame_model, frame_decal) = ctx.input(|i| {
         let x =
             f64::from(i.key_pressed(Key::ArrowRight)) - f64::from(i.key_pressed(Key::ArrowLeft));
         let y = f64::from(i.key_pressed(Key::ArrowUp)) - f64::from(i.key_pressed(Key::ArrowDown));
-        (x, y, i.key_pressed(Key::F) && i.modifiers.is_none())
+        let plain = i.modifiers.is_none();
+        // Home and F frame everything, the period (Blender's numpad period) the decal.
+        let all = plain && (i.key_pressed(Key::F) || i.key_pressed(Key::Home));
+        (x, y, all, plain && i.key_pressed(Key::Period))
     });
     if frame_model {
         commands.push(AppCommand::FrameModel);
+    }
+    if frame_decal {
+        commands.push(AppCommand::FrameDecal);
     }
     if (dx != 0.0 || dy != 0.0)
         && let (Some(f), Some(d)) = (state.doc.frame(), state.doc.decal())

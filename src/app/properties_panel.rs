@@ -36,7 +36,11 @@ pub fn properties_ui(ui: &mut egui::Ui, state: &EditorState) -> Vec<MenuChoice> 
         let mut d = decal.clone();
         let mut heat = state.view.heat;
         let mut limits = state.view.limits;
-        decal_grid_ui(ui, state, &mut d, &mut heat, &mut limits);
+        let mut lock = state.view.lock_aspect;
+        decal_grid_ui(ui, state, &mut d, &mut heat, &mut limits, &mut lock);
+        if lock != state.view.lock_aspect {
+            commands.push(AppCommand::LockAspect(lock));
+        }
         ui.label(egui::RichText::new("Channels").strong());
         channel_fields_ui(ui, &mut d, &mut asks);
         if d != *decal {
@@ -85,6 +89,7 @@ fn decal_grid_ui(
     d: &mut DecalSpec,
     heat: &mut bool,
     limits: &mut bool,
+    lock: &mut bool,
 ) {
     let summary = network_summary(state);
     egui::Grid::new("decal properties")
@@ -107,16 +112,11 @@ fn decal_grid_ui(
             azimuth_elevation_ui(ui, d);
             ui.end_row();
             ui.label("Width, height");
-            ui.horizontal(|ui| {
-                for c in d.size.iter_mut() {
-                    ui.add(
-                        egui::DragValue::new(c)
-                            .speed(0.01)
-                            .range(1e-6..=1e9)
-                            .max_decimals(3),
-                    );
-                }
-            });
+            *lock = state.view.lock_aspect;
+            super::frame_fields::size_ui(ui, d, lock);
+            ui.end_row();
+            ui.label("Rotation");
+            super::frame_fields::rotation_ui(ui, d);
             ui.end_row();
             ui.label("Network");
             ui.vertical(|ui| {
@@ -153,12 +153,35 @@ fn decal_grid_ui(
             ui.end_row();
             if d.depth_range.is_some() || d.angle_limit.is_some() {
                 ui.label("");
-                ui.checkbox(limits, "Show on the model").on_hover_text(
-                    "Red where the limits cut the decal off, orange where the angle limit fades it",
-                );
+                ui.checkbox(limits, "Show on the model");
                 ui.end_row();
+                if *limits {
+                    ui.label("");
+                    limits_legend(ui);
+                    ui.end_row();
+                }
             }
         });
+}
+
+/// What the limits' hatching means: a swatch of each colour and its words.
+fn limits_legend(ui: &mut egui::Ui) {
+    use crate::engine::decal_limits::{CUT_COLOUR, FADE_COLOUR};
+    let swatch = |ui: &mut egui::Ui, c: [f32; 4]| {
+        let (rect, _) = ui.allocate_exact_size(egui::vec2(14.0, 10.0), egui::Sense::hover());
+        let colour = egui::Rgba::from_rgb(c[0], c[1], c[2]);
+        ui.painter().rect_filled(rect, 1.0, colour);
+    };
+    ui.vertical(|ui| {
+        ui.horizontal(|ui| {
+            swatch(ui, CUT_COLOUR);
+            ui.label("hatched: cut off by the limits");
+        });
+        ui.horizontal(|ui| {
+            swatch(ui, FADE_COLOUR);
+            ui.label("hatched: faded by the angle limit");
+        });
+    });
 }
 
 /// The view as azimuth and elevation.

@@ -57,6 +57,8 @@ pub struct ViewSettings {
     pub auto_framed: Option<OrbitCamera>,
     /// The key light, degrees to the left of the view and above it (it moves with the camera).
     pub light: [f64; 2],
+    /// Width and height keep their ratio while edited.
+    pub lock_aspect: bool,
 }
 
 impl Default for ViewSettings {
@@ -64,7 +66,8 @@ impl Default for ViewSettings {
         Self {
             camera: OrbitCamera::framing(glam::DVec3::splat(-1.0), glam::DVec3::splat(1.0)),
             aspect: 1.0,
-            curves: true,
+            // Off at rest: the curves hide the art (View ▸ Guiding curves shows them).
+            curves: false,
             tube: true,
             heat: false,
             limits: true,
@@ -75,6 +78,7 @@ impl Default for ViewSettings {
             framed_model: None,
             frame_wanted: false,
             auto_framed: None,
+            lock_aspect: true,
             light: [
                 crate::render::camera::DEFAULT_LIGHT.0,
                 crate::render::camera::DEFAULT_LIGHT.1,

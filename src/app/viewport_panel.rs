@@ -19,8 +19,8 @@ use crate::render::egui_callback::ViewportCallback;
 
 /// How near the pointer must come to a frame handle to take it, in points.
 const HANDLE_RADIUS: f32 = 9.0;
-/// Orbit per point of pointer motion, radians.
-const ORBIT_PER_POINT: f64 = 0.01;
+/// Orbit per point of pointer motion, radians (about 90° for a 260-point drag).
+const ORBIT_PER_POINT: f64 = 0.006;
 /// Zoom per point of scrolling (exponential).
 const ZOOM_PER_POINT: f64 = 0.002;
 

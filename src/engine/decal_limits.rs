@@ -93,20 +93,36 @@ pub fn apply(
     bake.error = ErrorStats::of(distances);
 }
 
-/// Colour of texels the limits cut off (linear RGBA).
-pub const CUT_COLOUR: [f32; 4] = [0.85, 0.05, 0.05, 0.75];
-/// Colour of texels the angle limit fades (drawn at 1 − weight).
-pub const FADE_COLOUR: [f32; 4] = [1.0, 0.55, 0.0, 1.0];
+/// Colour of the hatching where the limits cut the decal off (linear RGBA): violet, apart from
+/// the heat map's blue-to-red.
+pub const CUT_COLOUR: [f32; 4] = [0.35, 0.1, 0.75, 0.85];
+/// Colour of the hatching where the angle limit fades the decal (drawn at 1 − weight): cyan.
+pub const FADE_COLOUR: [f32; 4] = [0.0, 0.75, 0.85, 1.0];
+/// Period of the hatching, texels; its stripes are [`HATCH_WIDTH`] texels wide.
+pub const HATCH_PERIOD: u32 = 6;
+/// Width of a hatching stripe, texels.
+pub const HATCH_WIDTH: u32 = 2;
 
-/// Where a decal's limits act, as an overlay for the 3D view: inside the frame, texels the limits
-/// cut off in red, texels the angle limit fades in orange (as strong as the fade), the rest
-/// transparent.
+/// Whether texel `(i, j)` lies on a stripe of the hatching (cut: one diagonal, fade: the other).
+pub fn on_hatch(i: u32, j: u32, cut: bool) -> bool {
+    let d = if cut {
+        i + j
+    } else {
+        i + HATCH_PERIOD * 1024 - j
+    };
+    d % HATCH_PERIOD < HATCH_WIDTH
+}
+
+/// Where a decal's limits act, as an overlay for the 3D view: inside the frame, hatching — violet
+/// stripes where the limits cut the decal off, cyan ones the other way where the angle limit
+/// fades it (as strong as the fade) — the rest transparent.
 pub fn limits_overlay(m: &MaterialBake) -> Texture {
     let fp = &m.footprint;
     let mut texels = vec![[0u16; 4]; fp.width as usize * fp.height as usize];
     for (k, s) in fp.samples.iter().enumerate() {
         let w = m.weights.get(k).copied().unwrap_or(1.0);
-        if !s.inside() || w >= 1.0 {
+        let (i, j) = fp.texel_xy(s.texel);
+        if !s.inside() || w >= 1.0 || !on_hatch(i, j, w <= 0.0) {
             continue;
         }
         texels[s.texel as usize] = if w <= 0.0 {

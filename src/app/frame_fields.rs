@@ -1,0 +1,113 @@
+//! The frame's size and turn in the properties panel: width and height with an aspect lock,
+//! checked as they are typed (a size that is not positive is refused with a line saying so,
+//! never baked), and the rotation about V in degrees.
+
+use eframe::egui;
+use glam::DVec3;
+
+use crate::project::DecalSpec;
+
+/// How long a refused value's message stays, seconds.
+const MESSAGE_S: f64 = 4.0;
+
+fn message_id() -> egui::Id {
+    egui::Id::unique("isodecal frame field message")
+}
+
+/// Width and height, editing `d.size`; with `lock`, one follows the other. A size that is not
+/// positive leaves `d.size` as it was and shows why for a few seconds. Returns whether the lock
+/// was toggled.
+pub fn size_ui(ui: &mut egui::Ui, d: &mut DecalSpec, lock: &mut bool) -> bool {
+    let before = d.size;
+    let mut size = d.size;
+    let mut toggled = false;
+    ui.horizontal(|ui| {
+        for c in &mut size {
+            ui.add(
+                egui::DragValue::new(c)
+                    .speed(0.01)
+                    .range(-1e9..=1e9)
+                    .max_decimals(3),
+            );
+        }
+        toggled = ui
+            .toggle_value(lock, "lock aspect")
+            .on_hover_text("Width and height keep their ratio")
+            .changed();
+    });
+    if size != before {
+        if size.iter().any(|&v| !(v.is_finite() && v > 0.0)) {
+            let now = ui.input(|i| i.time);
+            ui.ctx().data_mut(|m| {
+                m.insert_temp(
+                    message_id(),
+                    (now, "Width and height must be greater than 0".to_string()),
+                );
+            });
+        } else {
+            if *lock {
+                let ratio = before[1] / before[0].max(1e-12);
+                if size[0] != before[0] {
+                    size[1] = size[0] * ratio;
+                } else {
+                    size[0] = size[1] / ratio.max(1e-12);
+                }
+            }
+            d.size = size;
+        }
+    }
+    let shown: Option<(f64, String)> = ui.ctx().data(|m| m.get_temp(message_id()));
+    if let Some((at, text)) = shown
+        && ui.input(|i| i.time) - at < MESSAGE_S
+    {
+        ui.end_row();
+        ui.label("");
+        ui.colored_label(ui.visuals().error_fg_color, text);
+    }
+    toggled
+}
+
+/// The up direction a decal looking along `view` has at rotation 0: the world's up (z where
+/// V is vertical) made perpendicular to V.
+fn upright(view: DVec3) -> DVec3 {
+    let reference = if view.y.abs() > 0.95 {
+        DVec3::Z
+    } else {
+        DVec3::Y
+    };
+    (reference - view * reference.dot(view)).normalize_or(DVec3::Y)
+}
+
+/// The rotation about V in degrees, editing `d.up` (counter-clockwise as the viewer sees it).
+pub fn rotation_ui(ui: &mut egui::Ui, d: &mut DecalSpec) {
+    let v = DVec3::from_array(d.view).normalize_or(DVec3::NEG_Z);
+    let up0 = upright(v);
+    let up = DVec3::from_array(d.up);
+    let up = (up - v * up.dot(v)).normalize_or(up0);
+    // Seen along V, counter-clockwise turns go from up0 toward −R = −(V × up0).
+    let left = -v.cross(up0);
+    let mut degrees = up.dot(left).atan2(up.dot(up0)).to_degrees();
+    let r = ui.add(
+        egui::DragValue::new(&mut degrees)
+            .speed(0.5)
+            .range(-180.0..=180.0)
+            .suffix("°")
+            .max_decimals(1),
+    );
+    if r.changed() {
+        let a = degrees.to_radians();
+        d.up = (up0 * a.cos() + left * a.sin()).to_array();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn upright_is_perpendicular_to_the_view_and_points_up() {
+        let v = DVec3::new(0.3, -0.2, -1.0).normalize();
+        let u = upright(v);
+        assert!(u.dot(v).abs() < 1e-12 && u.y > 0.9);
+    }
+}
