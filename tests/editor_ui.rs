@@ -730,3 +730,30 @@ fn a_relief_decal_is_baked_lit_and_its_channel_cleared_and_undone() {
     );
     assert!(relief(h.state().baked().expect("baked")));
 }
+
+#[test]
+fn another_model_asks_what_to_do_with_the_decals_and_fits_them() {
+    let (_dir, _project, mut h) = started();
+    let before = h.state().project().decals[0].clone();
+    let teapot = common::repo().join("assets/teapot.glb");
+    h.state_mut().apply(isodecal::app::AppCommand::UsePath(
+        isodecal::app::file_dialogs::PathKind::Model,
+        teapot,
+    ));
+    settle(&mut h);
+    // The question waits in a window; the decal is where it was.
+    h.get_by_label("Fit to the new model").click();
+    h.run_steps(2);
+    settle(&mut h);
+    let after = h.state().project().decals[0].clone();
+    let scale = after.size[0] / before.size[0];
+    println!(
+        "fitted: size ×{scale:.2}, centre {:?} -> {:?}",
+        before.center, after.center
+    );
+    // The teapot's box is about 2.7 times the wine glass's.
+    assert!(scale > 1.5 && scale < 5.0, "scaled {scale}");
+    assert!((after.size[1] / after.size[0] - before.size[1] / before.size[0]).abs() < 1e-9);
+    let bake = h.state().baked().expect("baked on the teapot");
+    assert!(bake.decals[0].bake.materials[0].texels_covered > 1000);
+}

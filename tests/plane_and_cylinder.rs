@@ -154,6 +154,7 @@ fn preview_bakes_at_reduced_detail_and_a_cancelled_bake_stops() {
     let control = BakeControl {
         detail: Detail::Preview(128),
         cancelled: &|| false,
+        progress: &|_| {},
     };
     let preview = bake_decal_under(&prepared, &frame, &network, Method::Warp, TEXELS, control)
         .expect("preview");
@@ -175,6 +176,7 @@ fn preview_bakes_at_reduced_detail_and_a_cancelled_bake_stops() {
     let stop = BakeControl {
         detail: Detail::Full,
         cancelled: &|| true,
+        progress: &|_| {},
     };
     assert!(matches!(
         bake_decal_under(&prepared, &frame, &network, Method::Warp, TEXELS, stop),

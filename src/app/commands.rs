@@ -56,6 +56,8 @@ pub enum AppCommand {
     Light(f64, f64),
     /// Width and height keep their ratio while edited.
     LockAspect(bool),
+    /// What to do with the decals after another model was opened.
+    DecalsOnNewModel(NewModelChoice),
     /// Clicks place the frame along the camera (else straight at the surface).
     PlaceAlongCamera(bool),
     /// An orthographic camera along the selected decal's V.
@@ -72,6 +74,17 @@ pub enum AppCommand {
     DismissError,
     /// Take back the unsaved changes of an earlier run (true), or let them go.
     Recover(bool),
+}
+
+/// The decals of a project whose model was replaced.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum NewModelChoice {
+    /// Leave them where they are, at their sizes.
+    Keep,
+    /// Move and scale them with the model's bounding box (old onto new).
+    Fit,
+    /// Replace them by one decal placed on the new model.
+    Remove,
 }
 
 impl EditorState {
@@ -102,6 +115,7 @@ impl EditorState {
             AppCommand::Orthographic(on) => self.view.camera.orthographic = on,
             AppCommand::Light(azimuth, elevation) => self.view.light = [azimuth, elevation],
             AppCommand::LockAspect(on) => self.view.lock_aspect = on,
+            AppCommand::DecalsOnNewModel(choice) => self.decals_on_new_model(choice),
             AppCommand::PlaceAlongCamera(on) => self.view.place_along_camera = on,
             AppCommand::LookAlongV => self.look_along_v(),
             AppCommand::FrameModel => self.frame_model(),
@@ -145,6 +159,39 @@ impl EditorState {
         }
     }
 
+    fn decals_on_new_model(&mut self, choice: NewModelChoice) {
+        let Some((old_lo, old_hi)) = self.decals_question.take() else {
+            return;
+        };
+        let Some(model) = self.shown.model.clone() else {
+            return;
+        };
+        let (lo, hi) = model.prepared.scene.bounds();
+        match choice {
+            NewModelChoice::Keep => {}
+            NewModelChoice::Fit => {
+                let scale = (hi - lo).length() / (old_hi - old_lo).length().max(1e-12);
+                let (old_mid, mid) = ((old_lo + old_hi) * 0.5, (lo + hi) * 0.5);
+                for d in &mut self.doc.project.decals {
+                    let c = glam::DVec3::from_array(d.center);
+                    d.center = (mid + (c - old_mid) * scale).to_array();
+                    d.size = d.size.map(|s| s * scale);
+                    d.depth_range = d.depth_range.map(|r| r * scale);
+                }
+            }
+            NewModelChoice::Remove => {
+                self.doc.project.decals.truncate(1);
+                if let Some(d) = self.doc.project.decals.first_mut() {
+                    d.name = "decal".into();
+                    d.depth_range = None;
+                }
+                self.doc.selected = 0;
+                self.place_new_decal();
+            }
+        }
+        self.views_stale = true;
+    }
+
     /// A new decal sized to a quarter of the model (its aspect kept) and placed where the view's
     /// centre meets the surface, so it shows at once; left beside the old one where the view's
     /// centre misses the model.
@@ -184,7 +231,14 @@ impl EditorState {
                     move || wake(),
                 );
             }
-            PathKind::Model => self.doc.project.model = self.doc.relative(path),
+            PathKind::Model => {
+                let new = self.doc.relative(path);
+                if new != self.doc.project.model {
+                    self.model_changed =
+                        self.shown.model.as_ref().map(|m| m.prepared.scene.bounds());
+                }
+                self.doc.project.model = new;
+            }
             PathKind::DecalImage(field) => {
                 let image = self.doc.relative(path);
                 if let Some(d) = self.doc.project.decals.get_mut(self.doc.selected) {

@@ -66,6 +66,11 @@ pub struct EditorState {
     pub close_now: bool,
     /// Unsaved changes of the open project from a run that ended without saving them.
     pub recovery_offer: Option<Recovered>,
+    /// Another model was opened under the decals: the old one's bounds, until the new one
+    /// loads.
+    pub model_changed: Option<(DVec3, DVec3)>,
+    /// The new model loaded: what to do with the decals placed for the old one (its bounds).
+    pub decals_question: Option<(DVec3, DVec3)>,
     pub(super) recovery: Recovery,
     pub(super) wake: Arc<dyn Fn() + Send + Sync>,
 }
@@ -105,6 +110,8 @@ impl EditorState {
             views_stale: false,
             close_now: false,
             recovery_offer,
+            model_changed: None,
+            decals_question: None,
             recovery,
             wake,
         };
@@ -133,6 +140,9 @@ impl EditorState {
         }
         if got.model {
             self.frame_new_model();
+            if let Some(old) = self.model_changed.take() {
+                self.decals_question = Some(old);
+            }
         }
         if got.bake {
             self.status_from_bake();
@@ -208,13 +218,17 @@ impl EditorState {
         let detail = match self.shown.detail {
             crate::engine::pipeline::Detail::Full => String::new(),
             crate::engine::pipeline::Detail::Preview(side) => {
-                format!(" (preview at {side} texels)")
+                format!(" (preview at {side} px)")
             }
         };
         let px = m.error.scaled(f64::from(d.decal_width));
+        // In the artist's words: how far from a true copy, in the decal's own pixels.
         self.messages.status = format!(
-            "{} texels, error max {:.2} px, rms {:.2} px, baked in {:.0} ms{detail}",
-            m.texels_covered, px.max, px.rms, self.shown.elapsed_ms
+            "'{}' reads {:.2} px from true at worst ({:.2} px typical) · baked in {:.1} s{detail}",
+            d.spec.name,
+            px.max,
+            px.rms,
+            self.shown.elapsed_ms / 1e3
         );
     }
 

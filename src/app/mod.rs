@@ -33,7 +33,7 @@ mod viewport_panel;
 mod windows;
 mod worker;
 
-pub use commands::{Answer, AppCommand};
+pub use commands::{Answer, AppCommand, NewModelChoice};
 pub use decal_list::ListAction;
 pub use frame_handles::FrameHandle;
 pub use isodecal_app::IsodecalApp;

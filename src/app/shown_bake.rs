@@ -61,6 +61,11 @@ impl ShownBake {
         self.received < self.generation
     }
 
+    /// What the bake under way is doing, in words.
+    pub fn progress(&self) -> String {
+        self.worker.progress()
+    }
+
     /// Whether the last request was for `project` (else its bake is still to be asked for).
     pub fn requested_for(&self, project: &Project) -> bool {
         self.requested.as_ref().is_some_and(|(p, _)| p == project)

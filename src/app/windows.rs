@@ -3,7 +3,7 @@
 
 use eframe::egui;
 
-use super::commands::{Answer, AppCommand};
+use super::commands::{Answer, AppCommand, NewModelChoice};
 use super::editor_state::EditorState;
 use super::file_dialogs::FileDialogs;
 
@@ -12,7 +12,12 @@ pub fn status_ui(ui: &mut egui::Ui, state: &EditorState) {
     ui.horizontal(|ui| {
         if state.shown.busy() {
             ui.add(egui::Spinner::new());
-            ui.label("baking…");
+            let progress = state.shown.progress();
+            if progress.is_empty() {
+                ui.label("baking…");
+            } else {
+                ui.label(format!("baking: {progress}…"));
+            }
         }
         if let Some(dir) = state.export.running() {
             ui.add(egui::Spinner::new());
@@ -75,6 +80,34 @@ pub fn windows_ui(
                 }
                 if ui.button("Discard them").clicked() {
                     commands.push(AppCommand::Recover(false));
+                }
+            });
+        });
+    }
+    if state.decals_question.is_some() {
+        egui::Modal::new(egui::Id::unique("decals on a new model")).show(ctx, |ui| {
+            ui.heading("Another model");
+            ui.label(format!(
+                "The project's {} decal(s) keep the places and sizes they had on the old model.",
+                state.doc.project.decals.len()
+            ));
+            ui.horizontal(|ui| {
+                for (choice, label, hint) in [
+                    (
+                        NewModelChoice::Fit,
+                        "Fit to the new model",
+                        "Move and scale them with the model's bounding box",
+                    ),
+                    (NewModelChoice::Keep, "Keep", "Leave them as they are"),
+                    (
+                        NewModelChoice::Remove,
+                        "Remove",
+                        "Start again with one decal on the new model",
+                    ),
+                ] {
+                    if ui.button(label).on_hover_text(hint).clicked() {
+                        commands.push(AppCommand::DecalsOnNewModel(choice));
+                    }
                 }
             });
         });

@@ -53,6 +53,8 @@ pub struct Worker {
     jobs: Sender<Job>,
     replies: Receiver<WorkerReply>,
     latest: Arc<AtomicU64>,
+    /// The stage the running bake is in, in words.
+    progress: Arc<std::sync::Mutex<String>>,
 }
 
 impl Worker {
@@ -67,6 +69,8 @@ impl Worker {
         let (reply_tx, replies) = channel();
         let latest = Arc::new(AtomicU64::new(0));
         let newest = latest.clone();
+        let progress = Arc::new(std::sync::Mutex::new(String::new()));
+        let told = progress.clone();
         std::thread::Builder::new()
             .name("isodecal bake".into())
             .spawn(move || {
@@ -80,7 +84,16 @@ impl Worker {
                     if job.generation < newest.load(Ordering::Acquire) {
                         continue;
                     }
-                    let replies = run_job(&job, &mut cache, &mut shown, &newest, probe.as_ref());
+                    if let Ok(mut p) = told.lock() {
+                        "loading the model".clone_into(&mut p);
+                    }
+                    let replies = run_job(
+                        &job,
+                        &mut cache,
+                        &mut shown,
+                        (&newest, &told),
+                        probe.as_ref(),
+                    );
                     for reply in replies {
                         if reply_tx.send(reply).is_err() {
                             return;
@@ -94,7 +107,13 @@ impl Worker {
             jobs,
             replies,
             latest,
+            progress,
         }
+    }
+
+    /// What the running bake is doing, in words ("38% · decal 'label' (1 of 2): warp").
+    pub fn progress(&self) -> String {
+        self.progress.lock().map(|p| p.clone()).unwrap_or_default()
     }
 
     /// Asks for a bake of `project` at `detail`; older requests still queued are dropped and a
@@ -129,7 +148,7 @@ fn run_job(
     job: &Job,
     cache: &mut SceneCache,
     shown: &mut Option<LoadedModel>,
-    newest: &AtomicU64,
+    (newest, progress): (&AtomicU64, &std::sync::Mutex<String>),
     probe: &(dyn Fn(u64) + Send + Sync),
 ) -> Vec<WorkerReply> {
     let t = Instant::now();
@@ -164,9 +183,15 @@ fn run_job(
         probe(generation);
         newest.load(Ordering::Acquire) > generation
     };
+    let told = |stage: &str| {
+        if let Ok(mut p) = progress.lock() {
+            stage.clone_into(&mut p);
+        }
+    };
     let control = BakeControl {
         detail: job.detail,
         cancelled: &replaced,
+        progress: &told,
     };
     match bake_project(
         p,

@@ -263,16 +263,32 @@ pub fn bake_project(
     let prepared = bake.model.prepared.clone();
     let mut kept = Vec::new();
     let mut baked = Vec::new();
-    for (i, d, frame, layers) in decals {
+    let count = decals.len();
+    for (k, (i, d, frame, layers)) in decals.into_iter().enumerate() {
         let key = BakeKey::new(d, control.detail, resolution);
+        // Each decal's stages told with its name and the share of the whole bake done.
+        let progress = |stage: &str| {
+            let share = (k as f64 + stage_share(stage)) / count as f64;
+            control.report(&format!(
+                "{:.0}% · decal '{}' ({} of {count}): {stage}",
+                100.0 * share,
+                d.name,
+                k + 1
+            ));
+        };
+        let told = BakeControl {
+            progress: &progress,
+            ..control
+        };
         let (decal, network, auto) = match cache.bake(&key) {
             Some(cached) => cached,
-            None => bake_decal(&prepared, i, d, &frame, resolution, control)?,
+            None => bake_decal(&prepared, i, d, &frame, resolution, told)?,
         };
         kept.push((key, (decal.clone(), network.clone(), auto.clone())));
         baked.push((i, d, frame, layers, decal, network, auto));
     }
     cache.keep_bakes(kept);
+    control.report("compositing the textures");
     let scales = emissive_scales(&prepared.scene, baked.iter().map(|b| (&b.3, &*b.4)));
     let mut all_layers = Vec::new();
     for (i, d, frame, layers, decal, network, auto) in baked {
@@ -308,6 +324,17 @@ pub fn bake_project(
     pad_gutters(&prepared, &mut bake, &all_layers);
     bake.timings.padding = t.elapsed().as_secs_f64() * 1e3;
     Ok(bake)
+}
+
+/// About how far into a decal's bake a stage begins (for the progress shown).
+fn stage_share(stage: &str) -> f64 {
+    match stage {
+        "visibility" => 0.0,
+        "guiding curves" => 0.45,
+        "warp" | "projection" => 0.55,
+        _ if stage.starts_with("choosing") => 0.6,
+        _ => 0.9,
+    }
 }
 
 /// What each decorated material's emissive texels are multiplied by: the brightest emissive

@@ -54,6 +54,7 @@ pub fn shared_materials(
     let control = BakeControl {
         detail: SEARCH_DETAIL,
         cancelled: &|| false,
+        progress: &|_| {},
     };
     for _ in 0..SEARCH_ROUNDS {
         let bake = bake_project(&project, project_path, cache, options, control)?;

@@ -260,6 +260,7 @@ fn drag_bakes(
     let control = BakeControl {
         detail,
         cancelled: &|| false,
+        progress: &|_| {},
     };
     let bake = |project: &crate::project::Project, cache: &mut SceneCache| {
         bake_project(

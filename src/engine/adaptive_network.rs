@@ -308,6 +308,11 @@ impl Search<'_> {
         while current.max > target {
             self.control.check()?;
             self.rounds += 1;
+            self.control.report(&format!(
+                "choosing the network ({}, {:.1}× the tolerance)",
+                network.label(),
+                current.max / target
+            ));
             // Close to the target, growing one family where the errors would even out may be
             // enough.
             if current.max < CLOSE * target
@@ -565,6 +570,7 @@ pub fn bake_decal_auto(
         let reduced = BakeControl {
             detail: Detail::Preview(search_side),
             cancelled: control.cancelled,
+            progress: control.progress,
         };
         let sampling = sample_decal(prepared, frame, resolution, reduced)?;
         let (found, m) = search.refine(&sampling, network, SEARCH_MARGIN * tol)?;

@@ -132,6 +132,8 @@ pub struct BakeControl<'a> {
     pub detail: Detail,
     /// True once the bake's result is no longer wanted.
     pub cancelled: &'a (dyn Fn() -> bool + Sync),
+    /// Told the stage a bake enters ("visibility", "warp" ...), for the people waiting.
+    pub progress: &'a (dyn Fn(&str) + Sync),
 }
 
 impl BakeControl<'_> {
@@ -140,7 +142,13 @@ impl BakeControl<'_> {
         BakeControl {
             detail: Detail::Full,
             cancelled: &|| false,
+            progress: &|_| {},
         }
+    }
+
+    /// Says which stage the bake enters.
+    pub fn report(&self, stage: &str) {
+        (self.progress)(stage);
     }
 
     /// [`Error::Cancelled`] once the bake is no longer wanted.
@@ -347,6 +355,7 @@ pub fn sample_decal<'a>(
 ) -> Result<DecalSampling<'a>> {
     let mut timings = Timings::default();
     let t = Instant::now();
+    control.report("visibility");
     let visibility = Visibility::with_map_size(
         &prepared.bvh,
         &prepared.scene,
@@ -413,6 +422,7 @@ pub fn bake_sampled(
 ) -> Result<DecalBake> {
     let mut timings = sampling.timings;
     let t = Instant::now();
+    control.report("guiding curves");
     let curves = if method == Method::Warp {
         sampled_curves(prepared, &sampling, frame, network)
     } else {
@@ -421,6 +431,11 @@ pub fn bake_sampled(
     timings.sections = ms(t);
     let mut materials = Vec::new();
     let unmapped = sampling.unmapped;
+    control.report(if method == Method::Warp {
+        "warp"
+    } else {
+        "projection"
+    });
     for fp in sampling.footprints {
         control.check()?;
         let t = Instant::now();
