@@ -121,7 +121,11 @@ fn files_in(folder: &Path, kind: PathKind) -> Vec<PathBuf> {
     let mut folders = vec![folder.to_owned()];
     folders.extend(entries(folder).into_iter().filter(|p| p.is_dir()));
     if let Some(parent) = folder.parent().filter(|p| !p.as_os_str().is_empty()) {
-        folders.extend(entries(parent).into_iter().filter(|p| p.is_dir() && p != folder));
+        folders.extend(
+            entries(parent)
+                .into_iter()
+                .filter(|p| p.is_dir() && p != folder),
+        );
     }
     let mut out: Vec<PathBuf> = folders
         .iter()

@@ -91,6 +91,9 @@ fn decal_grid_ui(
     limits: &mut bool,
     lock: &mut bool,
 ) {
+    let advanced_id = egui::Id::unique("isodecal advanced decal fields");
+    let mut advanced_on: bool = ui.ctx().data(|m| m.get_temp(advanced_id)).unwrap_or(false);
+    let advanced = &mut advanced_on;
     let summary = network_summary(state);
     egui::Grid::new("decal properties")
         .num_columns(2)
@@ -118,26 +121,34 @@ fn decal_grid_ui(
             ui.label("Rotation");
             super::frame_fields::rotation_ui(ui, d);
             ui.end_row();
-            ui.label("Network");
+            ui.label("Quality");
             ui.vertical(|ui| {
-                network_ui(ui, d, summary.as_ref().map(|s| s.0));
+                quality_ui(ui, d);
                 if let Some((_, text)) = &summary {
                     ui.weak(text);
                 }
                 ui.checkbox(heat, "Error heat map").on_hover_text(
-                    "Texels coloured by isometry error in decal pixels, over parameter space and the model",
+                    "Texels coloured by how far each lands from a true copy, in decal pixels",
                 );
             });
             ui.end_row();
-            ui.label("Method");
-            egui::ComboBox::from_id_salt("method")
-                .selected_text(d.method.name())
-                .show_ui(ui, |ui| {
-                    for m in Method::ALL {
-                        ui.selectable_value(&mut d.method, m, m.name());
-                    }
-                });
+            ui.label("");
+            ui.checkbox(advanced, "Advanced (network, method)");
             ui.end_row();
+            if *advanced {
+                ui.label("Network");
+                network_ui(ui, d, summary.as_ref().map(|s| s.0));
+                ui.end_row();
+                ui.label("Method");
+                egui::ComboBox::from_id_salt("method")
+                    .selected_text(d.method.name())
+                    .show_ui(ui, |ui| {
+                        for m in Method::ALL {
+                            ui.selectable_value(&mut d.method, m, m.name());
+                        }
+                    });
+                ui.end_row();
+            }
             ui.label("Opacity");
             ui.add(egui::Slider::new(&mut d.opacity, 0.0..=1.0));
             ui.end_row();
@@ -162,6 +173,53 @@ fn decal_grid_ui(
                 }
             }
         });
+    ui.ctx()
+        .data_mut(|m| m.insert_temp(advanced_id, advanced_on));
+}
+
+/// The quality as an artist picks it: Draft (a fixed 8×8 network), Good (the network chosen for
+/// 0.1%: about one decal pixel at 1024), Exact (each texel projected: the reference, slower on
+/// large textures); the technical fields say which under Advanced.
+fn quality_ui(ui: &mut egui::Ui, d: &mut DecalSpec) {
+    let now = match (d.method, d.network) {
+        (Method::Exact, _) => Some("Exact"),
+        (Method::Warp, NetworkSpec::Auto) if d.tolerance.is_none() => Some("Good"),
+        (Method::Warp, NetworkSpec::Uniform { n_r: 8, n_s: 8 }) => Some("Draft"),
+        _ => None,
+    };
+    ui.horizontal(|ui| {
+        for (name, hint) in [
+            ("Draft", "Quick: a fixed network of 8 × 8 guiding curves"),
+            (
+                "Good",
+                "As many curves as it takes to stay within about one decal pixel",
+            ),
+            (
+                "Exact",
+                "Every texel projected exactly: the reference, and the slowest",
+            ),
+        ] {
+            if ui
+                .selectable_label(now == Some(name), name)
+                .on_hover_text(hint)
+                .clicked()
+            {
+                match name {
+                    "Draft" => {
+                        (d.method, d.network) = (Method::Warp, NetworkSpec::DEFAULT);
+                    }
+                    "Good" => {
+                        (d.method, d.network, d.tolerance) =
+                            (Method::Warp, NetworkSpec::Auto, None);
+                    }
+                    _ => d.method = Method::Exact,
+                }
+            }
+        }
+        if now.is_none() {
+            ui.weak("custom");
+        }
+    });
 }
 
 /// What the limits' hatching means: a swatch of each colour and its words.
@@ -224,14 +282,14 @@ fn network_summary(state: &EditorState) -> Option<(NetworkSpec, String)> {
         .map(|m| m.error.max * width)
         .fold(0.0, f64::max);
     let mut text = format!(
-        "{} · {} curves · error max {error:.2} px",
-        d.network.label(),
-        d.network.line_count()
+        "{error:.2} px from true at worst · {} guiding curves ({})",
+        d.network.line_count(),
+        d.network.label()
     );
     if let Some(a) = &d.auto {
-        text += &format!(" · chosen in {:.0} ms", a.time_ms);
+        text += &format!(" · chosen in {:.1} s", a.time_ms / 1e3);
         if !a.met {
-            text += " · curve budget reached, tolerance not met";
+            text += " · could not get within the tolerance (too many curves needed)";
         }
     }
     let used = NetworkSpec::Uniform {
