@@ -66,6 +66,8 @@ pub enum AppCommand {
     FrameModel,
     /// The camera framing the selected decal where it meets the surface.
     FrameDecal,
+    /// As [`AppCommand::FrameDecal`], only when part of the frame lies outside the view.
+    KeepDecalInView,
     /// The answer to the question about unsaved changes.
     Answer(Answer),
     /// The window is asked to close.
@@ -120,6 +122,7 @@ impl EditorState {
             AppCommand::LookAlongV => self.look_along_v(),
             AppCommand::FrameModel => self.frame_model(),
             AppCommand::FrameDecal => self.frame_decal(),
+            AppCommand::KeepDecalInView => self.keep_decal_in_view(),
             AppCommand::Answer(answer) => self.answer(answer),
             AppCommand::CloseRequested => {
                 if self.doc.unsaved() {

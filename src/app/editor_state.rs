@@ -192,6 +192,23 @@ impl EditorState {
         c.distance = half / (c.fov_y * 0.5).tan();
     }
 
+    /// Frames the selected decal when a corner of its frame lies outside the view.
+    pub fn keep_decal_in_view(&mut self) {
+        let Some(f) = self.doc.frame() else { return };
+        let corners = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]
+            .map(|[r, s]| f.point_at(glam::DVec2::new(r, s)));
+        let aspect = self.view.aspect;
+        let off = corners.iter().any(|&p| {
+            self.view
+                .camera
+                .screen_point(p, aspect)
+                .is_none_or(|s| s.min_element() < 0.0 || s.max_element() > 1.0)
+        });
+        if off {
+            self.frame_decal();
+        }
+    }
+
     /// An orthographic camera on the decal's viewing direction, the whole frame in view.
     pub fn look_along_v(&mut self) {
         let Some(f) = self.doc.frame() else { return };

@@ -208,8 +208,11 @@ impl ViewportPanel {
         if response.clicked()
             && let Some(p) = pointer
             && hit(p).is_none()
+            && let Some(placed) = place(p)
         {
-            commands.extend(place(p));
+            commands.push(placed);
+            // A frame placed partly off-screen brings the camera to it.
+            commands.push(AppCommand::KeepDecalInView);
         }
         if response.hovered() {
             let scroll = ui.input(|i| i.smooth_scroll_delta.y);
