@@ -113,7 +113,43 @@ menu_undone=$(center_of label)
 [ "$menu_undone" == "$undone" ] || fail "Edit > Undo did not undo ($menu_undone, want $undone)"
 [ "$(decals)" == "$count" ] || fail "the menu click fell through to the panel beneath (decals $(decals), was $count)"
 
-# 6. Add makes a second decal.
+# 6. A negative width is refused with a message and never baked.
+size_before=$(grep -m1 'size:' "$project" | tr -d ' ')
+xdotool mousemove 149 247 click 1
+sleep 0.5
+xdotool key --window "$win" ctrl+a
+xdotool type --window "$win" -- "-1"
+xdotool key --window "$win" Return
+sleep 1
+shot negative-width
+xdotool mousemove "$view_x" 700
+saved >/dev/null
+[ "$(grep -m1 'size:' "$project" | tr -d ' ')" == "$size_before" ] || fail "a negative width was taken"
+
+# 7. Quality: Good picks the network for 0.1% (once the message above has gone).
+sleep 4
+xdotool mousemove 202 299
+sleep 0.5
+xdotool click 1
+settle 6
+shot quality-good
+saved >/dev/null
+grep -q 'network: "auto"' "$project" || fail "Quality Good did not choose the auto network"
+
+# 8. The period key frames the decal.
+xdotool mousemove "$view_x" "$view_y"
+xdotool key --window "$win" period
+settle 2
+shot framed-decal
+
+# 9. Choose… without a desktop portal: the path window lists the images near the project.
+xdotool mousemove 261 500 click 1
+sleep 2
+shot path-window
+xdotool mousemove 339 33 click 1
+sleep 1
+
+# 10. Add makes a second decal.
 xdotool mousemove 76 32 click 1
 settle
 shot added
