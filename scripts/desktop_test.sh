@@ -126,6 +126,22 @@ xdotool mousemove "$view_x" 700
 saved >/dev/null
 [ "$(grep -m1 'size:' "$project" | tr -d ' ')" == "$size_before" ] || fail "a negative width was taken"
 
+# 6b. A View made zero, one component after another, keeps its last non-zero one.
+for x in 144 193 243; do
+  xdotool mousemove "$x" 169 click 1
+  sleep 0.5
+  xdotool key --window "$win" ctrl+a
+  xdotool type --window "$win" -- "0"
+  xdotool key --window "$win" Return
+  sleep 0.5
+done
+sleep 1
+shot zero-view
+xdotool mousemove "$view_x" 700
+saved >/dev/null
+! grep -m1 'view:' "$project" | grep -q 'view: (0.0, 0.0, 0.0)' || fail "a zero view was taken"
+grep -m1 'view:' "$project" | grep -q 'view: (0.0, 0.0, -' || fail "the view's first two components were not set"
+
 # 7. Quality: Good picks the network for 0.1% (once the message above has gone).
 sleep 4
 xdotool mousemove 202 299

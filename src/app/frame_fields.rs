@@ -37,13 +37,7 @@ pub fn size_ui(ui: &mut egui::Ui, d: &mut DecalSpec, lock: &mut bool) -> bool {
     });
     if size != before {
         if size.iter().any(|&v| !(v.is_finite() && v > 0.0)) {
-            let now = ui.input(|i| i.time);
-            ui.ctx().data_mut(|m| {
-                m.insert_temp(
-                    message_id(),
-                    (now, "Width and height must be greater than 0".to_string()),
-                );
-            });
+            refuse(ui, "Width and height must be greater than 0");
         } else {
             if *lock {
                 let ratio = before[1] / before[0].max(1e-12);
@@ -65,6 +59,38 @@ pub fn size_ui(ui: &mut egui::Ui, d: &mut DecalSpec, lock: &mut bool) -> bool {
         ui.colored_label(ui.visuals().error_fg_color, text);
     }
     toggled
+}
+
+/// Shows why an edit was refused, under the size fields, for a few seconds.
+pub fn refuse(ui: &egui::Ui, text: &str) {
+    let now = ui.input(|i| i.time);
+    ui.ctx()
+        .data_mut(|m| m.insert_temp(message_id(), (now, text.to_owned())));
+    // Shown at once, and gone when its time is up.
+    ui.ctx().request_repaint();
+    ui.ctx()
+        .request_repaint_after(std::time::Duration::from_secs_f64(MESSAGE_S + 0.1));
+}
+
+/// The frame fields of `edited` checked as a whole (a zero View, an Up along it): where they
+/// make no frame, the message says why and `edited` takes `before`'s frame back, so nothing
+/// invalid is baked.
+pub fn keep_valid_frame(ui: &egui::Ui, edited: &mut DecalSpec, before: &DecalSpec) {
+    if let Err(crate::engine::Error::InvalidParameter { field, reason }) =
+        crate::engine::frame::Frame::new(&edited.frame_spec())
+    {
+        let field = match field.as_str() {
+            "view" => "View",
+            "up" => "Up",
+            "center" => "Center",
+            _ => "Width and height",
+        };
+        refuse(ui, &format!("{field} {reason}"));
+        edited.center = before.center;
+        edited.view = before.view;
+        edited.up = before.up;
+        edited.size = before.size;
+    }
 }
 
 /// The up direction a decal looking along `view` has at rotation 0: the world's up (z where

@@ -38,6 +38,7 @@ pub fn properties_ui(ui: &mut egui::Ui, state: &EditorState) -> Vec<MenuChoice> 
         let mut limits = state.view.limits;
         let mut lock = state.view.lock_aspect;
         decal_grid_ui(ui, state, &mut d, &mut heat, &mut limits, &mut lock);
+        super::frame_fields::keep_valid_frame(ui, &mut d, decal);
         if lock != state.view.lock_aspect {
             commands.push(AppCommand::LockAspect(lock));
         }
