@@ -297,15 +297,12 @@ pub fn bake_project(
             let taps = covered_taps(&m.footprint, &m.map, &m.covered, &m.weights);
             let scale = scales.get(&m.material).copied().unwrap_or(1.0);
             let mut targets = bake.targets(m.material, &layers, scale, control.detail);
-            let surface = Surface {
-                scene: &prepared.scene,
-                tangents: layers
-                    .normal
-                    .as_ref()
-                    .map_or(&[], |_| prepared.tangents().world.as_slice()),
-                frame: &frame,
-            };
-            composite_layers(&taps, &layers, surface, &mut targets);
+            composite_layers(
+                &taps,
+                &layers,
+                surface(&prepared, &layers, &frame),
+                &mut targets,
+            );
             bake.put_back(m.material, targets);
         }
         bake.decals.push(BakedDecal {
@@ -324,6 +321,19 @@ pub fn bake_project(
     pad_gutters(&prepared, &mut bake, &all_layers);
     bake.timings.padding = t.elapsed().as_secs_f64() * 1e3;
     Ok(bake)
+}
+
+/// Where a decal's layers land: the scene, its tangents (made only for a decal with relief) and
+/// the decal's frame.
+fn surface<'a>(prepared: &'a PreparedScene, layers: &DecalLayers, frame: &'a Frame) -> Surface<'a> {
+    Surface {
+        scene: &prepared.scene,
+        tangents: layers
+            .normal
+            .as_ref()
+            .map_or(&[], |_| prepared.tangents().world.as_slice()),
+        frame,
+    }
 }
 
 /// About how far into a decal's bake a stage begins (for the progress shown).
@@ -471,15 +481,12 @@ fn pad_gutters(prepared: &PreparedScene, bake: &mut ProjectBake, layers: &[(Deca
                 .filter(|m| m.material == material)
             {
                 let taps = gutter_taps(&m.footprint, &m.map, &m.covered, &m.weights, &used);
-                let surface = Surface {
-                    scene: &prepared.scene,
-                    tangents: layers
-                        .normal
-                        .as_ref()
-                        .map_or(&[], |_| prepared.tangents().world.as_slice()),
-                    frame,
-                };
-                composite_layers(&taps, layers, surface, &mut targets);
+                composite_layers(
+                    &taps,
+                    layers,
+                    surface(prepared, layers, frame),
+                    &mut targets,
+                );
             }
         }
         bake.put_back(material, targets);
