@@ -22,24 +22,6 @@ fn digest(bytes: &[u8]) -> String {
     format!("{h:016x}")
 }
 
-/// `report.json` without the keys that hold wall times.
-fn report_without_timings(bytes: &[u8]) -> Vec<u8> {
-    fn strip(v: &mut serde_json::Value) {
-        match v {
-            serde_json::Value::Object(map) => {
-                map.remove("timings_ms");
-                map.remove("time_ms");
-                map.values_mut().for_each(strip);
-            }
-            serde_json::Value::Array(items) => items.iter_mut().for_each(strip),
-            _ => {}
-        }
-    }
-    let mut v: serde_json::Value = serde_json::from_slice(bytes).expect("report.json parses");
-    strip(&mut v);
-    serde_json::to_vec_pretty(&v).expect("serialises")
-}
-
 fn export(case: &str, args: &[&str], out: &Path, digests: &mut BTreeMap<String, String>) {
     let run = Command::new(env!("CARGO_BIN_EXE_isodecal"))
         .arg("export")
@@ -61,7 +43,7 @@ fn export(case: &str, args: &[&str], out: &Path, digests: &mut BTreeMap<String, 
     for name in names {
         let bytes = std::fs::read(out.join(&name)).expect("file");
         let bytes = if name == "report.json" {
-            report_without_timings(&bytes)
+            common::report_without_timings(&bytes)
         } else {
             bytes
         };

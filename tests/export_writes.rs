@@ -93,7 +93,8 @@ fn a_name_taken_by_a_folder_or_an_input_stops_the_export_untouched() {
     let before = listing(&out);
     let run = export_into(&project, &out);
     let stderr = String::from_utf8_lossy(&run.stderr);
-    assert!(!run.status.success());
+    // The input's fault, not the system's: exit 2, as for any bad input.
+    assert_eq!(run.status.code(), Some(2), "{stderr}");
     assert!(
         stderr.contains("porcelain.png") && stderr.contains("folder"),
         "{stderr}"
@@ -128,7 +129,7 @@ fn a_name_taken_by_a_folder_or_an_input_stops_the_export_untouched() {
     ];
     let run = isodecal(&args);
     let stderr = String::from_utf8_lossy(&run.stderr);
-    assert!(!run.status.success());
+    assert_eq!(run.status.code(), Some(2), "{stderr}");
     assert!(
         stderr.contains("model.glb") && stderr.contains("input"),
         "{stderr}"
@@ -145,6 +146,108 @@ fn snapshot(dir: &Path) -> Vec<(String, Vec<u8>)> {
             (n, bytes)
         })
         .collect()
+}
+
+/// A folder's files with `report.json`'s wall times taken out (they differ from run to run).
+fn comparable(mut files: Vec<(String, Vec<u8>)>) -> Vec<(String, Vec<u8>)> {
+    for (name, bytes) in &mut files {
+        if name == "report.json" {
+            *bytes = common::report_without_timings(bytes);
+        }
+    }
+    files
+}
+
+/// Waits until the export `child` into `out` writes: its staging folder (beside `out`) or a
+/// temporary (in it) appears.
+fn wait_for_write_phase(out: &Path, child: &std::process::Child) {
+    let parent = out.parent().expect("parent");
+    let mark = format!("{}{}-", isodecal::storage::STAGE_MARK, child.id());
+    let start = std::time::Instant::now();
+    loop {
+        let staging = listing(parent).iter().any(|n| n.contains(&mark));
+        let temporary = listing(out)
+            .iter()
+            .any(|n| n.contains(isodecal::storage::TEMP_MARK));
+        if staging || temporary {
+            return;
+        }
+        assert!(
+            start.elapsed() < std::time::Duration::from_secs(120),
+            "no write phase"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+}
+
+#[test]
+fn kill_9_at_any_moment_of_the_write_leaves_the_old_set_or_the_new() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    // Two projects whose exports differ in every file; each try exports the one the folder
+    // does not hold, and is killed at a moment of its write phase.
+    let a = teapot_named(dir.path(), ["emblem", "lid", "glaze"]);
+    let b = dir.path().join("moved.ron");
+    let mut moved = isodecal::project::load(&a).expect("project");
+    moved.decals[0].center[0] += 0.1;
+    isodecal::project::save(&moved, &b).expect("save");
+    let sets: Vec<Vec<(String, Vec<u8>)>> = [&a, &b]
+        .iter()
+        .enumerate()
+        .map(|(i, p)| {
+            let out = dir.path().join(format!("reference-{i}"));
+            assert!(export_into(p, &out).status.success());
+            comparable(snapshot(&out))
+        })
+        .collect();
+    assert_ne!(sets[0], sets[1]);
+    let out = dir.path().join("out");
+    assert!(export_into(&a, &out).status.success());
+    let mut holds = 0;
+    let mut outcomes = [0usize; 2];
+    // The write phase lasts about 5 files × 120 ms here; the kills fall before, inside and
+    // after the swap.
+    for (k, delay_ms) in [0u64, 60, 150, 280, 400, 520, 640, 760, 900]
+        .into_iter()
+        .enumerate()
+    {
+        let next = 1 - holds;
+        let mut child = Command::new(env!("CARGO_BIN_EXE_isodecal"))
+            .arg("export")
+            .arg([&a, &b][next])
+            .arg("--out")
+            .arg(&out)
+            .env("ISODECAL_TEST_WRITE_DELAY_MS", "120")
+            .stderr(std::process::Stdio::null())
+            .spawn()
+            .expect("starts");
+        wait_for_write_phase(&out, &child);
+        std::thread::sleep(std::time::Duration::from_millis(delay_ms));
+        child.kill().expect("kill -9");
+        child.wait().expect("ends");
+        let now = comparable(snapshot(&out));
+        let which = sets.iter().position(|s| *s == now);
+        let Some(which) = which else {
+            panic!(
+                "try {k} (kill after {delay_ms} ms) left a mixed folder: {:?}",
+                listing(&out)
+            );
+        };
+        outcomes[usize::from(which == next)] += 1;
+        holds = which;
+    }
+    println!(
+        "kills leaving the old set: {}, the new set: {}",
+        outcomes[0], outcomes[1]
+    );
+    assert!(outcomes[0] > 0 && outcomes[1] > 0, "{outcomes:?}");
+    // The staging folder a kill may leave beside `out` goes with the next export.
+    assert!(export_into(&a, &out).status.success());
+    assert_eq!(comparable(snapshot(&out)), sets[0]);
+    let leftovers: Vec<String> = listing(dir.path())
+        .into_iter()
+        .filter(|n| n.contains(isodecal::storage::STAGE_MARK))
+        .collect();
+    assert!(leftovers.is_empty(), "{leftovers:?}");
 }
 
 #[test]
@@ -172,18 +275,7 @@ fn an_interrupt_while_writing_leaves_the_folder_as_it_was() {
         .stderr(std::process::Stdio::piped())
         .spawn()
         .expect("starts");
-    // Wait for the write phase: a temporary appears.
-    let start = std::time::Instant::now();
-    while !listing(&out)
-        .iter()
-        .any(|n| n.contains(isodecal::storage::TEMP_MARK))
-    {
-        assert!(
-            start.elapsed() < std::time::Duration::from_secs(120),
-            "no write phase"
-        );
-        std::thread::sleep(std::time::Duration::from_millis(5));
-    }
+    wait_for_write_phase(&out, &child);
     let term = Command::new("kill")
         .args(["-TERM", &child.id().to_string()])
         .status()

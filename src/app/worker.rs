@@ -170,6 +170,12 @@ fn run_job(
                 .as_ref()
                 .is_some_and(|s| Arc::ptr_eq(&s.prepared, &model.prepared));
             if !same {
+                // The lit view needs the tangents of a model with normal maps: MikkTSpace runs
+                // here (about 1.7 s a million triangles), not on the editor's thread.
+                let scene = &model.prepared.scene;
+                if scene.materials.iter().any(|m| m.maps.normal.is_some()) {
+                    model.prepared.tangents();
+                }
                 *shown = Some(model.clone());
                 replies.push(WorkerReply::Scene { model });
             }

@@ -51,6 +51,16 @@ pub enum Error {
         /// What failed.
         reason: String,
     },
+    /// The export cannot go where it was asked to: a folder or other non-file holds one of its
+    /// names, two of its files would share a name, or a file it would replace is one of its
+    /// inputs. The input's fault, unlike [`Error::Write`]; nothing was written.
+    #[error("cannot write {path}: {reason}")]
+    OutputRefused {
+        /// The file in the way.
+        path: PathBuf,
+        /// Why it cannot be written.
+        reason: String,
+    },
     /// The work was cancelled because a newer request replaced it (the editor's live bakes).
     #[error("cancelled")]
     Cancelled,

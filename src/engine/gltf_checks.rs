@@ -11,23 +11,7 @@ use serde_json::Value;
 /// # Errors
 /// A GLB header or chunk that does not hold together.
 fn json_bytes(bytes: &[u8]) -> Result<&[u8], String> {
-    if !bytes.starts_with(b"glTF") {
-        return Ok(bytes);
-    }
-    let word = |at: usize| -> Option<u32> {
-        let b = bytes.get(at..at + 4)?;
-        Some(u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
-    };
-    let (Some(chunk_len), Some(kind)) = (word(12), word(16)) else {
-        return Err("the GLB file ends inside its header".into());
-    };
-    if kind != 0x4E4F_534A {
-        return Err("the GLB's first chunk is not its JSON".into());
-    }
-    let end = 20usize.saturating_add(chunk_len as usize);
-    bytes.get(20..end).ok_or_else(|| {
-        format!("the GLB's JSON chunk claims {chunk_len} bytes, past the end of the file")
-    })
+    super::glb_container::json_chunk(bytes)
 }
 
 /// The document's arrays by name, and their lengths.

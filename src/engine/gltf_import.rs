@@ -20,7 +20,7 @@ pub const MAX_TRIANGLES: usize = 40_000_000;
 ///
 /// # Errors
 /// [`Error::Read`] when the file cannot be read, [`Error::Model`] when it is malformed, uses a
-/// required extension the loader lacks (Draco, meshopt ...) or has no triangles. A primitive
+/// required extension the loader lacks (Draco ...) or has no triangles. A primitive
 /// without texture coordinates loads with all of them at (0, 0) and a warning: only a unique
 /// layout lets a decal onto it.
 pub fn scene(path: &Path) -> Result<Scene> {
@@ -28,7 +28,7 @@ pub fn scene(path: &Path) -> Result<Scene> {
         path: path.to_owned(),
         reason,
     };
-    let bytes = read_regular_file(path)?;
+    let bytes = model_bytes(path)?;
     // What the gltf crate would panic on is refused first; a panic it still has is caught.
     super::gltf_checks::check(&bytes).map_err(model_err)?;
     super::panic_guard::guarded(|| scene_from_bytes(path, &bytes))
@@ -103,6 +103,26 @@ fn drawn_triangles<'a>(roots: impl Iterator<Item = gltf::Node<'a>>) -> u64 {
         }
     }
     total
+}
+
+/// The model file as isodecal reads it: its bytes, with `EXT_meshopt_compression` streams
+/// decoded into a plain GLB ([`super::meshopt_decode`]).
+///
+/// # Errors
+/// [`Error::Read`], or [`Error::Model`] for what is not a regular file or a stream that does not
+/// decode.
+pub fn model_bytes(path: &Path) -> Result<Vec<u8>> {
+    let bytes = read_regular_file(path)?;
+    let base = path.parent().unwrap_or(Path::new("."));
+    let budget = super::memory_budget::MemoryBudget::of_machine();
+    match super::meshopt_decode::decompressed(&bytes, base, budget) {
+        Ok(Some(plain)) => Ok(plain),
+        Ok(None) => Ok(bytes),
+        Err(reason) => Err(Error::Model {
+            path: path.to_owned(),
+            reason,
+        }),
+    }
 }
 
 /// A file's bytes; a FIFO, a device or a folder is refused rather than read without end.

@@ -343,7 +343,7 @@ fn refuse_overwriting_inputs(
     for (name, _) in files {
         let target = out.join(name);
         if target.canonicalize().is_ok_and(|t| inputs.contains(&t)) {
-            return Err(Error::Write {
+            return Err(Error::OutputRefused {
                 path: target,
                 reason: "it is an input of this export (the model or a decal image); export into another folder".into(),
             });

@@ -42,21 +42,25 @@ pub fn model_glb(
         path: model_path.to_owned(),
         reason,
     };
-    let bytes = std::fs::read(model_path).map_err(|source| Error::Read {
-        path: model_path.to_owned(),
-        source,
-    })?;
+    let decoded = crate::engine::gltf_import::model_bytes(model_path)?;
+    // As the import reads it: integer attributes are carried as they are.
+    let bytes = crate::engine::gltf_checks::without_required(
+        &decoded,
+        crate::engine::gltf_checks::QUANTIZATION,
+    )
+    .into_owned();
     let gltf = gltf::Gltf::from_slice(&bytes).map_err(|e| err(e.to_string()))?;
     let base = model_path.parent();
     let buffers = gltf::import_buffers(&gltf.document, base, gltf.blob.clone())
         .map_err(|e| err(e.to_string()))?;
-    let json_bytes = if bytes.starts_with(b"glTF") {
-        gltf::binary::Glb::from_slice(&bytes)
+    // The copy keeps the extensions the source requires.
+    let json_bytes = if decoded.starts_with(b"glTF") {
+        gltf::binary::Glb::from_slice(&decoded)
             .map_err(|e| err(e.to_string()))?
             .json
             .into_owned()
     } else {
-        bytes.clone()
+        decoded.clone()
     };
     let mut doc: Value = serde_json::from_slice(&json_bytes).map_err(|e| err(e.to_string()))?;
     let mut bin = gather_buffers(&mut doc, &buffers);
@@ -335,10 +339,10 @@ impl Writer {
         if obj.contains_key("min") || obj.contains_key("max") {
             obj.remove("min");
             obj.remove("max");
-            if obj.get("componentType").and_then(Value::as_u64) == Some(FLOAT) {
-                let (lo, hi) = float_bounds(&data, padded, comps);
-                obj.insert("min".into(), json!(lo));
-                obj.insert("max".into(), json!(hi));
+            let kind = obj.get("componentType").and_then(Value::as_u64);
+            if let Some((lo, hi)) = kind.and_then(|k| bounds(&data, padded, comps, k)) {
+                obj.insert("min".into(), Value::Array(lo));
+                obj.insert("max".into(), Value::Array(hi));
             }
         }
         Ok(self.push_accessor(out))
@@ -600,16 +604,53 @@ fn texture_sets(v: &Value) -> Vec<u32> {
     out
 }
 
-fn float_bounds(data: &[u8], stride: usize, comps: usize) -> (Vec<f32>, Vec<f32>) {
-    let mut lo = vec![f32::MAX; comps];
-    let mut hi = vec![f32::MIN; comps];
+/// The per-component least and greatest values of elements of `comps` components of
+/// `component_type` (a quantised accessor's in its integers, as glTF stores them); `None` for no
+/// elements or an unknown type.
+fn bounds(
+    data: &[u8],
+    stride: usize,
+    comps: usize,
+    component_type: u64,
+) -> Option<(Vec<Value>, Vec<Value>)> {
+    let size = match component_type {
+        5120 | 5121 => 1,
+        5122 | 5123 => 2,
+        5125 | FLOAT => 4,
+        _ => return None,
+    };
+    let value = |b: &[u8]| -> f64 {
+        match component_type {
+            5120 => f64::from(b[0] as i8),
+            5121 => f64::from(b[0]),
+            5122 => f64::from(i16::from_le_bytes([b[0], b[1]])),
+            5123 => f64::from(u16::from_le_bytes([b[0], b[1]])),
+            5125 => f64::from(u32::from_le_bytes([b[0], b[1], b[2], b[3]])),
+            _ => f64::from(f32::from_le_bytes([b[0], b[1], b[2], b[3]])),
+        }
+    };
+    let mut lo = vec![f64::INFINITY; comps];
+    let mut hi = vec![f64::NEG_INFINITY; comps];
     for elem in data.chunks_exact(stride) {
         for c in 0..comps {
-            let b = &elem[4 * c..4 * c + 4];
-            let v = f32::from_le_bytes([b[0], b[1], b[2], b[3]]);
+            let v = value(elem.get(size * c..size * (c + 1))?);
             lo[c] = lo[c].min(v);
             hi[c] = hi[c].max(v);
         }
     }
-    (lo, hi)
+    if lo.iter().any(|v| !v.is_finite()) {
+        return None;
+    }
+    // Integers stay integers in the JSON; floats are the f32 values they are.
+    let json_of = |v: f64| {
+        if component_type == FLOAT {
+            json!(v as f32)
+        } else {
+            json!(v as i64)
+        }
+    };
+    Some((
+        lo.into_iter().map(json_of).collect(),
+        hi.into_iter().map(json_of).collect(),
+    ))
 }

@@ -16,7 +16,7 @@ use crate::engine::error::{Error, Result};
 /// What every temporary's name holds, so stale ones of interrupted runs are recognised.
 pub const TEMP_MARK: &str = ".isodecal-tmp-";
 /// A temporary untouched for this long belongs to a run that was interrupted.
-const STALE_AFTER: Duration = Duration::from_secs(10 * 60);
+pub(super) const STALE_AFTER: Duration = Duration::from_secs(10 * 60);
 
 /// Sets of files being written now (an interrupt then waits for them to roll back).
 static WRITING: AtomicUsize = AtomicUsize::new(0);
@@ -55,7 +55,7 @@ impl Drop for Writing {
 }
 
 /// A pause after each file, for the tests that interrupt a write (`ISODECAL_TEST_WRITE_DELAY_MS`).
-fn test_delay() {
+pub(super) fn test_delay() {
     if let Some(ms) = std::env::var("ISODECAL_TEST_WRITE_DELAY_MS")
         .ok()
         .and_then(|v| v.parse::<u64>().ok())
@@ -64,7 +64,7 @@ fn test_delay() {
     }
 }
 
-fn interrupted(dir: &Path) -> Result<()> {
+pub(super) fn interrupted(dir: &Path) -> Result<()> {
     if stop_requested() {
         Err(write_error(dir, "interrupted; the folder is as it was"))
     } else {
@@ -72,10 +72,17 @@ fn interrupted(dir: &Path) -> Result<()> {
     }
 }
 
-fn write_error(path: &Path, reason: impl std::fmt::Display) -> Error {
+pub(super) fn write_error(path: &Path, reason: impl std::fmt::Display) -> Error {
     Error::Write {
         path: path.to_owned(),
         reason: reason.to_string(),
+    }
+}
+
+fn refused(path: &Path, reason: &str) -> Error {
+    Error::OutputRefused {
+        path: path.to_owned(),
+        reason: reason.to_owned(),
     }
 }
 
@@ -110,11 +117,10 @@ fn write_temp(path: &Path, bytes: &[u8]) -> Result<NamedTempFile> {
 /// A target that is a folder (or anything but a file) cannot be replaced by a file.
 fn check_replaceable(path: &Path) -> Result<()> {
     match std::fs::symlink_metadata(path) {
-        Ok(m) if m.is_dir() => Err(write_error(path, "a folder of that name is in the way")),
-        Ok(m) if !m.is_file() && !m.file_type().is_symlink() => Err(write_error(
-            path,
-            "something other than a file is in the way",
-        )),
+        Ok(m) if m.is_dir() => Err(refused(path, "a folder of that name is in the way")),
+        Ok(m) if !m.is_file() && !m.file_type().is_symlink() => {
+            Err(refused(path, "something other than a file is in the way"))
+        }
         _ => Ok(()),
     }
 }
@@ -174,10 +180,10 @@ fn check_names(dir: &Path, files: &[(String, Vec<u8>)]) -> Result<()> {
             .file_name()
             .is_some_and(|n| n == name.as_str());
         if !plain || name.starts_with('.') {
-            return Err(write_error(&dir.join(name), "not a plain file name"));
+            return Err(refused(&dir.join(name), "not a plain file name"));
         }
         if !seen.insert(name.to_lowercase()) {
-            return Err(write_error(
+            return Err(refused(
                 &dir.join(name),
                 "two files of the export would have this name",
             ));
@@ -237,37 +243,60 @@ fn place(tmp: NamedTempFile, path: &Path) -> Result<Placed> {
 }
 
 /// Writes several files into `dir` (created if missing), all or none: the names are checked
-/// first (plain, distinct, not taken by a folder), every file is written to a temporary, and the
-/// temporaries are renamed only when all were written; a failed rename puts back what the
+/// first (plain, distinct, not taken by a folder). On Linux the folder's next state is staged
+/// beside it and swapped in at one instant ([`super::folder_swap`]), so even a kill leaves it
+/// whole; elsewhere, or where it cannot be staged, every file is written to a temporary and the
+/// temporaries are renamed only when all were written, a failed rename putting back what the
 /// earlier ones replaced. Temporaries of earlier, interrupted runs are removed. On failure the
 /// folder is as it was (and removed again when this call created it).
 ///
 /// # Errors
 /// [`Error::Write`] naming the file or folder.
 pub fn write_all_or_nothing(dir: &Path, files: &[(String, Vec<u8>)]) -> Result<()> {
-    write_all_or_nothing_failing_at(dir, files, None)
+    write_all_or_nothing_with(dir, files, Strategy::Swap)
 }
 
-/// As [`write_all_or_nothing`]; `fail_at` makes the rename of that file fail (tests of the
-/// rollback).
-fn write_all_or_nothing_failing_at(
+/// How [`write_all_or_nothing`] puts the files in.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Strategy {
+    /// A staged folder swapped in where possible, else renames.
+    Swap,
+    /// Renames file by file; the given one fails (tests of the rollback).
+    #[cfg(test)]
+    RenamesFailingAt(Option<usize>),
+}
+
+fn write_all_or_nothing_with(
     dir: &Path,
     files: &[(String, Vec<u8>)],
-    fail_at: Option<usize>,
+    strategy: Strategy,
 ) -> Result<()> {
     let created = !dir.exists();
     std::fs::create_dir_all(dir).map_err(|e| write_error(dir, e))?;
-    let result = write_set(dir, files, fail_at);
+    let result = write_set(dir, files, strategy);
     if result.is_err() && created {
         std::fs::remove_dir(dir).ok();
     }
     result
 }
 
-fn write_set(dir: &Path, files: &[(String, Vec<u8>)], fail_at: Option<usize>) -> Result<()> {
+fn write_set(dir: &Path, files: &[(String, Vec<u8>)], strategy: Strategy) -> Result<()> {
     let _writing = Writing::start();
     check_names(dir, files)?;
     remove_stale_temporaries(dir);
+    #[cfg(target_os = "linux")]
+    if strategy == Strategy::Swap && super::folder_swap::write_swapped(dir, files)? {
+        return Ok(());
+    }
+    let fail_at = match strategy {
+        Strategy::Swap => None,
+        #[cfg(test)]
+        Strategy::RenamesFailingAt(k) => k,
+    };
+    write_by_renames(dir, files, fail_at)
+}
+
+fn write_by_renames(dir: &Path, files: &[(String, Vec<u8>)], fail_at: Option<usize>) -> Result<()> {
     let mut temps = Vec::with_capacity(files.len());
     for (name, bytes) in files {
         // A failure (or an interrupt) drops the temporaries written so far, which removes them.
@@ -353,7 +382,8 @@ mod tests {
         let before = listing(d);
         let new = files(&["a.png", "b.exr", "c.exr", "report.json"], "new");
         for k in 0..new.len() {
-            assert!(write_all_or_nothing_failing_at(d, &new, Some(k)).is_err());
+            let renames = Strategy::RenamesFailingAt(Some(k));
+            assert!(write_all_or_nothing_with(d, &new, renames).is_err());
             assert_eq!(listing(d), before, "failing at file {k} changed the folder");
         }
         write_all_or_nothing(d, &new).expect("second");

@@ -3,7 +3,11 @@
 //! through here.
 
 mod atomic_write;
+#[cfg(target_os = "linux")]
+mod folder_swap;
 
 pub use atomic_write::{
     TEMP_MARK, atomic_write, request_stop, stop_requested, write_all_or_nothing, writing,
 };
+#[cfg(target_os = "linux")]
+pub use folder_swap::STAGE_MARK;
