@@ -149,8 +149,23 @@ fn run_case(case: &Case, decal: &DecalImage, repeat: usize) -> Result<Value, Fai
         "median_ms": { "sections": sections, "visibility": visibility, "warp_solve": warp, "resample": resample,
                         "encode": encode, "pipeline_before_encode": pipeline },
         "auto": chosen.map(|o| json!({ "network": o.network.label(), "curves": o.network.line_count(),
-                                       "met": o.met, "rounds": o.rounds, "evaluations": o.evaluations }))
+                                       "met": o.met, "rounds": o.rounds, "evaluations": o.evaluations })),
+        "target_ms": targets(&case.name, &case.network.to_string(), case.method),
     }))
+}
+
+/// The speed targets (issue 12) of a case's stages, ms; `null` where none is set.
+fn targets(name: &str, network: &str, method: Method) -> Value {
+    match (name, network, method) {
+        ("wineglass 1024", "8x8", Method::Warp) => {
+            json!({ "pipeline_before_encode": 100, "warp_solve": 60 })
+        }
+        ("wineglass 4096", "8x8", Method::Warp) => {
+            json!({ "pipeline_before_encode": 1000, "resample": 100 })
+        }
+        ("wineglass 4096", _, Method::Exact) => json!({ "pipeline_before_encode": 300 }),
+        _ => Value::Null,
+    }
 }
 
 /// The editor's figures on the wine glass and the duck: frame time of the renderer orbiting at
@@ -234,7 +249,8 @@ fn editor_case(
                 "preview_error_px": error_px(&preview),
                 "full_error_px": error_px(&full),
                 "drag_end_to_full_ms_median": full_ms + full_update,
-                "full_bake_ms_median": full_ms, "full_upload_and_frame_ms": full_update })
+                "full_bake_ms_median": full_ms, "full_upload_and_frame_ms": full_update,
+                "target_ms": { "drag_end_to_full_ms_median": 120 } })
     );
     Ok(())
 }
@@ -347,7 +363,8 @@ pub fn run(args: &BenchArgs) -> Result<(), Failure> {
         {
             println!(
                 "{}",
-                json!({ "case": format!("wineglass {size}"), "auto_over_uniform_8x8_time": auto / uniform })
+                json!({ "case": format!("wineglass {size}"), "auto_over_uniform_8x8_time": auto / uniform,
+                        "target": 2.0 })
             );
         }
         let shared = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/models");
@@ -406,6 +423,9 @@ pub fn run(args: &BenchArgs) -> Result<(), Failure> {
         };
         let mut r = run_case(&case, &decal, args.repeat)?;
         r["prepare_ms"] = json!(prepare_ms);
+        if size == 4096 {
+            r["target_ms"] = json!({ "prepare_plus_pipeline_before_encode": 2000 });
+        }
         print_case(r);
     }
     println!("{}", json!({ "peak_memory_mib": peak_memory_mib() }));
@@ -442,6 +462,7 @@ fn car_export(size: u32) -> Result<(), Failure> {
         glb: true,
         ..Default::default()
     };
+    let t_export = Instant::now();
     let export = crate::export::export_project_with(&project, &path, &options, &mut cache)
         .map_err(|e| fail(e.to_string()))?;
     let decals: Vec<Value> = export
@@ -466,6 +487,9 @@ fn car_export(size: u32) -> Result<(), Failure> {
             "detect_shared_ms": detect_ms,
             "export_ms": export.report.timings_ms,
             "decals": decals,
+            "total_ms": detect_ms + t_export.elapsed().as_secs_f64() * 1e3,
+            "peak_memory_mib": peak_memory_mib(),
+            "target": { "total_ms": 8000, "peak_memory_mib": 1536, "encode_ms": 800 },
         })
     );
     Ok(())

@@ -43,6 +43,11 @@ impl Bvh {
         Self { nodes, tris, order }
     }
 
+    /// The triangles' corners, in the hierarchy's order.
+    pub(super) fn triangles(&self) -> &[[DVec3; 3]] {
+        &self.tris
+    }
+
     /// Whether any triangle crosses the open segment `origin + t·dir`, `t ∈ (t_min, t_max)`.
     pub fn occluded(&self, origin: DVec3, dir: DVec3, t_min: f64, t_max: f64) -> bool {
         if self.nodes.is_empty() {
@@ -171,7 +176,7 @@ fn slab(lo: DVec3, hi: DVec3, o: DVec3, inv: DVec3, t_min: f64, t_max: f64) -> b
 
 /// Möller–Trumbore, both sides of the triangle.
 #[inline]
-fn hit(tri: &[DVec3; 3], o: DVec3, d: DVec3, t_min: f64, t_max: f64) -> Option<f64> {
+pub(super) fn hit(tri: &[DVec3; 3], o: DVec3, d: DVec3, t_min: f64, t_max: f64) -> Option<f64> {
     let e1 = tri[1] - tri[0];
     let e2 = tri[2] - tri[0];
     let p = d.cross(e2);

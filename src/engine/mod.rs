@@ -38,6 +38,7 @@ pub mod seam_padding;
 pub mod tangents;
 pub mod unique_layout;
 pub mod uv_raster;
+pub mod view_grid;
 pub mod visibility;
 pub mod warning;
 pub mod warp;

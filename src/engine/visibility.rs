@@ -1,15 +1,18 @@
 //! The visibility rule (SPEC): a surface point is decorated only if it is the front-most one on
-//! its viewing line. A conservative depth map of the whole scene over the frame answers most
-//! points at once; the rest (steep or occluded) get an exact ray cast against the BVH.
+//! its viewing line. Every viewing line of a frame is parallel to V, so the triangles are binned
+//! over the frame along V ([`ViewGrid`]) and a point's line is tested against its cell's list
+//! with the ray–triangle test of the BVH: exact, at about the cost of a map lookup.
 //!
-//! The map holds, per pixel, a lower bound of the depth of every triangle over that pixel. A
-//! point no deeper than that bound (plus a tolerance of a few pixels' worth of depth, so a
-//! sloped surface does not hide itself) has nothing in front of it; any other point is decided
-//! by the ray, unless a triangle covering the whole pixel lies in front of it by more than the
-//! tolerance (a second map: the front-most depth bound of pixel-covering triangles), which hides
-//! it for certain. Occluders closer than the tolerance in front of a surface are the one case the
-//! fast test does not see: a thin shell's two sides less than `DEPTH_TOLERANCE_PX` map pixels
-//! apart along V.
+//! Where the grid cannot be built (triangles whose boxes overlap past its limit: random
+//! positions, slivers across the frame) a conservative depth map of the whole scene over the frame
+//! answers most points at once and the rest get an exact ray cast against the BVH. The map holds,
+//! per pixel, a lower bound of the depth of every triangle over that pixel. A point no deeper than
+//! that bound (plus a tolerance of a few pixels' worth of depth, so a sloped surface does not hide
+//! itself) has nothing in front of it; any other point is decided by the ray, unless a triangle
+//! covering the whole pixel lies in front of it by more than the tolerance (a second map: the
+//! front-most depth bound of pixel-covering triangles), which hides it for certain. Occluders
+//! closer than the tolerance in front of a surface are the one case the maps do not see: a thin
+//! shell's two sides less than `DEPTH_TOLERANCE_PX` map pixels apart along V.
 
 use glam::{DVec2, DVec3};
 use rayon::prelude::*;
@@ -17,6 +20,7 @@ use rayon::prelude::*;
 use super::bvh::Bvh;
 use super::frame::Frame;
 use super::scene::Scene;
+use super::view_grid::ViewGrid;
 
 /// Depth map resolution across the frame and its margin (full-detail bakes).
 pub const MAP_SIZE: usize = 1024;
@@ -33,6 +37,8 @@ const OVERDRAW_LIMIT: u64 = 64;
 /// Visibility against the whole scene for one frame.
 pub struct Visibility<'a> {
     bvh: &'a Bvh,
+    /// The triangles binned along V: the rays' fast path (none for hostile overlap).
+    grid: Option<ViewGrid>,
     frame: Frame,
     toward_viewer: DVec3,
     eps: f64,
@@ -191,8 +197,8 @@ impl<'a> Visibility<'a> {
         Self::with_map_size(bvh, scene, frame, scene_diagonal, MAP_SIZE)
     }
 
-    /// As [`Visibility::new`] with `size`² depth maps (smaller for a quick preview: more points
-    /// then go to the exact ray test, none is decided differently).
+    /// As [`Visibility::new`] with `size`² depth maps where the grid cannot be built (smaller for
+    /// a quick preview: more points then go to the exact ray test).
     pub fn with_map_size(
         bvh: &'a Bvh,
         scene: &Scene,
@@ -200,11 +206,20 @@ impl<'a> Visibility<'a> {
         scene_diagonal: f64,
         size: usize,
     ) -> Self {
-        Self::with_overdraw(bvh, scene, frame, scene_diagonal, size, OVERDRAW_LIMIT)
+        let grid = ViewGrid::new(bvh, frame, MAP_LO, MAP_HI);
+        Self::with_overdraw(
+            bvh,
+            scene,
+            frame,
+            scene_diagonal,
+            size,
+            OVERDRAW_LIMIT,
+            grid,
+        )
     }
 
-    /// As [`Visibility::with_map_size`], leaving triangles out of the maps past `overdraw` maps
-    /// of bounding boxes.
+    /// As [`Visibility::with_map_size`] with `grid`, or without one maps leaving triangles out
+    /// past `overdraw` maps of bounding boxes.
     fn with_overdraw(
         bvh: &'a Bvh,
         scene: &Scene,
@@ -212,8 +227,11 @@ impl<'a> Visibility<'a> {
         scene_diagonal: f64,
         size: usize,
         overdraw: u64,
+        grid: Option<ViewGrid>,
     ) -> Self {
-        let size = size.max(16);
+        // With the grid every point gets the exact rule at about the cost of a map lookup; the
+        // maps are built only where it cannot be.
+        let size = if grid.is_some() { 0 } else { size.max(16) };
         let chunks = rayon::current_num_threads().max(1);
         let n = scene.triangles.len();
         let step = n.div_ceil(chunks).max(1);
@@ -223,8 +241,12 @@ impl<'a> Visibility<'a> {
                 vec![f32::INFINITY; size * size],
             )
         };
-        let (large, large_min) = large_triangles(scene, frame, size, overdraw);
-        let (mut depth, cover) = (0..n.div_ceil(step))
+        let (large, large_min) = if size == 0 {
+            (Vec::new(), f32::INFINITY)
+        } else {
+            large_triangles(scene, frame, size, overdraw)
+        };
+        let (mut depth, cover) = (0..if size == 0 { 0 } else { n.div_ceil(step) })
             .into_par_iter()
             .map(|k| {
                 depth_bounds(
@@ -244,9 +266,10 @@ impl<'a> Visibility<'a> {
             // A lower bound for every pixel: the large triangles' nearest corner.
             depth.iter_mut().for_each(|d| *d = d.min(large_min));
         }
-        let pixel_world = frame.width.max(frame.height) * (MAP_HI - MAP_LO) / size as f64;
+        let pixel_world = frame.width.max(frame.height) * (MAP_HI - MAP_LO) / size.max(1) as f64;
         Self {
             bvh,
+            grid,
             frame: *frame,
             toward_viewer: -frame.view,
             eps: 1e-6 * scene_diagonal,
@@ -276,9 +299,21 @@ impl<'a> Visibility<'a> {
         self.visible_exact(p)
     }
 
-    /// The exact rule: a ray from the point toward the viewer meets nothing.
+    /// The exact rule: a ray from the point toward the viewer meets nothing (the grid's cell
+    /// when the point is in its window, else the hierarchy; both answer alike).
     #[inline]
     pub fn visible_exact(&self, p: DVec3) -> bool {
+        let (dir, eps, far) = (self.toward_viewer, self.eps, self.far);
+        let by_grid = self
+            .grid
+            .as_ref()
+            .and_then(|g| g.occluded(self.bvh, p, dir, eps, far));
+        !by_grid.unwrap_or_else(|| self.bvh.occluded(p, dir, eps, far))
+    }
+
+    /// The exact rule through the hierarchy alone (the reference the grid is tested against).
+    #[cfg(test)]
+    fn visible_by_hierarchy(&self, p: DVec3) -> bool {
         !self.bvh.occluded(p, self.toward_viewer, self.eps, self.far)
     }
 }
@@ -333,8 +368,13 @@ mod tests {
         })
         .expect("frame");
         let vis = Visibility::new(&bvh, &scene, &frame, scene.diagonal());
-        // Every triangle left out of the maps: the common bound sends the points to the rays.
-        let capped = Visibility::with_overdraw(&bvh, &scene, &frame, scene.diagonal(), MAP_SIZE, 0);
+        assert!(vis.grid.is_some());
+        let d = scene.diagonal();
+        // Without the grid: the maps, and every triangle left out of them (the common bound
+        // sends the points to the rays).
+        let maps =
+            Visibility::with_overdraw(&bvh, &scene, &frame, d, MAP_SIZE, OVERDRAW_LIMIT, None);
+        let capped = Visibility::with_overdraw(&bvh, &scene, &frame, d, MAP_SIZE, 0, None);
         assert!(capped.depth.iter().all(|d| d.is_finite()));
         let (mut hidden, mut differ) = (0, 0);
         for t in 0..scene.triangles.len() {
@@ -342,10 +382,12 @@ mod tests {
             for i in 0..40 {
                 for j in 0..40 - i {
                     let p = a + (b - a) * (f64::from(i) / 40.0) + (c - a) * (f64::from(j) / 40.0);
-                    let exact = vis.visible_exact(p);
+                    let exact = vis.visible_by_hierarchy(p);
+                    differ += usize::from(vis.visible_exact(p) != exact);
                     hidden += usize::from(!exact);
                     differ += usize::from(vis.visible(p) != exact);
                     differ += usize::from(capped.visible(p) != exact);
+                    differ += usize::from(maps.visible(p) != exact);
                 }
             }
         }

@@ -1,0 +1,118 @@
+//! The scene's triangles binned over the frame along the view: every viewing line of a decal is
+//! parallel to V, so the triangles a line can meet are those whose projection on the frame's
+//! plane covers the line's point — one cell's list, not a walk down a hierarchy. A query tests
+//! those triangles with the hierarchy's own ray–triangle test, so it answers exactly as
+//! [`Bvh::occluded`] does. Built in about 3 ms for the wine glass (61,440 triangles), it replaces
+//! both the depth maps (85–100 ms to build at 1024²) and the rays they left (about half the
+//! points) in the wine glass's visibility stage.
+
+use glam::{DVec2, DVec3};
+
+use super::bvh::{Bvh, hit};
+use super::frame::Frame;
+
+/// Cells across the window.
+const CELLS: usize = 256;
+/// The most list entries, in cells: past it (triangles spanning the frame, random positions) no
+/// grid is built and the hierarchy answers, so memory stays bounded.
+const ENTRY_LIMIT: usize = 64;
+/// Boxes grow by this many cells, so a triangle the ray test accepts at its very edge is listed.
+const PAD: f64 = 1e-6;
+
+/// Triangle lists per cell of a window of frame coordinates.
+pub struct ViewGrid {
+    frame: Frame,
+    lo: f64,
+    scale: f64,
+    /// Where each cell's list starts in `entries` (one more than cells: the end).
+    starts: Vec<u32>,
+    /// Indices into the hierarchy's triangles.
+    entries: Vec<u32>,
+}
+
+impl ViewGrid {
+    /// The grid of `bvh`'s triangles over frame coordinates `[lo, hi]²`; `None` when their boxes
+    /// together would pass [`ENTRY_LIMIT`] lists.
+    pub fn new(bvh: &Bvh, frame: &Frame, lo: f64, hi: f64) -> Option<Self> {
+        let scale = CELLS as f64 / (hi - lo);
+        let cell_box = |tri: &[DVec3; 3]| {
+            let c = tri.map(|p| (frame.frame_coords(p) - DVec2::splat(lo)) * scale);
+            let (a, b) = (c[0].min(c[1]).min(c[2]), c[0].max(c[1]).max(c[2]));
+            let top = CELLS as f64;
+            if b.x < -PAD || b.y < -PAD || a.x >= top + PAD || a.y >= top + PAD {
+                return None;
+            }
+            let first = |v: f64| (v - PAD).floor().clamp(0.0, top - 1.0) as usize;
+            Some((
+                first(a.x),
+                first(a.y),
+                first(b.x + 2.0 * PAD),
+                first(b.y + 2.0 * PAD),
+            ))
+        };
+        let tris = bvh.triangles();
+        let boxes: Vec<Option<(usize, usize, usize, usize)>> = tris.iter().map(cell_box).collect();
+        let total: usize = boxes
+            .iter()
+            .flatten()
+            .map(|&(x0, y0, x1, y1)| (x1 - x0 + 1) * (y1 - y0 + 1))
+            .sum();
+        if total > ENTRY_LIMIT * CELLS * CELLS || total > u32::MAX as usize {
+            return None;
+        }
+        let mut starts = vec![0u32; CELLS * CELLS + 1];
+        for &(x0, y0, x1, y1) in boxes.iter().flatten() {
+            for y in y0..=y1 {
+                for x in x0..=x1 {
+                    starts[y * CELLS + x + 1] += 1;
+                }
+            }
+        }
+        for k in 1..starts.len() {
+            starts[k] += starts[k - 1];
+        }
+        let mut fill = starts.clone();
+        let mut entries = vec![0u32; total];
+        for (t, b) in boxes.iter().enumerate() {
+            let Some((x0, y0, x1, y1)) = *b else { continue };
+            for y in y0..=y1 {
+                for x in x0..=x1 {
+                    let slot = &mut fill[y * CELLS + x];
+                    entries[*slot as usize] = t as u32;
+                    *slot += 1;
+                }
+            }
+        }
+        Some(Self {
+            frame: *frame,
+            lo,
+            scale,
+            starts,
+            entries,
+        })
+    }
+
+    /// Whether a triangle crosses `origin + t·dir`, `t ∈ (t_min, t_max)`, for `dir` along the
+    /// frame's view; `None` for a point outside the window (ask the hierarchy).
+    #[inline]
+    pub fn occluded(
+        &self,
+        bvh: &Bvh,
+        origin: DVec3,
+        dir: DVec3,
+        t_min: f64,
+        t_max: f64,
+    ) -> Option<bool> {
+        let g = (self.frame.frame_coords(origin) - DVec2::splat(self.lo)) * self.scale;
+        if !(g.x >= 0.0 && g.y >= 0.0 && g.x < CELLS as f64 && g.y < CELLS as f64) {
+            return None;
+        }
+        let k = g.y as usize * CELLS + g.x as usize;
+        let list = &self.entries[self.starts[k] as usize..self.starts[k + 1] as usize];
+        let tris = bvh.triangles();
+        Some(
+            list.iter()
+                .any(|&t| hit(&tris[t as usize], origin, dir, t_min, t_max).is_some()),
+        )
+    }
+}
