@@ -7,12 +7,16 @@
 //! points) in the wine glass's visibility stage.
 
 use glam::{DVec2, DVec3};
+use rayon::prelude::*;
 
 use super::bvh::{Bvh, hit};
 use super::frame::Frame;
 
-/// Cells across the window.
-const CELLS: usize = 256;
+/// Cells across the window: about `CELLS_PER_ROOT` × √(triangles in it), so lists stay a few
+/// triangles long on a 60k- and a 1M-triangle model alike, within these bounds.
+const CELLS_PER_ROOT: f64 = 1.5;
+const CELLS_MIN: usize = 64;
+const CELLS_MAX: usize = 2048;
 /// The most list entries, in cells: past it (triangles spanning the frame, random positions) no
 /// grid is built and the hierarchy answers, so memory stays bounded.
 const ENTRY_LIMIT: usize = 64;
@@ -22,6 +26,8 @@ const PAD: f64 = 1e-6;
 /// Triangle lists per cell of a window of frame coordinates.
 pub struct ViewGrid {
     frame: Frame,
+    /// Cells across the window.
+    cells: usize,
     lo: f64,
     scale: f64,
     /// Where each cell's list starts in `entries` (one more than cells: the end).
@@ -34,11 +40,25 @@ impl ViewGrid {
     /// The grid of `bvh`'s triangles over frame coordinates `[lo, hi]²`; `None` when their boxes
     /// together would pass [`ENTRY_LIMIT`] lists.
     pub fn new(bvh: &Bvh, frame: &Frame, lo: f64, hi: f64) -> Option<Self> {
-        let scale = CELLS as f64 / (hi - lo);
-        let cell_box = |tri: &[DVec3; 3]| {
-            let c = tri.map(|p| (frame.frame_coords(p) - DVec2::splat(lo)) * scale);
-            let (a, b) = (c[0].min(c[1]).min(c[2]), c[0].max(c[1]).max(c[2]));
-            let top = CELLS as f64;
+        let tris = bvh.triangles();
+        // The triangles' boxes in the window, as fractions of it.
+        let unit_boxes: Vec<(DVec2, DVec2)> = tris
+            .par_iter()
+            .map(|tri| {
+                let c = tri.map(|p| (frame.frame_coords(p) - DVec2::splat(lo)) / (hi - lo));
+                (c[0].min(c[1]).min(c[2]), c[0].max(c[1]).max(c[2]))
+            })
+            .collect();
+        let inside = unit_boxes
+            .iter()
+            .filter(|(a, b)| b.x >= 0.0 && b.y >= 0.0 && a.x <= 1.0 && a.y <= 1.0)
+            .count();
+        let cells = ((inside as f64).sqrt() * CELLS_PER_ROOT)
+            .clamp(CELLS_MIN as f64, CELLS_MAX as f64) as usize;
+        let scale = cells as f64 / (hi - lo);
+        let cell_box = |&(a, b): &(DVec2, DVec2)| {
+            let (a, b) = (a * cells as f64, b * cells as f64);
+            let top = cells as f64;
             if b.x < -PAD || b.y < -PAD || a.x >= top + PAD || a.y >= top + PAD {
                 return None;
             }
@@ -50,21 +70,21 @@ impl ViewGrid {
                 first(b.y + 2.0 * PAD),
             ))
         };
-        let tris = bvh.triangles();
-        let boxes: Vec<Option<(usize, usize, usize, usize)>> = tris.iter().map(cell_box).collect();
+        let boxes: Vec<Option<(usize, usize, usize, usize)>> =
+            unit_boxes.par_iter().map(cell_box).collect();
         let total: usize = boxes
             .iter()
             .flatten()
             .map(|&(x0, y0, x1, y1)| (x1 - x0 + 1) * (y1 - y0 + 1))
             .sum();
-        if total > ENTRY_LIMIT * CELLS * CELLS || total > u32::MAX as usize {
+        if total > ENTRY_LIMIT * cells * cells || total > u32::MAX as usize {
             return None;
         }
-        let mut starts = vec![0u32; CELLS * CELLS + 1];
+        let mut starts = vec![0u32; cells * cells + 1];
         for &(x0, y0, x1, y1) in boxes.iter().flatten() {
             for y in y0..=y1 {
                 for x in x0..=x1 {
-                    starts[y * CELLS + x + 1] += 1;
+                    starts[y * cells + x + 1] += 1;
                 }
             }
         }
@@ -77,7 +97,7 @@ impl ViewGrid {
             let Some((x0, y0, x1, y1)) = *b else { continue };
             for y in y0..=y1 {
                 for x in x0..=x1 {
-                    let slot = &mut fill[y * CELLS + x];
+                    let slot = &mut fill[y * cells + x];
                     entries[*slot as usize] = t as u32;
                     *slot += 1;
                 }
@@ -85,6 +105,7 @@ impl ViewGrid {
         }
         Some(Self {
             frame: *frame,
+            cells,
             lo,
             scale,
             starts,
@@ -104,10 +125,11 @@ impl ViewGrid {
         t_max: f64,
     ) -> Option<bool> {
         let g = (self.frame.frame_coords(origin) - DVec2::splat(self.lo)) * self.scale;
-        if !(g.x >= 0.0 && g.y >= 0.0 && g.x < CELLS as f64 && g.y < CELLS as f64) {
+        let top = self.cells as f64;
+        if !(g.x >= 0.0 && g.y >= 0.0 && g.x < top && g.y < top) {
             return None;
         }
-        let k = g.y as usize * CELLS + g.x as usize;
+        let k = g.y as usize * self.cells + g.x as usize;
         let list = &self.entries[self.starts[k] as usize..self.starts[k + 1] as usize];
         let tris = bvh.triangles();
         Some(
