@@ -340,9 +340,10 @@ fn surface<'a>(prepared: &'a PreparedScene, layers: &DecalLayers, frame: &'a Fra
 fn stage_share(stage: &str) -> f64 {
     match stage {
         "visibility" => 0.0,
+        // The network search comes before the final curves and warp.
+        _ if stage.starts_with("choosing") => 0.3,
         "guiding curves" => 0.45,
         "warp" | "projection" => 0.55,
-        _ if stage.starts_with("choosing") => 0.6,
         _ => 0.9,
     }
 }

@@ -1,5 +1,6 @@
 //! `isodecal export`.
 
+use std::io::IsTerminal as _;
 use std::path::{Path, PathBuf};
 
 use clap::Args;
@@ -307,6 +308,9 @@ pub fn run(args: &ExportArgs) -> Result<(), Failure> {
         error_maps: args.error_map,
         glb: args.glb,
         max_memory: args.max_memory.map(|m| m.0),
+        progress: std::io::stderr()
+            .is_terminal()
+            .then_some(status_line as fn(&str)),
     };
     // The model is loaded once, for the search of `--unique-layout auto` and the export.
     let mut cache = SceneCache::new();
@@ -317,13 +321,29 @@ pub fn run(args: &ExportArgs) -> Result<(), Failure> {
             println!("unique layout for: {}", project.unique_layout.join(", "));
         }
     }
-    let export = run_export_with(&project, &project_path, &args.out, &options, &mut cache)?;
+    let export = run_export_with(&project, &project_path, &args.out, &options, &mut cache);
+    if options.progress.is_some() {
+        // The status line goes before anything else is printed.
+        eprint!("\r\x1b[K");
+    }
+    let export = export?;
     if let (None, Some(save)) = (&args.project, &args.save_project) {
         project::save(&project, save)?;
         println!("wrote project {}", save.display());
     }
     summary(&export, &args.out);
     Ok(())
+}
+
+/// The export's stage on one line of a terminal's stderr, rewritten in place (pipelines, whose
+/// stderr is no terminal, see none of it).
+fn status_line(stage: &str) {
+    use std::io::Write as _;
+    let mut err = std::io::stderr().lock();
+    // Kept to one line of a narrow terminal.
+    let text: String = stage.chars().take(100).collect();
+    write!(err, "\r\x1b[K{text}").ok();
+    err.flush().ok();
 }
 
 /// `--save-project` must name a file whose folder exists, checked before the export runs.

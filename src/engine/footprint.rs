@@ -122,6 +122,39 @@ fn batches(scene: &Scene, tris: &[usize], w: u32, h: u32, batch_texels: u64) -> 
 }
 
 /// Samples sorted by texel, reduced to one group per texel.
+/// `raw` ordered by (texel, triangle, tile), as a full sort would order it, by one counting pass
+/// over the texels it spans (most hold one or two samples) and a sort of each texel's few:
+/// profiled at 4096², the general sort of millions of samples was 6% of a bake.
+fn sorted_by_texel(raw: Vec<RawSample>) -> Vec<RawSample> {
+    let (Some(lo), Some(hi)) = (
+        raw.iter().map(|s| s.texel).min(),
+        raw.iter().map(|s| s.texel).max(),
+    ) else {
+        return raw;
+    };
+    let mut starts = vec![0u32; (hi - lo) as usize + 2];
+    for s in &raw {
+        starts[(s.texel - lo) as usize + 1] += 1;
+    }
+    for k in 1..starts.len() {
+        starts[k] += starts[k - 1];
+    }
+    let mut fill = starts.clone();
+    let mut order = vec![0u32; raw.len()];
+    for (i, s) in raw.iter().enumerate() {
+        let slot = &mut fill[(s.texel - lo) as usize];
+        order[*slot as usize] = i as u32;
+        *slot += 1;
+    }
+    for w in starts.windows(2) {
+        let group = &mut order[w[0] as usize..w[1] as usize];
+        if group.len() > 1 {
+            group.sort_unstable_by_key(|&i| (raw[i as usize].tri, raw[i as usize].tile));
+        }
+    }
+    order.into_iter().map(|i| raw[i as usize]).collect()
+}
+
 fn reduce(raw: Vec<RawSample>, keep: &[Option<bool>], frame: &Frame, eps: f64) -> Vec<TexelGroup> {
     let eps2 = eps * eps;
     let mut out: Vec<TexelGroup> = Vec::new();
@@ -261,9 +294,9 @@ fn footprint_batched(
             })
             .collect();
         skipped_triangles += per_tri.iter().filter(|(_, ok)| !ok).count();
-        let mut raw: Vec<RawSample> = per_tri.into_iter().flat_map(|(v, _)| v).collect();
+        let raw: Vec<RawSample> = per_tri.into_iter().flat_map(|(v, _)| v).collect();
         // Fully ordered, so ties in depth go the same way on every run.
-        raw.par_sort_unstable_by_key(|s| (s.texel, s.tri, s.tile));
+        let raw = sorted_by_texel(raw);
         let keep: Vec<Option<bool>> = raw
             .par_iter()
             .map(|s| {

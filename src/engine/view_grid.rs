@@ -32,8 +32,10 @@ pub struct ViewGrid {
     scale: f64,
     /// Where each cell's list starts in `entries` (one more than cells: the end).
     starts: Vec<u32>,
-    /// Indices into the hierarchy's triangles.
+    /// Indices into the hierarchy's triangles, each cell's nearest to the viewer first.
     entries: Vec<u32>,
+    /// Each triangle's least depth along V (its nearest corner).
+    nearest: Vec<f64>,
 }
 
 impl ViewGrid {
@@ -91,14 +93,27 @@ impl ViewGrid {
         for k in 1..starts.len() {
             starts[k] += starts[k - 1];
         }
+        // Filled in order of depth, so every cell's list is sorted front to back.
+        let nearest: Vec<f64> = tris
+            .par_iter()
+            .map(|c| {
+                c.iter()
+                    .map(|&p| frame.depth(p))
+                    .fold(f64::INFINITY, f64::min)
+            })
+            .collect();
+        let mut order: Vec<u32> = (0..tris.len() as u32).collect();
+        order.par_sort_unstable_by(|&a, &b| nearest[a as usize].total_cmp(&nearest[b as usize]));
         let mut fill = starts.clone();
         let mut entries = vec![0u32; total];
-        for (t, b) in boxes.iter().enumerate() {
-            let Some((x0, y0, x1, y1)) = *b else { continue };
+        for &t in &order {
+            let Some((x0, y0, x1, y1)) = boxes[t as usize] else {
+                continue;
+            };
             for y in y0..=y1 {
                 for x in x0..=x1 {
                     let slot = &mut fill[y * cells + x];
-                    entries[*slot as usize] = t as u32;
+                    entries[*slot as usize] = t;
                     *slot += 1;
                 }
             }
@@ -110,11 +125,12 @@ impl ViewGrid {
             scale,
             starts,
             entries,
+            nearest,
         })
     }
 
-    /// Whether a triangle crosses `origin + t·dir`, `t ∈ (t_min, t_max)`, for `dir` along the
-    /// frame's view; `None` for a point outside the window (ask the hierarchy).
+    /// Whether a triangle crosses `origin + t·dir`, `t ∈ (t_min, t_max)`, for `dir` toward the
+    /// viewer (−V) and `t_min ≥ 0`; `None` for a point outside the window (ask the hierarchy).
     #[inline]
     pub fn occluded(
         &self,
@@ -132,9 +148,17 @@ impl ViewGrid {
         let k = g.y as usize * self.cells + g.x as usize;
         let list = &self.entries[self.starts[k] as usize..self.starts[k + 1] as usize];
         let tris = bvh.triangles();
-        Some(
-            list.iter()
-                .any(|&t| hit(&tris[t as usize], origin, dir, t_min, t_max).is_some()),
-        )
+        // A triangle wholly behind the point cannot be met toward the viewer; the list is sorted
+        // by nearest depth, so the rest of it cannot either.
+        let depth = self.frame.depth(origin);
+        for &t in list {
+            if self.nearest[t as usize] > depth {
+                break;
+            }
+            if hit(&tris[t as usize], origin, dir, t_min, t_max).is_some() {
+                return Some(true);
+            }
+        }
+        Some(false)
     }
 }

@@ -31,6 +31,9 @@ pub struct ExportOptions {
     pub glb: bool,
     /// The memory the bake may take, bytes (default: three quarters of what is available).
     pub max_memory: Option<u64>,
+    /// Told each stage as the export enters it ("40% · decal 'door' (1 of 3): warp", "encoding
+    /// 9 files" ...): the command line's status line.
+    pub progress: Option<fn(&str)>,
 }
 
 /// Files of an export: name and bytes, in the order they are written.
@@ -98,14 +101,18 @@ pub fn export_project_with(
         resolution: options.resolution,
         max_memory: options.max_memory,
     };
-    let bake = bake_project(
-        project,
-        project_path,
-        cache,
-        &bake_options,
-        BakeControl::full(),
-    )?;
+    let tell = |stage: &str| {
+        if let Some(progress) = options.progress {
+            progress(stage);
+        }
+    };
+    let control = BakeControl {
+        progress: &tell,
+        ..BakeControl::full()
+    };
+    let bake = bake_project(project, project_path, cache, &bake_options, control)?;
     let bake = check_complete(bake)?;
+    tell("encoding the files");
     let model_path = Project::resolve(project_path, &project.model);
     let (files, report) = export_bake(project, &model_path, &bake, options, start)?;
     Ok(Export {
@@ -318,6 +325,9 @@ pub fn run_export_with(
 ) -> Result<Export> {
     let export = export_project_with(project, project_path, options, cache)?;
     refuse_overwriting_inputs(project, project_path, out, &export.files)?;
+    if let Some(progress) = options.progress {
+        progress(&format!("writing {} files", export.files.len()));
+    }
     crate::storage::write_all_or_nothing(out, &export.files)?;
     Ok(export)
 }
