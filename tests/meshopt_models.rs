@@ -131,6 +131,17 @@ fn compress(src: &Path, dst: &Path, filter: bool) {
     std::fs::write(dst, glb).expect("write");
 }
 
+/// The quantised half cylinder compressed in `d`, as its JSON and binary chunk.
+fn packed_parts(d: &Path) -> (Value, Vec<u8>) {
+    common::half_cylinder_gltf(&d.join("quantized.gltf"), true);
+    let model = d.join("packed.glb");
+    compress(&d.join("quantized.gltf"), &model, false);
+    let glb = std::fs::read(&model).expect("read");
+    let parsed = gltf::binary::Glb::from_slice(&glb).expect("glb");
+    let doc = serde_json::from_slice(&parsed.json).expect("json");
+    (doc, parsed.bin.expect("bin").into_owned())
+}
+
 fn scene(path: &Path) -> isodecal::engine::scene::Scene {
     isodecal::engine::gltf_import::scene(path).expect("loads")
 }
@@ -285,20 +296,7 @@ fn model_glb_of_a_compressed_model_holds_it_decoded() {
 fn a_broken_stream_is_refused_naming_the_view() {
     let dir = tempfile::tempdir().expect("temp dir");
     let d = dir.path();
-    common::half_cylinder_gltf(&d.join("quantized.gltf"), true);
-    let model = d.join("packed.glb");
-    compress(&d.join("quantized.gltf"), &model, false);
-    let glb = std::fs::read(&model).expect("read");
-    let json = gltf::binary::Glb::from_slice(&glb)
-        .expect("glb")
-        .json
-        .into_owned();
-    let bin = gltf::binary::Glb::from_slice(&glb)
-        .expect("glb")
-        .bin
-        .expect("bin")
-        .into_owned();
-    let doc: Value = serde_json::from_slice(&json).expect("json");
+    let (doc, bin) = packed_parts(d);
     type Change = Box<dyn Fn(&mut Value, &mut Vec<u8>)>;
     let cases: Vec<(&str, Change, &str)> = vec![
         (
@@ -353,13 +351,7 @@ fn a_broken_stream_is_refused_naming_the_view() {
 fn mutated_compressed_models_never_panic() {
     let dir = tempfile::tempdir().expect("temp dir");
     let d = dir.path();
-    common::half_cylinder_gltf(&d.join("quantized.gltf"), true);
-    let model = d.join("packed.glb");
-    compress(&d.join("quantized.gltf"), &model, false);
-    let glb = std::fs::read(&model).expect("read");
-    let parsed = gltf::binary::Glb::from_slice(&glb).expect("glb");
-    let doc: Value = serde_json::from_slice(&parsed.json).expect("json");
-    let bin = parsed.bin.expect("bin").into_owned();
+    let (doc, bin) = packed_parts(d);
     let numbers = [
         0u64,
         1,

@@ -30,15 +30,7 @@ fn half_cylinder(
             uvs.extend((t.y as f32).to_le_bytes());
         }
     }
-    let row = n + 1;
-    for j in 0..n {
-        for i in 0..n {
-            let a = j * row + i;
-            for k in [a, a + row, a + 1, a + 1, a + row, a + row + 1] {
-                idx.extend(k.to_le_bytes());
-            }
-        }
-    }
+    idx.extend(common::grid_indices(n));
     let (pos_len, uv_len, idx_len) = (bin.len(), uvs.len(), idx.len());
     bin.extend(uvs);
     bin.extend(idx);

@@ -325,14 +325,7 @@ pub fn half_cylinder_gltf(path: &std::path::Path, quantized: bool) {
         }
     }
     let row = n + 1;
-    for j in 0..n {
-        for i in 0..n {
-            let a = j * row + i;
-            for k in [a, a + row, a + 1, a + 1, a + row, a + row + 1] {
-                idx.extend(k.to_le_bytes());
-            }
-        }
-    }
+    idx.extend(grid_indices(n));
     let (pos_len, uv_len, idx_len) = (pos.len(), uvs.len(), idx.len());
     let mut bin = pos;
     bin.extend(uvs);
@@ -400,4 +393,20 @@ pub fn report_without_timings(bytes: &[u8]) -> Vec<u8> {
     let mut v: serde_json::Value = serde_json::from_slice(bytes).expect("report.json parses");
     strip(&mut v);
     serde_json::to_vec_pretty(&v).expect("serialises")
+}
+
+/// The u32 little-endian indices of an `n`×`n` grid of quads (two triangles each) over
+/// `(n + 1)²` row-major vertices.
+pub fn grid_indices(n: u32) -> Vec<u8> {
+    let row = n + 1;
+    let mut idx = Vec::new();
+    for j in 0..n {
+        for i in 0..n {
+            let a = j * row + i;
+            for k in [a, a + row, a + 1, a + 1, a + row, a + row + 1] {
+                idx.extend(k.to_le_bytes());
+            }
+        }
+    }
+    idx
 }
