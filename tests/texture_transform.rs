@@ -34,12 +34,7 @@ fn half_cylinder(
     let (pos_len, uv_len, idx_len) = (bin.len(), uvs.len(), idx.len());
     bin.extend(uvs);
     bin.extend(idx);
-    let texture =
-        image::RgbaImage::from_fn(256, 256, |x, y| image::Rgba([x as u8, y as u8, 128, 255]));
-    let mut png = Vec::new();
-    texture
-        .write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
-        .expect("png");
+    let png = common::gradient_png();
     let mut info = json!({ "index": 0 });
     if let Some(t) = transform {
         info["extensions"] = json!({ "KHR_texture_transform": t });

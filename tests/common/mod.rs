@@ -330,12 +330,7 @@ pub fn half_cylinder_gltf(path: &std::path::Path, quantized: bool) {
     let mut bin = pos;
     bin.extend(uvs);
     bin.extend(idx);
-    let texture =
-        image::RgbaImage::from_fn(256, 256, |x, y| image::Rgba([x as u8, y as u8, 128, 255]));
-    let mut png = Vec::new();
-    texture
-        .write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
-        .expect("png");
+    let png = gradient_png();
     let count = row * row;
     let (pos_accessor, uv_accessor, node) = if quantized {
         (
@@ -409,4 +404,15 @@ pub fn grid_indices(n: u32) -> Vec<u8> {
         }
     }
     idx
+}
+
+/// A 256² PNG whose texel (x, y) holds red x, green y: where a UV lands is readable.
+pub fn gradient_png() -> Vec<u8> {
+    let texture =
+        image::RgbaImage::from_fn(256, 256, |x, y| image::Rgba([x as u8, y as u8, 128, 255]));
+    let mut png = Vec::new();
+    texture
+        .write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
+        .expect("png");
+    png
 }
