@@ -20,6 +20,9 @@ const CELLS_MAX: usize = 2048;
 /// The most list entries, in cells: past it (triangles spanning the frame, random positions) no
 /// grid is built and the hierarchy answers, so memory stays bounded.
 const ENTRY_LIMIT: usize = 64;
+/// A cell listing more triangles than this (a hostile stack of slivers over one spot) leaves its
+/// points to the hierarchy, so no query walks a list without end.
+const LONGEST_LIST: usize = 512;
 /// Boxes grow by this many cells, so a triangle the ray test accepts at its very edge is listed.
 const PAD: f64 = 1e-6;
 
@@ -130,7 +133,8 @@ impl ViewGrid {
     }
 
     /// Whether a triangle crosses `origin + t·dir`, `t ∈ (t_min, t_max)`, for `dir` toward the
-    /// viewer (−V) and `t_min ≥ 0`; `None` for a point outside the window (ask the hierarchy).
+    /// viewer (−V) and `t_min ≥ 0`; `None` for a point outside the window or in an overfull cell
+    /// (ask the hierarchy).
     #[inline]
     pub fn occluded(
         &self,
@@ -147,6 +151,9 @@ impl ViewGrid {
         }
         let k = g.y as usize * self.cells + g.x as usize;
         let list = &self.entries[self.starts[k] as usize..self.starts[k + 1] as usize];
+        if list.len() > LONGEST_LIST {
+            return None;
+        }
         let tris = bvh.triangles();
         // A triangle wholly behind the point cannot be met toward the viewer; the list is sorted
         // by nearest depth, so the rest of it cannot either.
@@ -160,5 +167,53 @@ impl ViewGrid {
             }
         }
         Some(false)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::engine::frame::FrameSpec;
+    use crate::engine::scene::Scene;
+
+    #[test]
+    fn an_overfull_cell_is_left_to_the_hierarchy_and_the_rest_answers_as_it_does() {
+        // 600 small triangles stacked over one spot, one big one behind the whole frame.
+        let mut scene = Scene::default();
+        for k in 0..600 {
+            let z = -1.0 + f64::from(k) * 1e-3;
+            let p = [
+                DVec3::new(0.0, 0.0, z),
+                DVec3::new(0.01, 0.0, z),
+                DVec3::new(0.0, 0.01, z),
+            ];
+            scene.push_mesh(&p, &[DVec2::ZERO; 3], &[[0, 1, 2]], 0);
+        }
+        let back = [
+            DVec3::new(-3.0, -3.0, -2.0),
+            DVec3::new(3.0, -3.0, -2.0),
+            DVec3::new(0.0, 3.0, -2.0),
+        ];
+        scene.push_mesh(&back, &[DVec2::ZERO; 3], &[[0, 1, 2]], 0);
+        let bvh = Bvh::new(&scene);
+        let frame = Frame::new(&FrameSpec {
+            center: [0.0, 0.0, 3.0],
+            view: [0.0, 0.0, -1.0],
+            up: [0.0, 1.0, 0.0],
+            size: [2.0, 2.0],
+        })
+        .expect("frame");
+        let grid = ViewGrid::new(&bvh, &frame, -0.06, 1.06).expect("a grid");
+        let toward = DVec3::Z;
+        let ask = |p: DVec3| grid.occluded(&bvh, p, toward, 1e-9, 100.0);
+        // Under the stack: too many to walk, the hierarchy decides.
+        assert_eq!(ask(DVec3::new(0.002, 0.002, -2.0)), None);
+        // Elsewhere on the back triangle: nothing in front, as the hierarchy says.
+        for p in [DVec3::new(0.5, 0.5, -2.0), DVec3::new(-0.7, 0.2, -2.0)] {
+            assert_eq!(ask(p), Some(bvh.occluded(p, toward, 1e-9, 100.0)));
+            assert_eq!(ask(p), Some(false));
+        }
+        // A point under the stack's top triangle is hidden by the hierarchy's answer too.
+        assert!(bvh.occluded(DVec3::new(0.002, 0.002, -2.0), toward, 1e-9, 100.0));
     }
 }
