@@ -306,3 +306,45 @@ fn names_longer_than_a_file_name_may_be_still_export() {
         "{files:?}"
     );
 }
+
+#[test]
+fn an_export_into_the_working_folder_keeps_what_is_written_after_it() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let out = dir.path().join("out");
+    std::fs::create_dir(&out).expect("folder");
+    let repo = common::repo();
+    let run = Command::new(env!("CARGO_BIN_EXE_isodecal"))
+        .current_dir(&out)
+        .args(["export", "--model"])
+        .arg(repo.join("assets/teapot.glb"))
+        .arg("--decal")
+        .arg(repo.join("assets/decal-grid.png"))
+        .args([
+            "--center",
+            "-0.8,1.2,6",
+            "--view=0,0,-1",
+            "--up",
+            "0,1,0",
+            "--size",
+            "1.4,1.4",
+        ])
+        .args([
+            "--resolution",
+            "128",
+            "--save-project",
+            "p.ron",
+            "--out",
+            ".",
+        ])
+        .output()
+        .expect("runs");
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    // The project saved after the export, by a path relative to the working folder.
+    let files = listing(&out);
+    assert!(files.contains(&"p.ron".to_string()), "{files:?}");
+    assert!(files.contains(&"report.json".to_string()), "{files:?}");
+}

@@ -5,9 +5,9 @@
 //! moment leaves the folder as it was or as the export made it; the sibling it may leave behind
 //! is recognised by its name and removed by the next export into that folder.
 //!
-//! Linux only. Where the folder cannot be staged (it holds a subfolder, it is someone else's,
-//! the file system links or exchanges nothing) nothing is changed and the caller renames file by
-//! file instead.
+//! Linux only. Where the folder cannot be staged (it holds a subfolder, it is someone else's or
+//! the process's working folder, the file system links or exchanges nothing) nothing is changed
+//! and the caller renames file by file instead.
 
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
@@ -29,6 +29,12 @@ pub fn write_swapped(dir: &Path, files: &[(String, Vec<u8>)]) -> Result<bool> {
     let Some(target) = Target::of(dir) else {
         return Ok(false);
     };
+    // The process's own working folder stays the folder it names: what it writes after the
+    // export by a relative path (`--save-project p.ron --out .`) must not land in the old one.
+    let cwd = std::env::current_dir().and_then(std::fs::canonicalize);
+    if cwd.is_ok_and(|c| c == target.path) {
+        return Ok(false);
+    }
     target.remove_stale_stages();
     let Some(kept) = target.kept_entries(files) else {
         return Ok(false);
