@@ -121,7 +121,6 @@ fn batches(scene: &Scene, tris: &[usize], w: u32, h: u32, batch_texels: u64) -> 
     out
 }
 
-/// Samples sorted by texel, reduced to one group per texel.
 /// `raw` ordered by (texel, triangle, tile), as a full sort would order it, by one counting pass
 /// over the texels it spans (most hold one or two samples) and a sort of each texel's few:
 /// profiled at 4096², the general sort of millions of samples was 6% of a bake.
@@ -155,6 +154,7 @@ fn sorted_by_texel(raw: Vec<RawSample>) -> Vec<RawSample> {
     order.into_iter().map(|i| raw[i as usize]).collect()
 }
 
+/// Samples sorted by texel, reduced to one group per texel.
 fn reduce(raw: Vec<RawSample>, keep: &[Option<bool>], frame: &Frame, eps: f64) -> Vec<TexelGroup> {
     let eps2 = eps * eps;
     let mut out: Vec<TexelGroup> = Vec::new();

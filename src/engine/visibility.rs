@@ -191,6 +191,42 @@ fn large_triangles(scene: &Scene, frame: &Frame, n: usize, overdraw: u64) -> (Ve
     (large, b)
 }
 
+/// The `size`² maps of the whole scene (lower depth bound, cover bound), the largest triangles
+/// left out past `overdraw` maps of bounding boxes and counted by a common bound instead.
+fn depth_maps(scene: &Scene, frame: &Frame, size: usize, overdraw: u64) -> (Vec<f32>, Vec<f32>) {
+    let chunks = rayon::current_num_threads().max(1);
+    let n = scene.triangles.len();
+    let step = n.div_ceil(chunks).max(1);
+    let empty = || {
+        (
+            vec![f32::INFINITY; size * size],
+            vec![f32::INFINITY; size * size],
+        )
+    };
+    let (large, large_min) = large_triangles(scene, frame, size, overdraw);
+    let (mut depth, cover) = (0..n.div_ceil(step))
+        .into_par_iter()
+        .map(|k| {
+            depth_bounds(
+                scene,
+                frame,
+                size,
+                k * step..((k + 1) * step).min(n),
+                &large,
+            )
+        })
+        .reduce(empty, |mut a, b| {
+            a.0.iter_mut().zip(&b.0).for_each(|(x, y)| *x = x.min(*y));
+            a.1.iter_mut().zip(&b.1).for_each(|(x, y)| *x = x.min(*y));
+            a
+        });
+    if large_min.is_finite() {
+        // A lower bound for every pixel: the large triangles' nearest corner.
+        depth.iter_mut().for_each(|d| *d = d.min(large_min));
+    }
+    (depth, cover)
+}
+
 impl<'a> Visibility<'a> {
     /// Visibility for the frame's view direction over a scene.
     pub fn new(bvh: &'a Bvh, scene: &Scene, frame: &Frame, scene_diagonal: f64) -> Self {
@@ -230,42 +266,15 @@ impl<'a> Visibility<'a> {
         grid: Option<ViewGrid>,
     ) -> Self {
         // With the grid every point gets the exact rule at about the cost of a map lookup; the
-        // maps are built only where it cannot be.
-        let size = if grid.is_some() { 0 } else { size.max(16) };
-        let chunks = rayon::current_num_threads().max(1);
-        let n = scene.triangles.len();
-        let step = n.div_ceil(chunks).max(1);
-        let empty = || {
-            (
-                vec![f32::INFINITY; size * size],
-                vec![f32::INFINITY; size * size],
-            )
+        // maps are built only where it cannot be (none: every point goes to `visible_exact`).
+        let (depth, cover, size) = match grid {
+            Some(_) => (Vec::new(), Vec::new(), 0),
+            None => {
+                let size = size.max(16);
+                let (depth, cover) = depth_maps(scene, frame, size, overdraw);
+                (depth, cover, size)
+            }
         };
-        let (large, large_min) = if size == 0 {
-            (Vec::new(), f32::INFINITY)
-        } else {
-            large_triangles(scene, frame, size, overdraw)
-        };
-        let (mut depth, cover) = (0..if size == 0 { 0 } else { n.div_ceil(step) })
-            .into_par_iter()
-            .map(|k| {
-                depth_bounds(
-                    scene,
-                    frame,
-                    size,
-                    k * step..((k + 1) * step).min(n),
-                    &large,
-                )
-            })
-            .reduce(empty, |mut a, b| {
-                a.0.iter_mut().zip(&b.0).for_each(|(x, y)| *x = x.min(*y));
-                a.1.iter_mut().zip(&b.1).for_each(|(x, y)| *x = x.min(*y));
-                a
-            });
-        if large_min.is_finite() {
-            // A lower bound for every pixel: the large triangles' nearest corner.
-            depth.iter_mut().for_each(|d| *d = d.min(large_min));
-        }
         let pixel_world = frame.width.max(frame.height) * (MAP_HI - MAP_LO) / size.max(1) as f64;
         Self {
             bvh,
