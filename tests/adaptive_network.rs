@@ -1,7 +1,8 @@
 //! The adaptive network against uniform ones: on the wine glass (the paper's frame across the
 //! neck), the teapot (a decal across body and spout), the duck and the can, `auto` meets the
-//! tolerance with fewer curves than the smallest uniform network that meets it; and it meets
-//! 1% and 0.01% too, with more curves as the tolerance falls. Prints the tables.
+//! tolerance with less line length (a whole line is 1) than the smallest uniform network that
+//! meets it; and it meets 1% and 0.01% too, with more curves as the tolerance falls. Prints the
+//! tables.
 
 mod common;
 
@@ -131,7 +132,8 @@ fn auto(case: &Case, tolerance: f64) -> (Row, bool, String) {
     )
     .expect("auto");
     let ms = t.elapsed().as_secs_f64() * 1e3;
-    let r = row(&bake, outcome.network.line_count(), ms);
+    // Cells' lines are shorter than whole ones: the count of whole lines of the same length.
+    let r = row(&bake, outcome.network.curve_length().ceil() as usize, ms);
     assert!(
         (r.max - outcome.error_max).abs() <= 1e-12,
         "the outcome reports the bake's error"
@@ -178,7 +180,7 @@ fn auto_meets_the_default_tolerance_with_fewer_curves_than_any_uniform_network()
             case.name,
             a.max
         );
-        // No uniform network with as many lines as auto's meets the tolerance.
+        // No uniform network with as much line length as auto's meets the tolerance.
         let (label, error) = best_uniform(&case, a.curves);
         println!(
             "| {:<10} | best uniform {label:<6} | {:>6} | {error:>9.2e} |           |          |",

@@ -287,6 +287,13 @@ fn network_summary(state: &EditorState) -> Option<(NetworkSpec, String)> {
         d.network.line_count(),
         d.network.label()
     );
+    if !d.network.cells.is_empty() {
+        let held: usize = d.bake.materials.iter().map(|m| m.texels_held).sum();
+        text += &format!(
+            " · {} cells refined locally, {held} texels held exact",
+            d.network.cells.len()
+        );
+    }
     if let Some(a) = &d.auto {
         text += &format!(" · chosen in {:.1} s", a.time_ms / 1e3);
         if !a.met {

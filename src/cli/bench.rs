@@ -149,6 +149,7 @@ fn run_case(case: &Case, decal: &DecalImage, repeat: usize) -> Result<Value, Fai
         "median_ms": { "sections": sections, "visibility": visibility, "warp_solve": warp, "resample": resample,
                         "encode": encode, "pipeline_before_encode": pipeline },
         "auto": chosen.map(|o| json!({ "network": o.network.label(), "curves": o.network.line_count(),
+                                       "curve_length": o.network.curve_length(), "cells": o.network.cells.len(),
                                        "met": o.met, "rounds": o.rounds, "evaluations": o.evaluations })),
         "target_ms": targets(&case.name, &case.network.to_string(), case.method),
     }))
@@ -395,6 +396,7 @@ pub fn run(args: &BenchArgs) -> Result<(), Failure> {
             }
         }
     }
+    rough_models(&decal, args.repeat)?;
     #[cfg(feature = "gui")]
     if "editor".contains(args.only.as_str()) || args.only == "editor" {
         editor_figures(args.repeat)?;
@@ -429,6 +431,45 @@ pub fn run(args: &BenchArgs) -> Result<(), Failure> {
         print_case(r);
     }
     println!("{}", json!({ "peak_memory_mib": peak_memory_mib() }));
+    Ok(())
+}
+
+/// `auto` against the uniform 8×8 on the generated rough models (their own 1024² atlases,
+/// their projects' frames): the time of each and their ratio (target ≤ 3, issue 13).
+fn rough_models(decal: &DecalImage, repeat: usize) -> Result<(), Failure> {
+    let repo = Path::new(env!("CARGO_MANIFEST_DIR"));
+    for (name, project) in [
+        ("rock", crate::assets_gen::rough::rock_project()),
+        ("terrain", crate::assets_gen::rough::terrain_project()),
+    ] {
+        let case_name = format!("{name} 1024");
+        if !case_name.contains(ONLY.get().map_or("", String::as_str)) {
+            continue;
+        }
+        let model = repo.join(format!("assets/{name}.glb"));
+        let scene = gltf_import::scene(&model).map_err(|e| fail(e.to_string()))?;
+        let prepared = PreparedScene::new(scene);
+        let frame = Frame::new(&project.decals[0].frame_spec()).map_err(|e| fail(e.to_string()))?;
+        let mut times = Vec::new();
+        for network in ["8x8", "auto"] {
+            let case = Case {
+                name: case_name.clone(),
+                prepared: &prepared,
+                frame,
+                network: network_spec(network)?,
+                method: Method::Warp,
+            };
+            let r = run_case(&case, decal, repeat)?;
+            times.push(r["median_ms"]["pipeline_before_encode"].as_f64());
+            print_case(r);
+        }
+        if let [Some(uniform), Some(auto)] = times[..] {
+            println!(
+                "{}",
+                json!({ "case": case_name, "auto_over_uniform_8x8_time": auto / uniform, "target": 3.0 })
+            );
+        }
+    }
     Ok(())
 }
 

@@ -1,7 +1,7 @@
 //! Guiding curves (the paper's §3): each line of the network swept along V is a plane; its
-//! intersection with the mesh, stitched into polylines, clipped to the frame and to what the
-//! frame sees, and cut where it crosses a UV seam, gives curves in UV space with known frame
-//! coordinates.
+//! intersection with the mesh, stitched into polylines, clipped to the line's extent (the frame,
+//! or a refined cell's sides) and to what the frame sees, and cut where it crosses a UV seam,
+//! gives curves in UV space with known frame coordinates.
 
 use std::collections::HashMap;
 
@@ -10,7 +10,7 @@ use rayon::prelude::*;
 
 use super::footprint::Visibility;
 use super::frame::Frame;
-use super::network::Network;
+use super::network::{Network, NetworkLine};
 use super::scene::Scene;
 
 /// Which coordinate a curve holds constant.
@@ -79,44 +79,45 @@ pub fn guiding_curves(
     frame: &Frame,
     network: &Network,
 ) -> Vec<GuidingCurve> {
-    let segments = sections(input, frame, network);
-    let mut by_line: Vec<Vec<Segment>> =
-        vec![Vec::new(); network.r_lines.len() + network.s_lines.len()];
+    let lines = network.lines();
+    let segments = sections(input, frame, &lines);
+    let mut by_line: Vec<Vec<Segment>> = vec![Vec::new(); lines.len()];
     for s in segments {
         by_line[s.line as usize].push(s);
     }
     by_line
         .into_par_iter()
-        .enumerate()
-        .flat_map_iter(|(line, segs)| {
-            let (family, value) = line_of(network, line);
+        .zip(lines)
+        .flat_map_iter(|(segs, line)| {
             let chains = stitch(&segs);
             chains
                 .into_iter()
-                .flat_map(|chain| pieces(input, visibility, family, value, &chain))
+                .flat_map(|chain| pieces(input, visibility, line, &chain))
                 .collect::<Vec<_>>()
         })
         .collect()
 }
 
-fn line_of(network: &Network, line: usize) -> (Family, f64) {
-    let nr = network.r_lines.len();
-    if line < nr {
-        (Family::Vertical, network.r_lines[line])
-    } else {
-        (Family::Horizontal, network.s_lines[line - nr])
-    }
-}
-
-/// Plane sections: every triangle against the lines whose value its range spans.
-fn sections(input: &SectionInput, frame: &Frame, network: &Network) -> Vec<Segment> {
+/// Plane sections: every triangle against the lines whose value its range spans and whose
+/// extent it reaches.
+fn sections(input: &SectionInput, frame: &Frame, lines: &[NetworkLine]) -> Vec<Segment> {
     let scene = input.scene;
     let rs: Vec<DVec2> = scene
         .positions
         .par_iter()
         .map(|p| frame.frame_coords(*p))
         .collect();
-    let nr = network.r_lines.len();
+    // Per axis, the lines sorted by value (with their index), for a binary search per triangle.
+    let by_axis: [Vec<(f64, usize)>; 2] = [0, 1].map(|axis| {
+        let mut v: Vec<(f64, usize)> = lines
+            .iter()
+            .enumerate()
+            .filter(|(_, l)| l.axis == axis)
+            .map(|(k, l)| (l.value, k))
+            .collect();
+        v.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        v
+    });
     (0..scene.triangles.len())
         .into_par_iter()
         .fold(Vec::new, |mut out, t| {
@@ -127,18 +128,20 @@ fn sections(input: &SectionInput, frame: &Frame, network: &Network) -> Vec<Segme
             if hi.x < 0.0 || lo.x > 1.0 || hi.y < 0.0 || lo.y > 1.0 {
                 return out;
             }
-            for (axis, lines, offset) in [
-                (0usize, &network.r_lines, 0usize),
-                (1, &network.s_lines, nr),
-            ] {
-                let first = lines.partition_point(|&v| v < lo[axis]);
-                for (k, &value) in lines.iter().enumerate().skip(first) {
+            for (axis, sorted) in by_axis.iter().enumerate() {
+                let other = 1 - axis;
+                let first = sorted.partition_point(|&(v, _)| v < lo[axis]);
+                for &(value, k) in &sorted[first..] {
                     if value > hi[axis] {
                         break;
                     }
+                    let range = lines[k].range;
+                    if hi[other] < range[0] || lo[other] > range[1] {
+                        continue;
+                    }
                     if let Some(seg) = triangle_section(input, t, &c, axis, value) {
                         out.push(Segment {
-                            line: (offset + k) as u32,
+                            line: k as u32,
                             ..seg
                         });
                     }
@@ -251,24 +254,26 @@ fn stitch(segs: &[Segment]) -> Vec<Vec<(u32, End, End)>> {
     chains
 }
 
-/// Cuts a chain into pieces: inside the frame, visible, and one UV chart each.
+/// Cuts a chain into pieces: inside the line's extent and the frame, visible, and one UV chart
+/// each.
 fn pieces(
     input: &SectionInput,
     visibility: &Visibility,
-    family: Family,
-    value: f64,
+    line: NetworkLine,
     chain: &[(u32, End, End)],
 ) -> Vec<GuidingCurve> {
-    let other = match family {
-        Family::Vertical => 1,
-        Family::Horizontal => 0,
+    let family = if line.axis == 0 {
+        Family::Vertical
+    } else {
+        Family::Horizontal
     };
     let mut out: Vec<GuidingCurve> = Vec::new();
     let mut current: Option<GuidingCurve> = None;
     for &(tri, a, b) in chain {
         let chart = input.charts[tri as usize];
         let material = input.scene.triangle_material[tri as usize];
-        for (p, q) in visible_parts(visibility, clip(a.p, b.p, other)) {
+        let clipped = clip(a.p, b.p, 1 - line.axis, line.range);
+        for (p, q) in visible_parts(visibility, clipped) {
             let continues = current.as_ref().is_some_and(|c| {
                 c.chart == chart
                     && c.material == material
@@ -278,7 +283,7 @@ fn pieces(
                 out.extend(current.take());
                 current = Some(GuidingCurve {
                     family,
-                    value,
+                    value: line.value,
                     material,
                     chart,
                     points: vec![p],
@@ -306,18 +311,23 @@ fn lerp_point(a: CurvePoint, b: CurvePoint, t: f64) -> CurvePoint {
     }
 }
 
-/// The part of a segment whose other frame coordinate lies in [0, 1].
-fn clip(a: CurvePoint, b: CurvePoint, axis: usize) -> Option<(CurvePoint, CurvePoint)> {
+/// The part of a segment whose frame coordinate `axis` lies in `range`.
+fn clip(
+    a: CurvePoint,
+    b: CurvePoint,
+    axis: usize,
+    range: [f64; 2],
+) -> Option<(CurvePoint, CurvePoint)> {
     let (va, vb) = (a.rs[axis], b.rs[axis]);
     let mut t0: f64 = 0.0;
     let mut t1: f64 = 1.0;
     let dv = vb - va;
     if dv.abs() < 1e-300 {
-        return (0.0..=1.0).contains(&va).then_some((a, b));
+        return (range[0]..=range[1]).contains(&va).then_some((a, b));
     }
-    for bound in [0.0, 1.0] {
+    for (k, bound) in range.into_iter().enumerate() {
         let t = (bound - va) / dv;
-        let entering = (bound == 0.0) == (dv > 0.0);
+        let entering = (k == 0) == (dv > 0.0);
         if entering {
             t0 = t0.max(t)
         } else {

@@ -15,10 +15,10 @@ use super::footprint::{Footprint, Visibility, footprint, unmapped_under_frame};
 use super::frame::{Frame, inside_frame};
 use super::guiding_curves::{GuidingCurve, SectionInput, guiding_curves};
 use super::isometry::{ErrorStats, naive_affine_error, naive_affine_fit};
-use super::network::Network;
+use super::network::{Network, RefinedCell};
 use super::scene::Scene;
 use super::warning::Warning;
-use super::warp::{WarpOptions, grid_warp};
+use super::warp::{WarpMap, WarpOptions, grid_warp};
 
 /// How the frame coordinates of texels are found.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -266,6 +266,9 @@ pub struct MaterialBake {
     pub shared_fraction: f64,
     /// Texels held by guiding curves.
     pub constrained: usize,
+    /// Texels held at their exact coordinates by held cells of the network (where the surface
+    /// is too faceted for a smooth warp).
+    pub texels_held: usize,
     /// What the user should know.
     pub warnings: Vec<Warning>,
 }
@@ -436,10 +439,11 @@ pub fn bake_sampled(
     } else {
         "projection"
     });
+    let held: Vec<_> = network.held_cells().copied().collect();
     for fp in sampling.footprints {
         control.check()?;
         let t = Instant::now();
-        let bake = material_bake(fp, &curves, method, warp);
+        let bake = material_bake(fp, &curves, &held, method, warp);
         timings.warp += ms(t);
         if bake.texels_covered > 0 {
             materials.push(bake);
@@ -452,6 +456,51 @@ pub fn bake_sampled(
         curves,
         materials,
         unmapped,
+        timings,
+    })
+}
+
+/// A network's curves and warps already made on a sampling (by the `auto` search), with the
+/// time they took.
+#[derive(Default)]
+pub struct Warped {
+    /// The guiding curves.
+    pub curves: Vec<GuidingCurve>,
+    /// One warp per footprint of the sampling, in order.
+    pub warps: Vec<WarpMap>,
+    /// Time of the curves, ms.
+    pub sections_ms: f64,
+    /// Time of the warps, ms.
+    pub warp_ms: f64,
+}
+
+/// Finishes a warp bake on its sampling from curves and warps already made.
+///
+/// # Errors
+/// [`Error::FrameHitsNothing`] when no texel is covered.
+pub fn bake_warped(sampling: DecalSampling<'_>, warped: Warped) -> Result<DecalBake> {
+    let mut timings = sampling.timings;
+    timings.sections = warped.sections_ms;
+    timings.warp = warped.warp_ms;
+    let materials: Vec<MaterialBake> = sampling
+        .footprints
+        .into_iter()
+        .zip(warped.warps)
+        .map(|(fp, warp)| {
+            let texels_held = warp.held;
+            let mut m = mapped_bake(fp, warp.rs, warp.constrained, Method::Warp);
+            m.texels_held = texels_held;
+            m
+        })
+        .filter(|m| m.texels_covered > 0)
+        .collect();
+    if materials.is_empty() && sampling.unmapped.is_empty() {
+        return Err(Error::FrameHitsNothing);
+    }
+    Ok(DecalBake {
+        curves: warped.curves,
+        materials,
+        unmapped: sampling.unmapped,
         timings,
     })
 }
@@ -478,21 +527,35 @@ fn naive_map(fp: &Footprint) -> Vec<Option<DVec2>> {
 fn material_bake(
     fp: Footprint,
     curves: &[GuidingCurve],
+    held: &[RefinedCell],
     method: Method,
     options: WarpOptions,
 ) -> MaterialBake {
-    let mut warnings = Vec::new();
-    let (map, constrained) = match method {
+    let (map, constrained, texels_held) = match method {
         Method::Exact => (
             fp.samples.iter().map(|s| Some(s.exact)).collect::<Vec<_>>(),
             0,
+            0,
         ),
         Method::Warp => {
-            let warp = grid_warp(&fp, curves, options);
-            (warp.rs, warp.constrained)
+            let warp = grid_warp(&fp, curves, held, options);
+            (warp.rs, warp.constrained, warp.held)
         }
-        Method::Naive => (naive_map(&fp), 0),
+        Method::Naive => (naive_map(&fp), 0, 0),
     };
+    let mut m = mapped_bake(fp, map, constrained, method);
+    m.texels_held = texels_held;
+    m
+}
+
+/// The decal on one material from its map: coverage, errors, warnings.
+fn mapped_bake(
+    fp: Footprint,
+    map: Vec<Option<DVec2>>,
+    constrained: usize,
+    method: Method,
+) -> MaterialBake {
+    let mut warnings = Vec::new();
     let covered: Vec<bool> = map.iter().map(|m| m.is_some_and(inside_frame)).collect();
     let mut distances = Vec::new();
     let mut uv = Vec::new();
@@ -542,6 +605,7 @@ fn material_bake(
         texels_covered,
         shared_fraction,
         constrained,
+        texels_held: 0,
         warnings,
     }
 }

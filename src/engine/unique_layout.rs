@@ -102,6 +102,31 @@ fn layout_error(scene: &Scene, material: u32, reason: String) -> Error {
     }
 }
 
+/// The unwrap of `meshes` (positions, triangle indices) onto `side²` pages: charts segmented
+/// and flattened, at most `max_chart_area` world units² each (0: no limit), packed
+/// [`CHART_PADDING`] apart.
+///
+/// # Errors
+/// The unwrapper's message.
+pub fn unwrap_meshes(
+    meshes: &[(Vec<[f32; 3]>, Vec<u32>)],
+    side: u32,
+    max_chart_area: f32,
+) -> std::result::Result<uvunwrap::Atlas, uvunwrap::Error> {
+    let inputs: Vec<uvunwrap::MeshInput> = meshes
+        .iter()
+        .map(|(p, i)| uvunwrap::MeshInput::new(p, i))
+        .collect();
+    let options = uvunwrap::Options {
+        density: uvunwrap::Density::Auto { page_size: side },
+        padding: CHART_PADDING,
+        packing: uvunwrap::Packing::Fast,
+        max_chart_area,
+        ..Default::default()
+    };
+    uvunwrap::generate(&inputs, &options)
+}
+
 fn unwrap_material(scene: &Scene, material: u32, side: u32) -> Result<MaterialLayout> {
     let spans: Vec<usize> = (0..scene.primitives.len())
         .filter(|&k| scene.primitives[k].material == material)
@@ -131,17 +156,7 @@ fn unwrap_material(scene: &Scene, material: u32, side: u32) -> Result<MaterialLa
             (positions, indices)
         })
         .collect();
-    let inputs: Vec<uvunwrap::MeshInput> = meshes
-        .iter()
-        .map(|(p, i)| uvunwrap::MeshInput::new(p, i))
-        .collect();
-    let options = uvunwrap::Options {
-        density: uvunwrap::Density::Auto { page_size: side },
-        padding: CHART_PADDING,
-        packing: uvunwrap::Packing::Fast,
-        ..Default::default()
-    };
-    let atlas = uvunwrap::generate(&inputs, &options)
+    let atlas = unwrap_meshes(&meshes, side, 0.0)
         .map_err(|e| layout_error(scene, material, format!("the unwrap failed: {e}")))?;
     if atlas.page_count != 1 {
         return Err(layout_error(

@@ -13,14 +13,17 @@ use glam::DVec2;
 use super::biharmonic::{GridProblem, SolveOptions, SolveStats, solve};
 use super::footprint::{Footprint, NONE};
 use super::guiding_curves::GuidingCurve;
+use super::network::RefinedCell;
 
 /// Frame coordinates per footprint sample (`None` where the warp does not reach).
 #[derive(Clone, Debug)]
 pub struct WarpMap {
     /// Per sample of the footprint, in its order.
     pub rs: Vec<Option<DVec2>>,
-    /// Texels held by the curves.
+    /// Texels held by the curves (and the held cells).
     pub constrained: usize,
+    /// Texels held because they lie in a held cell.
+    pub held: usize,
     /// Solver statistics.
     pub stats: SolveStats,
 }
@@ -111,9 +114,52 @@ pub fn outline_samples(fp: &Footprint) -> Vec<bool> {
         .collect()
 }
 
-/// The warp over a footprint.
-pub fn grid_warp(fp: &Footprint, curves: &[GuidingCurve], options: WarpOptions) -> WarpMap {
+/// Bins a side of the lookup of held cells.
+const HELD_BINS: usize = 64;
+
+/// Samples whose exact frame coordinates lie in a held cell of the network (refinement where
+/// the surface is too faceted for a smooth warp: those texels take the exact projection).
+pub fn held_samples(fp: &Footprint, held: &[RefinedCell]) -> Vec<bool> {
+    if held.is_empty() {
+        return vec![false; fp.samples.len()];
+    }
+    // Each cell listed in the bins of [0, 1]² it overlaps, so a sample tests only a few.
+    let bin = |x: f64| ((x * HELD_BINS as f64) as usize).min(HELD_BINS - 1);
+    let mut bins: Vec<Vec<u32>> = vec![Vec::new(); HELD_BINS * HELD_BINS];
+    for (k, c) in held.iter().enumerate() {
+        for j in bin(c.s[0])..=bin(c.s[1]) {
+            for i in bin(c.r[0])..=bin(c.r[1]) {
+                bins[j * HELD_BINS + i].push(k as u32);
+            }
+        }
+    }
+    // Texels just outside the frame go with the border cells (the search measures them there);
+    // held at their exact coordinates, they stay uncovered.
+    fp.samples
+        .iter()
+        .map(|s| {
+            let x = s.exact.clamp(DVec2::ZERO, DVec2::ONE);
+            bins[bin(x.y) * HELD_BINS + bin(x.x)]
+                .iter()
+                .any(|&k| held[k as usize].contains(x))
+        })
+        .collect()
+}
+
+/// The warp over a footprint: the curves' texels, and those of the network's `held` cells, at
+/// their exact coordinates, biharmonic between.
+pub fn grid_warp(
+    fp: &Footprint,
+    curves: &[GuidingCurve],
+    held: &[RefinedCell],
+    options: WarpOptions,
+) -> WarpMap {
     let mut fixed = constrained_samples(fp, curves);
+    let held_texels = held_samples(fp, held);
+    let held = held_texels.iter().filter(|&&h| h).count();
+    for (f, h) in fixed.iter_mut().zip(&held_texels) {
+        *f |= *h;
+    }
     // The outline counts only where the curves reach the patch: it does not pin a patch alone.
     if options.pin_outline && fixed.iter().any(|&f| f) {
         for (f, o) in fixed.iter_mut().zip(outline_samples(fp)) {
@@ -126,24 +172,13 @@ pub fn grid_warp(fp: &Footprint, curves: &[GuidingCurve], options: WarpOptions) 
         return WarpMap {
             rs,
             constrained,
+            held,
             stats: SolveStats::default(),
         };
     }
-    // The solve grid: every k-th texel of the samples' bounding box (k = 1 up to
-    // MAX_SOLVE_NODES texels across), with a two-node inactive border.
-    let (mut i0, mut j0, mut i1, mut j1) = (u32::MAX, u32::MAX, 0, 0);
-    for s in &fp.samples {
-        let (i, j) = fp.texel_xy(s.texel);
-        i0 = i0.min(i);
-        j0 = j0.min(j);
-        i1 = i1.max(i);
-        j1 = j1.max(j);
-    }
     let k = solve_step(fp.samples.len(), options.max_solve_nodes);
-    let half = k / 2;
-    let gw = ((i1 - i0 + 1).div_ceil(k) + 4) as usize;
-    let gh = ((j1 - j0 + 1).div_ceil(k) + 4) as usize;
-    let block = |i: u32, j: u32| ((j - j0) / k + 2) as usize * gw + ((i - i0) / k + 2) as usize;
+    let layout = SolveLayout::new(fp, k);
+    let (gw, gh) = (layout.width, layout.height);
     let n = gw * gh;
     let mut p = GridProblem {
         width: gw,
@@ -157,8 +192,8 @@ pub fn grid_warp(fp: &Footprint, curves: &[GuidingCurve], options: WarpOptions) 
     // (in its patch), at the exact frame coordinates of its own surface point.
     for s in &fp.samples {
         let (i, j) = fp.texel_xy(s.texel);
-        if (i - i0) % k == half && (j - j0) % k == half {
-            let c = block(i, j);
+        if layout.is_node(s.patch, i, j) {
+            let c = layout.block(s.patch, i, j);
             p.active[c] = true;
             p.chart[c] = s.patch;
             p.values[0][c] = s.exact.x;
@@ -167,7 +202,7 @@ pub fn grid_warp(fp: &Footprint, curves: &[GuidingCurve], options: WarpOptions) 
     }
     for (idx, s) in fp.samples.iter().enumerate() {
         let (i, j) = fp.texel_xy(s.texel);
-        let c = block(i, j);
+        let c = layout.block(s.patch, i, j);
         if fixed[idx] && p.active[c] && p.chart[c] == s.patch {
             p.fixed[c] = true;
         }
@@ -180,7 +215,6 @@ pub fn grid_warp(fp: &Footprint, curves: &[GuidingCurve], options: WarpOptions) 
     // Back to the texels: bilinear between the nodes of the texel's own patch; where a patch
     // border leaves corners missing, the affine fit of the patch's nodes nearby (exact for
     // affine maps, and no flattening toward one node at the border).
-    let kf = f64::from(k);
     let node_value = |c: usize| DVec2::new(x[0][c], x[1][c]);
     for (idx, s) in fp.samples.iter().enumerate() {
         if fixed[idx] {
@@ -189,8 +223,7 @@ pub fn grid_warp(fp: &Footprint, curves: &[GuidingCurve], options: WarpOptions) 
             continue;
         }
         let (i, j) = fp.texel_xy(s.texel);
-        let gx = (f64::from(i - i0) - f64::from(half)) / kf + 2.0;
-        let gy = (f64::from(j - j0) - f64::from(half)) / kf + 2.0;
+        let (gx, gy) = layout.position(s.patch, i, j);
         let (x0, y0) = (gx.floor() as usize, gy.floor() as usize);
         let (tx, ty) = (gx - x0 as f64, gy - y0 as f64);
         let usable = |c: usize| c < n && p.active[c] && p.chart[c] == s.patch;
@@ -230,7 +263,121 @@ pub fn grid_warp(fp: &Footprint, curves: &[GuidingCurve], options: WarpOptions) 
     WarpMap {
         rs,
         constrained,
+        held,
         stats,
+    }
+}
+
+/// Nodes between two patches packed on the solve grid.
+const PACK_GAP: usize = 4;
+
+/// Where the footprint's texels sit on the solve grid: texel (i, j) of patch p is in the block
+/// of node `(i − origin_p) / k + offset_p`. Where the patches lie scattered over the texture (an
+/// atlas of many small charts), each is moved next to the others (the solve is the same: no
+/// stencil joins two patches), so the grid holds about as many nodes as the footprint has.
+struct SolveLayout {
+    k: u32,
+    width: usize,
+    height: usize,
+    /// Per patch: the texel its lattice starts at.
+    origin: Vec<[u32; 2]>,
+    /// Per patch: the node that texel's block is.
+    offset: Vec<[usize; 2]>,
+}
+
+impl SolveLayout {
+    fn new(fp: &Footprint, k: u32) -> Self {
+        let patches = fp.samples.iter().map(|s| s.patch + 1).max().unwrap_or(0) as usize;
+        let mut lo = vec![[u32::MAX; 2]; patches];
+        let mut hi = vec![[0u32; 2]; patches];
+        for s in &fp.samples {
+            let (i, j) = fp.texel_xy(s.texel);
+            let (l, h) = (&mut lo[s.patch as usize], &mut hi[s.patch as usize]);
+            *l = [l[0].min(i), l[1].min(j)];
+            *h = [h[0].max(i), h[1].max(j)];
+        }
+        let all_lo = lo
+            .iter()
+            .fold([u32::MAX; 2], |a, l| [a[0].min(l[0]), a[1].min(l[1])]);
+        let all_hi = hi
+            .iter()
+            .fold([0; 2], |a, h| [a[0].max(h[0]), a[1].max(h[1])]);
+        let nodes = |from: u32, to: u32| (to - from + 1).div_ceil(k) as usize;
+        // One lattice over the footprint's bounding box, a two-node inactive border.
+        let whole = Self {
+            k,
+            width: nodes(all_lo[0], all_hi[0]) + 4,
+            height: nodes(all_lo[1], all_hi[1]) + 4,
+            origin: vec![all_lo; patches],
+            offset: vec![[2, 2]; patches],
+        };
+        // Shelves of patches, tallest first, about as wide as they are tall in all.
+        let dims: Vec<[usize; 2]> = (0..patches)
+            .map(|p| {
+                if lo[p][0] > hi[p][0] {
+                    [0, 0]
+                } else {
+                    [nodes(lo[p][0], hi[p][0]), nodes(lo[p][1], hi[p][1])]
+                }
+            })
+            .collect();
+        let area: usize = dims
+            .iter()
+            .map(|d| (d[0] + PACK_GAP) * (d[1] + PACK_GAP))
+            .sum();
+        let widest = dims.iter().map(|d| d[0]).max().unwrap_or(0);
+        let row_limit = widest.max((area as f64).sqrt().ceil() as usize);
+        let mut order: Vec<usize> = (0..patches).collect();
+        order.sort_by_key(|&p| (std::cmp::Reverse(dims[p][1]), p));
+        let mut offset = vec![[2, 2]; patches];
+        let (mut x, mut y, mut shelf, mut right) = (2, 2, 0, 0);
+        for p in order {
+            let [w, h] = dims[p];
+            if x > 2 && x + w > 2 + row_limit {
+                (x, y, shelf) = (2, y + shelf + PACK_GAP, 0);
+            }
+            offset[p] = [x, y];
+            right = right.max(x + w);
+            shelf = shelf.max(h);
+            x += w + PACK_GAP;
+        }
+        let (width, height) = (right + 2, y + shelf + 2);
+        if 2 * width * height < whole.width * whole.height {
+            Self {
+                k,
+                width,
+                height,
+                origin: lo,
+                offset,
+            }
+        } else {
+            whole
+        }
+    }
+
+    /// Whether texel (i, j) of `patch` is the centre of its block (a node).
+    fn is_node(&self, patch: u32, i: u32, j: u32) -> bool {
+        let o = self.origin[patch as usize];
+        let half = self.k / 2;
+        (i - o[0]) % self.k == half && (j - o[1]) % self.k == half
+    }
+
+    /// The node whose block holds texel (i, j) of `patch`.
+    fn block(&self, patch: u32, i: u32, j: u32) -> usize {
+        let (o, d) = (self.origin[patch as usize], self.offset[patch as usize]);
+        let x = ((i - o[0]) / self.k) as usize + d[0];
+        let y = ((j - o[1]) / self.k) as usize + d[1];
+        y * self.width + x
+    }
+
+    /// Texel (i, j) of `patch` in grid coordinates (nodes at integers).
+    fn position(&self, patch: u32, i: u32, j: u32) -> (f64, f64) {
+        let (o, d) = (self.origin[patch as usize], self.offset[patch as usize]);
+        let (kf, half) = (f64::from(self.k), f64::from(self.k / 2));
+        (
+            (f64::from(i - o[0]) - half) / kf + d[0] as f64,
+            (f64::from(j - o[1]) - half) / kf + d[1] as f64,
+        )
     }
 }
 

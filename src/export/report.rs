@@ -75,10 +75,18 @@ pub struct DecalReport {
     pub network: String,
     /// The network asked for: `NxM` or `auto`.
     pub network_requested: String,
-    /// The lines used: r of the vertical lines, s of the horizontal ones (frame fractions).
+    /// The lines used: r of the vertical lines, s of the horizontal ones (frame fractions), and
+    /// the cells refined locally (`cells`: each cell's r and s ranges and where its two lines
+    /// cross, `split`, or no `split` where its texels are held at their exact coordinates).
     pub network_lines: Network,
-    /// Number of guiding curves (network lines, both families).
+    /// Number of guiding curves (whole network lines, both families).
     pub curves: usize,
+    /// Length of all the network's lines, frame fractions (a whole line is 1).
+    pub curve_length: f64,
+    /// Cells refined locally.
+    pub cells: usize,
+    /// Cells whose texels are held at their exact coordinates.
+    pub cells_held: usize,
     /// How `auto` chose the network: tolerance, error reached, whether it met it, time.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub auto: Option<AutoOutcome>,
@@ -122,8 +130,11 @@ pub struct MaterialReport {
     pub texture_size: [u32; 2],
     /// Texels that take the decal.
     pub texels_covered: usize,
-    /// Texels held by guiding curves.
+    /// Texels held by guiding curves (and by held cells).
     pub texels_constrained: usize,
+    /// Texels held at their exact coordinates by held cells (where the surface is too faceted
+    /// for a smooth warp).
+    pub texels_held: usize,
     /// Isometry error, frame fractions.
     pub error: ErrorStats,
     /// Isometry error, decal pixels.
@@ -195,6 +206,7 @@ pub(super) fn build_report(
                         texture_size: [m.footprint.width, m.footprint.height],
                         texels_covered: m.texels_covered,
                         texels_constrained: m.constrained,
+                        texels_held: m.texels_held,
                         error: m.error,
                         error_px: m.error.scaled(decal_px),
                         naive_error: m.naive_error,
@@ -225,6 +237,9 @@ pub(super) fn build_report(
                 network: d.network.label(),
                 network_requested: d.spec.network.to_string(),
                 curves: d.network.line_count(),
+                curve_length: d.network.curve_length(),
+                cells: d.network.cells.len(),
+                cells_held: d.network.held_cells().count(),
                 network_lines: d.network.clone(),
                 auto: d.auto.clone(),
                 warnings,

@@ -416,3 +416,101 @@ pub fn gradient_png() -> Vec<u8> {
         .expect("png");
     png
 }
+
+/// The isometry error of an exported map, measured anew from the files alone.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct ReadBack {
+    /// Texels the map covers (B = 1).
+    pub covered: usize,
+    /// Of those, texels whose surface point the frame does not see (should be none).
+    pub hidden: usize,
+    /// Covered texels with no surface point of the material at their centre.
+    pub unmapped: usize,
+    /// Largest distance between the map's (R, G) and the exact projection, frame fractions.
+    pub max: f64,
+}
+
+/// Reads `<material>.map.exr` back and measures it against the exact projection at texel
+/// centres, independently of the bake: every triangle of material `material` of `scene` is
+/// rasterised at texel centres here (UVs in [0, 1]); a texel's surface point is the front-most
+/// along V of those at its centre that lie near the frame; its exact frame coordinates are its
+/// projection. A covered texel whose point another triangle hides from the frame counts as
+/// hidden.
+pub fn read_back_error(
+    scene: &Scene,
+    material: u32,
+    frame: &Frame,
+    map: &std::path::Path,
+) -> ReadBack {
+    let map = image::open(map).expect("map").to_rgba32f();
+    let (w, h) = map.dimensions();
+    // Per texel: depth along V and point of the front-most candidate.
+    let mut best: Vec<Option<(f64, DVec3)>> = vec![None; (w * h) as usize];
+    let size = DVec2::new(f64::from(w), f64::from(h));
+    for t in 0..scene.triangles.len() {
+        if scene.triangle_material[t] != material {
+            continue;
+        }
+        let p = scene.corners(t);
+        let uv = scene.uv_corners(t).map(|u| u * size);
+        let lo = uv[0].min(uv[1]).min(uv[2]);
+        let hi = uv[0].max(uv[1]).max(uv[2]);
+        let area = (uv[1] - uv[0]).perp_dot(uv[2] - uv[0]);
+        if area.abs() < 1e-300 {
+            continue;
+        }
+        let i0 = (lo.x - 0.5).ceil().max(0.0) as u32;
+        let j0 = (lo.y - 0.5).ceil().max(0.0) as u32;
+        let i1 = ((hi.x - 0.5).floor().min(f64::from(w) - 1.0)).max(-1.0);
+        let j1 = ((hi.y - 0.5).floor().min(f64::from(h) - 1.0)).max(-1.0);
+        if i1 < 0.0 || j1 < 0.0 {
+            continue;
+        }
+        for j in j0..=j1 as u32 {
+            for i in i0..=i1 as u32 {
+                let c = DVec2::new(f64::from(i) + 0.5, f64::from(j) + 0.5);
+                let a = (uv[1] - c).perp_dot(uv[2] - c) / area;
+                let b = (uv[2] - c).perp_dot(uv[0] - c) / area;
+                let g = 1.0 - a - b;
+                if a < 0.0 || b < 0.0 || g < 0.0 {
+                    continue;
+                }
+                let point = p[0] * a + p[1] * b + p[2] * g;
+                let rs = frame.frame_coords(point);
+                if !(-0.03..=1.03).contains(&rs.x) || !(-0.03..=1.03).contains(&rs.y) {
+                    continue;
+                }
+                let depth = frame.depth(point);
+                let slot = &mut best[(j * w + i) as usize];
+                if slot.is_none_or(|(d, _)| depth < d) {
+                    *slot = Some((depth, point));
+                }
+            }
+        }
+    }
+    let bvh = isodecal::engine::bvh::Bvh::new(scene);
+    let diagonal = scene.diagonal();
+    let mut out = ReadBack::default();
+    for (k, px) in map.pixels().enumerate() {
+        if px.0[2] != 1.0 {
+            continue;
+        }
+        out.covered += 1;
+        let Some((_, point)) = best[k] else {
+            out.unmapped += 1;
+            continue;
+        };
+        let exact = frame.frame_coords(point);
+        let origin = frame.point_at(exact) - frame.view * diagonal;
+        let seen = bvh
+            .first_hit(origin, frame.view)
+            .is_some_and(|(t, _)| (origin + frame.view * t - point).length() < 1e-5 * diagonal);
+        if !seen {
+            out.hidden += 1;
+            continue;
+        }
+        let got = DVec2::new(f64::from(px.0[0]), f64::from(px.0[1]));
+        out.max = out.max.max((got - exact).length());
+    }
+    out
+}

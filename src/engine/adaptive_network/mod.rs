@@ -20,14 +20,21 @@ use glam::DVec2;
 use serde::Serialize;
 
 use super::error::Result;
-use super::footprint::Footprint;
 use super::frame::{Frame, inside_frame};
-use super::network::Network;
+use super::network::{Network, RefinedCell};
+
+mod cells;
+mod leaves;
+mod length_profiles;
+
 use super::pipeline::{
-    BakeControl, DecalBake, DecalSampling, Detail, Method, PreparedScene, bake_sampled,
+    BakeControl, DecalBake, DecalSampling, Detail, PreparedScene, Warped, bake_warped,
     sample_decal, sampled_curves,
 };
-use super::warp::{WarpOptions, grid_warp};
+use super::warp::{WarpMap, WarpOptions, grid_warp};
+use cells::{Growth, refined_locally};
+use leaves::{Leaves, band};
+use length_profiles::LengthProfiles;
 
 /// The default tolerance: 0.1% of the frame, about one decal pixel at 1024.
 pub const DEFAULT_TOLERANCE: f64 = 1e-3;
@@ -35,10 +42,6 @@ pub const DEFAULT_TOLERANCE: f64 = 1e-3;
 pub const DEFAULT_MAX_LINES: usize = 64;
 /// Longest texture side the search runs at.
 pub const SEARCH_SIDE: u32 = 256;
-/// Bins of the surface-length profiles along r and s.
-const PROFILE_BINS: usize = 128;
-/// A split stays this far (in parts of the band) from the band's ends.
-const SPLIT_MARGIN: f64 = 0.2;
 
 /// What `auto` aims for.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -78,25 +81,24 @@ pub struct AutoOutcome {
 }
 
 /// One network measured on a sampling.
-struct Measure {
-    max: f64,
+pub(super) struct Measure {
+    pub(super) max: f64,
     /// Per band of each family: the largest error of its texels.
     band_r: Vec<f64>,
     band_s: Vec<f64>,
+    /// The network's leaf cells, with per leaf the largest error and the texels measured.
+    pub(super) leaves: Leaves,
+    pub(super) leaf_max: Vec<f64>,
+    pub(super) leaf_texels: Vec<u32>,
+    /// What was measured, for the bake of the network chosen: its curves, the warp per
+    /// footprint, and the time they took.
+    warped: Warped,
 }
 
 impl Measure {
     fn bad(bands: &[f64], tolerance: f64) -> Vec<bool> {
         bands.iter().map(|&e| e > tolerance).collect()
     }
-}
-
-/// The band of `lines` (sorted, 0 and 1 included) holding `x`.
-fn band(lines: &[f64], x: f64) -> usize {
-    lines
-        .partition_point(|&l| l <= x)
-        .saturating_sub(1)
-        .min(lines.len().saturating_sub(2))
 }
 
 /// Tolerances below this are met on a solve grid of every texel (the grid's interpolation
@@ -124,14 +126,29 @@ fn measure(
     network: &Network,
     warp_options: WarpOptions,
 ) -> Measure {
+    let t = Instant::now();
     let curves = sampled_curves(prepared, sampling, frame, network);
+    let sections_ms = t.elapsed().as_secs_f64() * 1e3;
+    let held: Vec<RefinedCell> = network.held_cells().copied().collect();
+    let t = Instant::now();
+    let warps: Vec<WarpMap> = sampling
+        .footprints
+        .iter()
+        .map(|fp| grid_warp(fp, &curves, &held, warp_options))
+        .collect();
+    let warp_ms = t.elapsed().as_secs_f64() * 1e3;
+    let leaves = Leaves::new(network);
+    let n_leaves = leaves.leaves.len();
     let mut m = Measure {
         max: 0.0,
         band_r: vec![0.0; network.r_lines.len() - 1],
         band_s: vec![0.0; network.s_lines.len() - 1],
+        leaves,
+        leaf_max: vec![0.0; n_leaves],
+        leaf_texels: vec![0; n_leaves],
+        warped: Warped::default(),
     };
-    for fp in &sampling.footprints {
-        let warp = grid_warp(fp, &curves, warp_options);
+    for (fp, warp) in sampling.footprints.iter().zip(&warps) {
         for (s, map) in fp.samples.iter().zip(&warp.rs) {
             let Some(rs) = map.filter(|&rs| inside_frame(rs)) else {
                 continue;
@@ -142,8 +159,17 @@ fn measure(
             let (i, j) = (band(&network.r_lines, x.x), band(&network.s_lines, x.y));
             m.band_r[i] = m.band_r[i].max(e);
             m.band_s[j] = m.band_s[j].max(e);
+            let leaf = m.leaves.locate(x);
+            m.leaf_max[leaf] = m.leaf_max[leaf].max(e);
+            m.leaf_texels[leaf] += 1;
         }
     }
+    m.warped = Warped {
+        curves,
+        warps,
+        sections_ms,
+        warp_ms,
+    };
     m
 }
 
@@ -156,105 +182,6 @@ pub fn network_max_error(
     network: &Network,
 ) -> f64 {
     measure(prepared, sampling, frame, network, WarpOptions::default()).max
-}
-
-/// Cumulative surface length across the frame along r and along s (each ending at its total),
-/// from the slope of the surface along V under the footprints' texels.
-struct LengthProfiles {
-    r: Vec<f64>,
-    s: Vec<f64>,
-}
-
-impl LengthProfiles {
-    fn new(prepared: &PreparedScene, footprints: &[Footprint], frame: &Frame) -> Self {
-        let mut sums = [[0.0f64; PROFILE_BINS]; 2];
-        let mut counts = [[0.0f64; PROFILE_BINS]; 2];
-        for fp in footprints {
-            for s in fp.samples.iter().filter(|s| s.inside()) {
-                let Some(g) = depth_gradient(prepared, frame, s.tri as usize) else {
-                    continue;
-                };
-                // |∂P/∂r| / width = sqrt(1 + (∂d/∂r / width)²), likewise along s.
-                let stretch = [
-                    (1.0 + (g.x / frame.width).powi(2)).sqrt().min(20.0),
-                    (1.0 + (g.y / frame.height).powi(2)).sqrt().min(20.0),
-                ];
-                let at = [s.exact.x, s.exact.y];
-                for k in 0..2 {
-                    let b = ((at[k] * PROFILE_BINS as f64) as usize).min(PROFILE_BINS - 1);
-                    sums[k][b] += stretch[k];
-                    counts[k][b] += 1.0;
-                }
-            }
-        }
-        let cumulative = |k: usize| {
-            let mut acc = vec![0.0];
-            for b in 0..PROFILE_BINS {
-                let density = if counts[k][b] > 0.0 {
-                    sums[k][b] / counts[k][b]
-                } else {
-                    1.0
-                };
-                acc.push(acc[b] + density / PROFILE_BINS as f64);
-            }
-            acc
-        };
-        Self {
-            r: cumulative(0),
-            s: cumulative(1),
-        }
-    }
-
-    /// The profile's length up to `x`.
-    fn length_at(profile: &[f64], x: f64) -> f64 {
-        let f = x.clamp(0.0, 1.0) * PROFILE_BINS as f64;
-        let i = (f as usize).min(PROFILE_BINS - 1);
-        profile[i] + (profile[i + 1] - profile[i]) * (f - i as f64)
-    }
-
-    /// Where in [a, b] the profile reaches `length` (bisection: the profile is increasing).
-    fn reaching(profile: &[f64], a: f64, b: f64, length: f64) -> f64 {
-        let (mut lo, mut hi) = (a, b);
-        for _ in 0..40 {
-            let mid = 0.5 * (lo + hi);
-            if Self::length_at(profile, mid) < length {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
-        }
-        0.5 * (lo + hi)
-    }
-
-    /// Where `fraction` of the whole length across the frame is reached.
-    fn split_at(profile: &[f64], fraction: f64) -> f64 {
-        let total = profile[PROFILE_BINS];
-        Self::reaching(profile, 0.0, 1.0, fraction * total)
-    }
-
-    /// Where the surface length of [a, b] is halved (kept off the ends by the margin).
-    fn split(profile: &[f64], a: f64, b: f64) -> f64 {
-        let half = 0.5 * (Self::length_at(profile, a) + Self::length_at(profile, b));
-        let m = SPLIT_MARGIN * (b - a);
-        Self::reaching(profile, a, b, half).clamp(a + m, b - m)
-    }
-}
-
-/// ∂(depth)/∂(r, s) of a triangle: world units of depth along V per frame fraction.
-fn depth_gradient(prepared: &PreparedScene, frame: &Frame, tri: usize) -> Option<DVec2> {
-    let c = prepared.scene.corners(tri);
-    let rs = c.map(|p| frame.frame_coords(p));
-    let d = c.map(|p| frame.depth(p));
-    let (e1, e2) = (rs[1] - rs[0], rs[2] - rs[0]);
-    let det = e1.perp_dot(e2);
-    if det.abs() < 1e-12 {
-        return None;
-    }
-    let (d1, d2) = (d[1] - d[0], d[2] - d[0]);
-    Some(DVec2::new(
-        (d1 * e2.y - d2 * e1.y) / det,
-        (d2 * e1.x - d1 * e2.x) / det,
-    ))
 }
 
 /// `lines` with every marked band split where its surface length halves.
@@ -294,17 +221,22 @@ impl Search<'_> {
     }
 
     /// Refines `network` on `sampling` until its error is within `target` or the budget is
-    /// spent; returns the network and its error.
+    /// spent; returns the network and its error. With `growth` [`Growth::WholeLines`], whole
+    /// lines are added while they pay, then cells refined; with [`Growth::Cells`] only cells.
     fn refine(
         &mut self,
         sampling: &DecalSampling<'_>,
         mut network: Network,
         target: f64,
+        growth: Growth,
     ) -> Result<(Network, Measure)> {
         let profiles = LengthProfiles::new(self.prepared, &sampling.footprints, self.frame);
         let max_lines = self.settings.max_lines;
         let fits = move |n: &[f64]| n.len() <= max_lines;
         let mut current = self.measure(sampling, &network);
+        // Once whole lines stop paying (or the budget of lines is spent), the cells that still
+        // miss are refined on their own.
+        let mut local = growth == Growth::Cells || !network.cells.is_empty();
         while current.max > target {
             self.control.check()?;
             self.rounds += 1;
@@ -313,6 +245,16 @@ impl Search<'_> {
                 network.label(),
                 current.max / target
             ));
+            if local {
+                match refined_locally(&network, &current, target, &profiles, self.frame) {
+                    Some(c) => {
+                        current = self.measure(sampling, &c);
+                        network = c;
+                        continue;
+                    }
+                    None => break,
+                }
+            }
             // Close to the target, growing one family where the errors would even out may be
             // enough.
             if current.max < CLOSE * target
@@ -330,20 +272,20 @@ impl Search<'_> {
             if r_split.len() > network.r_lines.len() && fits(&r_split) {
                 candidates.push(Network {
                     r_lines: r_split.clone(),
-                    s_lines: network.s_lines.clone(),
+                    ..network.clone()
                 });
             }
             if s_split.len() > network.s_lines.len() && fits(&s_split) {
                 candidates.push(Network {
-                    r_lines: network.r_lines.clone(),
                     s_lines: s_split.clone(),
+                    ..network.clone()
                 });
             }
             let mut best: Option<(f64, Network, Measure)> = None;
             for c in candidates {
                 let m = self.measure(sampling, &c);
-                let added = (c.line_count() - network.line_count()) as f64;
-                let gain = (current.max / m.max.max(1e-300)).ln() / added;
+                let added = c.curve_length() - network.curve_length();
+                let gain = (current.max / m.max.max(1e-300)).ln() / added.max(1e-9);
                 if best.as_ref().is_none_or(|b| gain > b.0) {
                     best = Some((gain, c, m));
                 }
@@ -359,10 +301,11 @@ impl Search<'_> {
                     network = Network {
                         r_lines: r_split,
                         s_lines: s_split,
+                        cells: Vec::new(),
                     };
                     current = self.measure(sampling, &network);
                 }
-                _ => break,
+                _ => local = true,
             }
         }
         Ok((network, current))
@@ -425,9 +368,20 @@ impl Search<'_> {
         mut current: Measure,
         thorough: bool,
     ) -> Result<(Network, Measure)> {
+        // Whole lines are not taken away from under refined cells.
+        if !network.cells.is_empty() {
+            return Ok((network, current));
+        }
         let profiles = LengthProfiles::new(self.prepared, &sampling.footprints, self.frame);
         let mut stuck = [false; 2];
-        while !(stuck[0] && stuck[1]) {
+        // On the full textures each try is a full warp: a few, for the last lines grown.
+        let mut tries = if thorough {
+            usize::MAX
+        } else {
+            FULL_THIN_TRIES
+        };
+        while !(stuck[0] && stuck[1]) && tries > 0 {
+            tries -= 1;
             self.control.check()?;
             let r_first = network.r_lines.len() >= network.s_lines.len();
             let family = if (r_first && !stuck[0]) || stuck[1] {
@@ -522,6 +476,9 @@ fn respaced(lines: &[f64], n: usize) -> Vec<f64> {
         .collect()
 }
 
+/// Lines taken away on the full textures at most (each a full warp).
+const FULL_THIN_TRIES: usize = 2;
+
 /// A measure within this factor of the target tries growing a family evenly before bisecting
 /// bands.
 const CLOSE: f64 = 4.0;
@@ -573,30 +530,40 @@ pub fn bake_decal_auto(
             progress: control.progress,
         };
         let sampling = sample_decal(prepared, frame, resolution, reduced)?;
-        let (found, m) = search.refine(&sampling, network, SEARCH_MARGIN * tol)?;
-        network = if m.max <= tol {
-            search.thin(&sampling, found, m, true)?.0
+        // Both ways of growing, the shorter network that meets the target kept: whole lines
+        // suit smooth surfaces seen at a slant (a glass, a can), cells rough or creased ones.
+        let target = SEARCH_MARGIN * tol;
+        let (found, m) = search.refine(&sampling, network.clone(), target, Growth::WholeLines)?;
+        let whole = if m.max <= tol {
+            search.thin(&sampling, found, m, true)?
         } else {
-            found
+            (found, m)
+        };
+        let cells = search.refine(&sampling, network, target, Growth::Cells)?;
+        let better = |a: &(Network, Measure), b: &(Network, Measure)| match (
+            a.1.max <= target,
+            b.1.max <= target,
+        ) {
+            (true, true) => a.0.curve_length() <= b.0.curve_length(),
+            (met, other) if met != other => met,
+            _ => a.1.max <= b.1.max,
+        };
+        network = if better(&whole, &cells) {
+            whole.0
+        } else {
+            cells.0
         };
     }
     let sampling = sample_decal(prepared, frame, resolution, control)?;
     let evaluations_before = search.evaluations;
-    let (mut network, mut current) = search.refine(&sampling, network, tol)?;
+    let (mut network, mut current) = search.refine(&sampling, network, tol, Growth::WholeLines)?;
     // Grown on the full textures: see whether a line less still holds.
     if search.evaluations > evaluations_before + 1 && current.max <= tol {
         (network, current) = search.thin(&sampling, network, current, false)?;
     }
     let error_max = current.max;
-    let bake = bake_sampled(
-        prepared,
-        sampling,
-        frame,
-        &network,
-        Method::Warp,
-        settings.warp_options(),
-        control,
-    )?;
+    // The last measure is of this network on these textures: its warps are the bake's.
+    let bake = bake_warped(sampling, current.warped)?;
     let outcome = AutoOutcome {
         tolerance: tol,
         network,
@@ -611,6 +578,7 @@ pub fn bake_decal_auto(
 
 #[cfg(test)]
 mod tests {
+    use super::length_profiles::PROFILE_BINS;
     use super::*;
 
     #[test]

@@ -1,0 +1,97 @@
+//! Local refinement: the leaves of the network that miss the tolerance get lines of their own,
+//! ending on the lines around them, or have their texels held where the surface is too faceted
+//! for lines to help.
+
+use super::super::frame::Frame;
+use super::super::network::{Network, RefinedCell};
+use super::Measure;
+use super::length_profiles::LengthProfiles;
+
+/// How a search grows the network.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Growth {
+    /// Whole lines across the frame while they lower the error, then cells.
+    WholeLines,
+    /// Cells only, from the frame's boundary on: lines where the error is.
+    Cells,
+}
+
+/// Most refined cells a network may hold.
+pub const MAX_CELLS: usize = 4096;
+
+/// A leaf with at most this many measured texels is held rather than split: lines across it
+/// would hold about as many texels as it has.
+const HOLD_TEXELS: u32 = 16;
+
+/// A cell more than this many times longer (on the surface) one way than the other is cut
+/// across its long side only.
+const ELONGATED: f64 = 1.5;
+
+/// A leaf erring more than this many times the target is cut twice over in one round (its
+/// children too), saving a round where one cut could not be enough.
+const FAR_OFF: f64 = 8.0;
+
+/// One round of local refinement: every leaf over `target` cut by lines of its own (where the
+/// surface under it halves in length; across its long side only when it is elongated, else
+/// both ways), or held when it has too few texels for lines to help. `None` when nothing is left
+/// to refine or the budget of cells is spent.
+pub(super) fn refined_locally(
+    network: &Network,
+    current: &Measure,
+    target: f64,
+    profiles: &LengthProfiles,
+    frame: &Frame,
+) -> Option<Network> {
+    let mut next = network.clone();
+    for (k, leaf) in current.leaves.leaves.iter().enumerate() {
+        if leaf.held || current.leaf_max[k] <= target {
+            continue;
+        }
+        let levels = if current.leaf_max[k] > FAR_OFF * target {
+            2
+        } else {
+            1
+        };
+        let texels = f64::from(current.leaf_texels[k]);
+        cut_cell(&mut next.cells, leaf.cell, texels, levels, profiles, frame);
+    }
+    (next.cells.len() > network.cells.len() && next.cells.len() <= MAX_CELLS).then_some(next)
+}
+
+/// Pushes `c` cut (or held, with `texels` or fewer), then its children cut `levels − 1` more
+/// times (their texels estimated as an even share).
+fn cut_cell(
+    cells: &mut Vec<RefinedCell>,
+    c: RefinedCell,
+    texels: f64,
+    levels: u32,
+    profiles: &LengthProfiles,
+    frame: &Frame,
+) {
+    if texels <= f64::from(HOLD_TEXELS) {
+        cells.push(c);
+        return;
+    }
+    let extent = |profile: &[f64], range: [f64; 2]| {
+        LengthProfiles::length_at(profile, range[1]) - LengthProfiles::length_at(profile, range[0])
+    };
+    let along_r = extent(&profiles.r, c.r) * frame.width;
+    let along_s = extent(&profiles.s, c.s) * frame.height;
+    let r_line = (along_r * ELONGATED >= along_s)
+        .then(|| LengthProfiles::split(&profiles.r, c.r[0], c.r[1]));
+    let s_line = (along_s * ELONGATED >= along_r)
+        .then(|| LengthProfiles::split(&profiles.s, c.s[0], c.s[1]));
+    let cut = RefinedCell {
+        r_line,
+        s_line,
+        ..c
+    };
+    cells.push(cut);
+    if levels > 1 {
+        let children = cut.children();
+        let share = texels / children.len() as f64;
+        for child in children {
+            cut_cell(cells, child, share, levels - 1, profiles, frame);
+        }
+    }
+}

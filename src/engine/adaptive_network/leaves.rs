@@ -1,0 +1,143 @@
+//! The leaf cells of a network: the cells of its whole-line grid, each refined cell replaced by
+//! its four quadrants (recursively), held cells kept as leaves and marked. The adaptive search
+//! measures the error per leaf and refines the leaves that miss.
+
+use glam::DVec2;
+
+use super::super::network::{Network, RefinedCell};
+
+/// One leaf: its rectangle and whether its texels are held.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Leaf {
+    /// The rectangle (without lines).
+    pub cell: RefinedCell,
+    /// Whether its texels take their exact coordinates.
+    pub held: bool,
+}
+
+/// The leaves of a network, found by grid cell.
+pub struct Leaves {
+    r_lines: Vec<f64>,
+    s_lines: Vec<f64>,
+    /// Per cell of the whole-line grid (row-major over s bands), its leaves.
+    per_grid: Vec<Vec<u32>>,
+    /// Every leaf.
+    pub leaves: Vec<Leaf>,
+}
+
+/// The band of `lines` (sorted, 0 and 1 included) holding `x`.
+pub fn band(lines: &[f64], x: f64) -> usize {
+    lines
+        .partition_point(|&l| l <= x)
+        .saturating_sub(1)
+        .min(lines.len().saturating_sub(2))
+}
+
+impl Leaves {
+    /// The leaves of `network`. A refined cell that is no leaf of the cells before it (a
+    /// network edited by hand) is ignored.
+    pub fn new(network: &Network) -> Self {
+        let (nr, ns) = (network.r_lines.len() - 1, network.s_lines.len() - 1);
+        let mut leaves = Vec::with_capacity(nr * ns + 4 * network.cells.len());
+        let mut per_grid = Vec::with_capacity(nr * ns);
+        for j in 0..ns {
+            for i in 0..nr {
+                per_grid.push(vec![leaves.len() as u32]);
+                leaves.push(Leaf {
+                    cell: RefinedCell::leaf(
+                        [network.r_lines[i], network.r_lines[i + 1]],
+                        [network.s_lines[j], network.s_lines[j + 1]],
+                    ),
+                    held: false,
+                });
+            }
+        }
+        let mut out = Self {
+            r_lines: network.r_lines.clone(),
+            s_lines: network.s_lines.clone(),
+            per_grid,
+            leaves,
+        };
+        for c in &network.cells {
+            out.refine(c);
+        }
+        out
+    }
+
+    fn grid_cell(&self, rs: DVec2) -> usize {
+        let nr = self.r_lines.len() - 1;
+        band(&self.s_lines, rs.y) * nr + band(&self.r_lines, rs.x)
+    }
+
+    fn refine(&mut self, c: &RefinedCell) {
+        let g = self.grid_cell(DVec2::new(0.5 * (c.r[0] + c.r[1]), 0.5 * (c.s[0] + c.s[1])));
+        let Some(&k) = self.per_grid[g].iter().find(|&&k| {
+            let l = &self.leaves[k as usize];
+            !l.held && l.cell.r == c.r && l.cell.s == c.s
+        }) else {
+            return;
+        };
+        let children = c.children();
+        let Some((first, rest)) = children.split_first() else {
+            self.leaves[k as usize].held = true;
+            return;
+        };
+        self.leaves[k as usize].cell = *first;
+        for q in rest {
+            self.per_grid[g].push(self.leaves.len() as u32);
+            self.leaves.push(Leaf {
+                cell: *q,
+                held: false,
+            });
+        }
+    }
+
+    /// The leaf holding a point of the frame (clamped into it).
+    pub fn locate(&self, rs: DVec2) -> usize {
+        let rs = rs.clamp(DVec2::ZERO, DVec2::ONE);
+        let list = &self.per_grid[self.grid_cell(rs)];
+        list.iter()
+            .copied()
+            .find(|&k| self.leaves[k as usize].cell.contains(rs))
+            .unwrap_or(list[0]) as usize
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn refined_cells_become_children_and_points_find_their_leaf() {
+        let mut n = Network::uniform(3, 2).expect("network");
+        let left = RefinedCell {
+            r_line: Some(0.2),
+            s_line: Some(0.6),
+            ..RefinedCell::leaf([0.0, 0.5], [0.0, 1.0])
+        };
+        n.cells.push(left);
+        let corner = left.children()[3];
+        n.cells.push(corner);
+        let right = RefinedCell {
+            s_line: Some(0.3),
+            ..RefinedCell::leaf([0.5, 1.0], [0.0, 1.0])
+        };
+        n.cells.push(right);
+        let leaves = Leaves::new(&n);
+        // 2 grid cells: one cut into 4 (one of those held), one into 2.
+        assert_eq!(leaves.leaves.len(), 6);
+        let at = |r, s| leaves.leaves[leaves.locate(DVec2::new(r, s))];
+        assert_eq!(at(0.1, 0.1).cell.r, [0.0, 0.2]);
+        assert!(!at(0.1, 0.1).held);
+        assert!(at(0.3, 0.9).held);
+        assert_eq!(at(0.3, 0.9).cell.s, [0.6, 1.0]);
+        assert_eq!(at(0.8, 0.5).cell.s, [0.3, 1.0]);
+        assert_eq!(at(0.8, 0.2).cell.r, [0.5, 1.0]);
+        // A cell that is no leaf is ignored.
+        n.cells.push(RefinedCell {
+            r_line: Some(0.2),
+            ..RefinedCell::leaf([0.1, 0.3], [0.0, 1.0])
+        });
+        assert_eq!(Leaves::new(&n).leaves.len(), 6);
+    }
+}
