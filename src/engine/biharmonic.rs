@@ -226,23 +226,38 @@ fn affine_fit(p: &GridProblem, k: usize) -> [f64; 3] {
 
 /// Solves both coordinates; returns them per node (inactive nodes hold 0, fixed their value).
 pub fn solve(problem: &GridProblem, options: SolveOptions) -> ([Vec<f64>; 2], SolveStats) {
+    solve_from(problem, options, None)
+}
+
+/// As [`solve`], starting where `start` gives a value per node (a solution of a nearby problem:
+/// the previous network's warp), elsewhere (NaN) from the best affine fit of the constraints.
+pub fn solve_from(
+    problem: &GridProblem,
+    options: SolveOptions,
+    start: Option<&[Vec<f64>; 2]>,
+) -> ([Vec<f64>; 2], SolveStats) {
     let free: Vec<usize> = (0..problem.active.len())
         .filter(|&c| problem.active[c] && !problem.fixed[c])
         .collect();
     let (a, rhs) = normal_equations(problem);
     let solver = MultigridSolver::with_stencils(a);
     // Start from the affine map that fits the constraints best: exact on a plane, close elsewhere.
-    let start = |k: usize| {
+    let initial = |k: usize| {
         let fit = affine_fit(problem, k);
         let mut x = vec![0.0; problem.active.len()];
         for &c in &free {
-            let (i, j) = ((c % problem.width) as f64, (c / problem.width) as f64);
-            x[c] = fit[0] + fit[1] * i + fit[2] * j;
+            let given = start.map_or(f64::NAN, |s| s[k][c]);
+            x[c] = if given.is_finite() {
+                given
+            } else {
+                let (i, j) = ((c % problem.width) as f64, (c / problem.width) as f64);
+                fit[0] + fit[1] * i + fit[2] * j
+            };
         }
         x
     };
     let [b0, b1] = &rhs;
-    let (mut x0, mut x1) = (start(0), start(1));
+    let (mut x0, mut x1) = (initial(0), initial(1));
     let (it0, it1) = rayon::join(
         || solver.solve(b0, &mut x0, options.tolerance, options.max_iterations),
         || solver.solve(b1, &mut x1, options.tolerance, options.max_iterations),

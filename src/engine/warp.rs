@@ -10,7 +10,7 @@
 
 use glam::DVec2;
 
-use super::biharmonic::{GridProblem, SolveOptions, SolveStats, solve};
+use super::biharmonic::{GridProblem, SolveOptions, SolveStats, solve_from};
 use super::footprint::{Footprint, NONE};
 use super::guiding_curves::GuidingCurve;
 use super::network::RefinedCell;
@@ -154,6 +154,18 @@ pub fn grid_warp(
     held: &[RefinedCell],
     options: WarpOptions,
 ) -> WarpMap {
+    grid_warp_from(fp, curves, held, options, None)
+}
+
+/// As [`grid_warp`], the solve starting from `start` (a map of the same footprint, per sample:
+/// the warp of a network a little coarser), which saves most of its iterations.
+pub fn grid_warp_from(
+    fp: &Footprint,
+    curves: &[GuidingCurve],
+    held: &[RefinedCell],
+    options: WarpOptions,
+    start: Option<&[Option<DVec2>]>,
+) -> WarpMap {
     let mut fixed = constrained_samples(fp, curves);
     let held_texels = held_samples(fp, held);
     let held = held_texels.iter().filter(|&&h| h).count();
@@ -211,7 +223,21 @@ pub fn grid_warp(
     for (a, r) in p.active.iter_mut().zip(&reached) {
         *a &= *r;
     }
-    let (x, stats) = solve(&p, options.solve);
+    let start = start.filter(|m| m.len() == fp.samples.len()).map(|m| {
+        let mut x = [vec![f64::NAN; n], vec![f64::NAN; n]];
+        for (s, v) in fp.samples.iter().zip(m) {
+            let (i, j) = fp.texel_xy(s.texel);
+            if let Some(v) = v
+                && layout.is_node(s.patch, i, j)
+            {
+                let c = layout.block(s.patch, i, j);
+                x[0][c] = v.x;
+                x[1][c] = v.y;
+            }
+        }
+        x
+    });
+    let (x, stats) = solve_from(&p, options.solve, start.as_ref());
     // Back to the texels: bilinear between the nodes of the texel's own patch; where a patch
     // border leaves corners missing, the affine fit of the patch's nodes nearby (exact for
     // affine maps, and no flattening toward one node at the border).

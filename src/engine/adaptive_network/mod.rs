@@ -31,7 +31,7 @@ use super::pipeline::{
     BakeControl, DecalBake, DecalSampling, Detail, PreparedScene, Warped, bake_warped,
     sample_decal, sampled_curves,
 };
-use super::warp::{WarpMap, WarpOptions, grid_warp};
+use super::warp::{WarpMap, WarpOptions, grid_warp_from};
 use cells::{Growth, refined_locally};
 use leaves::{Leaves, band};
 use length_profiles::LengthProfiles;
@@ -125,6 +125,7 @@ fn measure(
     frame: &Frame,
     network: &Network,
     warp_options: WarpOptions,
+    start: Option<&Measure>,
 ) -> Measure {
     let t = Instant::now();
     let curves = sampled_curves(prepared, sampling, frame, network);
@@ -134,7 +135,11 @@ fn measure(
     let warps: Vec<WarpMap> = sampling
         .footprints
         .iter()
-        .map(|fp| grid_warp(fp, &curves, &held, warp_options))
+        .enumerate()
+        .map(|(k, fp)| {
+            let from = start.and_then(|m| m.warped.warps.get(k)).map(|w| &w.rs[..]);
+            grid_warp_from(fp, &curves, &held, warp_options, from)
+        })
         .collect();
     let warp_ms = t.elapsed().as_secs_f64() * 1e3;
     let leaves = Leaves::new(network);
@@ -181,7 +186,15 @@ pub fn network_max_error(
     frame: &Frame,
     network: &Network,
 ) -> f64 {
-    measure(prepared, sampling, frame, network, WarpOptions::default()).max
+    measure(
+        prepared,
+        sampling,
+        frame,
+        network,
+        WarpOptions::default(),
+        None,
+    )
+    .max
 }
 
 /// `lines` with every marked band split where its surface length halves.
@@ -206,10 +219,20 @@ struct Search<'s> {
     evaluations: usize,
     /// The family (0: r, 1: s) the last refinement added to.
     preferred: usize,
+    /// Refinement stops once the network's lines are longer than this (another network met
+    /// the target with that length).
+    length_budget: f64,
 }
 
 impl Search<'_> {
-    fn measure(&mut self, sampling: &DecalSampling<'_>, network: &Network) -> Measure {
+    /// `network` measured on `sampling`, its warp starting from `from`'s (a measure of a
+    /// network near it on the same sampling).
+    fn measure(
+        &mut self,
+        sampling: &DecalSampling<'_>,
+        network: &Network,
+        from: Option<&Measure>,
+    ) -> Measure {
         self.evaluations += 1;
         measure(
             self.prepared,
@@ -217,6 +240,7 @@ impl Search<'_> {
             self.frame,
             network,
             self.settings.warp_options(),
+            from,
         )
     }
 
@@ -233,11 +257,11 @@ impl Search<'_> {
         let profiles = LengthProfiles::new(self.prepared, &sampling.footprints, self.frame);
         let max_lines = self.settings.max_lines;
         let fits = move |n: &[f64]| n.len() <= max_lines;
-        let mut current = self.measure(sampling, &network);
+        let mut current = self.measure(sampling, &network, None);
         // Once whole lines stop paying (or the budget of lines is spent), the cells that still
         // miss are refined on their own.
         let mut local = growth == Growth::Cells || !network.cells.is_empty();
-        while current.max > target {
+        while current.max > target && network.curve_length() <= self.length_budget {
             self.control.check()?;
             self.rounds += 1;
             self.control.report(&format!(
@@ -248,7 +272,7 @@ impl Search<'_> {
             if local {
                 match refined_locally(&network, &current, target, &profiles, self.frame) {
                     Some(c) => {
-                        current = self.measure(sampling, &c);
+                        current = self.measure(sampling, &c, Some(&current));
                         network = c;
                         continue;
                     }
@@ -283,7 +307,7 @@ impl Search<'_> {
             }
             let mut best: Option<(f64, Network, Measure)> = None;
             for c in candidates {
-                let m = self.measure(sampling, &c);
+                let m = self.measure(sampling, &c, Some(&current));
                 let added = c.curve_length() - network.curve_length();
                 let gain = (current.max / m.max.max(1e-300)).ln() / added.max(1e-9);
                 if best.as_ref().is_none_or(|b| gain > b.0) {
@@ -303,7 +327,7 @@ impl Search<'_> {
                         s_lines: s_split,
                         cells: Vec::new(),
                     };
-                    current = self.measure(sampling, &network);
+                    current = self.measure(sampling, &network, Some(&current));
                 }
                 _ => local = true,
             }
@@ -345,7 +369,7 @@ impl Search<'_> {
                 } else {
                     c.s_lines = more;
                 }
-                let m = self.measure(sampling, &c);
+                let m = self.measure(sampling, &c, Some(current));
                 if m.max <= target {
                     self.preferred = family;
                     return Some((c, m));
@@ -414,7 +438,7 @@ impl Search<'_> {
                 } else {
                     candidate.s_lines = fewer;
                 }
-                let m = self.measure(sampling, &candidate);
+                let m = self.measure(sampling, &candidate, Some(&current));
                 if m.max <= self.settings.tolerance {
                     network = candidate;
                     current = m;
@@ -508,6 +532,7 @@ pub fn bake_decal_auto(
         rounds: 0,
         evaluations: 0,
         preferred: 1,
+        length_budget: f64::INFINITY,
     };
     let tol = settings.tolerance;
     let mut network = Network::uniform(2, 2)?;
@@ -533,13 +558,18 @@ pub fn bake_decal_auto(
         // Both ways of growing, the shorter network that meets the target kept: whole lines
         // suit smooth surfaces seen at a slant (a glass, a can), cells rough or creased ones.
         let target = SEARCH_MARGIN * tol;
-        let (found, m) = search.refine(&sampling, network.clone(), target, Growth::WholeLines)?;
-        let whole = if m.max <= tol {
+        let cells = search.refine(&sampling, network.clone(), target, Growth::Cells)?;
+        // Whole lines need not grow past the length the cells met the target with.
+        if cells.1.max <= target {
+            search.length_budget = cells.0.curve_length();
+        }
+        let (found, m) = search.refine(&sampling, network, target, Growth::WholeLines)?;
+        let whole = if m.max <= tol && found.curve_length() <= search.length_budget {
             search.thin(&sampling, found, m, true)?
         } else {
             (found, m)
         };
-        let cells = search.refine(&sampling, network, target, Growth::Cells)?;
+        search.length_budget = f64::INFINITY;
         let better = |a: &(Network, Measure), b: &(Network, Measure)| match (
             a.1.max <= target,
             b.1.max <= target,
