@@ -283,15 +283,17 @@ fn network_summary(state: &EditorState) -> Option<(NetworkSpec, String)> {
         .map(|m| m.error.max * width)
         .fold(0.0, f64::max);
     let mut text = format!(
-        "{error:.2} px from true at worst · {} guiding curves ({})",
+        "{error:.2} px from true at worst · {} whole guiding lines ({})",
         d.network.line_count(),
         d.network.label()
     );
     if !d.network.cells.is_empty() {
         let held: usize = d.bake.materials.iter().map(|m| m.texels_held).sum();
         text += &format!(
-            " · {} cells refined locally, {held} texels held exact",
-            d.network.cells.len()
+            " and {} cells' lines of their own, {:.1} frame widths of line in all; \
+             {held} texels held exact",
+            d.network.cells.len(),
+            d.network.curve_length()
         );
     }
     if let Some(a) = &d.auto {
