@@ -64,7 +64,16 @@ fn cases(dir: &Path) -> Vec<Case> {
     glass.decals[0].network = NetworkSpec::Auto;
     glass.model = repo.join("assets/wineglass.glb").to_string_lossy().into();
     glass.decals[0].image = Some(repo.join("assets/decal-grid.png").to_string_lossy().into());
+    // The glass with a tight angle limit: its sides, where the warp errs most, are faded out,
+    // and `auto` must measure only what the limit keeps.
+    let mut limited = glass.clone();
+    limited.decals[0].angle_limit = Some(40.0);
     let mut cases = vec![
+        Case {
+            name: "glass, angle limit 40°",
+            project: written(dir, "limited", &limited),
+            decal: 0,
+        },
         Case {
             name: "rock",
             project: repo.join("projects/rock.ron"),
@@ -131,6 +140,20 @@ fn auto_meets_the_tolerance_read_back_from_the_written_maps() {
         let frame = Frame::new(&spec.frame_spec()).expect("frame");
         let scene =
             gltf_import::scene(&Project::resolve(&case.project, &project.model)).expect("model");
+        // What `auto` says it reached is what the maps hold (the limits applied).
+        let auto_max = d["auto"]["error_max"].as_f64().expect("auto max");
+        let maps_max = d["materials"]
+            .as_array()
+            .expect("materials")
+            .iter()
+            .filter_map(|m| m["error"]["max"].as_f64())
+            .fold(0.0, f64::max);
+        if (auto_max - maps_max).abs() > 1e-12 {
+            failures.push(format!(
+                "{}: auto reports {auto_max:.4e}, its maps {maps_max:.4e}",
+                case.name
+            ));
+        }
         for m in d["materials"].as_array().expect("materials") {
             let reported = m["error"]["max"].as_f64().expect("max");
             let material = m["material_index"].as_u64().expect("index") as u32;

@@ -507,6 +507,7 @@ fn bake_decal(
         (NetworkSpec::Auto, Method::Warp) => {
             let settings = AutoSettings {
                 tolerance: d.auto_tolerance()?,
+                limits: d.limits()?,
                 ..AutoSettings::default()
             };
             bake_decal_auto(prepared, frame, settings, resolution, control)
@@ -530,7 +531,8 @@ fn bake_decal(
     control.check()?;
     let limits = d.limits()?;
     if !limits.is_off() {
-        let first = decal_limits::first_depth(prepared, frame, &bake.materials);
+        let first =
+            decal_limits::first_depth(prepared, frame, bake.materials.iter().map(|m| &m.footprint));
         for m in &mut bake.materials {
             decal_limits::apply(&limits, prepared, frame, first, m);
         }

@@ -7,6 +7,7 @@ use glam::DVec3;
 use serde::{Deserialize, Serialize};
 
 use super::color::{decode_srgb16, encode_srgb16};
+use super::footprint::{Footprint, TexelSample};
 use super::frame::Frame;
 use super::isometry::ErrorStats;
 use super::pipeline::{MaterialBake, PreparedScene};
@@ -50,16 +51,33 @@ impl DecalLimits {
 
 /// Depth along V of the first surface the frame meets: the hit of the ray through its center,
 /// else the front-most visible texel of the bakes.
-pub fn first_depth(prepared: &PreparedScene, frame: &Frame, bakes: &[MaterialBake]) -> f64 {
+pub fn first_depth<'a>(
+    prepared: &PreparedScene,
+    frame: &Frame,
+    footprints: impl IntoIterator<Item = &'a Footprint>,
+) -> f64 {
     if let Some((t, _)) = prepared.bvh.first_hit(frame.center, frame.view) {
         return frame.depth(frame.center + frame.view * t);
     }
-    bakes
-        .iter()
-        .flat_map(|m| m.footprint.samples.iter())
+    footprints
+        .into_iter()
+        .flat_map(|fp| fp.samples.iter())
         .filter(|s| s.inside())
         .map(|s| frame.depth(s.point))
         .fold(f64::INFINITY, f64::min)
+}
+
+/// Weight of the decal at a footprint sample (`first`: [`first_depth`]).
+pub fn sample_weight(
+    limits: &DecalLimits,
+    prepared: &PreparedScene,
+    frame: &Frame,
+    first: f64,
+    s: &TexelSample,
+) -> f32 {
+    let [a, b, c] = prepared.scene.corners(s.tri as usize);
+    let normal = (b - a).cross(c - a).normalize_or_zero();
+    limits.weight(normal, frame.view, frame.depth(s.point), first)
 }
 
 /// Applies `limits` to a material's bake: texels outside them are no longer covered (nor
@@ -75,9 +93,7 @@ pub fn apply(
     let mut distances = Vec::new();
     let mut covered_count = 0;
     for (k, s) in fp.samples.iter().enumerate() {
-        let [a, b, c] = prepared.scene.corners(s.tri as usize);
-        let normal = (b - a).cross(c - a).normalize_or_zero();
-        let w = limits.weight(normal, frame.view, frame.depth(s.point), first);
+        let w = sample_weight(limits, prepared, frame, first, s);
         bake.weights[k] = w;
         if w <= 0.0 {
             bake.covered[k] = false;

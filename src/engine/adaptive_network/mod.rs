@@ -19,7 +19,9 @@ use std::time::Instant;
 use glam::DVec2;
 use serde::Serialize;
 
+use super::decal_limits::{self, DecalLimits};
 use super::error::Result;
+use super::footprint::TexelSample;
 use super::frame::{Frame, inside_frame};
 use super::network::{Network, RefinedCell};
 
@@ -50,6 +52,8 @@ pub struct AutoSettings {
     pub tolerance: f64,
     /// Most lines per family, boundaries included.
     pub max_lines: usize,
+    /// The decal's limits: texels they remove do not count (they never show the decal).
+    pub limits: DecalLimits,
 }
 
 impl Default for AutoSettings {
@@ -57,6 +61,7 @@ impl Default for AutoSettings {
         Self {
             tolerance: DEFAULT_TOLERANCE,
             max_lines: DEFAULT_MAX_LINES,
+            limits: DecalLimits::default(),
         }
     }
 }
@@ -125,6 +130,7 @@ fn measure(
     frame: &Frame,
     network: &Network,
     warp_options: WarpOptions,
+    limits: &DecalLimits,
     start: Option<&Measure>,
 ) -> Measure {
     let t = Instant::now();
@@ -153,11 +159,21 @@ fn measure(
         leaf_texels: vec![0; n_leaves],
         warped: Warped::default(),
     };
+    let first = (!limits.is_off())
+        .then(|| decal_limits::first_depth(prepared, frame, &sampling.footprints));
+    let kept = |s: &TexelSample| {
+        first.is_none_or(|first| {
+            decal_limits::sample_weight(limits, prepared, frame, first, s) > 0.0
+        })
+    };
     for (fp, warp) in sampling.footprints.iter().zip(&warps) {
         for (s, map) in fp.samples.iter().zip(&warp.rs) {
             let Some(rs) = map.filter(|&rs| inside_frame(rs)) else {
                 continue;
             };
+            if !kept(s) {
+                continue;
+            }
             let e = (rs - s.exact).length();
             m.max = m.max.max(e);
             let x = s.exact.clamp(DVec2::ZERO, DVec2::ONE);
@@ -186,12 +202,14 @@ pub fn network_max_error(
     frame: &Frame,
     network: &Network,
 ) -> f64 {
+    let no_limits = DecalLimits::default();
     measure(
         prepared,
         sampling,
         frame,
         network,
         WarpOptions::default(),
+        &no_limits,
         None,
     )
     .max
@@ -240,6 +258,7 @@ impl Search<'_> {
             self.frame,
             network,
             self.settings.warp_options(),
+            &self.settings.limits,
             from,
         )
     }
