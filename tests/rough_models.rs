@@ -184,7 +184,7 @@ fn auto_meets_the_tolerance_read_back_from_the_written_maps() {
                     case.name, back.max
                 ));
             }
-            if back.hidden * 1000 > back.covered || back.unmapped > 0 {
+            if back.hidden > 0 || back.unmapped > 0 {
                 failures.push(format!(
                     "{}: {} hidden, {} unmapped of {} covered",
                     case.name, back.hidden, back.unmapped, back.covered

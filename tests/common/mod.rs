@@ -433,9 +433,9 @@ pub struct ReadBack {
 /// Reads `<material>.map.exr` back and measures it against the exact projection at texel
 /// centres, independently of the bake: every triangle of material `material` of `scene` is
 /// rasterised at texel centres here (UVs in [0, 1]); a texel's surface point is the front-most
-/// along V of those at its centre that lie near the frame; its exact frame coordinates are its
-/// projection. A covered texel whose point another triangle hides from the frame counts as
-/// hidden.
+/// along V of those at its centre that lie near the frame and that the frame sees (a texel
+/// shared by mirrored halves has one point on each); its exact frame coordinates are its
+/// projection. A covered texel none of whose points the frame sees counts as hidden.
 pub fn read_back_error(
     scene: &Scene,
     material: u32,
@@ -444,8 +444,8 @@ pub fn read_back_error(
 ) -> ReadBack {
     let map = image::open(map).expect("map").to_rgba32f();
     let (w, h) = map.dimensions();
-    // Per texel: depth along V and point of the front-most candidate.
-    let mut best: Vec<Option<(f64, DVec3)>> = vec![None; (w * h) as usize];
+    // Per texel: depth along V and point of every candidate.
+    let mut best: Vec<Vec<(f64, DVec3)>> = vec![Vec::new(); (w * h) as usize];
     let size = DVec2::new(f64::from(w), f64::from(h));
     for t in 0..scene.triangles.len() {
         if scene.triangle_material[t] != material {
@@ -480,11 +480,7 @@ pub fn read_back_error(
                 if !(-0.03..=1.03).contains(&rs.x) || !(-0.03..=1.03).contains(&rs.y) {
                     continue;
                 }
-                let depth = frame.depth(point);
-                let slot = &mut best[(j * w + i) as usize];
-                if slot.is_none_or(|(d, _)| depth < d) {
-                    *slot = Some((depth, point));
-                }
+                best[(j * w + i) as usize].push((frame.depth(point), point));
             }
         }
     }
@@ -496,19 +492,22 @@ pub fn read_back_error(
             continue;
         }
         out.covered += 1;
-        let Some((_, point)) = best[k] else {
+        let candidates = &mut best[k];
+        if candidates.is_empty() {
             out.unmapped += 1;
+            continue;
+        }
+        candidates.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let seen = |point: DVec3| {
+            let origin = frame.point_at(frame.frame_coords(point)) - frame.view * diagonal;
+            bvh.first_hit(origin, frame.view)
+                .is_some_and(|(t, _)| (origin + frame.view * t - point).length() < 1e-5 * diagonal)
+        };
+        let Some(&(_, point)) = candidates.iter().find(|(_, p)| seen(*p)) else {
+            out.hidden += 1;
             continue;
         };
         let exact = frame.frame_coords(point);
-        let origin = frame.point_at(exact) - frame.view * diagonal;
-        let seen = bvh
-            .first_hit(origin, frame.view)
-            .is_some_and(|(t, _)| (origin + frame.view * t - point).length() < 1e-5 * diagonal);
-        if !seen {
-            out.hidden += 1;
-            continue;
-        }
         let got = DVec2::new(f64::from(px.0[0]), f64::from(px.0[1]));
         out.max = out.max.max((got - exact).length());
     }
