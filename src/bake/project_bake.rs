@@ -503,11 +503,12 @@ fn bake_decal(
     resolution: u32,
     control: BakeControl<'_>,
 ) -> Result<CachedBake> {
+    let limits = d.limits()?;
     let baked = match (d.network, d.method) {
         (NetworkSpec::Auto, Method::Warp) => {
             let settings = AutoSettings {
                 tolerance: d.auto_tolerance()?,
-                limits: d.limits()?,
+                limits,
                 ..AutoSettings::default()
             };
             bake_decal_auto(prepared, frame, settings, resolution, control)
@@ -529,7 +530,6 @@ fn bake_decal(
         e => e,
     })?;
     control.check()?;
-    let limits = d.limits()?;
     if !limits.is_off() {
         let first =
             decal_limits::first_depth(prepared, frame, bake.materials.iter().map(|m| &m.footprint));

@@ -486,12 +486,7 @@ pub fn bake_warped(sampling: DecalSampling<'_>, warped: Warped) -> Result<DecalB
         .footprints
         .into_iter()
         .zip(warped.warps)
-        .map(|(fp, warp)| {
-            let texels_held = warp.held;
-            let mut m = mapped_bake(fp, warp.rs, warp.constrained, Method::Warp);
-            m.texels_held = texels_held;
-            m
-        })
+        .map(|(fp, warp)| mapped_bake(fp, warp.rs, warp.constrained, warp.held, Method::Warp))
         .filter(|m| m.texels_covered > 0)
         .collect();
     if materials.is_empty() && sampling.unmapped.is_empty() {
@@ -543,16 +538,16 @@ fn material_bake(
         }
         Method::Naive => (naive_map(&fp), 0, 0),
     };
-    let mut m = mapped_bake(fp, map, constrained, method);
-    m.texels_held = texels_held;
-    m
+    mapped_bake(fp, map, constrained, texels_held, method)
 }
 
-/// The decal on one material from its map: coverage, errors, warnings.
+/// The decal on one material from its map (`constrained` and `texels_held` texels held by the
+/// warp): coverage, errors, warnings.
 fn mapped_bake(
     fp: Footprint,
     map: Vec<Option<DVec2>>,
     constrained: usize,
+    texels_held: usize,
     method: Method,
 ) -> MaterialBake {
     let mut warnings = Vec::new();
@@ -605,7 +600,7 @@ fn mapped_bake(
         texels_covered,
         shared_fraction,
         constrained,
-        texels_held: 0,
+        texels_held,
         warnings,
     }
 }

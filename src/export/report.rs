@@ -76,8 +76,8 @@ pub struct DecalReport {
     /// The network asked for: `NxM` or `auto`.
     pub network_requested: String,
     /// The lines used: r of the vertical lines, s of the horizontal ones (frame fractions), and
-    /// the cells refined locally (`cells`: each cell's r and s ranges and where its two lines
-    /// cross, `split`, or no `split` where its texels are held at their exact coordinates).
+    /// the cells refined locally (`cells`: each cell's r and s ranges and its own lines,
+    /// `r_line` and/or `s_line`, neither where its texels are held at their exact coordinates).
     pub network_lines: Network,
     /// Number of guiding curves (whole network lines, both families).
     pub curves: usize,

@@ -1,6 +1,6 @@
 //! The leaf cells of a network: the cells of its whole-line grid, each refined cell replaced by
-//! its four quadrants (recursively), held cells kept as leaves and marked. The adaptive search
-//! measures the error per leaf and refines the leaves that miss.
+//! the two or four cells its lines make (recursively), held cells kept as leaves and marked. The
+//! adaptive search measures the error per leaf and refines the leaves that miss.
 
 use glam::DVec2;
 

@@ -24,16 +24,16 @@ use super::error::Result;
 use super::footprint::TexelSample;
 use super::frame::{Frame, inside_frame};
 use super::network::{Network, RefinedCell};
-
-mod cells;
-mod leaves;
-mod length_profiles;
-
 use super::pipeline::{
     BakeControl, DecalBake, DecalSampling, Detail, PreparedScene, Warped, bake_warped,
     sample_decal, sampled_curves,
 };
 use super::warp::{WarpMap, WarpOptions, grid_warp_from};
+
+mod cells;
+mod leaves;
+mod length_profiles;
+
 use cells::{Growth, refined_locally};
 use leaves::{Leaves, band};
 use length_profiles::LengthProfiles;
