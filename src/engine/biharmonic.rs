@@ -117,8 +117,17 @@ fn term_shape(kind: u8) -> (&'static [[i32; 2]], &'static [f64], f64) {
     }
 }
 
+/// A row stencil: (offset, coefficient) per node it reaches.
+type Stencil = Vec<([i32; 2], f64)>;
+
+/// [`pattern_stencils`], computed once.
+fn pattern_stencils_cached() -> &'static [Stencil] {
+    static STENCILS: std::sync::OnceLock<Vec<Stencil>> = std::sync::OnceLock::new();
+    STENCILS.get_or_init(pattern_stencils)
+}
+
 /// The row stencil of a node for each of the 1024 patterns of touching terms.
-fn pattern_stencils() -> Vec<Vec<([i32; 2], f64)>> {
+fn pattern_stencils() -> Vec<Stencil> {
     (0..1024u16)
         .map(|pattern| {
             let mut acc: Vec<([i32; 2], f64)> = Vec::new();
@@ -160,12 +169,12 @@ fn pattern_of(valid: &[u8], c: usize, w: usize) -> u16 {
 }
 
 /// The normal equations restricted to the free nodes, matrix-free on the grid, and their
-/// right-hand sides (the fixed values moved across), grid-sized.
+/// right-hand sides (the fixed values moved across), one entry per free node.
 fn normal_equations(p: &GridProblem) -> (StencilOperator, [Vec<f64>; 2]) {
     let w = p.width;
     let n = p.active.len();
     let valid = valid_terms(p);
-    let stencils = pattern_stencils();
+    let stencils = pattern_stencils_cached();
     let nodes: Vec<u32> = (0..n)
         .filter(|&c| p.active[c] && !p.fixed[c])
         .map(|c| c as u32)
@@ -174,17 +183,17 @@ fn normal_equations(p: &GridProblem) -> (StencilOperator, [Vec<f64>; 2]) {
         .iter()
         .map(|&c| pattern_of(&valid, c as usize, w))
         .collect();
-    let mut rhs = [vec![0.0; n], vec![0.0; n]];
-    for (&c, &pattern) in nodes.iter().zip(&patterns) {
+    let mut rhs = [vec![0.0; nodes.len()], vec![0.0; nodes.len()]];
+    for (k, (&c, &pattern)) in nodes.iter().zip(&patterns).enumerate() {
         for &([dx, dy], v) in &stencils[pattern as usize] {
             let q = (c as isize + dy as isize * w as isize + dx as isize) as usize;
             if p.fixed[q] {
-                rhs[0][c as usize] -= v * p.values[0][q];
-                rhs[1][c as usize] -= v * p.values[1][q];
+                rhs[0][k] -= v * p.values[0][q];
+                rhs[1][k] -= v * p.values[1][q];
             }
         }
     }
-    (StencilOperator::new(w, n, nodes, patterns, &stencils), rhs)
+    (StencilOperator::new(w, n, nodes, patterns, stencils), rhs)
 }
 
 /// Least-squares affine fit `a + b i + c j` of one coordinate's fixed values (the mean where
@@ -236,25 +245,24 @@ pub fn solve_from(
     options: SolveOptions,
     start: Option<&[Vec<f64>; 2]>,
 ) -> ([Vec<f64>; 2], SolveStats) {
-    let free: Vec<usize> = (0..problem.active.len())
-        .filter(|&c| problem.active[c] && !problem.fixed[c])
-        .collect();
     let (a, rhs) = normal_equations(problem);
+    let free = a.nodes().to_vec();
     let solver = MultigridSolver::with_stencils(a);
     // Start from the affine map that fits the constraints best: exact on a plane, close elsewhere.
     let initial = |k: usize| {
         let fit = affine_fit(problem, k);
-        let mut x = vec![0.0; problem.active.len()];
-        for &c in &free {
-            let given = start.map_or(f64::NAN, |s| s[k][c]);
-            x[c] = if given.is_finite() {
-                given
-            } else {
-                let (i, j) = ((c % problem.width) as f64, (c / problem.width) as f64);
-                fit[0] + fit[1] * i + fit[2] * j
-            };
-        }
-        x
+        free.iter()
+            .map(|&c| {
+                let c = c as usize;
+                let given = start.map_or(f64::NAN, |s| s[k][c]);
+                if given.is_finite() {
+                    given
+                } else {
+                    let (i, j) = ((c % problem.width) as f64, (c / problem.width) as f64);
+                    fit[0] + fit[1] * i + fit[2] * j
+                }
+            })
+            .collect::<Vec<f64>>()
     };
     let [b0, b1] = &rhs;
     let (mut x0, mut x1) = (initial(0), initial(1));
@@ -262,14 +270,21 @@ pub fn solve_from(
         || solver.solve(b0, &mut x0, options.tolerance, options.max_iterations),
         || solver.solve(b1, &mut x1, options.tolerance, options.max_iterations),
     );
-    for c in 0..problem.active.len() {
-        if problem.fixed[c] {
-            x0[c] = problem.values[0][c];
-            x1[c] = problem.values[1][c];
-        }
+    // Back on the grid: fixed nodes at their values, inactive ones 0.
+    let mut out = [
+        vec![0.0; problem.active.len()],
+        vec![0.0; problem.active.len()],
+    ];
+    for c in (0..problem.active.len()).filter(|&c| problem.fixed[c]) {
+        out[0][c] = problem.values[0][c];
+        out[1][c] = problem.values[1][c];
+    }
+    for (k, &c) in free.iter().enumerate() {
+        out[0][c as usize] = x0[k];
+        out[1][c as usize] = x1[k];
     }
     (
-        [x0, x1],
+        out,
         SolveStats {
             levels: solver.depth(),
             fine_iterations: it0.max(it1),

@@ -79,8 +79,20 @@ pub fn guiding_curves(
     frame: &Frame,
     network: &Network,
 ) -> Vec<GuidingCurve> {
-    let lines = network.lines();
-    let segments = sections(input, frame, &lines);
+    curves_per_line(input, visibility, frame, &network.lines())
+        .into_iter()
+        .flatten()
+        .collect()
+}
+
+/// The guiding curves of each line, in the order of `lines`.
+pub fn curves_per_line(
+    input: &SectionInput,
+    visibility: &Visibility,
+    frame: &Frame,
+    lines: &[NetworkLine],
+) -> Vec<Vec<GuidingCurve>> {
+    let segments = sections(input, frame, lines);
     let mut by_line: Vec<Vec<Segment>> = vec![Vec::new(); lines.len()];
     for s in segments {
         by_line[s.line as usize].push(s);
@@ -88,12 +100,11 @@ pub fn guiding_curves(
     by_line
         .into_par_iter()
         .zip(lines)
-        .flat_map_iter(|(segs, line)| {
-            let chains = stitch(&segs);
-            chains
+        .map(|(segs, &line)| {
+            stitch(&segs)
                 .into_iter()
                 .flat_map(|chain| pieces(input, visibility, line, &chain))
-                .collect::<Vec<_>>()
+                .collect()
         })
         .collect()
 }

@@ -13,9 +13,9 @@ use super::charts::{triangle_charts, welded_vertices};
 use super::error::{Error, Result};
 use super::footprint::{Footprint, Visibility, footprint, unmapped_under_frame};
 use super::frame::{Frame, inside_frame};
-use super::guiding_curves::{GuidingCurve, SectionInput, guiding_curves};
+use super::guiding_curves::{GuidingCurve, SectionInput, curves_per_line, guiding_curves};
 use super::isometry::{ErrorStats, naive_affine_error, naive_affine_fit};
-use super::network::{Network, RefinedCell};
+use super::network::{Network, NetworkLine, RefinedCell};
 use super::scene::Scene;
 use super::warning::Warning;
 use super::warp::{WarpMap, WarpOptions, grid_warp};
@@ -408,6 +408,21 @@ pub fn sampled_curves(
         welded: &prepared.welded,
     };
     guiding_curves(&input, &sampling.visibility, frame, network)
+}
+
+/// The guiding curves of each of `lines` on a sampling, in their order.
+pub fn sampled_line_curves(
+    prepared: &PreparedScene,
+    sampling: &DecalSampling<'_>,
+    frame: &Frame,
+    lines: &[NetworkLine],
+) -> Vec<Vec<GuidingCurve>> {
+    let input = SectionInput {
+        scene: &prepared.scene,
+        charts: &prepared.charts,
+        welded: &prepared.welded,
+    };
+    curves_per_line(&input, &sampling.visibility, frame, lines)
 }
 
 /// Finishes a bake on its sampling: the curves of `network`, the maps and their errors.

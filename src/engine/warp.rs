@@ -68,11 +68,17 @@ fn solve_step(samples: usize, max_nodes: u32) -> u32 {
 pub fn constrained_samples(fp: &Footprint, curves: &[GuidingCurve]) -> Vec<bool> {
     let mut fixed = vec![false; fp.samples.len()];
     let (w, h) = (f64::from(fp.width), f64::from(fp.height));
-    let mark = |uv: DVec2, chart: u32, fixed: &mut [bool]| {
-        let (x, y) = ((uv.x * w).floor(), (uv.y * h).floor());
-        let tile = [x.div_euclid(w) as i32, y.div_euclid(h) as i32];
-        let i = x.rem_euclid(w) as u32;
-        let j = y.rem_euclid(h) as u32;
+    let mark = |x: f64, y: f64, chart: u32, fixed: &mut [bool]| {
+        // Most curves lie in the first tile: no wrapping there.
+        let (tile, i, j) = if (0.0..w).contains(&x) && (0.0..h).contains(&y) {
+            ([0, 0], x as u32, y as u32)
+        } else {
+            (
+                [x.div_euclid(w) as i32, y.div_euclid(h) as i32],
+                x.rem_euclid(w) as u32,
+                y.rem_euclid(h) as u32,
+            )
+        };
         let k = fp.lookup[(j * fp.width + i) as usize];
         if k != NONE && fp.samples[k as usize].chart == chart && fp.samples[k as usize].tile == tile
         {
@@ -81,12 +87,17 @@ pub fn constrained_samples(fp: &Footprint, curves: &[GuidingCurve]) -> Vec<bool>
     };
     for c in curves.iter().filter(|c| c.material == fp.material) {
         for pair in c.points.windows(2) {
-            let (a, b) = (pair[0].uv, pair[1].uv);
-            let len_px = ((b - a) * DVec2::new(w, h)).length();
+            let (a, b) = (pair[0].uv * DVec2::new(w, h), pair[1].uv * DVec2::new(w, h));
             // Steps of a quarter texel touch every texel the segment crosses but corner cuts.
-            let steps = (len_px * 4.0).ceil().clamp(1.0, 1e7) as usize;
+            let steps = ((b - a).length() * 4.0).ceil().clamp(1.0, 1e7) as usize;
+            let mut last = (f64::NAN, f64::NAN);
             for k in 0..=steps {
-                mark(a.lerp(b, k as f64 / steps as f64), c.chart, &mut fixed);
+                let p = a.lerp(b, k as f64 / steps as f64);
+                let texel = (p.x.floor(), p.y.floor());
+                if texel != last {
+                    last = texel;
+                    mark(texel.0, texel.1, c.chart, &mut fixed);
+                }
             }
         }
     }
@@ -410,35 +421,38 @@ impl SolveLayout {
 /// Patches whose constrained nodes pin an affine map: not all on one line (the smaller principal
 /// spread of their positions at least two texels). A patch crossed by a single curve would leave
 /// the slope across it free.
-fn pinned_patches(p: &GridProblem) -> std::collections::HashSet<u32> {
-    let mut moments: std::collections::HashMap<u32, [f64; 6]> = std::collections::HashMap::new();
+fn pinned_patches(p: &GridProblem) -> Vec<bool> {
+    let patches = p.chart.iter().max().map_or(0, |&c| c as usize + 1);
+    let mut moments = vec![[0.0f64; 6]; patches];
     for c in (0..p.active.len()).filter(|&c| p.fixed[c]) {
         let (x, y) = ((c % p.width) as f64, (c / p.width) as f64);
-        let m = moments.entry(p.chart[c]).or_default();
+        let m = &mut moments[p.chart[c] as usize];
         for (k, v) in [1.0, x, y, x * x, x * y, y * y].into_iter().enumerate() {
             m[k] += v;
         }
     }
     moments
-        .into_iter()
-        .filter(|(_, m)| {
+        .iter()
+        .map(|m| {
             let n = m[0];
+            if n == 0.0 {
+                return false;
+            }
             let (mx, my) = (m[1] / n, m[2] / n);
             let (sxx, sxy, syy) = (m[3] / n - mx * mx, m[4] / n - mx * my, m[5] / n - my * my);
             let half_trace = 0.5 * (sxx + syy);
             let smaller = half_trace - (0.25 * (sxx - syy).powi(2) + sxy * sxy).sqrt();
             smaller >= 4.0
         })
-        .map(|(patch, _)| patch)
         .collect()
 }
 
 /// Active nodes connected (4-neighbours, one patch) to a fixed node of a pinned patch.
-fn reached_by_constraints(p: &GridProblem, pinned: &std::collections::HashSet<u32>) -> Vec<bool> {
+fn reached_by_constraints(p: &GridProblem, pinned: &[bool]) -> Vec<bool> {
     let w = p.width;
     let mut seen = vec![false; p.active.len()];
     let mut stack: Vec<usize> = (0..p.active.len())
-        .filter(|&c| p.fixed[c] && pinned.contains(&p.chart[c]))
+        .filter(|&c| p.fixed[c] && pinned[p.chart[c] as usize])
         .collect();
     for &c in &stack {
         seen[c] = true;

@@ -2,6 +2,8 @@
 //! ending on the lines around them, or have their texels held where the surface is too faceted
 //! for lines to help.
 
+use glam::DVec2;
+
 use super::super::frame::Frame;
 use super::super::network::{Network, RefinedCell};
 use super::Measure;
@@ -31,13 +33,20 @@ const ELONGATED: f64 = 1.5;
 /// children too), saving a round where one cut could not be enough.
 const FAR_OFF: f64 = 8.0;
 
+/// A leaf cut last round whose error is still this fraction of its parent's is held: the
+/// lines did not reach what errs there (a texel between nodes of the solve grid on a crease;
+/// a smooth miss falls to a quarter per cut, a kink to a half).
+const STUCK: f64 = 0.8;
+
 /// One round of local refinement: every leaf over `target` cut by lines of its own (where the
 /// surface under it halves in length; across its long side only when it is elongated, else
-/// both ways), or held when it has too few texels for lines to help. `None` when nothing is left
-/// to refine or the budget of cells is spent.
+/// both ways), or held when it has too few texels for lines to help or when its cut did not
+/// lower its error (`before`: the measure of the network before the last round). `None` when
+/// nothing is left to refine or the budget of cells is spent.
 pub(super) fn refined_locally(
     network: &Network,
     current: &Measure,
+    before: Option<&Measure>,
     target: f64,
     profiles: &LengthProfiles,
     frame: &Frame,
@@ -45,6 +54,10 @@ pub(super) fn refined_locally(
     let mut next = network.clone();
     for (k, leaf) in current.leaves.leaves.iter().enumerate() {
         if leaf.held || current.leaf_max[k] <= target {
+            continue;
+        }
+        if before.is_some_and(|b| cut_in_vain(leaf.cell, current.leaf_max[k], b)) {
+            next.cells.push(leaf.cell);
             continue;
         }
         let levels = if current.leaf_max[k] > FAR_OFF * target {
@@ -56,6 +69,14 @@ pub(super) fn refined_locally(
         cut_cell(&mut next.cells, leaf.cell, texels, levels, profiles, frame);
     }
     (next.cells.len() > network.cells.len() && next.cells.len() <= MAX_CELLS).then_some(next)
+}
+
+/// Whether `cell`, erring `max`, is a new leaf (cut from a leaf of `before`) whose error is not
+/// much below its parent's.
+fn cut_in_vain(cell: RefinedCell, max: f64, before: &Measure) -> bool {
+    let centre = DVec2::new(0.5 * (cell.r[0] + cell.r[1]), 0.5 * (cell.s[0] + cell.s[1]));
+    let parent = before.leaves.locate(centre);
+    before.leaves.leaves[parent].cell != cell && max >= STUCK * before.leaf_max[parent]
 }
 
 /// Pushes `c` cut (or held, with `texels` or fewer), then its children cut `levels − 1` more

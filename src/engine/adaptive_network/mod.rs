@@ -25,16 +25,17 @@ use super::footprint::TexelSample;
 use super::frame::{Frame, inside_frame};
 use super::network::{Network, RefinedCell};
 use super::pipeline::{
-    BakeControl, DecalBake, DecalSampling, Detail, PreparedScene, Warped, bake_warped,
-    sample_decal, sampled_curves,
+    BakeControl, DecalBake, DecalSampling, Detail, PreparedScene, Warped, bake_warped, sample_decal,
 };
 use super::warp::{WarpMap, WarpOptions, grid_warp_from};
 
 mod cells;
+mod curve_cache;
 mod leaves;
 mod length_profiles;
 
 use cells::{Growth, refined_locally};
+use curve_cache::CurveCache;
 use leaves::{Leaves, band};
 use length_profiles::LengthProfiles;
 
@@ -124,17 +125,29 @@ impl AutoSettings {
     }
 }
 
-fn measure(
-    prepared: &PreparedScene,
-    sampling: &DecalSampling<'_>,
-    frame: &Frame,
-    network: &Network,
+/// What one measure is made with.
+struct MeasureInput<'m> {
+    prepared: &'m PreparedScene,
+    frame: &'m Frame,
     warp_options: WarpOptions,
-    limits: &DecalLimits,
+    limits: &'m DecalLimits,
+}
+
+fn measure(
+    input: &MeasureInput<'_>,
+    sampling: &DecalSampling<'_>,
+    curve_cache: &mut CurveCache,
+    network: &Network,
     start: Option<&Measure>,
 ) -> Measure {
+    let MeasureInput {
+        prepared,
+        frame,
+        warp_options,
+        limits,
+    } = *input;
     let t = Instant::now();
-    let curves = sampled_curves(prepared, sampling, frame, network);
+    let curves = curve_cache.curves(prepared, sampling, frame, network);
     let sections_ms = t.elapsed().as_secs_f64() * 1e3;
     let held: Vec<RefinedCell> = network.held_cells().copied().collect();
     let t = Instant::now();
@@ -202,17 +215,13 @@ pub fn network_max_error(
     frame: &Frame,
     network: &Network,
 ) -> f64 {
-    let no_limits = DecalLimits::default();
-    measure(
+    let input = MeasureInput {
         prepared,
-        sampling,
         frame,
-        network,
-        WarpOptions::default(),
-        &no_limits,
-        None,
-    )
-    .max
+        warp_options: WarpOptions::default(),
+        limits: &DecalLimits::default(),
+    };
+    measure(&input, sampling, &mut CurveCache::default(), network, None).max
 }
 
 /// `lines` with every marked band split where its surface length halves.
@@ -240,6 +249,8 @@ struct Search<'s> {
     /// Refinement stops once the network's lines are longer than this (another network met
     /// the target with that length).
     length_budget: f64,
+    /// The curves of the lines measured on the current sampling.
+    curves: CurveCache,
 }
 
 impl Search<'_> {
@@ -252,15 +263,13 @@ impl Search<'_> {
         from: Option<&Measure>,
     ) -> Measure {
         self.evaluations += 1;
-        measure(
-            self.prepared,
-            sampling,
-            self.frame,
-            network,
-            self.settings.warp_options(),
-            &self.settings.limits,
-            from,
-        )
+        let input = MeasureInput {
+            prepared: self.prepared,
+            frame: self.frame,
+            warp_options: self.settings.warp_options(),
+            limits: &self.settings.limits,
+        };
+        measure(&input, sampling, &mut self.curves, network, from)
     }
 
     /// Refines `network` on `sampling` until its error is within `target` or the budget is
@@ -277,6 +286,8 @@ impl Search<'_> {
         let max_lines = self.settings.max_lines;
         let fits = move |n: &[f64]| n.len() <= max_lines;
         let mut current = self.measure(sampling, &network, None);
+        // The measure before the last local round: which cuts lowered the error.
+        let mut before: Option<Measure> = None;
         // Once whole lines stop paying (or the budget of lines is spent), the cells that still
         // miss are refined on their own.
         let mut local = growth == Growth::Cells || !network.cells.is_empty();
@@ -289,9 +300,17 @@ impl Search<'_> {
                 current.max / target
             ));
             if local {
-                match refined_locally(&network, &current, target, &profiles, self.frame) {
+                match refined_locally(
+                    &network,
+                    &current,
+                    before.as_ref(),
+                    target,
+                    &profiles,
+                    self.frame,
+                ) {
                     Some(c) => {
-                        current = self.measure(sampling, &c, Some(&current));
+                        let next = self.measure(sampling, &c, Some(&current));
+                        before = Some(std::mem::replace(&mut current, next));
                         network = c;
                         continue;
                     }
@@ -552,6 +571,7 @@ pub fn bake_decal_auto(
         evaluations: 0,
         preferred: 1,
         length_budget: f64::INFINITY,
+        curves: CurveCache::default(),
     };
     let tol = settings.tolerance;
     let mut network = Network::uniform(2, 2)?;
@@ -604,6 +624,7 @@ pub fn bake_decal_auto(
         };
     }
     let sampling = sample_decal(prepared, frame, resolution, control)?;
+    search.curves.clear();
     let evaluations_before = search.evaluations;
     let (mut network, mut current) = search.refine(&sampling, network, tol, Growth::WholeLines)?;
     // Grown on the full textures: see whether a line less still holds.

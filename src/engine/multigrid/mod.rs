@@ -8,6 +8,10 @@
 //! correction and backward after it, which keeps the V-cycle symmetric; the coarsest grid is
 //! solved by a dense Cholesky factorisation.
 
+mod dense_cholesky;
+
+use dense_cholesky::Dense;
+
 /// A sparse symmetric matrix over grid-embedded unknowns (compressed rows).
 #[derive(Clone, Debug, Default)]
 pub struct GridMatrix {
@@ -85,6 +89,13 @@ impl StencilRows {
         self.acc[row as usize][((dy + 2) * 5 + dx + 2) as usize] += v;
     }
 
+    /// Adds `v` to the entry of `row` whose column lies `d` from it on the grid (|d| ≤ 2).
+    #[inline]
+    pub fn add_offset(&mut self, row: u32, d: [i32; 2], v: f64) {
+        debug_assert!(d[0].abs() <= 2 && d[1].abs() <= 2, "stencil reach exceeded");
+        self.acc[row as usize][((d[1] + 2) * 5 + d[0] + 2) as usize] += v;
+    }
+
     /// The compressed matrix.
     pub fn finish(self) -> GridMatrix {
         let n = self.pos.len();
@@ -137,9 +148,9 @@ impl GridMatrix {
             .sum()
     }
 
-    /// `out = A x`.
+    /// `out = A x` (entries past the unknowns left alone).
     pub fn apply(&self, x: &[f64], out: &mut [f64]) {
-        for (r, o) in out.iter_mut().enumerate() {
+        for (r, o) in out[..self.len()].iter_mut().enumerate() {
             *o = self.row_dot(r, x);
         }
     }
@@ -156,34 +167,24 @@ impl GridMatrix {
     }
 }
 
-/// What the V-cycle needs of a level's operator. Vectors are indexed by `slot(k)` for unknown
-/// `k`; entries at other indices stay zero.
+/// What the V-cycle needs of a level's operator. Vectors hold one entry per unknown and one
+/// more, always zero (where a matrix-free row reads a neighbour that is no unknown).
 trait LevelOperator: Sync {
-    /// Length of the level's vectors.
-    fn vector_len(&self) -> usize;
     /// Number of unknowns.
     fn unknowns(&self) -> usize;
-    /// Vector index of unknown `k`.
-    fn slot(&self, k: usize) -> usize;
-    /// `out = A x` at the unknowns.
+    /// `out = A x`.
     fn apply(&self, x: &[f64], out: &mut [f64]);
     /// One Gauss–Seidel sweep.
     fn gauss_seidel(&self, x: &mut [f64], b: &[f64], forward: bool);
-    /// The stored entries of row `r` as (column, value), unknown indices.
-    fn row_entries(&self, r: usize, out: &mut Vec<(u32, f64)>);
+    /// The stored entries of row `r` as (column's grid position less the row's, value).
+    fn row_offsets(&self, r: usize, out: &mut Vec<([i32; 2], f64)>);
     /// Grid position of unknown `k`.
     fn position(&self, k: usize) -> [i32; 2];
 }
 
 impl LevelOperator for GridMatrix {
-    fn vector_len(&self) -> usize {
-        self.len()
-    }
     fn unknowns(&self) -> usize {
         self.len()
-    }
-    fn slot(&self, k: usize) -> usize {
-        k
     }
     fn apply(&self, x: &[f64], out: &mut [f64]) {
         GridMatrix::apply(self, x, out);
@@ -191,14 +192,18 @@ impl LevelOperator for GridMatrix {
     fn gauss_seidel(&self, x: &mut [f64], b: &[f64], forward: bool) {
         GridMatrix::gauss_seidel(self, x, b, forward);
     }
-    fn row_entries(&self, r: usize, out: &mut Vec<(u32, f64)>) {
+    fn row_offsets(&self, r: usize, out: &mut Vec<([i32; 2], f64)>) {
         out.clear();
+        let p = self.pos[r];
         let range = self.row_ptr[r] as usize..self.row_ptr[r + 1] as usize;
         out.extend(
             self.cols[range.clone()]
                 .iter()
-                .copied()
-                .zip(self.vals[range].iter().copied()),
+                .zip(&self.vals[range])
+                .map(|(&c, &v)| {
+                    let q = self.pos[c as usize];
+                    ([q[0] - p[0], q[1] - p[1]], v)
+                }),
         );
     }
     fn position(&self, k: usize) -> [i32; 2] {
@@ -206,8 +211,9 @@ impl LevelOperator for GridMatrix {
     }
 }
 
-/// A matrix-free operator on a full grid: each unknown's row is one of a few stencils, chosen
-/// by a pattern number, so only the vectors travel through memory. Vectors are grid-sized.
+/// A matrix-free operator on a grid: each unknown's row is one of a few stencils, chosen by a
+/// pattern number, so only the vectors and a grid-sized index travel through memory. Vectors
+/// hold one entry per unknown, however sparse the unknowns lie on the grid.
 pub struct StencilOperator {
     width: usize,
     /// Grid index of each unknown, in increasing order.
@@ -216,7 +222,9 @@ pub struct StencilOperator {
     pattern: Vec<u16>,
     /// Per pattern: (grid offset, coefficient), the diagonal first.
     table: Vec<Vec<(isize, f64)>>,
-    /// Grid index to unknown, or `u32::MAX`.
+    /// Per pattern, per entry of `table`: the offset as (dx, dy).
+    offsets: Vec<Vec<[i32; 2]>>,
+    /// Grid index to unknown, or the number of unknowns (the vectors' zero entry).
     unknown: Vec<u32>,
 }
 
@@ -230,18 +238,27 @@ impl StencilOperator {
         pattern: Vec<u16>,
         stencils: &[Vec<([i32; 2], f64)>],
     ) -> Self {
-        let table = stencils
+        let sorted: Vec<Vec<([i32; 2], f64)>> = stencils
             .iter()
             .map(|st| {
-                let mut t: Vec<(isize, f64)> = st
-                    .iter()
-                    .map(|&([dx, dy], v)| (dy as isize * width as isize + dx as isize, v))
-                    .collect();
-                t.sort_by_key(|&(o, _)| (o != 0, o));
+                let mut t = st.clone();
+                t.sort_by_key(|&([dx, dy], _)| (dx != 0 || dy != 0, dy, dx));
                 t
             })
             .collect();
-        let mut unknown = vec![u32::MAX; len];
+        let table = sorted
+            .iter()
+            .map(|st| {
+                st.iter()
+                    .map(|&([dx, dy], v)| (dy as isize * width as isize + dx as isize, v))
+                    .collect()
+            })
+            .collect();
+        let offsets = sorted
+            .iter()
+            .map(|st| st.iter().map(|e| e.0).collect())
+            .collect();
+        let mut unknown = vec![nodes.len() as u32; len];
         for (k, &g) in nodes.iter().enumerate() {
             unknown[g as usize] = k as u32;
         }
@@ -250,35 +267,36 @@ impl StencilOperator {
             nodes,
             pattern,
             table,
+            offsets,
             unknown,
         }
     }
 
+    /// Row `k` times `x`, and the row's diagonal.
     #[inline]
     fn row(&self, k: usize, x: &[f64]) -> (f64, f64) {
         let g = self.nodes[k] as isize;
         let t = &self.table[self.pattern[k] as usize];
         let mut sum = 0.0;
         for &(o, v) in t {
-            sum += v * x[(g + o) as usize];
+            sum += v * x[self.unknown[(g + o) as usize] as usize];
         }
         (sum, t.first().map_or(0.0, |e| e.1))
+    }
+
+    /// Grid index of each unknown.
+    pub fn nodes(&self) -> &[u32] {
+        &self.nodes
     }
 }
 
 impl LevelOperator for StencilOperator {
-    fn vector_len(&self) -> usize {
-        self.unknown.len()
-    }
     fn unknowns(&self) -> usize {
         self.nodes.len()
     }
-    fn slot(&self, k: usize) -> usize {
-        self.nodes[k] as usize
-    }
     fn apply(&self, x: &[f64], out: &mut [f64]) {
-        for k in 0..self.nodes.len() {
-            out[self.nodes[k] as usize] = self.row(k, x).0;
+        for (k, o) in out[..self.nodes.len()].iter_mut().enumerate() {
+            *o = self.row(k, x).0;
         }
     }
     fn gauss_seidel(&self, x: &mut [f64], b: &[f64], forward: bool) {
@@ -287,18 +305,17 @@ impl LevelOperator for StencilOperator {
             let k = if forward { i } else { n - 1 - i };
             let (sum, d) = self.row(k, x);
             if d > 0.0 {
-                let g = self.nodes[k] as usize;
-                x[g] += (b[g] - sum) / d;
+                x[k] += (b[k] - sum) / d;
             }
         }
     }
-    fn row_entries(&self, k: usize, out: &mut Vec<(u32, f64)>) {
+    fn row_offsets(&self, k: usize, out: &mut Vec<([i32; 2], f64)>) {
         out.clear();
         let g = self.nodes[k] as isize;
-        for &(o, v) in &self.table[self.pattern[k] as usize] {
-            let c = self.unknown[(g + o) as usize];
-            if c != u32::MAX {
-                out.push((c, v));
+        let pattern = self.pattern[k] as usize;
+        for (&(o, v), &d) in self.table[pattern].iter().zip(&self.offsets[pattern]) {
+            if self.unknown[(g + o) as usize] as usize != self.nodes.len() {
+                out.push((d, v));
             }
         }
     }
@@ -311,69 +328,12 @@ impl LevelOperator for StencilOperator {
 /// One grid of the hierarchy and its link to the next coarser one.
 struct Level {
     a: Box<dyn LevelOperator>,
-    /// Vector index of each unknown.
-    slots: Vec<u32>,
     /// Per unknown, its four coarse parents and their bilinear weights.
     parents: Vec<[(u32, f64); 4]>,
 }
 
-/// The dense Cholesky factor of the coarsest operator.
-struct Dense {
-    n: usize,
-    lower: Vec<f64>,
-}
-
-impl Dense {
-    fn new(a: &GridMatrix) -> Self {
-        let n = a.len();
-        let mut l = vec![0.0; n * n];
-        for r in 0..n {
-            for k in a.row_ptr[r] as usize..a.row_ptr[r + 1] as usize {
-                l[r * n + a.cols[k] as usize] = a.vals[k];
-            }
-        }
-        // A tiny shift keeps a semi-definite operator (a patch held by few constraints) factorable.
-        let scale = a.diag.iter().copied().fold(0.0, f64::max);
-        for j in 0..n {
-            let mut d = l[j * n + j] + 1e-12 * scale;
-            for k in 0..j {
-                d -= l[j * n + k] * l[j * n + k];
-            }
-            let d = d.max(1e-300).sqrt();
-            l[j * n + j] = d;
-            for i in j + 1..n {
-                let mut v = l[i * n + j];
-                for k in 0..j {
-                    v -= l[i * n + k] * l[j * n + k];
-                }
-                l[i * n + j] = v / d;
-            }
-        }
-        Self { n, lower: l }
-    }
-
-    fn solve(&self, b: &[f64], x: &mut [f64]) {
-        let (n, l) = (self.n, &self.lower);
-        x.copy_from_slice(b);
-        for i in 0..n {
-            let mut v = x[i];
-            for k in 0..i {
-                v -= l[i * n + k] * x[k];
-            }
-            x[i] = v / l[i * n + i];
-        }
-        for i in (0..n).rev() {
-            let mut v = x[i];
-            for k in i + 1..n {
-                v -= l[k * n + i] * x[k];
-            }
-            x[i] = v / l[i * n + i];
-        }
-    }
-}
-
 /// Coarsest grids with at most this many unknowns are solved directly.
-const DIRECT_LIMIT: usize = 400;
+const DIRECT_LIMIT: usize = 120;
 /// The largest coarsest grid factored densely.
 const DENSE_LIMIT: usize = 2000;
 /// Gauss–Seidel sweeps before and after each coarse correction.
@@ -393,63 +353,95 @@ struct Work {
     r: Vec<f64>,
 }
 
-/// The next coarser operator PᵀAP and the prolongation weights.
-fn coarsen(a: &dyn LevelOperator) -> (GridMatrix, Vec<[(u32, f64); 4]>) {
-    // Fine node i sits at coarse coordinate (i − 0.5) / 2: parents floor of that and the next.
-    let corner = |p: [i32; 2]| [(p[0] - 1).div_euclid(2), (p[1] - 1).div_euclid(2)];
-    let mut coarse_pos: Vec<[i32; 2]> = Vec::new();
-    {
-        let mut seen = std::collections::HashSet::new();
-        for k in 0..a.unknowns() {
-            let c = corner(a.position(k));
-            for d in [[0, 0], [1, 0], [0, 1], [1, 1]] {
-                let q = [c[0] + d[0], c[1] + d[1]];
-                if seen.insert(q) {
-                    coarse_pos.push(q);
-                }
-            }
+/// Fine node i sits at coarse coordinate (i − 0.5) / 2: its parents are the coarse nodes at
+/// this corner and the next, with bilinear weights (odd fine coordinates a quarter cell past
+/// the corner, even ones three quarters).
+fn parents_of(p: [i32; 2]) -> ([i32; 2], [f64; 4]) {
+    let corner = [(p[0] - 1).div_euclid(2), (p[1] - 1).div_euclid(2)];
+    let tx = if p[0].rem_euclid(2) == 1 { 0.25 } else { 0.75 };
+    let ty = if p[1].rem_euclid(2) == 1 { 0.25 } else { 0.75 };
+    let w = [
+        (1.0 - tx) * (1.0 - ty),
+        tx * (1.0 - ty),
+        (1.0 - tx) * ty,
+        tx * ty,
+    ];
+    (corner, w)
+}
+
+/// The four parents in the order of [`parents_of`]'s weights.
+const PARENT_STEPS: [[i32; 2]; 4] = [[0, 0], [1, 0], [0, 1], [1, 1]];
+
+/// The coarse grid's nodes: every parent of a fine unknown, row-major.
+fn coarse_positions(a: &dyn LevelOperator) -> Vec<[i32; 2]> {
+    let (mut lo, mut hi) = ([i32::MAX; 2], [i32::MIN; 2]);
+    for k in 0..a.unknowns() {
+        let c = parents_of(a.position(k)).0;
+        for d in 0..2 {
+            lo[d] = lo[d].min(c[d]);
+            hi[d] = hi[d].max(c[d] + 1);
         }
     }
-    coarse_pos.sort_by_key(|p| (p[1], p[0]));
-    let mut rows = StencilRows::new(coarse_pos);
+    if lo[0] > hi[0] {
+        return Vec::new();
+    }
+    let width = (hi[0] - lo[0] + 1) as usize;
+    let mut mark = vec![false; width * (hi[1] - lo[1] + 1) as usize];
+    for k in 0..a.unknowns() {
+        let c = parents_of(a.position(k)).0;
+        for d in PARENT_STEPS {
+            let (x, y) = (
+                (c[0] + d[0] - lo[0]) as usize,
+                (c[1] + d[1] - lo[1]) as usize,
+            );
+            mark[y * width + x] = true;
+        }
+    }
+    mark.iter()
+        .enumerate()
+        .filter(|&(_, &m)| m)
+        .map(|(i, _)| [(i % width) as i32 + lo[0], (i / width) as i32 + lo[1]])
+        .collect()
+}
+
+/// The next coarser operator PᵀAP and the prolongation weights.
+fn coarsen(a: &dyn LevelOperator) -> (GridMatrix, Vec<[(u32, f64); 4]>) {
+    let mut rows = StencilRows::new(coarse_positions(a));
     let parents: Vec<[(u32, f64); 4]> = (0..a.unknowns())
-        .map(|k| a.position(k))
-        .map(|p| {
-            let c = corner(p);
-            // Odd fine coordinates sit a quarter cell past their corner parent, even ones three quarters.
-            let tx = if p[0].rem_euclid(2) == 1 { 0.25 } else { 0.75 };
-            let ty = if p[1].rem_euclid(2) == 1 { 0.25 } else { 0.75 };
-            let w = [
-                (1.0 - tx) * (1.0 - ty),
-                tx * (1.0 - ty),
-                (1.0 - tx) * ty,
-                tx * ty,
-            ];
-            let mut out = [(0u32, 0.0); 4];
-            for (k, d) in [[0, 0], [1, 0], [0, 1], [1, 1]].into_iter().enumerate() {
-                let idx = rows.at([c[0] + d[0], c[1] + d[1]]).unwrap_or(0);
-                out[k] = (idx, w[k]);
-            }
-            out
+        .map(|k| {
+            let (c, w) = parents_of(a.position(k));
+            std::array::from_fn(|e| {
+                let d = PARENT_STEPS[e];
+                (rows.at([c[0] + d[0], c[1] + d[1]]).unwrap_or(0), w[e])
+            })
         })
         .collect();
-    // Row by row: (A P) first, merged over the at most 16 coarse columns it reaches, then Pᵀ.
+    // Row by row: (A P) first, in a 4×4 window of coarse nodes (all a row reaches, from one
+    // below its corner parent), then Pᵀ into the coarse rows of the row's parents.
     let mut row = Vec::new();
-    let mut ap: Vec<(u32, f64)> = Vec::with_capacity(36);
-    for r in 0..a.unknowns() {
-        a.row_entries(r, &mut row);
-        ap.clear();
-        for &(c, v) in &row {
-            for &(pj, wj) in &parents[c as usize] {
-                match ap.iter_mut().find(|e| e.0 == pj) {
-                    Some(e) => e.1 += v * wj,
-                    None => ap.push((pj, v * wj)),
-                }
+    for (r, row_parents) in parents.iter().enumerate() {
+        let p = a.position(r);
+        a.row_offsets(r, &mut row);
+        let (corner, weights) = parents_of(p);
+        let anchor = [corner[0] - 1, corner[1] - 1];
+        let mut window = [0.0f64; 16];
+        for &(d, v) in &row {
+            let (c, w) = parents_of([p[0] + d[0], p[1] + d[1]]);
+            for (e, step) in PARENT_STEPS.iter().enumerate() {
+                let (x, y) = (c[0] + step[0] - anchor[0], c[1] + step[1] - anchor[1]);
+                window[(y * 4 + x) as usize] += v * w[e];
             }
         }
-        for &(pi, wi) in &parents[r] {
-            for &(pj, v) in &ap {
-                rows.add(pi, pj, wi * v);
+        for (e, step) in PARENT_STEPS.iter().enumerate() {
+            let pi = row_parents[e].0;
+            let wi = weights[e];
+            // The parent's place in the window: coarse offsets run −2..=2 from it.
+            let (px, py) = (1 + step[0], 1 + step[1]);
+            for (slot, &v) in window.iter().enumerate() {
+                if v != 0.0 {
+                    let (x, y) = ((slot % 4) as i32, (slot / 4) as i32);
+                    rows.add_offset(pi, [x - px, y - py], wi * v);
+                }
             }
         }
     }
@@ -470,22 +462,15 @@ impl MultigridSolver {
     fn build(fine: Box<dyn LevelOperator>) -> Self {
         // The fine operator always stays level 0, so vectors keep its layout.
         let (first, parents) = coarsen(fine.as_ref());
-        let slots = (0..fine.unknowns()).map(|k| fine.slot(k) as u32).collect();
-        let mut levels = vec![Level {
-            a: fine,
-            slots,
-            parents,
-        }];
+        let mut levels = vec![Level { a: fine, parents }];
         let mut current = first;
         while current.len() > DIRECT_LIMIT && levels.len() < 16 {
             let (coarse, parents) = coarsen(&current);
             if coarse.len() * 10 > current.len() * 9 {
                 break;
             }
-            let slots = (0..current.len() as u32).collect();
             levels.push(Level {
                 a: Box::new(std::mem::replace(&mut current, coarse)),
-                slots,
                 parents,
             });
         }
@@ -506,17 +491,18 @@ impl MultigridSolver {
         self.levels[0].a.as_ref()
     }
 
-    /// Length of the vectors `solve` takes: grid-sized for a matrix-free fine operator.
-    pub fn vector_len(&self) -> usize {
-        self.fine().vector_len()
+    /// Number of unknowns: the length of the vectors `solve` takes.
+    pub fn unknowns(&self) -> usize {
+        self.fine().unknowns()
     }
 
     fn work(&self) -> Vec<Work> {
         let sizes = self
             .levels
             .iter()
-            .map(|l| l.a.vector_len())
-            .chain(std::iter::once(self.coarsest.len()));
+            .map(|l| l.a.unknowns())
+            .chain(std::iter::once(self.coarsest.len()))
+            .map(|n| n + 1);
         sizes
             .map(|n| Work {
                 x: vec![0.0; n],
@@ -528,7 +514,7 @@ impl MultigridSolver {
 
     fn coarsest_solve(&self, b: &[f64], x: &mut [f64]) {
         match &self.dense {
-            Some(d) => d.solve(b, x),
+            Some(d) => d.solve(&b[..d.n], &mut x[..d.n]),
             None => {
                 // A coarsest grid too large to factor (coarsening stalled): symmetric sweeps.
                 x.iter_mut().for_each(|v| *v = 0.0);
@@ -555,8 +541,7 @@ impl MultigridSolver {
         level.a.apply(&w.x, &mut w.r);
         let next = &mut below[0];
         next.b.iter_mut().for_each(|v| *v = 0.0);
-        for (ps, &si) in level.parents.iter().zip(&level.slots) {
-            let si = si as usize;
+        for (si, ps) in level.parents.iter().enumerate() {
             let r = w.b[si] - w.r[si];
             for &(p, wt) in ps {
                 next.b[p as usize] += wt * r;
@@ -565,8 +550,8 @@ impl MultigridSolver {
         self.v_cycle(l + 1, work);
         let (here, below) = work.split_at_mut(l + 1);
         let (w, next) = (&mut here[l], &below[0]);
-        for (ps, &si) in level.parents.iter().zip(&level.slots) {
-            w.x[si as usize] += ps
+        for (si, ps) in level.parents.iter().enumerate() {
+            w.x[si] += ps
                 .iter()
                 .map(|&(p, wt)| wt * next.x[p as usize])
                 .sum::<f64>();
@@ -583,48 +568,50 @@ impl MultigridSolver {
     }
 
     /// Solves `A x = b` from the initial `x` until the preconditioned residual is `tolerance`
-    /// times that of the zero vector; returns the iterations used. Vectors have [`Self::vector_len`] entries and
-    /// must be zero away from the unknowns.
+    /// times that of the zero vector; returns the iterations used. Vectors have [`Self::unknowns`] entries.
     pub fn solve(&self, b: &[f64], x: &mut [f64], tolerance: f64, max_iterations: usize) -> usize {
         let a = self.fine();
-        let n = a.vector_len();
-        if a.unknowns() == 0 {
+        let n = a.unknowns();
+        if n == 0 {
             return 0;
         }
+        // Working copies with the zero entry after the unknowns.
+        let padded = |v: &[f64]| {
+            let mut p = vec![0.0; n + 1];
+            p[..n].copy_from_slice(&v[..n]);
+            p
+        };
+        let (b, mut xs) = (padded(b), padded(x));
+        let dot =
+            |u: &[f64], v: &[f64]| u[..n].iter().zip(&v[..n]).map(|(a, b)| a * b).sum::<f64>();
         let mut work = self.work();
-        let mut r = vec![0.0; n];
-        a.apply(x, &mut r);
-        for (ri, bi) in r.iter_mut().zip(b) {
+        let mut r = vec![0.0; n + 1];
+        a.apply(&xs, &mut r);
+        for (ri, bi) in r[..n].iter_mut().zip(&b) {
             *ri = bi - *ri;
         }
-        let mut z = vec![0.0; n];
+        let mut z = vec![0.0; n + 1];
         // The scale: the preconditioned residual of the zero vector, so a good start saves work.
-        self.precondition(b, &mut z, &mut work);
-        let r0 = b
-            .iter()
-            .zip(&z)
-            .map(|(a, b)| a * b)
-            .sum::<f64>()
-            .abs()
-            .sqrt();
+        self.precondition(&b, &mut z, &mut work);
+        let r0 = dot(&b, &z).abs().sqrt();
         self.precondition(&r, &mut z, &mut work);
         let mut p = z.clone();
-        let mut rz: f64 = r.iter().zip(&z).map(|(a, b)| a * b).sum();
-        let mut ap = vec![0.0; n];
+        let mut rz = dot(&r, &z);
+        let mut ap = vec![0.0; n + 1];
         let mut it = 0;
         while it < max_iterations && rz.abs().sqrt() > tolerance * r0 && rz.abs() > 1e-300 {
             a.apply(&p, &mut ap);
-            let pap: f64 = p.iter().zip(&ap).map(|(a, b)| a * b).sum();
+            let pap = dot(&p, &ap);
             if pap <= 0.0 {
                 break;
             }
             let alpha = rz / pap;
             for k in 0..n {
-                x[k] += alpha * p[k];
+                xs[k] += alpha * p[k];
                 r[k] -= alpha * ap[k];
             }
             self.precondition(&r, &mut z, &mut work);
-            let rz_next: f64 = r.iter().zip(&z).map(|(a, b)| a * b).sum();
+            let rz_next = dot(&r, &z);
             let beta = rz_next / rz;
             rz = rz_next;
             for k in 0..n {
@@ -632,6 +619,7 @@ impl MultigridSolver {
             }
             it += 1;
         }
+        x[..n].copy_from_slice(&xs[..n]);
         it
     }
 }
