@@ -15,14 +15,23 @@ pub struct Leaf {
     pub held: bool,
 }
 
-/// The leaves of a network, found by grid cell.
+/// The leaves of a network, found by grid cell while they are built, then by bin.
 pub struct Leaves {
     r_lines: Vec<f64>,
     s_lines: Vec<f64>,
     /// Per cell of the whole-line grid (row-major over s bands), its leaves.
     per_grid: Vec<Vec<u32>>,
+    /// Per bin of [`BINS`]² over the frame, the leaves overlapping it.
+    bins: Vec<Vec<u32>>,
     /// Every leaf.
     pub leaves: Vec<Leaf>,
+}
+
+/// Bins a side of the lookup of a point's leaf: a grid cell may hold hundreds of leaves.
+const BINS: usize = 64;
+
+fn bin(x: f64) -> usize {
+    ((x * BINS as f64) as usize).min(BINS - 1)
 }
 
 /// The band of `lines` (sorted, 0 and 1 included) holding `x`.
@@ -56,10 +65,19 @@ impl Leaves {
             r_lines: network.r_lines.clone(),
             s_lines: network.s_lines.clone(),
             per_grid,
+            bins: vec![Vec::new(); BINS * BINS],
             leaves,
         };
         for c in &network.cells {
             out.refine(c);
+        }
+        for (k, leaf) in out.leaves.iter().enumerate() {
+            let c = &leaf.cell;
+            for j in bin(c.s[0])..=bin(c.s[1]) {
+                for i in bin(c.r[0])..=bin(c.r[1]) {
+                    out.bins[j * BINS + i].push(k as u32);
+                }
+            }
         }
         out
     }
@@ -95,11 +113,12 @@ impl Leaves {
     /// The leaf holding a point of the frame (clamped into it).
     pub fn locate(&self, rs: DVec2) -> usize {
         let rs = rs.clamp(DVec2::ZERO, DVec2::ONE);
-        let list = &self.per_grid[self.grid_cell(rs)];
-        list.iter()
+        let in_bin = &self.bins[bin(rs.y) * BINS + bin(rs.x)];
+        in_bin
+            .iter()
             .copied()
             .find(|&k| self.leaves[k as usize].cell.contains(rs))
-            .unwrap_or(list[0]) as usize
+            .unwrap_or_else(|| self.per_grid[self.grid_cell(rs)][0]) as usize
     }
 }
 

@@ -357,6 +357,10 @@ impl Search<'_> {
                     self.preferred = usize::from(c.r_lines.len() == network.r_lines.len());
                     network = c;
                     current = m;
+                    // Lines that, gaining as the last did, would need more than the length
+                    // another network met the target with hand over to cells now.
+                    let needed = (current.max / target).ln().max(0.0) / gain;
+                    local = network.curve_length() + needed > self.length_budget;
                 }
                 // Neither family alone helps: split both where marked, if the budget allows.
                 Some(_) if fits(&r_split) && fits(&s_split) => {
