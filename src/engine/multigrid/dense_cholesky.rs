@@ -1,11 +1,15 @@
-//! The direct solve of the coarsest grid: a dense Cholesky factorisation.
+//! The direct solve of the coarsest grid: a Cholesky factorisation, dense but only within the
+//! matrix's band (unknowns in grid order couple at most about two grid rows apart, and the
+//! factor fills no entry outside the band), so it costs n·b² rather than n³.
 
 use super::GridMatrix;
 
-/// The dense Cholesky factor of the coarsest operator.
+/// The Cholesky factor of the coarsest operator.
 pub(super) struct Dense {
     /// Unknowns.
     pub(super) n: usize,
+    /// The largest |row − column| of a stored entry.
+    band: usize,
     lower: Vec<f64>,
 }
 
@@ -14,45 +18,50 @@ impl Dense {
     pub(super) fn new(a: &GridMatrix) -> Self {
         let n = a.len();
         let mut l = vec![0.0; n * n];
+        let mut band = 0;
         for r in 0..n {
             for k in a.row_ptr[r] as usize..a.row_ptr[r + 1] as usize {
-                l[r * n + a.cols[k] as usize] = a.vals[k];
+                let c = a.cols[k] as usize;
+                l[r * n + c] = a.vals[k];
+                band = band.max(r.abs_diff(c));
             }
         }
         // A tiny shift keeps a semi-definite operator (a patch held by few constraints) factorable.
         let scale = a.diag.iter().copied().fold(0.0, f64::max);
         for j in 0..n {
+            // Entries further than the band from the diagonal are zero, in the factor too.
+            let from = j.saturating_sub(band);
             let mut d = l[j * n + j] + 1e-12 * scale;
-            for k in 0..j {
+            for k in from..j {
                 d -= l[j * n + k] * l[j * n + k];
             }
             let d = d.max(1e-300).sqrt();
             l[j * n + j] = d;
-            for i in j + 1..n {
+            for i in j + 1..n.min(j + band + 1) {
                 let mut v = l[i * n + j];
-                for k in 0..j {
+                for k in i.saturating_sub(band).max(from)..j {
                     v -= l[i * n + k] * l[j * n + k];
                 }
                 l[i * n + j] = v / d;
             }
         }
-        Self { n, lower: l }
+        Self { n, band, lower: l }
     }
 
     /// `x = A⁻¹ b`, both of length `n`.
     pub(super) fn solve(&self, b: &[f64], x: &mut [f64]) {
-        let (n, l) = (self.n, &self.lower);
+        let (n, l, band) = (self.n, &self.lower, self.band);
         x.copy_from_slice(b);
         for i in 0..n {
             let mut v = x[i];
-            for k in 0..i {
+            for k in i.saturating_sub(band)..i {
                 v -= l[i * n + k] * x[k];
             }
             x[i] = v / l[i * n + i];
         }
         for i in (0..n).rev() {
             let mut v = x[i];
-            for k in i + 1..n {
+            for k in i + 1..n.min(i + band + 1) {
                 v -= l[k * n + i] * x[k];
             }
             x[i] = v / l[i * n + i];

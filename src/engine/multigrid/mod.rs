@@ -333,7 +333,7 @@ struct Level {
 }
 
 /// Coarsest grids with at most this many unknowns are solved directly.
-const DIRECT_LIMIT: usize = 120;
+const DIRECT_LIMIT: usize = 400;
 /// The largest coarsest grid factored densely.
 const DENSE_LIMIT: usize = 2000;
 /// Gauss–Seidel sweeps before and after each coarse correction.
