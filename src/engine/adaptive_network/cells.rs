@@ -21,8 +21,8 @@ pub(super) enum Growth {
 /// Most refined cells a network may hold.
 pub const MAX_CELLS: usize = 4096;
 
-/// A leaf with at most this many measured texels is held rather than split: lines across it
-/// would hold about as many texels as it has.
+/// A leaf with at most this many texels (of the bake's textures) is held rather than split:
+/// lines across it would hold about as many texels as it has.
 const HOLD_TEXELS: u32 = 16;
 
 /// A cell more than this many times longer (on the surface) one way than the other is cut
@@ -33,16 +33,21 @@ const ELONGATED: f64 = 1.5;
 /// children too), saving a round where one cut could not be enough.
 const FAR_OFF: f64 = 8.0;
 
-/// A leaf cut last round whose error is still this fraction of its parent's is held: the
-/// lines did not reach what errs there (a texel between nodes of the solve grid on a crease;
-/// a smooth miss falls to a quarter per cut, a kink to a half).
+/// A leaf cut last round whose error is still this fraction of its parent's is held when small:
+/// the lines did not reach what errs there (a texel between nodes of the solve grid on a
+/// crease; a smooth miss falls to a quarter per cut, a kink to a half).
 const STUCK: f64 = 0.8;
+
+/// The most texels (of the bake's textures) a leaf held for a cut in vain may have (larger ones
+/// are cut again: one cut seldom reaches the worst texel of a large leaf).
+const STUCK_HOLD_TEXELS: u32 = 64;
 
 /// One round of local refinement: every leaf over `target` cut by lines of its own (where the
 /// surface under it halves in length; across its long side only when it is elongated, else
 /// both ways), or held when it has too few texels for lines to help or when its cut did not
 /// lower its error (`before`: the measure of the network before the last round). `None` when
-/// nothing is left to refine or the budget of cells is spent.
+/// nothing is left to refine or the budget of cells is spent. `texel_weight`: texels of the
+/// bake's textures per texel measured (more than 1 on reduced search textures).
 pub(super) fn refined_locally(
     network: &Network,
     current: &Measure,
@@ -50,13 +55,17 @@ pub(super) fn refined_locally(
     target: f64,
     profiles: &LengthProfiles,
     frame: &Frame,
+    texel_weight: f64,
 ) -> Option<Network> {
     let mut next = network.clone();
     for (k, leaf) in current.leaves.leaves.iter().enumerate() {
         if leaf.held || current.leaf_max[k] <= target {
             continue;
         }
-        if before.is_some_and(|b| cut_in_vain(leaf.cell, current.leaf_max[k], b)) {
+        let texels = f64::from(current.leaf_texels[k]) * texel_weight;
+        if texels <= f64::from(STUCK_HOLD_TEXELS)
+            && before.is_some_and(|b| cut_in_vain(leaf.cell, current.leaf_max[k], b))
+        {
             next.cells.push(leaf.cell);
             continue;
         }
@@ -65,7 +74,6 @@ pub(super) fn refined_locally(
         } else {
             1
         };
-        let texels = f64::from(current.leaf_texels[k]);
         cut_cell(&mut next.cells, leaf.cell, texels, levels, profiles, frame);
     }
     (next.cells.len() > network.cells.len() && next.cells.len() <= MAX_CELLS).then_some(next)

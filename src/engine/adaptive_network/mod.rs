@@ -251,6 +251,8 @@ struct Search<'s> {
     length_budget: f64,
     /// The curves of the lines measured on the current sampling.
     curves: CurveCache,
+    /// Texels of the bake's textures per texel of the current sampling.
+    texel_weight: f64,
 }
 
 impl Search<'_> {
@@ -307,6 +309,7 @@ impl Search<'_> {
                     target,
                     &profiles,
                     self.frame,
+                    self.texel_weight,
                 ) {
                     Some(c) => {
                         let next = self.measure(sampling, &c, Some(&current));
@@ -576,6 +579,7 @@ pub fn bake_decal_auto(
         preferred: 1,
         length_budget: f64::INFINITY,
         curves: CurveCache::default(),
+        texel_weight: 1.0,
     };
     let tol = settings.tolerance;
     let mut network = Network::uniform(2, 2)?;
@@ -598,6 +602,7 @@ pub fn bake_decal_auto(
             progress: control.progress,
         };
         let sampling = sample_decal(prepared, frame, resolution, reduced)?;
+        search.texel_weight = (f64::from(full_side) / f64::from(search_side)).powi(2);
         // Both ways of growing, the shorter network that meets the target kept: whole lines
         // suit smooth surfaces seen at a slant (a glass, a can), cells rough or creased ones.
         let target = SEARCH_MARGIN * tol;
@@ -629,6 +634,7 @@ pub fn bake_decal_auto(
     }
     let sampling = sample_decal(prepared, frame, resolution, control)?;
     search.curves.clear();
+    search.texel_weight = 1.0;
     let evaluations_before = search.evaluations;
     let (mut network, mut current) = search.refine(&sampling, network, tol, Growth::WholeLines)?;
     // Grown on the full textures: see whether a line less still holds.
