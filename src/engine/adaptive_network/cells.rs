@@ -124,3 +124,74 @@ fn cut_cell(
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::super::frame::FrameSpec;
+    use super::super::leaves::Leaves;
+    use super::super::length_profiles::PROFILE_BINS;
+    use super::*;
+
+    /// A measure of `network` with the given per-leaf errors and texel counts.
+    fn measured(network: &Network, leaf_max: Vec<f64>, leaf_texels: Vec<u32>) -> Measure {
+        Measure {
+            max: leaf_max.iter().copied().fold(0.0, f64::max),
+            band_r: vec![0.0; network.r_lines.len() - 1],
+            band_s: vec![0.0; network.s_lines.len() - 1],
+            leaves: Leaves::new(network),
+            leaf_max,
+            leaf_texels,
+            warped: Default::default(),
+        }
+    }
+
+    #[test]
+    fn a_small_leaf_whose_cut_did_not_lower_its_error_is_held() {
+        let frame = Frame::new(&FrameSpec {
+            center: [0.0, 0.0, 0.0],
+            view: [0.0, 0.0, -1.0],
+            up: [0.0, 1.0, 0.0],
+            size: [1.0, 1.0],
+        })
+        .expect("frame");
+        let flat: Vec<f64> = (0..=PROFILE_BINS)
+            .map(|i| i as f64 / PROFILE_BINS as f64)
+            .collect();
+        let profiles = LengthProfiles {
+            r: flat.clone(),
+            s: flat,
+        };
+        let whole = Network::uniform(2, 2).expect("network");
+        let before = measured(&whole, vec![1e-2], vec![160]);
+        let mut cut = whole.clone();
+        cut.cells.push(RefinedCell {
+            r_line: Some(0.5),
+            s_line: Some(0.5),
+            ..RefinedCell::leaf([0.0, 1.0], [0.0, 1.0])
+        });
+        // Children by s then r: the first kept 90% of its parent's error, the second fell to
+        // 30%, the others meet the target.
+        let now = measured(&cut, vec![9e-3, 3e-3, 1e-4, 1e-4], vec![40; 4]);
+        let refine = |weight| {
+            refined_locally(&cut, &now, Some(&before), 1e-3, &profiles, &frame, weight)
+                .expect("refined")
+        };
+        let next = refine(1.0);
+        let added = &next.cells[cut.cells.len()..];
+        assert_eq!(added.len(), 2);
+        assert!(added[0].is_held(), "cut in vain: held");
+        assert_eq!(added[0].r, [0.0, 0.5]);
+        assert!(!added[1].is_held(), "its error fell: cut again");
+        // Measured on textures 4× smaller a side, the same leaf stands for 640 texels: too many
+        // to hold, so it is cut again.
+        let next = refine(16.0);
+        assert!(next.cells[cut.cells.len()..].iter().all(|c| !c.is_held()));
+        // Without a measure before, nothing is known to be in vain: the leaf is cut (twice over,
+        // 9× the target; its grandchildren of 10 texels each are then held).
+        let next =
+            refined_locally(&cut, &now, None, 1e-3, &profiles, &frame, 1.0).expect("refined");
+        let first = next.cells[cut.cells.len()];
+        assert_eq!(first.r, [0.0, 0.5]);
+        assert!(!first.is_held());
+    }
+}
