@@ -477,7 +477,7 @@ pub fn bake_sampled(
 
 /// A network's curves and warps already made on a sampling (by the `auto` search), with the
 /// time they took.
-#[derive(Default)]
+#[derive(Clone, Default)]
 pub struct Warped {
     /// The guiding curves.
     pub curves: Vec<GuidingCurve>,

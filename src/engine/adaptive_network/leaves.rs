@@ -16,6 +16,7 @@ pub struct Leaf {
 }
 
 /// The leaves of a network, found by grid cell while they are built, then by bin.
+#[derive(Clone)]
 pub struct Leaves {
     r_lines: Vec<f64>,
     s_lines: Vec<f64>,

@@ -33,11 +33,13 @@ mod cells;
 mod curve_cache;
 mod leaves;
 mod length_profiles;
+mod line_placement;
 
 use cells::{Growth, refined_locally};
 use curve_cache::CurveCache;
 use leaves::{Leaves, band};
 use length_profiles::LengthProfiles;
+use line_placement::{equal_length, equidistributed, respaced};
 
 /// The default tolerance: 0.1% of the frame, about one decal pixel at 1024.
 pub const DEFAULT_TOLERANCE: f64 = 1e-3;
@@ -87,6 +89,7 @@ pub struct AutoOutcome {
 }
 
 /// One network measured on a sampling.
+#[derive(Clone)]
 pub(super) struct Measure {
     pub(super) max: f64,
     /// Per band of each family: the largest error of its texels.
@@ -253,6 +256,9 @@ struct Search<'s> {
     curves: CurveCache,
     /// Texels of the bake's textures per texel of the current sampling.
     texel_weight: f64,
+    /// The networks measured from no start on the search textures (both growths start from
+    /// the frame's boundary).
+    cold: Vec<(Network, Measure)>,
 }
 
 impl Search<'_> {
@@ -264,6 +270,11 @@ impl Search<'_> {
         network: &Network,
         from: Option<&Measure>,
     ) -> Measure {
+        if from.is_none()
+            && let Some((_, m)) = self.cold.iter().find(|(n, _)| n == network)
+        {
+            return m.clone();
+        }
         self.evaluations += 1;
         let input = MeasureInput {
             prepared: self.prepared,
@@ -271,7 +282,12 @@ impl Search<'_> {
             warp_options: self.settings.warp_options(),
             limits: &self.settings.limits,
         };
-        measure(&input, sampling, &mut self.curves, network, from)
+        let m = measure(&input, sampling, &mut self.curves, network, from);
+        // Kept on the search textures only, where both growths start from the same network.
+        if from.is_none() && self.texel_weight > 1.0 {
+            self.cold.push((network.clone(), m.clone()));
+        }
+        m
     }
 
     /// Refines `network` on `sampling` until its error is within `target` or the budget is
@@ -497,54 +513,6 @@ impl Search<'_> {
     }
 }
 
-/// `n` lines placed so that every band would err alike: a band of width h erring e
-/// (interpolation error grows as h²) asks for a line density of √e / h, so lines go at equal
-/// steps of the cumulative √e of the measured bands.
-fn equidistributed(lines: &[f64], band_max: &[f64], n: usize) -> Vec<f64> {
-    let top = band_max.iter().copied().fold(0.0, f64::max).max(1e-300);
-    let weights: Vec<f64> = band_max.iter().map(|&e| e.max(1e-3 * top).sqrt()).collect();
-    let total: f64 = weights.iter().sum();
-    let mut out = vec![0.0];
-    let (mut band, mut before) = (0, 0.0);
-    for k in 1..n - 1 {
-        let want = total * k as f64 / (n - 1) as f64;
-        while band + 1 < weights.len() && before + weights[band] < want {
-            before += weights[band];
-            band += 1;
-        }
-        let f = ((want - before) / weights[band]).clamp(0.0, 1.0);
-        out.push(lines[band] + (lines[band + 1] - lines[band]) * f);
-    }
-    out.push(1.0);
-    out
-}
-
-/// `n` lines at equal surface length across the frame (a cumulative length profile).
-fn equal_length(profile: &[f64], n: usize) -> Vec<f64> {
-    let mut lines: Vec<f64> = (0..n)
-        .map(|k| {
-            let x = k as f64 / (n - 1) as f64;
-            LengthProfiles::split_at(profile, x)
-        })
-        .collect();
-    lines[0] = 0.0;
-    lines[n - 1] = 1.0;
-    lines
-}
-
-/// `n` lines spread as `lines` are (their positions read at `n` evenly spaced fractional
-/// indices): the same distribution with another count.
-fn respaced(lines: &[f64], n: usize) -> Vec<f64> {
-    let last = (lines.len() - 1) as f64;
-    (0..n)
-        .map(|k| {
-            let t = k as f64 / (n - 1) as f64 * last;
-            let i = (t as usize).min(lines.len() - 2);
-            lines[i] + (lines[i + 1] - lines[i]) * (t - i as f64)
-        })
-        .collect()
-}
-
 /// Lines taken away on the full textures at most (each a full warp).
 const FULL_THIN_TRIES: usize = 2;
 
@@ -580,6 +548,7 @@ pub fn bake_decal_auto(
         length_budget: f64::INFINITY,
         curves: CurveCache::default(),
         texel_weight: 1.0,
+        cold: Vec::new(),
     };
     let tol = settings.tolerance;
     let mut network = Network::uniform(2, 2)?;
@@ -634,6 +603,7 @@ pub fn bake_decal_auto(
     }
     let sampling = sample_decal(prepared, frame, resolution, control)?;
     search.curves.clear();
+    search.cold.clear();
     search.texel_weight = 1.0;
     let evaluations_before = search.evaluations;
     let (mut network, mut current) = search.refine(&sampling, network, tol, Growth::WholeLines)?;
