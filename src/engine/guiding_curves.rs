@@ -10,7 +10,7 @@ use rayon::prelude::*;
 
 use super::footprint::Visibility;
 use super::frame::Frame;
-use super::network::{Network, NetworkLine};
+use super::network::NetworkLine;
 use super::scene::Scene;
 
 /// Which coordinate a curve holds constant.
@@ -72,20 +72,8 @@ pub struct SectionInput<'a> {
     pub welded: &'a [u32],
 }
 
-/// All guiding curves of a network.
-pub fn guiding_curves(
-    input: &SectionInput,
-    visibility: &Visibility,
-    frame: &Frame,
-    network: &Network,
-) -> Vec<GuidingCurve> {
-    curves_per_line(input, visibility, frame, &network.lines())
-        .into_iter()
-        .flatten()
-        .collect()
-}
-
-/// The guiding curves of each line, in the order of `lines`.
+/// The guiding curves of each line (a network's are those of `Network::lines`), in the order
+/// of `lines`.
 pub fn curves_per_line(
     input: &SectionInput,
     visibility: &Visibility,

@@ -13,7 +13,7 @@ use super::charts::{triangle_charts, welded_vertices};
 use super::error::{Error, Result};
 use super::footprint::{Footprint, Visibility, footprint, unmapped_under_frame};
 use super::frame::{Frame, inside_frame};
-use super::guiding_curves::{GuidingCurve, SectionInput, curves_per_line, guiding_curves};
+use super::guiding_curves::{GuidingCurve, SectionInput, curves_per_line};
 use super::isometry::{ErrorStats, naive_affine_error, naive_affine_fit};
 use super::network::{Network, NetworkLine, RefinedCell};
 use super::scene::Scene;
@@ -402,12 +402,10 @@ pub fn sampled_curves(
     frame: &Frame,
     network: &Network,
 ) -> Vec<GuidingCurve> {
-    let input = SectionInput {
-        scene: &prepared.scene,
-        charts: &prepared.charts,
-        welded: &prepared.welded,
-    };
-    guiding_curves(&input, &sampling.visibility, frame, network)
+    sampled_line_curves(prepared, sampling, frame, &network.lines())
+        .into_iter()
+        .flatten()
+        .collect()
 }
 
 /// The guiding curves of each of `lines` on a sampling, in their order.

@@ -20,18 +20,14 @@ fn key(line: &NetworkLine) -> LineKey {
     )
 }
 
-/// Curves per line, for one sampling (its visibility decides what the curves keep).
+/// Curves per line, for one sampling (its visibility decides what the curves keep): a new
+/// sampling takes a new cache.
 #[derive(Default)]
 pub(super) struct CurveCache {
     lines: HashMap<LineKey, Vec<GuidingCurve>>,
 }
 
 impl CurveCache {
-    /// Forgets every line: the next measures are on another sampling.
-    pub(super) fn clear(&mut self) {
-        self.lines.clear();
-    }
-
     /// The guiding curves of `network` on `sampling`, sectioning only the lines not seen before.
     pub(super) fn curves(
         &mut self,

@@ -19,9 +19,8 @@ use std::time::Instant;
 use glam::DVec2;
 use serde::Serialize;
 
-use super::decal_limits::{self, DecalLimits};
+use super::decal_limits::DecalLimits;
 use super::error::Result;
-use super::footprint::TexelSample;
 use super::frame::{Frame, inside_frame};
 use super::network::{Network, RefinedCell};
 use super::pipeline::{
@@ -34,12 +33,13 @@ mod curve_cache;
 mod leaves;
 mod length_profiles;
 mod line_placement;
+mod sampling_memo;
 
 use cells::{Growth, refined_locally};
-use curve_cache::CurveCache;
 use leaves::{Leaves, band};
 use length_profiles::LengthProfiles;
 use line_placement::{equal_length, equidistributed, respaced};
+use sampling_memo::SamplingMemo;
 
 /// The default tolerance: 0.1% of the frame, about one decal pixel at 1024.
 pub const DEFAULT_TOLERANCE: f64 = 1e-3;
@@ -139,7 +139,7 @@ struct MeasureInput<'m> {
 fn measure(
     input: &MeasureInput<'_>,
     sampling: &DecalSampling<'_>,
-    curve_cache: &mut CurveCache,
+    memo: &mut SamplingMemo,
     network: &Network,
     start: Option<&Measure>,
 ) -> Measure {
@@ -150,7 +150,7 @@ fn measure(
         limits,
     } = *input;
     let t = Instant::now();
-    let curves = curve_cache.curves(prepared, sampling, frame, network);
+    let curves = memo.curves.curves(prepared, sampling, frame, network);
     let sections_ms = t.elapsed().as_secs_f64() * 1e3;
     let held: Vec<RefinedCell> = network.held_cells().copied().collect();
     let t = Instant::now();
@@ -175,19 +175,13 @@ fn measure(
         leaf_texels: vec![0; n_leaves],
         warped: Warped::default(),
     };
-    let first = (!limits.is_off())
-        .then(|| decal_limits::first_depth(prepared, frame, &sampling.footprints));
-    let kept = |s: &TexelSample| {
-        first.is_none_or(|first| {
-            decal_limits::sample_weight(limits, prepared, frame, first, s) > 0.0
-        })
-    };
-    for (fp, warp) in sampling.footprints.iter().zip(&warps) {
-        for (s, map) in fp.samples.iter().zip(&warp.rs) {
+    let kept = memo.kept(prepared, sampling, frame, limits);
+    for ((fp, warp), kept) in sampling.footprints.iter().zip(&warps).zip(kept) {
+        for ((s, map), &kept) in fp.samples.iter().zip(&warp.rs).zip(kept) {
             let Some(rs) = map.filter(|&rs| inside_frame(rs)) else {
                 continue;
             };
-            if !kept(s) {
+            if !kept {
                 continue;
             }
             let e = (rs - s.exact).length();
@@ -224,7 +218,14 @@ pub fn network_max_error(
         warp_options: WarpOptions::default(),
         limits: &DecalLimits::default(),
     };
-    measure(&input, sampling, &mut CurveCache::default(), network, None).max
+    measure(
+        &input,
+        sampling,
+        &mut SamplingMemo::new(1.0, false),
+        network,
+        None,
+    )
+    .max
 }
 
 /// `lines` with every marked band split where its surface length halves.
@@ -252,13 +253,8 @@ struct Search<'s> {
     /// Refinement stops once the network's lines are longer than this (another network met
     /// the target with that length).
     length_budget: f64,
-    /// The curves of the lines measured on the current sampling.
-    curves: CurveCache,
-    /// Texels of the bake's textures per texel of the current sampling.
-    texel_weight: f64,
-    /// The networks measured from no start on the search textures (both growths start from
-    /// the frame's boundary).
-    cold: Vec<(Network, Measure)>,
+    /// What is kept of the sampling measured on.
+    memo: SamplingMemo,
 }
 
 impl Search<'_> {
@@ -271,7 +267,7 @@ impl Search<'_> {
         from: Option<&Measure>,
     ) -> Measure {
         if from.is_none()
-            && let Some((_, m)) = self.cold.iter().find(|(n, _)| n == network)
+            && let Some(m) = self.memo.cold(network)
         {
             return m.clone();
         }
@@ -282,10 +278,9 @@ impl Search<'_> {
             warp_options: self.settings.warp_options(),
             limits: &self.settings.limits,
         };
-        let m = measure(&input, sampling, &mut self.curves, network, from);
-        // Kept on the search textures only, where both growths start from the same network.
-        if from.is_none() && self.texel_weight > 1.0 {
-            self.cold.push((network.clone(), m.clone()));
+        let m = measure(&input, sampling, &mut self.memo, network, from);
+        if from.is_none() {
+            self.memo.keep_cold(network, &m);
         }
         m
     }
@@ -325,7 +320,7 @@ impl Search<'_> {
                     target,
                     &profiles,
                     self.frame,
-                    self.texel_weight,
+                    self.memo.texel_weight,
                 ) {
                     Some(c) => {
                         let next = self.measure(sampling, &c, Some(&current));
@@ -546,9 +541,7 @@ pub fn bake_decal_auto(
         evaluations: 0,
         preferred: 1,
         length_budget: f64::INFINITY,
-        curves: CurveCache::default(),
-        texel_weight: 1.0,
-        cold: Vec::new(),
+        memo: SamplingMemo::new(1.0, false),
     };
     let tol = settings.tolerance;
     let mut network = Network::uniform(2, 2)?;
@@ -571,7 +564,10 @@ pub fn bake_decal_auto(
             progress: control.progress,
         };
         let sampling = sample_decal(prepared, frame, resolution, reduced)?;
-        search.texel_weight = (f64::from(full_side) / f64::from(search_side)).powi(2);
+        search.memo = SamplingMemo::new(
+            (f64::from(full_side) / f64::from(search_side)).powi(2),
+            true,
+        );
         // Both ways of growing, the shorter network that meets the target kept: whole lines
         // suit smooth surfaces seen at a slant (a glass, a can), cells rough or creased ones.
         let target = SEARCH_MARGIN * tol;
@@ -602,9 +598,7 @@ pub fn bake_decal_auto(
         };
     }
     let sampling = sample_decal(prepared, frame, resolution, control)?;
-    search.curves.clear();
-    search.cold.clear();
-    search.texel_weight = 1.0;
+    search.memo = SamplingMemo::new(1.0, false);
     let evaluations_before = search.evaluations;
     let (mut network, mut current) = search.refine(&sampling, network, tol, Growth::WholeLines)?;
     // Grown on the full textures: see whether a line less still holds.

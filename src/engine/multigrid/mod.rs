@@ -84,9 +84,7 @@ impl StencilRows {
     #[inline]
     pub fn add(&mut self, row: u32, col: u32, v: f64) {
         let (a, b) = (self.pos[row as usize], self.pos[col as usize]);
-        let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
-        debug_assert!(dx.abs() <= 2 && dy.abs() <= 2, "stencil reach exceeded");
-        self.acc[row as usize][((dy + 2) * 5 + dx + 2) as usize] += v;
+        self.add_offset(row, [b[0] - a[0], b[1] - a[1]], v);
     }
 
     /// Adds `v` to the entry of `row` whose column lies `d` from it on the grid (|d| ≤ 2).
