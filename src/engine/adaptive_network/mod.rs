@@ -136,21 +136,18 @@ struct MeasureInput<'m> {
     limits: &'m DecalLimits,
 }
 
-fn measure(
+/// The warps of `network` on `sampling`, each solve starting from `start`'s warp where given.
+fn warped(
     input: &MeasureInput<'_>,
     sampling: &DecalSampling<'_>,
     memo: &mut SamplingMemo,
     network: &Network,
     start: Option<&Measure>,
-) -> Measure {
-    let MeasureInput {
-        prepared,
-        frame,
-        warp_options,
-        limits,
-    } = *input;
+) -> Warped {
     let t = Instant::now();
-    let curves = memo.curves.curves(prepared, sampling, frame, network);
+    let curves = memo
+        .curves
+        .curves(input.prepared, sampling, input.frame, network);
     let sections_ms = t.elapsed().as_secs_f64() * 1e3;
     let held: Vec<RefinedCell> = network.held_cells().copied().collect();
     let t = Instant::now();
@@ -160,10 +157,26 @@ fn measure(
         .enumerate()
         .map(|(k, fp)| {
             let from = start.and_then(|m| m.warped.warps.get(k)).map(|w| &w.rs[..]);
-            grid_warp_from(fp, &curves, &held, warp_options, from)
+            grid_warp_from(fp, &curves, &held, input.warp_options, from)
         })
         .collect();
-    let warp_ms = t.elapsed().as_secs_f64() * 1e3;
+    Warped {
+        curves,
+        warps,
+        sections_ms,
+        warp_ms: t.elapsed().as_secs_f64() * 1e3,
+    }
+}
+
+/// The errors of `warped` (a warp of `network`'s lines on `sampling`) over the covered texels
+/// the decal's limits keep: the max, per band and per leaf of `network`.
+fn measured(
+    input: &MeasureInput<'_>,
+    sampling: &DecalSampling<'_>,
+    memo: &mut SamplingMemo,
+    network: &Network,
+    warped: Warped,
+) -> Measure {
     let leaves = Leaves::new(network);
     let n_leaves = leaves.leaves.len();
     let mut m = Measure {
@@ -175,8 +188,8 @@ fn measure(
         leaf_texels: vec![0; n_leaves],
         warped: Warped::default(),
     };
-    let kept = memo.kept(prepared, sampling, frame, limits);
-    for ((fp, warp), kept) in sampling.footprints.iter().zip(&warps).zip(kept) {
+    let kept = memo.kept(input.prepared, sampling, input.frame, input.limits);
+    for ((fp, warp), kept) in sampling.footprints.iter().zip(&warped.warps).zip(kept) {
         for ((s, map), &kept) in fp.samples.iter().zip(&warp.rs).zip(kept) {
             let Some(rs) = map.filter(|&rs| inside_frame(rs)) else {
                 continue;
@@ -195,12 +208,7 @@ fn measure(
             m.leaf_texels[leaf] += 1;
         }
     }
-    m.warped = Warped {
-        curves,
-        warps,
-        sections_ms,
-        warp_ms,
-    };
+    m.warped = warped;
     m
 }
 
@@ -218,14 +226,9 @@ pub fn network_max_error(
         warp_options: WarpOptions::default(),
         limits: &DecalLimits::default(),
     };
-    measure(
-        &input,
-        sampling,
-        &mut SamplingMemo::new(1.0, false),
-        network,
-        None,
-    )
-    .max
+    let mut memo = SamplingMemo::new(1.0, false);
+    let warped = warped(&input, sampling, &mut memo, network, None);
+    measured(&input, sampling, &mut memo, network, warped).max
 }
 
 /// `lines` with every marked band split where its surface length halves.
@@ -259,30 +262,30 @@ struct Search<'s> {
 
 impl Search<'_> {
     /// `network` measured on `sampling`, its warp starting from `from`'s (a measure of a
-    /// network near it on the same sampling).
+    /// network near it on the same sampling). Where the memo keeps warps, a network whose lines
+    /// and held cells cover what an earlier one's did takes that one's warp.
     fn measure(
         &mut self,
         sampling: &DecalSampling<'_>,
         network: &Network,
         from: Option<&Measure>,
     ) -> Measure {
-        if from.is_none()
-            && let Some(m) = self.memo.cold(network)
-        {
-            return m.clone();
-        }
-        self.evaluations += 1;
         let input = MeasureInput {
             prepared: self.prepared,
             frame: self.frame,
             warp_options: self.settings.warp_options(),
             limits: &self.settings.limits,
         };
-        let m = measure(&input, sampling, &mut self.memo, network, from);
-        if from.is_none() {
-            self.memo.keep_cold(network, &m);
-        }
-        m
+        let warped = match self.memo.warped(network) {
+            Some(w) => w.clone(),
+            None => {
+                self.evaluations += 1;
+                let w = warped(&input, sampling, &mut self.memo, network, from);
+                self.memo.keep_warped(network, &w);
+                w
+            }
+        };
+        measured(&input, sampling, &mut self.memo, network, warped)
     }
 
     /// Refines `network` on `sampling` until its error is within `target` or the budget is
