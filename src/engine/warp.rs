@@ -9,9 +9,10 @@
 //! uncovered.
 
 use glam::DVec2;
+use rayon::prelude::*;
 
 use super::biharmonic::{GridProblem, SolveOptions, SolveStats, solve_from};
-use super::footprint::{Footprint, NONE};
+use super::footprint::{Footprint, NONE, TexelSample};
 use super::guiding_curves::GuidingCurve;
 use super::network::RefinedCell;
 
@@ -109,7 +110,7 @@ pub fn constrained_samples(fp: &Footprint, curves: &[GuidingCurve]) -> Vec<bool>
 pub fn outline_samples(fp: &Footprint) -> Vec<bool> {
     let (w, h) = (fp.width as i64, fp.height as i64);
     fp.samples
-        .iter()
+        .par_iter()
         .map(|s| {
             let (i, j) = fp.texel_xy(s.texel);
             let (i, j) = (i64::from(i), i64::from(j));
@@ -147,7 +148,7 @@ pub fn held_samples(fp: &Footprint, held: &[RefinedCell]) -> Vec<bool> {
     // Texels just outside the frame go with the border cells (the search measures them there);
     // held at their exact coordinates, they stay uncovered.
     fp.samples
-        .iter()
+        .par_iter()
         .map(|s| {
             let x = s.exact.clamp(DVec2::ZERO, DVec2::ONE);
             bins[bin(x.y) * HELD_BINS + bin(x.x)]
@@ -252,15 +253,46 @@ pub fn grid_warp_from(
     // Back to the texels: bilinear between the nodes of the texel's own patch; where a patch
     // border leaves corners missing, the affine fit of the patch's nodes nearby (exact for
     // affine maps, and no flattening toward one node at the border).
-    let node_value = |c: usize| DVec2::new(x[0][c], x[1][c]);
-    for (idx, s) in fp.samples.iter().enumerate() {
-        if fixed[idx] {
+    let grid = SolvedGrid {
+        layout: &layout,
+        problem: &p,
+        x: &x,
+    };
+    rs.par_iter_mut()
+        .zip(&fp.samples)
+        .zip(&fixed)
+        .for_each(|((out, s), &fixed)| {
             // Held texels keep their exact coordinates whatever the solve grid's step.
-            rs[idx] = Some(s.exact);
-            continue;
-        }
+            *out = if fixed { Some(s.exact) } else { grid.at(fp, s) };
+        });
+    WarpMap {
+        rs,
+        constrained,
+        held,
+        stats,
+    }
+}
+
+/// The solved nodes and where the texels sit among them.
+struct SolvedGrid<'g> {
+    layout: &'g SolveLayout,
+    problem: &'g GridProblem,
+    x: &'g [Vec<f64>; 2],
+}
+
+impl SolvedGrid<'_> {
+    fn node(&self, c: usize) -> DVec2 {
+        DVec2::new(self.x[0][c], self.x[1][c])
+    }
+
+    /// A texel's frame coordinates: bilinear between the nodes of its own patch; where a patch
+    /// border leaves corners missing, the affine fit of the patch's nodes nearby (exact for
+    /// affine maps, and no flattening toward one node at the border).
+    fn at(&self, fp: &Footprint, s: &TexelSample) -> Option<DVec2> {
+        let (p, gw, gh) = (self.problem, self.layout.width, self.layout.height);
+        let n = gw * gh;
         let (i, j) = fp.texel_xy(s.texel);
-        let (gx, gy) = layout.position(s.patch, i, j);
+        let (gx, gy) = self.layout.position(s.patch, i, j);
         let (x0, y0) = (gx.floor() as usize, gy.floor() as usize);
         let (tx, ty) = (gx - x0 as f64, gy - y0 as f64);
         let usable = |c: usize| c < n && p.active[c] && p.chart[c] == s.patch;
@@ -274,13 +306,12 @@ pub fn grid_warp_from(
             .iter()
             .all(|&(dx, dy, _)| usable((y0 + dy) * gw + x0 + dx))
         {
-            rs[idx] = Some(
+            return Some(
                 corners
                     .iter()
-                    .map(|&(dx, dy, w)| node_value((y0 + dy) * gw + x0 + dx) * w)
+                    .map(|&(dx, dy, w)| self.node((y0 + dy) * gw + x0 + dx) * w)
                     .sum(),
             );
-            continue;
         }
         let mut pos = Vec::with_capacity(16);
         let mut val = Vec::with_capacity(16);
@@ -290,18 +321,11 @@ pub fn grid_warp_from(
                 let c = cy.wrapping_mul(gw).wrapping_add(cx);
                 if cx < gw && cy < gh && usable(c) {
                     pos.push(DVec2::new(cx as f64, cy as f64));
-                    val.push(node_value(c));
+                    val.push(self.node(c));
                 }
             }
         }
-        rs[idx] =
-            super::isometry::naive_affine_fit(&pos, &val).map(|fit| fit.eval(DVec2::new(gx, gy)));
-    }
-    WarpMap {
-        rs,
-        constrained,
-        held,
-        stats,
+        super::isometry::naive_affine_fit(&pos, &val).map(|fit| fit.eval(DVec2::new(gx, gy)))
     }
 }
 

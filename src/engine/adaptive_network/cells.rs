@@ -42,10 +42,17 @@ const STUCK: f64 = 0.8;
 /// are cut again: one cut seldom reaches the worst texel of a large leaf).
 const STUCK_HOLD_TEXELS: u32 = 64;
 
+/// When the leaves that still miss hold this many texels (of the bake's textures) or fewer in
+/// all, they are all held at once: the last misses of a faceted surface fall by a third or less
+/// per cut (a crease between triangles is no smoother in a smaller cell), so cutting them costs
+/// a round of full warps each time for a few texels that end up held anyway.
+const FEW_TEXELS: f64 = 4096.0;
+
 /// One round of local refinement: every leaf over `target` cut by lines of its own (where the
 /// surface under it halves in length; across its long side only when it is elongated, else
 /// both ways), or held when it has too few texels for lines to help or when its cut did not
-/// lower its error (`before`: the measure of the network before the last round). `None` when
+/// lower its error (`before`: the measure of the network before the last round); all of them
+/// held when they are few ([`FEW_TEXELS`]). `None` when
 /// nothing is left to refine or the budget of cells is spent. `texel_weight`: texels of the
 /// bake's textures per texel measured (more than 1 on reduced search textures).
 pub(super) fn refined_locally(
@@ -58,11 +65,22 @@ pub(super) fn refined_locally(
     texel_weight: f64,
 ) -> Option<Network> {
     let mut next = network.clone();
+    let missing = |k: usize| !current.leaves.leaves[k].held && current.leaf_max[k] > target;
+    let texels = |k: usize| f64::from(current.leaf_texels[k]) * texel_weight;
+    let few = (0..current.leaves.leaves.len())
+        .filter(|&k| missing(k))
+        .map(texels)
+        .sum::<f64>()
+        <= FEW_TEXELS;
     for (k, leaf) in current.leaves.leaves.iter().enumerate() {
-        if leaf.held || current.leaf_max[k] <= target {
+        if !missing(k) {
             continue;
         }
-        let texels = f64::from(current.leaf_texels[k]) * texel_weight;
+        let texels = texels(k);
+        if few {
+            next.cells.push(leaf.cell);
+            continue;
+        }
         if texels <= f64::from(STUCK_HOLD_TEXELS)
             && before.is_some_and(|b| cut_in_vain(leaf.cell, current.leaf_max[k], b))
         {
@@ -169,9 +187,9 @@ mod tests {
             s_line: Some(0.5),
             ..RefinedCell::leaf([0.0, 1.0], [0.0, 1.0])
         });
-        // Children by s then r: the first kept 90% of its parent's error, the second fell to
-        // 30%, the others meet the target.
-        let now = measured(&cut, vec![9e-3, 3e-3, 1e-4, 1e-4], vec![40; 4]);
+        // Children by s then r: the first kept 90% of its parent's error, the second (a large
+        // one) fell to 30%, the others meet the target.
+        let now = measured(&cut, vec![9e-3, 3e-3, 1e-4, 1e-4], vec![40, 5000, 40, 40]);
         let refine = |weight| {
             refined_locally(&cut, &now, Some(&before), 1e-3, &profiles, &frame, weight)
                 .expect("refined")
@@ -193,5 +211,12 @@ mod tests {
         let first = next.cells[cut.cells.len()];
         assert_eq!(first.r, [0.0, 0.5]);
         assert!(!first.is_held());
+        // Few texels missing in all: every leaf that misses is held at once.
+        let few = measured(&cut, vec![9e-3, 3e-3, 1e-4, 1e-4], vec![40; 4]);
+        let next =
+            refined_locally(&cut, &few, None, 1e-3, &profiles, &frame, 1.0).expect("refined");
+        let added = &next.cells[cut.cells.len()..];
+        assert_eq!(added.len(), 2);
+        assert!(added.iter().all(RefinedCell::is_held));
     }
 }

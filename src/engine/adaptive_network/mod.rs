@@ -17,6 +17,7 @@
 use std::time::Instant;
 
 use glam::DVec2;
+use rayon::prelude::*;
 use serde::Serialize;
 
 use super::decal_limits::DecalLimits;
@@ -190,20 +191,26 @@ fn measured(
     };
     let kept = memo.kept(input.prepared, sampling, input.frame, input.limits);
     for ((fp, warp), kept) in sampling.footprints.iter().zip(&warped.warps).zip(kept) {
-        for ((s, map), &kept) in fp.samples.iter().zip(&warp.rs).zip(kept) {
-            let Some(rs) = map.filter(|&rs| inside_frame(rs)) else {
-                continue;
-            };
-            if !kept {
-                continue;
-            }
-            let e = (rs - s.exact).length();
+        // Each covered texel's error and where it falls, in parallel (finding the leaf is most
+        // of the work), then gathered.
+        let errors: Vec<Option<(f64, [u32; 3])>> = fp
+            .samples
+            .par_iter()
+            .zip(&warp.rs)
+            .zip(kept)
+            .map(|((s, map), &kept)| {
+                let rs = map.filter(|&rs| kept && inside_frame(rs))?;
+                let x = s.exact.clamp(DVec2::ZERO, DVec2::ONE);
+                let (i, j) = (band(&network.r_lines, x.x), band(&network.s_lines, x.y));
+                let at = [i, j, m.leaves.locate(x)].map(|v| v as u32);
+                Some(((rs - s.exact).length(), at))
+            })
+            .collect();
+        for (e, [i, j, leaf]) in errors.into_iter().flatten() {
+            let (i, j, leaf) = (i as usize, j as usize, leaf as usize);
             m.max = m.max.max(e);
-            let x = s.exact.clamp(DVec2::ZERO, DVec2::ONE);
-            let (i, j) = (band(&network.r_lines, x.x), band(&network.s_lines, x.y));
             m.band_r[i] = m.band_r[i].max(e);
             m.band_s[j] = m.band_s[j].max(e);
-            let leaf = m.leaves.locate(x);
             m.leaf_max[leaf] = m.leaf_max[leaf].max(e);
             m.leaf_texels[leaf] += 1;
         }
