@@ -12,7 +12,7 @@
 
 /// A masked grid problem; index `j * width + i`. The grid must have an inactive border of at
 /// least one node on every side.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Default)]
 pub struct GridProblem {
     /// Grid width in nodes.
     pub width: usize,

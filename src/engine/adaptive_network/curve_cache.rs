@@ -1,5 +1,6 @@
-//! The guiding curves of the lines measured so far on one sampling: a round of refinement adds
-//! a few lines to a network of many, and only those need plane sections.
+//! The guiding curves of the lines measured so far on one sampling, and the texels each holds:
+//! a round of refinement adds a few lines to a network of many, and only those need plane
+//! sections and rasterising.
 
 use std::collections::HashMap;
 
@@ -7,6 +8,7 @@ use super::super::frame::Frame;
 use super::super::guiding_curves::GuidingCurve;
 use super::super::network::{Network, NetworkLine};
 use super::super::pipeline::{DecalSampling, PreparedScene, sampled_line_curves};
+use super::super::warp::curve_texels;
 
 /// A line as a key: its axis and the bits of its value and extent.
 type LineKey = (usize, u64, u64, u64);
@@ -24,7 +26,13 @@ fn key(line: &NetworkLine) -> LineKey {
 /// sampling takes a new cache.
 #[derive(Default)]
 pub(super) struct CurveCache {
-    lines: HashMap<LineKey, Vec<GuidingCurve>>,
+    lines: HashMap<LineKey, LineCurves>,
+}
+
+/// One line's curves and, per footprint, the samples they hold.
+struct LineCurves {
+    curves: Vec<GuidingCurve>,
+    texels: Vec<Vec<u32>>,
 }
 
 impl CurveCache {
@@ -45,14 +53,45 @@ impl CurveCache {
         if !missing.is_empty() {
             let found = sampled_line_curves(prepared, sampling, frame, &missing);
             for (line, curves) in missing.iter().zip(found) {
-                self.lines.insert(key(line), curves);
+                let texels = sampling
+                    .footprints
+                    .iter()
+                    .map(|fp| curve_texels(fp, &curves))
+                    .collect();
+                self.lines.insert(key(line), LineCurves { curves, texels });
             }
         }
         lines
             .iter()
             .filter_map(|l| self.lines.get(&key(l)))
-            .flatten()
+            .flat_map(|l| &l.curves)
             .cloned()
+            .collect()
+    }
+
+    /// Per footprint of `sampling`, per sample: whether a curve of `network`'s lines holds it
+    /// (the lines' curves made first, by [`Self::curves`]).
+    pub(super) fn held_by_curves(
+        &self,
+        sampling: &DecalSampling<'_>,
+        network: &Network,
+    ) -> Vec<Vec<bool>> {
+        let lines: Vec<&LineCurves> = network
+            .lines()
+            .iter()
+            .filter_map(|l| self.lines.get(&key(l)))
+            .collect();
+        sampling
+            .footprints
+            .iter()
+            .enumerate()
+            .map(|(k, fp)| {
+                let mut fixed = vec![false; fp.samples.len()];
+                for t in lines.iter().flat_map(|l| &l.texels[k]) {
+                    fixed[*t as usize] = true;
+                }
+                fixed
+            })
             .collect()
     }
 }

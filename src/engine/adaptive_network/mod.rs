@@ -27,7 +27,7 @@ use super::network::{Network, RefinedCell};
 use super::pipeline::{
     BakeControl, DecalBake, DecalSampling, Detail, PreparedScene, Warped, bake_warped, sample_decal,
 };
-use super::warp::{WarpMap, WarpOptions, grid_warp_from};
+use super::warp::{WarpMap, WarpOptions, grid_warp_on};
 
 mod cells;
 mod curve_cache;
@@ -152,13 +152,17 @@ fn warped(
     let sections_ms = t.elapsed().as_secs_f64() * 1e3;
     let held: Vec<RefinedCell> = network.held_cells().copied().collect();
     let t = Instant::now();
+    let fixed = memo.curves.held_by_curves(sampling, network);
+    let grids = memo.grids(sampling, input.warp_options);
     let warps: Vec<WarpMap> = sampling
         .footprints
         .iter()
+        .zip(grids)
+        .zip(fixed)
         .enumerate()
-        .map(|(k, fp)| {
+        .map(|(k, ((fp, grid), fixed))| {
             let from = start.and_then(|m| m.warped.warps.get(k)).map(|w| &w.rs[..]);
-            grid_warp_from(fp, &curves, &held, input.warp_options, from)
+            grid_warp_on(grid, fp, fixed, &held, input.warp_options, from)
         })
         .collect();
     Warped {

@@ -1,5 +1,5 @@
 //! What the search keeps of the sampling it measures on, made once and reused by every measure
-//! there: the curves of the lines seen, the warps solved (by the ground the network's lines
+//! there: the curves of the lines seen and the texels they hold, the solve grids, the warps solved (by the ground the network's lines
 //! cover), the texels the decal's limits keep. A new sampling starts a new memo.
 
 use std::collections::HashMap;
@@ -8,6 +8,7 @@ use super::super::decal_limits::{self, DecalLimits};
 use super::super::frame::Frame;
 use super::super::network::Network;
 use super::super::pipeline::{DecalSampling, PreparedScene, Warped};
+use super::super::warp::{WarpGrid, WarpOptions};
 use super::curve_cache::CurveCache;
 
 /// The memo of one sampling.
@@ -22,6 +23,8 @@ pub(super) struct SamplingMemo {
     warped: Option<HashMap<Vec<u64>, Warped>>,
     /// Per footprint, per sample: whether the decal's limits keep it (`None`: not made yet).
     kept: Option<Vec<Vec<bool>>>,
+    /// Per footprint, its solve grid (`None`: not made yet).
+    grids: Option<Vec<WarpGrid>>,
 }
 
 impl SamplingMemo {
@@ -33,6 +36,7 @@ impl SamplingMemo {
             curves: CurveCache::default(),
             warped: keep_warps.then(HashMap::new),
             kept: None,
+            grids: None,
         }
     }
 
@@ -46,6 +50,22 @@ impl SamplingMemo {
         if let Some(kept) = self.warped.as_mut() {
             kept.insert(cover(network), warped.clone());
         }
+    }
+
+    /// Per footprint of `sampling`, its solve grid for `options` (the same for every measure on
+    /// one sampling), made on first use.
+    pub(super) fn grids(
+        &mut self,
+        sampling: &DecalSampling<'_>,
+        options: WarpOptions,
+    ) -> &[WarpGrid] {
+        self.grids.get_or_insert_with(|| {
+            sampling
+                .footprints
+                .iter()
+                .map(|fp| WarpGrid::new(fp, options))
+                .collect()
+        })
     }
 
     /// Per footprint, per sample of `sampling`: whether `limits` keep it (all where they are
