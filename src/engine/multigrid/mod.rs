@@ -11,6 +11,7 @@
 mod dense_cholesky;
 
 use dense_cholesky::Dense;
+use rayon::prelude::*;
 
 /// A sparse symmetric matrix over grid-embedded unknowns (compressed rows).
 #[derive(Clone, Debug, Default)]
@@ -402,6 +403,59 @@ fn coarse_positions(a: &dyn LevelOperator) -> Vec<[i32; 2]> {
         .collect()
 }
 
+/// Where a stencil entry's column sends its value in the 4×4 window of coarse nodes a row
+/// reaches (from one below the row's corner parent): per parent of the column, the window slot
+/// and the bilinear weight. It depends only on the row's parity and the entry's offset.
+#[derive(Clone, Copy, Default)]
+struct WindowEntry {
+    slots: [u8; 4],
+    weights: [f64; 4],
+}
+
+/// Per parity class of a row's position (x odd + 2 · y odd), per offset (−2..=2 each way,
+/// row-major): its [`WindowEntry`].
+type WindowTable = [[WindowEntry; 25]; 4];
+
+fn window_table() -> &'static WindowTable {
+    static TABLE: std::sync::OnceLock<WindowTable> = std::sync::OnceLock::new();
+    TABLE.get_or_init(|| {
+        let mut table = [[WindowEntry::default(); 25]; 4];
+        for (class, entries) in table.iter_mut().enumerate() {
+            // A row of this parity class, far from the origin so that no sign changes.
+            let p = [8 + (class % 2) as i32, 8 + (class / 2) as i32];
+            let corner = parents_of(p).0;
+            let anchor = [corner[0] - 1, corner[1] - 1];
+            for (o, entry) in entries.iter_mut().enumerate() {
+                let d = [(o % 5) as i32 - 2, (o / 5) as i32 - 2];
+                let (c, w) = parents_of([p[0] + d[0], p[1] + d[1]]);
+                for (e, step) in PARENT_STEPS.iter().enumerate() {
+                    let (x, y) = (c[0] + step[0] - anchor[0], c[1] + step[1] - anchor[1]);
+                    entry.slots[e] = (y * 4 + x) as u8;
+                    entry.weights[e] = w[e];
+                }
+            }
+        }
+        table
+    })
+}
+
+/// Row `r` of `a` times the prolongation, gathered in its 4×4 window of coarse nodes (all a
+/// row reaches, from one below its corner parent).
+fn row_window(a: &dyn LevelOperator, r: usize, row: &mut Vec<([i32; 2], f64)>) -> [f64; 16] {
+    let p = a.position(r);
+    a.row_offsets(r, row);
+    let class = (p[0].rem_euclid(2) + 2 * p[1].rem_euclid(2)) as usize;
+    let entries = &window_table()[class];
+    let mut window = [0.0f64; 16];
+    for &(d, v) in row.iter() {
+        let entry = &entries[((d[1] + 2) * 5 + d[0] + 2) as usize];
+        for (&slot, &w) in entry.slots.iter().zip(&entry.weights) {
+            window[slot as usize] += v * w;
+        }
+    }
+    window
+}
+
 /// The next coarser operator PᵀAP and the prolongation weights.
 fn coarsen(a: &dyn LevelOperator) -> (GridMatrix, Vec<[(u32, f64); 4]>) {
     let mut rows = StencilRows::new(coarse_positions(a));
@@ -414,22 +468,13 @@ fn coarsen(a: &dyn LevelOperator) -> (GridMatrix, Vec<[(u32, f64); 4]>) {
             })
         })
         .collect();
-    // Row by row: (A P) first, in a 4×4 window of coarse nodes (all a row reaches, from one
-    // below its corner parent), then Pᵀ into the coarse rows of the row's parents.
-    let mut row = Vec::new();
-    for (r, row_parents) in parents.iter().enumerate() {
-        let p = a.position(r);
-        a.row_offsets(r, &mut row);
-        let (corner, weights) = parents_of(p);
-        let anchor = [corner[0] - 1, corner[1] - 1];
-        let mut window = [0.0f64; 16];
-        for &(d, v) in &row {
-            let (c, w) = parents_of([p[0] + d[0], p[1] + d[1]]);
-            for (e, step) in PARENT_STEPS.iter().enumerate() {
-                let (x, y) = (c[0] + step[0] - anchor[0], c[1] + step[1] - anchor[1]);
-                window[(y * 4 + x) as usize] += v * w[e];
-            }
-        }
+    // (A P) row by row on both cores, then Pᵀ into the coarse rows of each row's parents.
+    let windows: Vec<[f64; 16]> = (0..a.unknowns())
+        .into_par_iter()
+        .map_init(Vec::new, |row, r| row_window(a, r, row))
+        .collect();
+    for (r, (row_parents, window)) in parents.iter().zip(&windows).enumerate() {
+        let weights = parents_of(a.position(r)).1;
         for (e, step) in PARENT_STEPS.iter().enumerate() {
             let pi = row_parents[e].0;
             let wi = weights[e];
