@@ -23,11 +23,12 @@ use serde::Serialize;
 use super::decal_limits::DecalLimits;
 use super::error::Result;
 use super::frame::{Frame, inside_frame};
+use super::guiding_curves::GuidingCurve;
 use super::network::{Network, RefinedCell};
 use super::pipeline::{
     BakeControl, DecalBake, DecalSampling, Detail, PreparedScene, Warped, bake_warped, sample_decal,
 };
-use super::warp::{WarpMap, WarpOptions, grid_warp_on};
+use super::warp::{WarpGrid, WarpMap, WarpOptions, grid_warp_on};
 
 mod cells;
 mod curve_cache;
@@ -137,38 +138,59 @@ struct MeasureInput<'m> {
     limits: &'m DecalLimits,
 }
 
-/// The warps of `network` on `sampling`, each solve starting from `start`'s warp where given.
-fn warped(
+/// What a network's warps are solved from: its curves, the samples they hold (per footprint),
+/// its held cells.
+struct WarpInput {
+    curves: Vec<GuidingCurve>,
+    fixed: Vec<Vec<bool>>,
+    held: Vec<RefinedCell>,
+    sections_ms: f64,
+}
+
+/// The curves of `network` on `sampling` and what they hold (only new lines sectioned).
+fn warp_input(
     input: &MeasureInput<'_>,
     sampling: &DecalSampling<'_>,
     memo: &mut SamplingMemo,
     network: &Network,
-    start: Option<&Measure>,
-) -> Warped {
+) -> WarpInput {
     let t = Instant::now();
     let curves = memo
         .curves
         .curves(input.prepared, sampling, input.frame, network);
-    let sections_ms = t.elapsed().as_secs_f64() * 1e3;
-    let held: Vec<RefinedCell> = network.held_cells().copied().collect();
+    WarpInput {
+        curves,
+        fixed: memo.curves.held_by_curves(sampling, network),
+        held: network.held_cells().copied().collect(),
+        sections_ms: t.elapsed().as_secs_f64() * 1e3,
+    }
+}
+
+/// The warps of `w` on `sampling`'s solve grids, each solve starting from `start`'s warp where
+/// given.
+fn solve_warps(
+    input: &MeasureInput<'_>,
+    sampling: &DecalSampling<'_>,
+    grids: &[WarpGrid],
+    w: WarpInput,
+    start: Option<&Measure>,
+) -> Warped {
     let t = Instant::now();
-    let fixed = memo.curves.held_by_curves(sampling, network);
-    let grids = memo.grids(sampling, input.warp_options);
     let warps: Vec<WarpMap> = sampling
         .footprints
         .iter()
         .zip(grids)
-        .zip(fixed)
+        .zip(w.fixed)
         .enumerate()
         .map(|(k, ((fp, grid), fixed))| {
             let from = start.and_then(|m| m.warped.warps.get(k)).map(|w| &w.rs[..]);
-            grid_warp_on(grid, fp, fixed, &held, input.warp_options, from)
+            grid_warp_on(grid, fp, fixed, &w.held, input.warp_options, from)
         })
         .collect();
     Warped {
-        curves,
+        curves: w.curves,
         warps,
-        sections_ms,
+        sections_ms: w.sections_ms,
         warp_ms: t.elapsed().as_secs_f64() * 1e3,
     }
 }
@@ -238,7 +260,14 @@ pub fn network_max_error(
         limits: &DecalLimits::default(),
     };
     let mut memo = SamplingMemo::new(1.0, false);
-    let warped = warped(&input, sampling, &mut memo, network, None);
+    let w = warp_input(&input, sampling, &mut memo, network);
+    let warped = solve_warps(
+        &input,
+        sampling,
+        memo.grids(sampling, input.warp_options),
+        w,
+        None,
+    );
     measured(&input, sampling, &mut memo, network, warped).max
 }
 
@@ -281,22 +310,53 @@ impl Search<'_> {
         network: &Network,
         from: Option<&Measure>,
     ) -> Measure {
+        let mut all = self.measure_all(sampling, std::slice::from_ref(network), from);
+        all.remove(0)
+    }
+
+    /// Each of `networks` measured as by [`Self::measure`], the warps solved side by side (a
+    /// solve leaves a core idle for much of its time).
+    fn measure_all(
+        &mut self,
+        sampling: &DecalSampling<'_>,
+        networks: &[Network],
+        from: Option<&Measure>,
+    ) -> Vec<Measure> {
         let input = MeasureInput {
             prepared: self.prepared,
             frame: self.frame,
             warp_options: self.settings.warp_options(),
             limits: &self.settings.limits,
         };
-        let warped = match self.memo.warped(network) {
-            Some(w) => w.clone(),
-            None => {
-                self.evaluations += 1;
-                let w = warped(&input, sampling, &mut self.memo, network, from);
-                self.memo.keep_warped(network, &w);
-                w
-            }
-        };
-        measured(&input, sampling, &mut self.memo, network, warped)
+        let inputs: Vec<Option<WarpInput>> = networks
+            .iter()
+            .map(|n| {
+                self.memo
+                    .warped(n)
+                    .is_none()
+                    .then(|| warp_input(&input, sampling, &mut self.memo, n))
+            })
+            .collect();
+        let grids = self.memo.grids(sampling, input.warp_options);
+        let solved: Vec<Option<Warped>> = inputs
+            .into_par_iter()
+            .map(|w| w.map(|w| solve_warps(&input, sampling, grids, w, from)))
+            .collect();
+        networks
+            .iter()
+            .zip(solved)
+            .map(|(n, solved)| {
+                let warped = match solved {
+                    Some(w) => {
+                        self.evaluations += 1;
+                        self.memo.keep_warped(n, &w);
+                        w
+                    }
+                    None => self.memo.warped(n).cloned().unwrap_or_default(),
+                };
+                measured(&input, sampling, &mut self.memo, n, warped)
+            })
+            .collect()
     }
 
     /// Refines `network` on `sampling` until its error is within `target` or the budget is
@@ -372,8 +432,8 @@ impl Search<'_> {
                 });
             }
             let mut best: Option<(f64, Network, Measure)> = None;
-            for c in candidates {
-                let m = self.measure(sampling, &c, Some(&current));
+            let measures = self.measure_all(sampling, &candidates, Some(&current));
+            for (c, m) in candidates.into_iter().zip(measures) {
                 let added = c.curve_length() - network.curve_length();
                 let gain = (current.max / m.max.max(1e-300)).ln() / added.max(1e-9);
                 if best.as_ref().is_none_or(|b| gain > b.0) {
