@@ -4,6 +4,8 @@
 
 use std::collections::HashMap;
 
+use rayon::prelude::*;
+
 use super::super::frame::Frame;
 use super::super::guiding_curves::GuidingCurve;
 use super::super::network::{Network, NetworkLine};
@@ -51,14 +53,19 @@ impl CurveCache {
             .copied()
             .collect();
         if !missing.is_empty() {
-            let found = sampled_line_curves(prepared, sampling, frame, &missing);
-            for (line, curves) in missing.iter().zip(found) {
-                let texels = sampling
-                    .footprints
-                    .iter()
-                    .map(|fp| curve_texels(fp, &curves))
-                    .collect();
-                self.lines.insert(key(line), LineCurves { curves, texels });
+            let found: Vec<LineCurves> = sampled_line_curves(prepared, sampling, frame, &missing)
+                .into_par_iter()
+                .map(|curves| LineCurves {
+                    texels: sampling
+                        .footprints
+                        .iter()
+                        .map(|fp| curve_texels(fp, &curves))
+                        .collect(),
+                    curves,
+                })
+                .collect();
+            for (line, found) in missing.iter().zip(found) {
+                self.lines.insert(key(line), found);
             }
         }
         lines
