@@ -2,6 +2,8 @@
 //! the two or four cells its lines make (recursively), held cells kept as leaves and marked. The
 //! adaptive search measures the error per leaf and refines the leaves that miss.
 
+use std::collections::HashMap;
+
 use glam::DVec2;
 
 use super::super::network::{Network, RefinedCell};
@@ -15,17 +17,22 @@ pub struct Leaf {
     pub held: bool,
 }
 
-/// The leaves of a network, found by grid cell while they are built, then by bin.
+/// The leaves of a network, found by rectangle while they are built, then by bin.
 #[derive(Clone)]
 pub struct Leaves {
     r_lines: Vec<f64>,
     s_lines: Vec<f64>,
-    /// Per cell of the whole-line grid (row-major over s bands), its leaves.
-    per_grid: Vec<Vec<u32>>,
+    /// Per cell of the whole-line grid (row-major over s bands), its first leaf.
+    per_grid: Vec<u32>,
     /// Per bin of [`BINS`]² over the frame, the leaves overlapping it.
     bins: Vec<Vec<u32>>,
     /// Every leaf.
     pub leaves: Vec<Leaf>,
+}
+
+/// A rectangle as a key: the bits of its sides.
+fn rect_key(c: &RefinedCell) -> [u64; 4] {
+    [c.r[0], c.r[1], c.s[0], c.s[1]].map(f64::to_bits)
 }
 
 /// Bins a side of the lookup of a point's leaf: a grid cell may hold hundreds of leaves.
@@ -52,7 +59,7 @@ impl Leaves {
         let mut per_grid = Vec::with_capacity(nr * ns);
         for j in 0..ns {
             for i in 0..nr {
-                per_grid.push(vec![leaves.len() as u32]);
+                per_grid.push(leaves.len() as u32);
                 leaves.push(Leaf {
                     cell: RefinedCell::leaf(
                         [network.r_lines[i], network.r_lines[i + 1]],
@@ -69,8 +76,12 @@ impl Leaves {
             bins: vec![Vec::new(); BINS * BINS],
             leaves,
         };
+        // The leaves not held, by their rectangle: where each refined cell's children go.
+        let mut open: HashMap<[u64; 4], u32> = (0..out.leaves.len() as u32)
+            .map(|k| (rect_key(&out.leaves[k as usize].cell), k))
+            .collect();
         for c in &network.cells {
-            out.refine(c);
+            out.refine(c, &mut open);
         }
         for (k, leaf) in out.leaves.iter().enumerate() {
             let c = &leaf.cell;
@@ -88,12 +99,9 @@ impl Leaves {
         band(&self.s_lines, rs.y) * nr + band(&self.r_lines, rs.x)
     }
 
-    fn refine(&mut self, c: &RefinedCell) {
-        let g = self.grid_cell(DVec2::new(0.5 * (c.r[0] + c.r[1]), 0.5 * (c.s[0] + c.s[1])));
-        let Some(&k) = self.per_grid[g].iter().find(|&&k| {
-            let l = &self.leaves[k as usize];
-            !l.held && l.cell.r == c.r && l.cell.s == c.s
-        }) else {
+    /// Replaces the open leaf with `c`'s rectangle by `c`'s children, or marks it held.
+    fn refine(&mut self, c: &RefinedCell, open: &mut HashMap<[u64; 4], u32>) {
+        let Some(k) = open.remove(&rect_key(c)) else {
             return;
         };
         let children = c.children();
@@ -102,8 +110,9 @@ impl Leaves {
             return;
         };
         self.leaves[k as usize].cell = *first;
+        open.insert(rect_key(first), k);
         for q in rest {
-            self.per_grid[g].push(self.leaves.len() as u32);
+            open.insert(rect_key(q), self.leaves.len() as u32);
             self.leaves.push(Leaf {
                 cell: *q,
                 held: false,
@@ -119,7 +128,7 @@ impl Leaves {
             .iter()
             .copied()
             .find(|&k| self.leaves[k as usize].cell.contains(rs))
-            .unwrap_or_else(|| self.per_grid[self.grid_cell(rs)][0]) as usize
+            .unwrap_or_else(|| self.per_grid[self.grid_cell(rs)]) as usize
     }
 }
 
