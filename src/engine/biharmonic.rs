@@ -55,6 +55,9 @@ pub struct SolveStats {
     pub levels: usize,
     /// CG iterations on the finest level (the larger of the two coordinates).
     pub fine_iterations: usize,
+    /// Per coordinate, the residual scale the solve stopped against (the zero vector's
+    /// preconditioned residual); a warm start from this solve may reuse it.
+    pub scale: [f64; 2],
 }
 
 const XX: u8 = 1;
@@ -238,12 +241,22 @@ pub fn solve(problem: &GridProblem, options: SolveOptions) -> ([Vec<f64>; 2], So
     solve_from(problem, options, None)
 }
 
-/// As [`solve`], starting where `start` gives a value per node (a solution of a nearby problem:
-/// the previous network's warp), elsewhere (NaN) from the best affine fit of the constraints.
+/// Where a solve starts: a value per node (NaN where none) from the solution of a nearby
+/// problem (the previous network's warp), and that solve's residual scale.
+#[derive(Clone, Copy)]
+pub struct SolveStart<'a> {
+    /// Per coordinate, per node.
+    pub values: &'a [Vec<f64>; 2],
+    /// The nearby solve's [`SolveStats::scale`], if known.
+    pub scale: Option<[f64; 2]>,
+}
+
+/// As [`solve`], starting where `start` gives a value per node, elsewhere from the best affine
+/// fit of the constraints.
 pub fn solve_from(
     problem: &GridProblem,
     options: SolveOptions,
-    start: Option<&[Vec<f64>; 2]>,
+    start: Option<SolveStart<'_>>,
 ) -> ([Vec<f64>; 2], SolveStats) {
     let (a, rhs) = normal_equations(problem);
     let free = a.nodes().to_vec();
@@ -254,7 +267,7 @@ pub fn solve_from(
         free.iter()
             .map(|&c| {
                 let c = c as usize;
-                let given = start.map_or(f64::NAN, |s| s[k][c]);
+                let given = start.map_or(f64::NAN, |s| s.values[k][c]);
                 if given.is_finite() {
                     given
                 } else {
@@ -266,9 +279,26 @@ pub fn solve_from(
     };
     let [b0, b1] = &rhs;
     let (mut x0, mut x1) = (initial(0), initial(1));
-    let (it0, it1) = rayon::join(
-        || solver.solve(b0, &mut x0, options.tolerance, options.max_iterations),
-        || solver.solve(b1, &mut x1, options.tolerance, options.max_iterations),
+    let scale = |k: usize| start.and_then(|s| s.scale).map(|s| s[k]);
+    let ((it0, s0), (it1, s1)) = rayon::join(
+        || {
+            solver.solve_scaled(
+                b0,
+                &mut x0,
+                options.tolerance,
+                options.max_iterations,
+                scale(0),
+            )
+        },
+        || {
+            solver.solve_scaled(
+                b1,
+                &mut x1,
+                options.tolerance,
+                options.max_iterations,
+                scale(1),
+            )
+        },
     );
     // Back on the grid: fixed nodes at their values, inactive ones 0.
     let mut out = [
@@ -288,6 +318,7 @@ pub fn solve_from(
         SolveStats {
             levels: solver.depth(),
             fine_iterations: it0.max(it1),
+            scale: [s0, s1],
         },
     )
 }

@@ -90,7 +90,7 @@ pub(super) fn solve_warps(
         .zip(w.fixed)
         .enumerate()
         .map(|(k, ((fp, grid), fixed))| {
-            let from = start.and_then(|m| m.warped.warps.get(k)).map(|w| &w.rs[..]);
+            let from = start.and_then(|m| m.warped.warps.get(k));
             grid_warp_on(grid, fp, fixed, &w.held, input.warp_options, from)
         })
         .collect();

@@ -475,10 +475,24 @@ impl MultigridSolver {
     /// Solves `A x = b` from the initial `x` until the preconditioned residual is `tolerance`
     /// times that of the zero vector; returns the iterations used. Vectors have [`Self::unknowns`] entries.
     pub fn solve(&self, b: &[f64], x: &mut [f64], tolerance: f64, max_iterations: usize) -> usize {
+        self.solve_scaled(b, x, tolerance, max_iterations, None).0
+    }
+
+    /// As [`Self::solve`], the residual's scale (the zero vector's preconditioned residual)
+    /// given where known (that of a system close to this one: a warm start's), which saves its
+    /// V-cycle; returns the iterations and the scale used.
+    pub fn solve_scaled(
+        &self,
+        b: &[f64],
+        x: &mut [f64],
+        tolerance: f64,
+        max_iterations: usize,
+        scale: Option<f64>,
+    ) -> (usize, f64) {
         let a = self.fine();
         let n = a.unknowns();
         if n == 0 {
-            return 0;
+            return (0, 0.0);
         }
         // Working copies with the zero entry after the unknowns.
         let padded = |v: &[f64]| {
@@ -497,8 +511,10 @@ impl MultigridSolver {
         }
         let mut z = vec![0.0; n + 1];
         // The scale: the preconditioned residual of the zero vector, so a good start saves work.
-        self.precondition(&b, &mut z, &mut work);
-        let r0 = dot(&b, &z).abs().sqrt();
+        let r0 = scale.unwrap_or_else(|| {
+            self.precondition(&b, &mut z, &mut work);
+            dot(&b, &z).abs().sqrt()
+        });
         self.precondition(&r, &mut z, &mut work);
         let mut p = z.clone();
         let mut rz = dot(&r, &z);
@@ -525,7 +541,7 @@ impl MultigridSolver {
             it += 1;
         }
         x[..n].copy_from_slice(&xs[..n]);
-        it
+        (it, r0)
     }
 }
 

@@ -14,7 +14,7 @@ mod solve_grid;
 use glam::DVec2;
 use rayon::prelude::*;
 
-use super::biharmonic::{GridProblem, SolveOptions, SolveStats, solve_from};
+use super::biharmonic::{GridProblem, SolveOptions, SolveStart, SolveStats, solve_from};
 use super::footprint::Footprint;
 use super::guiding_curves::GuidingCurve;
 use super::network::RefinedCell;
@@ -81,15 +81,16 @@ pub fn grid_warp(
 
 /// The warp over a footprint on its solve grid `grid` (made with the same `options`), the texels
 /// `fixed` (per sample: a curve crosses it) and those of the `held` cells at their exact
-/// coordinates; the solve starts from `start` where given (a map of the same footprint, per
-/// sample: the warp of a network a little coarser), which saves most of its iterations.
+/// coordinates; the solve starts from `start` where given (the warp of this footprint for a
+/// network a little coarser: its map and its solve's residual scale), which saves most of its
+/// iterations.
 pub fn grid_warp_on(
     grid: &WarpGrid,
     fp: &Footprint,
     fixed: Vec<bool>,
     held: &[RefinedCell],
     options: WarpOptions,
-    start: Option<&[Option<DVec2>]>,
+    start: Option<&WarpMap>,
 ) -> WarpMap {
     warp_with_nodes(grid, grid.nodes.clone(), fp, fixed, held, options, start)
 }
@@ -102,7 +103,7 @@ fn warp_with_nodes(
     mut fixed: Vec<bool>,
     held: &[RefinedCell],
     options: WarpOptions,
-    start: Option<&[Option<DVec2>]>,
+    start: Option<&WarpMap>,
 ) -> WarpMap {
     let held_texels = held_samples(fp, held);
     let held = held_texels.iter().filter(|&&h| h).count();
@@ -144,13 +145,14 @@ fn warp_with_nodes(
         *a &= *r;
     }
     let n = p.active.len();
-    let start = start.filter(|m| m.len() == fp.samples.len()).map(|m| {
+    let start = start.filter(|m| m.rs.len() == fp.samples.len());
+    let values = start.map(|m| {
         let mut x = [vec![f64::NAN; n], vec![f64::NAN; n]];
-        for ((v, &c), _) in m
-            .iter()
-            .zip(&grid.block)
-            .zip(&grid.is_node)
-            .filter(|(_, n)| **n)
+        for ((v, &c), _) in
+            m.rs.iter()
+                .zip(&grid.block)
+                .zip(&grid.is_node)
+                .filter(|(_, n)| **n)
         {
             if let Some(v) = v {
                 x[0][c as usize] = v.x;
@@ -159,7 +161,12 @@ fn warp_with_nodes(
         }
         x
     });
-    let (x, stats) = solve_from(&p, options.solve, start.as_ref());
+    // A start solved with no scale (no unknowns, or none yet) gives none.
+    let scale = start
+        .map(|m| m.stats.scale)
+        .filter(|s| s.iter().all(|&v| v > 0.0));
+    let start = values.as_ref().map(|values| SolveStart { values, scale });
+    let (x, stats) = solve_from(&p, options.solve, start);
     let solved = SolvedGrid {
         layout: &grid.layout,
         problem: &p,
