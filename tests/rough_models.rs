@@ -112,9 +112,9 @@ fn cases(dir: &Path) -> Vec<Case> {
 fn auto_meets_the_tolerance_read_back_from_the_written_maps() {
     let dir = tempfile::tempdir().expect("temp dir");
     println!(
-        "| model | network | curve length | cells (held) | report max | read-back max | covered | hidden | auto ms |"
+        "| model | network | curve length | cells (held) | held texels | report max | read-back max | covered | hidden | auto ms |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|---|");
     let mut failures = Vec::new();
     for case in cases(dir.path()) {
         let out = dir
@@ -160,12 +160,13 @@ fn auto_meets_the_tolerance_read_back_from_the_written_maps() {
             let map = out.join(m["map"].as_str().expect("map"));
             let back = common::read_back_error(&scene, material, &frame, &map);
             println!(
-                "| {} | {} | {:.2} | {} ({}) | {reported:.3e} | {:.3e} | {} | {} | {:.0} |",
+                "| {} | {} | {:.2} | {} ({}) | {} | {reported:.3e} | {:.3e} | {} | {} | {:.0} |",
                 case.name,
                 d["network"].as_str().unwrap_or("?"),
                 d["curve_length"].as_f64().unwrap_or(0.0),
                 d["cells"],
                 d["cells_held"],
+                m["texels_held"],
                 back.max,
                 back.covered,
                 back.hidden,
