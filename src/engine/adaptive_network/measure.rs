@@ -73,14 +73,14 @@ pub(super) fn warp_input(
     }
 }
 
-/// The warps of `w` on `sampling`'s solve grids, each solve starting from `start`'s warp where
-/// given.
+/// The warps of `w` on `sampling`'s solve grids, each solve starting from `start`'s warp of
+/// its footprint where given.
 pub(super) fn solve_warps(
     input: &MeasureInput<'_>,
     sampling: &DecalSampling<'_>,
     grids: &[WarpGrid],
     w: WarpInput,
-    start: Option<&Measure>,
+    start: Option<&[WarpMap]>,
 ) -> Warped {
     let t = Instant::now();
     let warps: Vec<WarpMap> = sampling
@@ -90,7 +90,7 @@ pub(super) fn solve_warps(
         .zip(w.fixed)
         .enumerate()
         .map(|(k, ((fp, grid), fixed))| {
-            let from = start.and_then(|m| m.warped.warps.get(k));
+            let from = start.and_then(|warps| warps.get(k));
             grid_warp_on(grid, fp, fixed, &w.held, input.warp_options, from)
         })
         .collect();

@@ -26,8 +26,9 @@ use super::network::Network;
 use super::pipeline::{
     BakeControl, DecalBake, DecalSampling, Detail, PreparedScene, Warped, bake_warped, sample_decal,
 };
-use super::warp::WarpOptions;
+use super::warp::{WarpMap, WarpOptions};
 
+mod carried_start;
 mod cells;
 mod curve_cache;
 mod leaves;
@@ -36,6 +37,7 @@ mod line_placement;
 mod measure;
 mod sampling_memo;
 
+use carried_start::carried_start;
 use cells::{Growth, refined_locally};
 #[cfg(test)]
 use leaves::band;
@@ -137,6 +139,9 @@ struct Search<'s> {
     length_budget: f64,
     /// What is kept of the sampling measured on.
     memo: SamplingMemo,
+    /// Where the next solve from no network near it starts: the search's map carried onto the
+    /// bake's textures.
+    carried: Option<Vec<WarpMap>>,
 }
 
 impl Search<'_> {
@@ -176,10 +181,17 @@ impl Search<'_> {
                     .then(|| warp_input(&input, sampling, &mut self.memo, n))
             })
             .collect();
+        // The first solve on the bake's textures starts from the search's map.
+        let carried = if from.is_none() {
+            self.carried.take()
+        } else {
+            None
+        };
+        let start = from.map(|m| &m.warped.warps[..]).or(carried.as_deref());
         let grids = self.memo.grids(sampling, input.warp_options);
         let solved: Vec<Option<Warped>> = inputs
             .into_par_iter()
-            .map(|w| w.map(|w| solve_warps(&input, sampling, grids, w, from)))
+            .map(|w| w.map(|w| solve_warps(&input, sampling, grids, w, start)))
             .collect();
         networks
             .iter()
@@ -455,6 +467,7 @@ pub fn bake_decal_auto(
         preferred: 1,
         length_budget: f64::INFINITY,
         memo: SamplingMemo::new(1.0, false),
+        carried: None,
     };
     let tol = settings.tolerance;
     let mut network = Network::uniform(2, 2)?;
@@ -470,6 +483,7 @@ pub fn bake_decal_auto(
         .max()
         .unwrap_or(0);
     // Fine tolerances lie below what reduced textures resolve: those search on the bake's own.
+    let mut searched = None;
     if search_side < full_side && tol >= PER_TEXEL_BELOW {
         let reduced = BakeControl {
             detail: Detail::Preview(search_side),
@@ -504,14 +518,13 @@ pub fn bake_decal_auto(
             (met, other) if met != other => met,
             _ => a.1.max <= b.1.max,
         };
-        network = if better(&whole, &cells) {
-            whole.0
-        } else {
-            cells.0
-        };
+        let chosen = if better(&whole, &cells) { whole } else { cells };
+        network = chosen.0;
+        searched = Some((sampling, chosen.1.warped.warps));
     }
     let sampling = sample_decal(prepared, frame, resolution, control)?;
     search.memo = SamplingMemo::new(1.0, false);
+    search.carried = searched.map(|(coarse, warps)| carried_start(&coarse, &warps, &sampling));
     let evaluations_before = search.evaluations;
     let (mut network, mut current) = search.refine(&sampling, network, tol, Growth::WholeLines)?;
     // Grown on the full textures: see whether a line less still holds.
