@@ -66,17 +66,17 @@ pub(super) fn refined_locally(
 ) -> Option<Network> {
     let mut next = network.clone();
     let missing = |k: usize| !current.leaves.leaves[k].held && current.leaf_max[k] > target;
-    let texels = |k: usize| f64::from(current.leaf_texels[k]) * texel_weight;
+    let texels_of = |k: usize| f64::from(current.leaf_texels[k]) * texel_weight;
     let few = (0..current.leaves.leaves.len())
         .filter(|&k| missing(k))
-        .map(texels)
+        .map(texels_of)
         .sum::<f64>()
         <= FEW_TEXELS;
     for (k, leaf) in current.leaves.leaves.iter().enumerate() {
         if !missing(k) {
             continue;
         }
-        let texels = texels(k);
+        let texels = texels_of(k);
         if few {
             next.cells.push(leaf.cell);
             continue;

@@ -38,14 +38,15 @@ struct LineCurves {
 }
 
 impl CurveCache {
-    /// The guiding curves of `network` on `sampling`, sectioning only the lines not seen before.
+    /// The guiding curves of `network` on `sampling` and, per footprint, per sample, whether
+    /// one of them holds it; only the lines not seen before are sectioned and rasterised.
     pub(super) fn curves(
         &mut self,
         prepared: &PreparedScene,
         sampling: &DecalSampling<'_>,
         frame: &Frame,
         network: &Network,
-    ) -> Vec<GuidingCurve> {
+    ) -> (Vec<GuidingCurve>, Vec<Vec<bool>>) {
         let lines = network.lines();
         let missing: Vec<NetworkLine> = lines
             .iter()
@@ -68,37 +69,23 @@ impl CurveCache {
                 self.lines.insert(key(line), found);
             }
         }
-        lines
-            .iter()
-            .filter_map(|l| self.lines.get(&key(l)))
-            .flat_map(|l| &l.curves)
-            .cloned()
-            .collect()
-    }
-
-    /// Per footprint of `sampling`, per sample: whether a curve of `network`'s lines holds it
-    /// (the lines' curves made first, by [`Self::curves`]).
-    pub(super) fn held_by_curves(
-        &self,
-        sampling: &DecalSampling<'_>,
-        network: &Network,
-    ) -> Vec<Vec<bool>> {
-        let lines: Vec<&LineCurves> = network
-            .lines()
+        let known: Vec<&LineCurves> = lines
             .iter()
             .filter_map(|l| self.lines.get(&key(l)))
             .collect();
-        sampling
+        let curves = known.iter().flat_map(|l| &l.curves).cloned().collect();
+        let held = sampling
             .footprints
             .iter()
             .enumerate()
             .map(|(k, fp)| {
                 let mut fixed = vec![false; fp.samples.len()];
-                for t in lines.iter().flat_map(|l| &l.texels[k]) {
+                for t in known.iter().flat_map(|l| &l.texels[k]) {
                     fixed[*t as usize] = true;
                 }
                 fixed
             })
-            .collect()
+            .collect();
+        (curves, held)
     }
 }

@@ -62,12 +62,12 @@ pub(super) fn warp_input(
     network: &Network,
 ) -> WarpInput {
     let t = Instant::now();
-    let curves = memo
+    let (curves, fixed) = memo
         .curves
         .curves(input.prepared, sampling, input.frame, network);
     WarpInput {
         curves,
-        fixed: memo.curves.held_by_curves(sampling, network),
+        fixed,
         held: network.held_cells().copied().collect(),
         sections_ms: t.elapsed().as_secs_f64() * 1e3,
     }
