@@ -8,7 +8,7 @@ use rayon::prelude::*;
 
 use super::frame::{Frame, inside_frame};
 use super::scene::Scene;
-use super::uv_raster::{rasterize, uv_area};
+use super::uv_raster::{rasterize, rasterize_rows, texel_rows, uv_area};
 pub use super::visibility::Visibility;
 
 /// No sample at this texel.
@@ -71,6 +71,8 @@ struct RawSample {
     tile: [i32; 2],
     tri: u32,
     point: DVec3,
+    /// Whether the frame sees the point (`None`: too far outside the frame to ask).
+    keep: Option<bool>,
 }
 
 /// The samples of one texel, reduced: the nearest visible one near the frame (with its depth
@@ -155,11 +157,11 @@ fn sorted_by_texel(raw: Vec<RawSample>) -> Vec<RawSample> {
 }
 
 /// Samples sorted by texel, reduced to one group per texel.
-fn reduce(raw: Vec<RawSample>, keep: &[Option<bool>], frame: &Frame, eps: f64) -> Vec<TexelGroup> {
+fn reduce(raw: Vec<RawSample>, frame: &Frame, eps: f64) -> Vec<TexelGroup> {
     let eps2 = eps * eps;
     let mut out: Vec<TexelGroup> = Vec::new();
-    for (s, k) in raw.into_iter().zip(keep) {
-        let candidate = (*k == Some(true)).then(|| (frame.depth(s.point), s));
+    for s in raw {
+        let candidate = (s.keep == Some(true)).then(|| (frame.depth(s.point), s));
         match out.last_mut() {
             Some(g) if g.texel == s.texel => {
                 if !g.differs {
@@ -210,6 +212,66 @@ fn merge(a: Vec<TexelGroup>, b: Vec<TexelGroup>, eps: f64) -> Vec<TexelGroup> {
     out
 }
 
+fn flatten(lists: Vec<Vec<TexelGroup>>) -> Vec<TexelGroup> {
+    let mut all = Vec::with_capacity(lists.iter().map(Vec::len).sum());
+    lists.into_iter().for_each(|list| all.extend(list));
+    all
+}
+
+/// The texture's lookup and its samples (texel order) from each band's texel-sorted groups: the
+/// front-most visible sample of each texel, its patch numbered in order of first appearance.
+fn chosen_samples(
+    groups: Vec<Vec<TexelGroup>>,
+    charts: &[u32],
+    frame: &Frame,
+    w: u32,
+    h: u32,
+) -> (Vec<u32>, Vec<TexelSample>) {
+    let per_band: Vec<Vec<TexelSample>> = groups
+        .into_par_iter()
+        .map(|band| {
+            band.into_iter()
+                .filter_map(|g| {
+                    let (_, chosen) = g.best?;
+                    Some(TexelSample {
+                        texel: g.texel,
+                        tri: chosen.tri,
+                        chart: charts[chosen.tri as usize],
+                        tile: chosen.tile,
+                        patch: 0,
+                        point: chosen.point,
+                        exact: frame.frame_coords(chosen.point),
+                        shared: g.differs,
+                    })
+                })
+                .collect()
+        })
+        .collect();
+    let mut samples = Vec::with_capacity(per_band.iter().map(Vec::len).sum());
+    per_band.into_iter().for_each(|band| samples.extend(band));
+    // Patches numbered as a texel-order scan meets them; runs of one patch skip the map.
+    let mut patches: std::collections::HashMap<(u32, [i32; 2]), u32> =
+        std::collections::HashMap::new();
+    let mut last: Option<((u32, [i32; 2]), u32)> = None;
+    for s in &mut samples {
+        let key = (s.chart, s.tile);
+        s.patch = match last {
+            Some((k, p)) if k == key => p,
+            _ => {
+                let next = patches.len() as u32;
+                let p = *patches.entry(key).or_insert(next);
+                last = Some((key, p));
+                p
+            }
+        };
+    }
+    let mut lookup = vec![NONE; (w as usize) * (h as usize)];
+    for (k, s) in samples.iter().enumerate() {
+        lookup[s.texel as usize] = k as u32;
+    }
+    (lookup, samples)
+}
+
 fn barycentric_point(c: [DVec3; 3], w: [f64; 3]) -> DVec3 {
     c[0] * w[0] + c[1] * w[1] + c[2] * w[2]
 }
@@ -217,6 +279,43 @@ fn barycentric_point(c: [DVec3; 3], w: [f64; 3]) -> DVec3 {
 fn texel_corners(scene: &Scene, tri: usize, width: u32, height: u32) -> [DVec2; 3] {
     let scale = DVec2::new(f64::from(width), f64::from(height));
     scene.uv_corners(tri).map(|uv| uv * scale)
+}
+
+/// Texture rows per band: a band's samples are gathered, sorted and reduced together, in cache
+/// and on every core, and the bands' texel ranges follow each other.
+const BAND_ROWS: i64 = 32;
+
+/// Each band's pieces of `tris`: a triangle and the unwrapped rows of it that wrap into the
+/// band. Triangles whose bounding box spans over four textures' texels are left out and counted
+/// in `skipped`.
+fn band_pieces(
+    scene: &Scene,
+    tris: &[usize],
+    w: u32,
+    h: u32,
+    skipped: &mut usize,
+) -> Vec<Vec<(u32, (i64, i64))>> {
+    let (hi, limit) = (i64::from(h), 4 * u64::from(w) * u64::from(h));
+    let rows: Vec<Option<(i64, i64)>> = tris
+        .par_iter()
+        .map(|&t| texel_rows(texel_corners(scene, t, w, h), limit))
+        .collect();
+    let mut bands = vec![Vec::new(); (hi as usize).div_ceil(BAND_ROWS as usize)];
+    for (&t, r) in tris.iter().zip(rows) {
+        let Some((first, last)) = r else {
+            *skipped += 1;
+            continue;
+        };
+        let mut j = first;
+        while j <= last {
+            let wrapped = j.rem_euclid(hi);
+            let band = wrapped / BAND_ROWS;
+            let end = last.min(j + ((band + 1) * BAND_ROWS).min(hi) - 1 - wrapped);
+            bands[band as usize].push((t as u32, (j, end)));
+            j = end + 1;
+        }
+    }
+    bands
 }
 
 /// The footprint of a frame on one material with a texture of `width × height`; `None` when
@@ -269,70 +368,46 @@ fn footprint_batched(
     // texels overlap (a model whose every quad covers the whole texture).
     let same_eps = 1e-5 * scene.diagonal();
     let mut skipped_triangles = 0;
-    let mut groups: Vec<TexelGroup> = Vec::new();
+    // Each band's groups, texel-sorted; bands follow each other in texel order.
+    let mut groups: Vec<Vec<TexelGroup>> = Vec::new();
     for batch in batches(scene, &candidates, w, h, batch_texels) {
-        let per_tri: Vec<(Vec<RawSample>, bool)> = batch
+        let bands = band_pieces(scene, &batch, w, h, &mut skipped_triangles);
+        let near = |p: DVec3| {
+            let rs = frame.frame_coords(p);
+            rs.x >= lo && rs.x <= hi && rs.y >= lo && rs.y <= hi
+        };
+        let reduced: Vec<Vec<TexelGroup>> = bands
             .par_iter()
-            .map(|&t| {
-                let c = scene.corners(t);
-                let mut out = Vec::new();
-                let ok = rasterize(
-                    texel_corners(scene, t, w, h),
-                    w,
-                    h,
-                    4 * tile,
-                    |texel, tile, bary| {
-                        out.push(RawSample {
+            .map(|pieces| {
+                let mut raw = Vec::new();
+                for &(t, rows) in pieces {
+                    let mut hint = None;
+                    let c = scene.corners(t as usize);
+                    let corners = texel_corners(scene, t as usize, w, h);
+                    rasterize_rows(corners, w, h, rows, |texel, tile, bary| {
+                        let point = barycentric_point(c, bary);
+                        let keep = near(point).then(|| visibility.visible_hinted(point, &mut hint));
+                        raw.push(RawSample {
                             texel,
                             tile,
-                            tri: t as u32,
-                            point: barycentric_point(c, bary),
+                            tri: t,
+                            point,
+                            keep,
                         });
-                    },
-                );
-                (out, ok)
+                    });
+                }
+                // Fully ordered, so ties in depth go the same way on every run.
+                reduce(sorted_by_texel(raw), frame, same_eps)
             })
             .collect();
-        skipped_triangles += per_tri.iter().filter(|(_, ok)| !ok).count();
-        let raw: Vec<RawSample> = per_tri.into_iter().flat_map(|(v, _)| v).collect();
-        // Fully ordered, so ties in depth go the same way on every run.
-        let raw = sorted_by_texel(raw);
-        let keep: Vec<Option<bool>> = raw
-            .par_iter()
-            .map(|s| {
-                let rs = frame.frame_coords(s.point);
-                let near = rs.x >= lo && rs.x <= hi && rs.y >= lo && rs.y <= hi;
-                near.then(|| visibility.visible(s.point))
-            })
-            .collect();
-        let reduced = reduce(raw, &keep, frame, same_eps);
         groups = if groups.is_empty() {
             reduced
         } else {
-            merge(groups, reduced, same_eps)
+            // Rare (overlap past a batch): one texel-sorted list of both.
+            vec![merge(flatten(groups), flatten(reduced), same_eps)]
         };
     }
-    let mut lookup = vec![NONE; (w as usize) * (h as usize)];
-    let mut samples: Vec<TexelSample> = Vec::new();
-    let mut patches: std::collections::HashMap<(u32, [i32; 2]), u32> =
-        std::collections::HashMap::new();
-    for g in groups {
-        let Some((_, chosen)) = g.best else { continue };
-        lookup[g.texel as usize] = samples.len() as u32;
-        let chart = charts[chosen.tri as usize];
-        let next = patches.len() as u32;
-        let patch = *patches.entry((chart, chosen.tile)).or_insert(next);
-        samples.push(TexelSample {
-            texel: g.texel,
-            tri: chosen.tri,
-            chart,
-            tile: chosen.tile,
-            patch,
-            point: chosen.point,
-            exact: frame.frame_coords(chosen.point),
-            shared: g.differs,
-        });
-    }
+    let (lookup, mut samples) = chosen_samples(groups, charts, frame, w, h);
     if !samples.iter().any(TexelSample::inside) {
         return None;
     }

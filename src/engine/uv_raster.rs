@@ -13,32 +13,69 @@ pub fn rasterize(
     width: u32,
     height: u32,
     max_texels: u64,
-    mut f: impl FnMut(u32, [i32; 2], [f64; 3]),
+    f: impl FnMut(u32, [i32; 2], [f64; 3]),
 ) -> bool {
+    match texel_rows(corners_px, max_texels) {
+        Some(rows) => {
+            rasterize_rows(corners_px, width, height, rows, f);
+            true
+        }
+        None => false,
+    }
+}
+
+/// The unwrapped texel rows `(first, last)` a triangle's centres may lie on (`first > last`
+/// when it covers no texel centre), or `None` when its bounding box spans more than
+/// `max_texels` texels.
+pub fn texel_rows(corners_px: [DVec2; 3], max_texels: u64) -> Option<(i64, i64)> {
+    let [a, b, c] = corners_px;
+    let (lo, hi) = (a.min(b).min(c), a.max(b).max(c));
+    if !(lo.is_finite() && hi.is_finite()) {
+        return Some((0, -1));
+    }
+    let (i0, i1) = ((lo.x - 0.5).ceil() as i64, (hi.x - 0.5).floor() as i64);
+    let (j0, j1) = ((lo.y - 0.5).ceil() as i64, (hi.y - 0.5).floor() as i64);
+    if i1 < i0 || j1 < j0 {
+        return Some((0, -1));
+    }
+    if ((i1 - i0 + 1) as u64).saturating_mul((j1 - j0 + 1) as u64) > max_texels {
+        return None;
+    }
+    Some((j0, j1))
+}
+
+/// As [`rasterize`] on the unwrapped rows `rows` (inclusive) only, with no size limit: rows of
+/// one triangle visited in pieces visit each texel as one call would.
+pub fn rasterize_rows(
+    corners_px: [DVec2; 3],
+    width: u32,
+    height: u32,
+    rows: (i64, i64),
+    mut f: impl FnMut(u32, [i32; 2], [f64; 3]),
+) {
     let [a, b, c] = corners_px;
     let lo = a.min(b).min(c);
     let hi = a.max(b).max(c);
     if !(lo.is_finite() && hi.is_finite()) {
-        return true;
+        return;
     }
     let i0 = (lo.x - 0.5).ceil() as i64;
     let i1 = (hi.x - 0.5).floor() as i64;
-    let j0 = (lo.y - 0.5).ceil() as i64;
-    let j1 = (hi.y - 0.5).floor() as i64;
+    let j0 = ((lo.y - 0.5).ceil() as i64).max(rows.0);
+    let j1 = ((hi.y - 0.5).floor() as i64).min(rows.1);
     if i1 < i0 || j1 < j0 {
-        return true;
-    }
-    if ((i1 - i0 + 1) as u64).saturating_mul((j1 - j0 + 1) as u64) > max_texels {
-        return false;
+        return;
     }
     let area = (b - a).perp_dot(c - a);
     if area.abs() < 1e-300 {
-        return true;
+        return;
     }
     let inv = 1.0 / area;
     let (w, h) = (i64::from(width), i64::from(height));
     for j in j0..=j1 {
         let y = j as f64 + 0.5;
+        let tj = j.rem_euclid(h);
+        let tile_y = j.div_euclid(h) as i32;
         for i in i0..=i1 {
             let p = DVec2::new(i as f64 + 0.5, y);
             let wa = (b - p).perp_dot(c - p) * inv;
@@ -46,16 +83,14 @@ pub fn rasterize(
             let wc = 1.0 - wa - wb;
             if wa >= 0.0 && wb >= 0.0 && wc >= 0.0 {
                 let ti = i.rem_euclid(w);
-                let tj = j.rem_euclid(h);
                 f(
                     (tj * w + ti) as u32,
-                    [i.div_euclid(w) as i32, j.div_euclid(h) as i32],
+                    [i.div_euclid(w) as i32, tile_y],
                     [wa, wb, wc],
                 );
             }
         }
     }
-    true
 }
 
 /// The area of a triangle given in UV units (1.0 = the whole texture once).
@@ -104,5 +139,28 @@ mod tests {
         // Centers (-0.5,-0.5), (0.5,-0.5) and (-0.5,0.5) wrap to texels (3,3), (0,3) and (3,0).
         seen.sort_unstable();
         assert_eq!(seen, vec![3, 12, 15]);
+    }
+
+    #[test]
+    fn rows_in_pieces_visit_what_one_call_does() {
+        let tri = [
+            DVec2::new(-3.2, 1.3),
+            DVec2::new(9.7, -6.1),
+            DVec2::new(4.4, 12.8),
+        ];
+        let mut whole = Vec::new();
+        assert!(rasterize(tri, 8, 8, u64::MAX, |t, tile, bary| whole
+            .push((t, tile, bary))));
+        let (first, last) = texel_rows(tri, u64::MAX).expect("rows");
+        assert_eq!((first, last), (-6, 12));
+        let mut pieces = Vec::new();
+        for r0 in (first..=last).step_by(3) {
+            rasterize_rows(tri, 8, 8, (r0, r0 + 2), |t, tile, bary| {
+                pieces.push((t, tile, bary))
+            });
+        }
+        assert!(whole.len() > 100);
+        assert_eq!(whole, pieces);
+        assert_eq!(texel_rows(tri, 100), None, "its box spans 13 x 19 texels");
     }
 }

@@ -35,10 +35,20 @@ pub struct ViewGrid {
     scale: f64,
     /// Where each cell's list starts in `entries` (one more than cells: the end).
     starts: Vec<u32>,
-    /// Indices into the hierarchy's triangles, each cell's nearest to the viewer first.
-    entries: Vec<u32>,
-    /// Each triangle's least depth along V (its nearest corner).
-    nearest: Vec<f64>,
+    /// Each cell's triangles, nearest to the viewer first.
+    entries: Vec<Entry>,
+}
+
+/// A listed triangle, with what rules it out for most points of its cells without a ray test.
+#[derive(Clone, Copy, Debug)]
+struct Entry {
+    /// Its least depth along V (its nearest corner).
+    nearest: f64,
+    /// Index into the hierarchy's triangles.
+    tri: u32,
+    /// Its padded box in cell units (the box it was listed by), rounded outward to f32.
+    lo: [f32; 2],
+    hi: [f32; 2],
 }
 
 impl ViewGrid {
@@ -77,6 +87,19 @@ impl ViewGrid {
         };
         let boxes: Vec<Option<(usize, usize, usize, usize)>> =
             unit_boxes.par_iter().map(cell_box).collect();
+        // The boxes a point must lie in to meet the triangle, as the lists pad them.
+        let padded = |&(a, b): &(DVec2, DVec2)| {
+            let (a, b) = (a * cells as f64 - PAD, b * cells as f64 + PAD);
+            let down = |v: f64| {
+                let f = v as f32;
+                if f64::from(f) > v { f.next_down() } else { f }
+            };
+            let up = |v: f64| {
+                let f = v as f32;
+                if f64::from(f) < v { f.next_up() } else { f }
+            };
+            ([down(a.x), down(a.y)], [up(b.x), up(b.y)])
+        };
         let total: usize = boxes
             .iter()
             .flatten()
@@ -108,15 +131,28 @@ impl ViewGrid {
         let mut order: Vec<u32> = (0..tris.len() as u32).collect();
         order.par_sort_unstable_by(|&a, &b| nearest[a as usize].total_cmp(&nearest[b as usize]));
         let mut fill = starts.clone();
-        let mut entries = vec![0u32; total];
+        let blank = Entry {
+            nearest: 0.0,
+            tri: 0,
+            lo: [0.0; 2],
+            hi: [0.0; 2],
+        };
+        let mut entries = vec![blank; total];
         for &t in &order {
             let Some((x0, y0, x1, y1)) = boxes[t as usize] else {
                 continue;
             };
+            let (lo, hi) = padded(&unit_boxes[t as usize]);
+            let entry = Entry {
+                nearest: nearest[t as usize],
+                tri: t,
+                lo,
+                hi,
+            };
             for y in y0..=y1 {
                 for x in x0..=x1 {
                     let slot = &mut fill[y * cells + x];
-                    entries[*slot as usize] = t;
+                    entries[*slot as usize] = entry;
                     *slot += 1;
                 }
             }
@@ -128,7 +164,6 @@ impl ViewGrid {
             scale,
             starts,
             entries,
-            nearest,
         })
     }
 
@@ -144,6 +179,21 @@ impl ViewGrid {
         t_min: f64,
         t_max: f64,
     ) -> Option<bool> {
+        self.occluder(bvh, origin, dir, t_min, t_max)
+            .map(|o| o.is_some())
+    }
+
+    /// As [`ViewGrid::occluded`], naming the first triangle of the cell's list the ray meets
+    /// (an index into the hierarchy's triangles).
+    #[inline]
+    pub fn occluder(
+        &self,
+        bvh: &Bvh,
+        origin: DVec3,
+        dir: DVec3,
+        t_min: f64,
+        t_max: f64,
+    ) -> Option<Option<u32>> {
         let g = (self.frame.frame_coords(origin) - DVec2::splat(self.lo)) * self.scale;
         let top = self.cells as f64;
         if !(g.x >= 0.0 && g.y >= 0.0 && g.x < top && g.y < top) {
@@ -158,15 +208,21 @@ impl ViewGrid {
         // A triangle wholly behind the point cannot be met toward the viewer; the list is sorted
         // by nearest depth, so the rest of it cannot either.
         let depth = self.frame.depth(origin);
-        for &t in list {
-            if self.nearest[t as usize] > depth {
+        for e in list {
+            if e.nearest > depth {
                 break;
             }
-            if hit(&tris[t as usize], origin, dir, t_min, t_max).is_some() {
-                return Some(true);
+            // Outside the box the triangle was listed by: the lists already take it that the
+            // ray test cannot meet it there (the f32 box is rounded outward, never tighter).
+            let out = |v: f64, a: f32, b: f32| v < f64::from(a) || v > f64::from(b);
+            if out(g.x, e.lo[0], e.hi[0]) || out(g.y, e.lo[1], e.hi[1]) {
+                continue;
+            }
+            if hit(&tris[e.tri as usize], origin, dir, t_min, t_max).is_some() {
+                return Some(Some(e.tri));
             }
         }
-        Some(false)
+        Some(None)
     }
 }
 

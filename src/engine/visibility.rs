@@ -17,7 +17,7 @@
 use glam::{DVec2, DVec3};
 use rayon::prelude::*;
 
-use super::bvh::Bvh;
+use super::bvh::{Bvh, hit};
 use super::frame::Frame;
 use super::scene::Scene;
 use super::view_grid::ViewGrid;
@@ -320,6 +320,32 @@ impl<'a> Visibility<'a> {
         !by_grid.unwrap_or_else(|| self.bvh.occluded(p, dir, eps, far))
     }
 
+    /// As [`Visibility::visible`] for a run of nearby points (one triangle's texels): the
+    /// triangle that hid the last point (`hint`, updated) is tried first, since it most often
+    /// hides the next one too. A ray that meets it is a ray that meets something, so the answer
+    /// is the one [`Visibility::visible`] gives.
+    #[inline]
+    pub fn visible_hinted(&self, p: DVec3, hint: &mut Option<u32>) -> bool {
+        let (dir, eps, far) = (self.toward_viewer, self.eps, self.far);
+        let Some(grid) = self.grid.as_ref() else {
+            return self.visible(p);
+        };
+        if let Some(t) = *hint
+            && let Some(tri) = self.bvh.triangles().get(t as usize)
+            && hit(tri, p, dir, eps, far).is_some()
+        {
+            return false;
+        }
+        match grid.occluder(self.bvh, p, dir, eps, far) {
+            Some(Some(t)) => {
+                *hint = Some(t);
+                false
+            }
+            Some(None) => true,
+            None => !self.bvh.occluded(p, dir, eps, far),
+        }
+    }
+
     /// The exact rule through the hierarchy alone (the reference the grid is tested against).
     #[cfg(test)]
     fn visible_by_hierarchy(&self, p: DVec3) -> bool {
@@ -387,6 +413,7 @@ mod tests {
         assert!(capped.depth.iter().all(|d| d.is_finite()));
         let (mut hidden, mut differ) = (0, 0);
         for t in 0..scene.triangles.len() {
+            let mut hint = None;
             let [a, b, c] = scene.corners(t);
             for i in 0..40 {
                 for j in 0..40 - i {
@@ -395,6 +422,7 @@ mod tests {
                     differ += usize::from(vis.visible_exact(p) != exact);
                     hidden += usize::from(!exact);
                     differ += usize::from(vis.visible(p) != exact);
+                    differ += usize::from(vis.visible_hinted(p, &mut hint) != exact);
                     differ += usize::from(capped.visible(p) != exact);
                     differ += usize::from(maps.visible(p) != exact);
                 }
