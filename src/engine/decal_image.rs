@@ -181,7 +181,8 @@ impl DecalImage {
     pub fn sample(&self, x: f64, y: f64, lod: f64) -> [f32; 4] {
         let max = (self.levels.len() - 1) as f64;
         let lod = lod.clamp(0.0, max);
-        let l0 = lod.floor() as usize;
+        // Truncation is the floor of a value clamped non-negative (and needs no libm call).
+        let l0 = lod as usize;
         let t = (lod - l0 as f64) as f32;
         let a = self.bilinear(l0, x, y);
         if t <= 0.0 || l0 + 1 >= self.levels.len() {
@@ -197,7 +198,7 @@ impl DecalImage {
         let sy = f64::from(m.height) / f64::from(self.levels[0].height);
         let fx = (x * sx - 0.5).clamp(0.0, f64::from(m.width - 1));
         let fy = (y * sy - 0.5).clamp(0.0, f64::from(m.height - 1));
-        let (x0, y0) = (fx.floor() as u32, fy.floor() as u32);
+        let (x0, y0) = (fx as u32, fy as u32);
         let (x1, y1) = ((x0 + 1).min(m.width - 1), (y0 + 1).min(m.height - 1));
         let (tx, ty) = ((fx - f64::from(x0)) as f32, (fy - f64::from(y0)) as f32);
         let at = |i: u32, j: u32| m.pixels[(j * m.width + i) as usize];

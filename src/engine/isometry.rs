@@ -2,6 +2,7 @@
 //! map assigns and the exact ones, summarised as max, p99 and rms.
 
 use glam::DVec2;
+use rayon::prelude::*;
 use serde::Serialize;
 
 /// Error statistics in frame fractions (or decal pixels, scaled).
@@ -98,7 +99,7 @@ pub fn naive_affine_error(uv: &[DVec2], exact: &[DVec2]) -> ErrorStats {
         return ErrorStats::default();
     };
     ErrorStats::of(
-        uv.iter()
+        uv.par_iter()
             .zip(exact)
             .map(|(p, e)| (fit.eval(*p) - *e).length())
             .collect(),

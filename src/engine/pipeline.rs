@@ -5,6 +5,7 @@
 use std::time::Instant;
 
 use glam::{DVec2, DVec3};
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::biharmonic::SolveOptions;
@@ -564,21 +565,27 @@ fn mapped_bake(
     method: Method,
 ) -> MaterialBake {
     let mut warnings = Vec::new();
-    let covered: Vec<bool> = map.iter().map(|m| m.is_some_and(inside_frame)).collect();
-    let mut distances = Vec::new();
-    let mut uv = Vec::new();
-    let mut exact = Vec::new();
-    let mut shared = 0usize;
-    for (k, s) in fp.samples.iter().enumerate() {
-        if !covered[k] {
-            continue;
-        }
-        distances.push((map[k].unwrap_or_default() - s.exact).length());
-        let (i, j) = fp.texel_xy(s.texel);
-        uv.push(DVec2::new(f64::from(i) + 0.5, f64::from(j) + 0.5));
-        exact.push(s.exact);
-        shared += usize::from(s.shared);
-    }
+    let covered: Vec<bool> = map
+        .par_iter()
+        .map(|m| m.is_some_and(inside_frame))
+        .collect();
+    let kept: Vec<usize> = (0..covered.len())
+        .into_par_iter()
+        .filter(|&k| covered[k])
+        .collect();
+    let distances: Vec<f64> = kept
+        .par_iter()
+        .map(|&k| (map[k].unwrap_or_default() - fp.samples[k].exact).length())
+        .collect();
+    let uv: Vec<DVec2> = kept
+        .par_iter()
+        .map(|&k| {
+            let (i, j) = fp.texel_xy(fp.samples[k].texel);
+            DVec2::new(f64::from(i) + 0.5, f64::from(j) + 0.5)
+        })
+        .collect();
+    let exact: Vec<DVec2> = kept.par_iter().map(|&k| fp.samples[k].exact).collect();
+    let shared = kept.par_iter().filter(|&&k| fp.samples[k].shared).count();
     let texels_covered = distances.len();
     let shared_fraction = if texels_covered > 0 {
         shared as f64 / texels_covered as f64
@@ -602,11 +609,16 @@ fn mapped_bake(
             warnings.push(Warning::CurvesMissFootprint { fraction: missed });
         }
     }
+    // Both statistics select a percentile of millions of texels at 4096²: one on each core.
+    let (error, naive_error) = rayon::join(
+        || ErrorStats::of(distances),
+        || naive_affine_error(&uv, &exact),
+    );
     MaterialBake {
         weights: vec![1.0; fp.samples.len()],
         material: fp.material,
-        error: ErrorStats::of(distances),
-        naive_error: naive_affine_error(&uv, &exact),
+        error,
+        naive_error,
         footprint: fp,
         map,
         covered,

@@ -290,11 +290,9 @@ fn derivatives(fp: &Footprint, map: &[Option<DVec2>], k: usize) -> (DVec2, DVec2
 pub fn filtered_sample(decal: &DecalImage, center: DVec2, dx: DVec2, dy: DVec2) -> [f32; 4] {
     let (lx, ly) = (dx.length(), dy.length());
     let (major, minor, axis) = if lx >= ly { (lx, ly, dx) } else { (ly, lx, dy) };
-    let taps = if minor > 1e-12 {
-        (major / minor).ceil().clamp(1.0, 8.0)
-    } else {
-        8.0_f64.min(major.ceil().max(1.0))
-    };
+    // As many taps as the footprint is longer than wide, no closer than a pixel apart: a
+    // footprint under a pixel (the texture magnifies the decal) is one bilinear tap.
+    let taps = (major / minor.max(1.0)).ceil().clamp(1.0, 8.0);
     let lod = (major / taps).max(1.0).log2();
     let n = taps as usize;
     let mut acc = [0.0f32; 4];

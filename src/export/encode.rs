@@ -1,6 +1,4 @@
-//! Encoding textures (PNG) and warp maps (OpenEXR, RGBA float32) into memory.
-
-use std::io::Cursor;
+//! Encoding textures (PNG) into memory (the warp maps' OpenEXR: [`super::exr_zip`]).
 
 use image::codecs::png::{CompressionType, FilterType, PngEncoder};
 use image::{ExtendedColorType, ImageEncoder as _};
@@ -41,16 +39,4 @@ pub fn png(texture: &Texture, name: &str) -> Result<Vec<u8>> {
             .map_err(|e| encode_error(name, &e))?;
     }
     Ok(out)
-}
-
-/// A warp map as OpenEXR: R = r, G = s, B = coverage, A = 1.
-pub fn exr(width: u32, height: u32, rgba: Vec<f32>, name: &str) -> Result<Vec<u8>> {
-    let img = image::Rgba32FImage::from_raw(width, height, rgba).ok_or_else(|| Error::Write {
-        path: name.into(),
-        reason: "map size mismatch".into(),
-    })?;
-    let mut out = Cursor::new(Vec::new());
-    img.write_to(&mut out, image::ImageFormat::OpenExr)
-        .map_err(|e| encode_error(name, &e))?;
-    Ok(out.into_inner())
 }

@@ -379,9 +379,7 @@ impl EncodeJob<'_> {
     fn encode(&self, name: &str) -> Result<Vec<u8>> {
         match self {
             EncodeJob::Texture(t) => encode::png(t, name),
-            EncodeJob::Map(m) => {
-                encode::exr(m.footprint.width, m.footprint.height, map_rgba(m), name)
-            }
+            EncodeJob::Map(m) => Ok(map_exr(m)),
             EncodeJob::ErrorMap(m, width) => {
                 encode::png(&heat_texture(m, f64::from(*width), HEAT_TOP_PX), name)
             }
@@ -389,20 +387,20 @@ impl EncodeJob<'_> {
     }
 }
 
-/// The map as RGBA float32: r, s, coverage, 1 (SPEC "What an export writes").
-fn map_rgba(m: &MaterialBake) -> Vec<f32> {
+/// The map as an OpenEXR file of RGBA float32: r, s, coverage, 1 (SPEC "What an export
+/// writes"), each line made from the footprint's lookup as its block is compressed.
+fn map_exr(m: &MaterialBake) -> Vec<u8> {
     let fp = &m.footprint;
-    let mut out = vec![0.0f32; fp.width as usize * fp.height as usize * 4];
-    for px in out.chunks_exact_mut(4) {
-        px[3] = 1.0;
-    }
-    for (k, s) in fp.samples.iter().enumerate() {
-        if let (true, Some(rs)) = (m.covered[k], m.map[k]) {
-            let o = s.texel as usize * 4;
-            out[o] = rs.x as f32;
-            out[o + 1] = rs.y as f32;
-            out[o + 2] = 1.0;
+    let w = fp.width as usize;
+    super::exr_zip::rgba_f32(fp.width, fp.height, [0.0, 0.0, 0.0, 1.0], |y, out| {
+        let row = &fp.lookup[y * w..(y + 1) * w];
+        for (px, &k) in out.chunks_exact_mut(4).zip(row) {
+            let k = k as usize;
+            let covered = k < m.covered.len() && m.covered[k];
+            px.copy_from_slice(&match (covered, m.map.get(k).copied().flatten()) {
+                (true, Some(rs)) => [rs.x as f32, rs.y as f32, 1.0, 1.0],
+                _ => [0.0, 0.0, 0.0, 1.0],
+            });
         }
-    }
-    out
+    })
 }

@@ -4,6 +4,7 @@
 mod channel_sizes;
 pub mod encode;
 mod export_project;
+mod exr_zip;
 pub mod glb_binary;
 mod glb_channels;
 mod model_glb;
