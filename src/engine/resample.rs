@@ -140,29 +140,30 @@ pub fn gutter_taps(
     used: &[bool],
 ) -> Vec<Tap> {
     let (w, h) = (fp.width as usize, fp.height as usize);
-    // Sparse: a 4096² texture holds far fewer decal texels than texels.
-    let mut grid: HashMap<usize, GridTexel> = HashMap::with_capacity(fp.samples.len());
-    for (k, s) in fp.samples.iter().enumerate() {
-        let weight = weights.get(k).copied().unwrap_or(1.0);
-        if let (true, Some(rs)) = (covered[k] && weight > 0.0, map[k]) {
-            let from = (s.tri, s.tile);
-            grid.insert(s.texel as usize, GridTexel { rs, weight, from });
-        }
-    }
+    let mut grid = Grid {
+        fp,
+        map,
+        covered,
+        weights,
+        gutter: HashMap::new(),
+    };
     let mut gutter = Vec::new();
     // Each ring grows from the last one (the covered texels first): work near the decal only.
-    let mut frontier: Vec<usize> = grid.keys().copied().collect();
+    let mut frontier: Vec<usize> = (0..fp.samples.len())
+        .into_par_iter()
+        .filter_map(|k| grid.decal(k).map(|_| fp.samples[k].texel as usize))
+        .collect();
     for _ in 0..super::seam_padding::PADDING_TEXELS {
         let mut candidates: Vec<usize> = frontier
-            .iter()
-            .flat_map(|&p| {
+            .par_iter()
+            .flat_map_iter(|&p| {
                 [(1, 0), (-1, 0), (0, 1), (0, -1)]
                     .into_iter()
                     .filter_map(move |(di, dj)| neighbour(w, h, p, di, dj))
             })
-            .filter(|&q| !used[q] && !grid.contains_key(&q))
+            .filter(|&q| !used[q] && grid.get(q).is_none())
             .collect();
-        candidates.sort_unstable();
+        candidates.par_sort_unstable();
         candidates.dedup();
         let ring: Vec<(usize, GridTexel)> = candidates
             .into_par_iter()
@@ -172,7 +173,7 @@ pub fn gutter_taps(
             break;
         }
         for &(q, g) in &ring {
-            grid.insert(q, g);
+            grid.gutter.insert(q, g);
         }
         frontier = ring.iter().map(|r| r.0).collect();
         gutter.extend(ring);
@@ -182,7 +183,7 @@ pub fn gutter_taps(
         .map(|&(q, g)| {
             let step = |di, dj| {
                 neighbour(w, h, q, di, dj)
-                    .and_then(|n| grid.get(&n))
+                    .and_then(|n| grid.get(n))
                     .map(|g| g.rs)
             };
             let rs = g.rs;
@@ -214,6 +215,39 @@ struct GridTexel {
     from: (u32, [i32; 2]),
 }
 
+/// The decal's texels while the gutter grows: the footprint's covered ones, read through its
+/// lookup, and the gutter's rings so far (few: a ring is as long as the decal's outline).
+struct Grid<'a> {
+    fp: &'a Footprint,
+    map: &'a [Option<DVec2>],
+    covered: &'a [bool],
+    weights: &'a [f32],
+    gutter: HashMap<usize, GridTexel>,
+}
+
+impl Grid<'_> {
+    /// Sample `k` as a texel of the decal, if it takes the decal.
+    fn decal(&self, k: usize) -> Option<GridTexel> {
+        let weight = self.weights.get(k).copied().unwrap_or(1.0);
+        let rs = self.map.get(k).copied().flatten()?;
+        let s = self.fp.samples.get(k)?;
+        (self.covered[k] && weight > 0.0).then_some(GridTexel {
+            rs,
+            weight,
+            from: (s.tri, s.tile),
+        })
+    }
+
+    /// Texel `q` of the texture, if the decal has it (covered or grown into the gutter).
+    fn get(&self, q: usize) -> Option<GridTexel> {
+        match self.fp.lookup.get(q) {
+            Some(&k) if k != NONE => self.decal(k as usize),
+            _ => None,
+        }
+        .or_else(|| self.gutter.get(&q).copied())
+    }
+}
+
 /// The texel `(di, dj)` from `q` in a row-major `w × h` grid.
 fn neighbour(w: usize, h: usize, q: usize, di: isize, dj: isize) -> Option<usize> {
     let (x, y) = ((q % w) as isize + di, (q / w) as isize + dj);
@@ -222,17 +256,17 @@ fn neighbour(w: usize, h: usize, q: usize, di: isize, dj: isize) -> Option<usize
 
 /// Frame coordinates for gutter texel `q`, extended from its filled 4-neighbours (mean over
 /// them), with the largest of their weights and the first one's triangle.
-fn extended(grid: &HashMap<usize, GridTexel>, w: usize, h: usize, q: usize) -> Option<GridTexel> {
+fn extended(grid: &Grid<'_>, w: usize, h: usize, q: usize) -> Option<GridTexel> {
     let mut sum = DVec2::ZERO;
     let mut n = 0.0;
     let mut weight = 0.0f32;
     let mut from = None;
     for (di, dj) in [(1, 0), (-1, 0), (0, 1), (0, -1)] {
-        let Some(near) = neighbour(w, h, q, di, dj).and_then(|p| grid.get(&p)) else {
+        let Some(near) = neighbour(w, h, q, di, dj).and_then(|p| grid.get(p)) else {
             continue;
         };
         let beyond = neighbour(w, h, q, 2 * di, 2 * dj)
-            .and_then(|p2| grid.get(&p2))
+            .and_then(|p2| grid.get(p2))
             .map(|g| g.rs);
         sum += beyond.map_or(near.rs, |b| 2.0 * near.rs - b);
         n += 1.0;

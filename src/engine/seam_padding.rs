@@ -3,6 +3,8 @@
 //! sampling across a UV seam reads the decal instead of the texture's gutter and shows no seam
 //! line. Texels some surface uses are never touched.
 
+use rayon::prelude::*;
+
 use super::scene::{Scene, Texture};
 use super::uv_raster::rasterize;
 
@@ -12,20 +14,25 @@ pub const PADDING_TEXELS: usize = 4;
 /// The texels of a `width × height` texture whose centers some triangle of `material` covers
 /// (UVs wrapped as sampling wraps them).
 pub fn used_texels(scene: &Scene, material: u32, width: u32, height: u32) -> Vec<bool> {
-    let mut used = vec![false; width as usize * height as usize];
+    use std::sync::atomic::{AtomicBool, Ordering::Relaxed};
+    let used: Vec<AtomicBool> = (0..width as usize * height as usize)
+        .map(|_| AtomicBool::new(false))
+        .collect();
     let scale = glam::DVec2::new(f64::from(width), f64::from(height));
     let tile = u64::from(width) * u64::from(height);
-    for t in (0..scene.triangles.len()).filter(|&t| scene.triangle_material[t] == material) {
-        let corners = scene.uv_corners(t).map(|uv| uv * scale);
-        // A triangle spanning the texture many times uses all of it.
-        if !rasterize(corners, width, height, 4 * tile, |texel, _, _| {
-            used[texel as usize] = true;
-        }) {
-            used.iter_mut().for_each(|u| *u = true);
-            break;
-        }
-    }
-    used
+    // A triangle spanning the texture many times uses all of it.
+    let everywhere = (0..scene.triangles.len())
+        .into_par_iter()
+        .filter(|&t| scene.triangle_material[t] == material)
+        .any(|t| {
+            let corners = scene.uv_corners(t).map(|uv| uv * scale);
+            !rasterize(corners, width, height, 4 * tile, |texel, _, _| {
+                used[texel as usize].store(true, Relaxed);
+            })
+        });
+    used.into_iter()
+        .map(|u| everywhere || u.into_inner())
+        .collect()
 }
 
 /// Grows the decorated texels (`decorated`) of `texture` into unused texels (`used` false), one
@@ -35,43 +42,61 @@ pub fn pad(texture: &mut Texture, used: &[bool], decorated: &[bool]) -> usize {
     let (w, h) = (texture.width as usize, texture.height as usize);
     let mut filled = decorated.to_vec();
     let mut padded = 0;
+    // The first ring is found by a scan (rows on every core); a later ring can only hold
+    // neighbours of the ring before it, the only texels that gained a filled neighbour.
+    let mut candidates: Vec<usize> = (0..h)
+        .into_par_iter()
+        .flat_map_iter(|j| {
+            let filled = &filled;
+            (j * w..(j + 1) * w).filter(move |&c| !filled[c] && !used[c])
+        })
+        .filter(|&c| neighbours(w, h, c).any(|q| filled[q]))
+        .collect();
     for _ in 0..PADDING_TEXELS {
-        let mut ring = Vec::new();
-        for j in 0..h {
-            for i in 0..w {
-                let c = j * w + i;
-                if filled[c] || used[c] {
-                    continue;
-                }
+        let ring: Vec<(usize, [u16; 4])> = candidates
+            .par_iter()
+            .filter_map(|&c| {
                 let mut sum = [0u32; 4];
                 let mut n = 0u32;
-                let neighbours = [
-                    (i > 0).then(|| c - 1),
-                    (i + 1 < w).then(|| c + 1),
-                    (j > 0).then(|| c - w),
-                    (j + 1 < h).then(|| c + w),
-                ];
-                for q in neighbours.into_iter().flatten().filter(|&q| filled[q]) {
+                for q in neighbours(w, h, c).filter(|&q| filled[q]) {
                     for (acc, v) in sum.iter_mut().zip(texture.texels[q]) {
                         *acc += u32::from(v);
                     }
                     n += 1;
                 }
-                if n > 0 {
-                    ring.push((c, sum.map(|v| ((v + n / 2) / n) as u16)));
-                }
-            }
-        }
+                (n > 0).then(|| (c, sum.map(|v| ((v + n / 2) / n) as u16)))
+            })
+            .collect();
         if ring.is_empty() {
             break;
         }
         padded += ring.len();
-        for (c, value) in ring {
+        for &(c, value) in &ring {
             texture.texels[c] = value;
             filled[c] = true;
         }
+        candidates = ring
+            .iter()
+            .flat_map(|&(c, _)| neighbours(w, h, c))
+            .filter(|&q| !filled[q] && !used[q])
+            .collect();
+        candidates.sort_unstable();
+        candidates.dedup();
     }
     padded
+}
+
+/// The 4-neighbours of texel `c` in a row-major `w × h` grid.
+fn neighbours(w: usize, h: usize, c: usize) -> impl Iterator<Item = usize> {
+    let (i, j) = (c % w, c / w);
+    [
+        (i > 0).then(|| c - 1),
+        (i + 1 < w).then(|| c + 1),
+        (j > 0).then(|| c - w),
+        (j + 1 < h).then(|| c + w),
+    ]
+    .into_iter()
+    .flatten()
 }
 
 #[cfg(test)]
@@ -96,5 +121,63 @@ mod tests {
         assert_eq!(t.texels[7], [2000, 0, 0, 65535]);
         // Used texels outside the decal keep their colour.
         assert_eq!(t.texels[1], [100, 100, 100, 65535]);
+    }
+
+    /// Padding as a scan of every texel per ring: what [`pad`] must give.
+    fn pad_by_scans(texture: &mut Texture, used: &[bool], decorated: &[bool]) -> usize {
+        let (w, h) = (texture.width as usize, texture.height as usize);
+        let mut filled = decorated.to_vec();
+        let mut padded = 0;
+        for _ in 0..PADDING_TEXELS {
+            let mut ring = Vec::new();
+            for c in 0..w * h {
+                if filled[c] || used[c] {
+                    continue;
+                }
+                let near: Vec<usize> = neighbours(w, h, c).filter(|&q| filled[q]).collect();
+                if !near.is_empty() {
+                    let n = near.len() as u32;
+                    let sum = near.iter().fold([0u32; 4], |mut a, &q| {
+                        a.iter_mut()
+                            .zip(texture.texels[q])
+                            .for_each(|(a, v)| *a += u32::from(v));
+                        a
+                    });
+                    ring.push((c, sum.map(|v| ((v + n / 2) / n) as u16)));
+                }
+            }
+            padded += ring.len();
+            for (c, value) in ring {
+                texture.texels[c] = value;
+                filled[c] = true;
+            }
+        }
+        padded
+    }
+
+    #[test]
+    fn rings_grown_from_the_last_ring_equal_rings_found_by_scans() {
+        let (w, h) = (41usize, 29usize);
+        // Charts: a disc and a bar used, the decal over part of them, the rest gutter.
+        let used: Vec<bool> = (0..w * h)
+            .map(|c| {
+                let (x, y) = ((c % w) as f64, (c / w) as f64);
+                (x - 12.0).hypot(y - 14.0) < 9.0 || (27..35).contains(&(c % w)) && y > 3.0
+            })
+            .collect();
+        let decorated: Vec<bool> = (0..w * h).map(|c| used[c] && (c % w) % 7 < 4).collect();
+        let mut texture = Texture {
+            width: w as u32,
+            height: h as u32,
+            texels: (0..w * h)
+                .map(|c| [(c * 997 % 65536) as u16, (c * 31) as u16, 7, 65535])
+                .collect(),
+            sixteen_bit: true,
+        };
+        let mut reference = texture.clone();
+        let n = pad(&mut texture, &used, &decorated);
+        assert_eq!(n, pad_by_scans(&mut reference, &used, &decorated));
+        assert!(n > 100, "{n} texels padded");
+        assert_eq!(texture.texels, reference.texels);
     }
 }

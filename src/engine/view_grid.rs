@@ -167,24 +167,10 @@ impl ViewGrid {
         })
     }
 
-    /// Whether a triangle crosses `origin + t·dir`, `t ∈ (t_min, t_max)`, for `dir` toward the
-    /// viewer (−V) and `t_min ≥ 0`; `None` for a point outside the window or in an overfull cell
-    /// (ask the hierarchy).
-    #[inline]
-    pub fn occluded(
-        &self,
-        bvh: &Bvh,
-        origin: DVec3,
-        dir: DVec3,
-        t_min: f64,
-        t_max: f64,
-    ) -> Option<bool> {
-        self.occluder(bvh, origin, dir, t_min, t_max)
-            .map(|o| o.is_some())
-    }
-
-    /// As [`ViewGrid::occluded`], naming the first triangle of the cell's list the ray meets
-    /// (an index into the hierarchy's triangles).
+    /// The first triangle of the point's cell list (an index into the hierarchy's triangles)
+    /// that `origin + t·dir`, `t ∈ (t_min, t_max)`, crosses, for `dir` toward the viewer (−V) and
+    /// `t_min ≥ 0`; `None` for a point outside the window or in an overfull cell (ask the
+    /// hierarchy).
     #[inline]
     pub fn occluder(
         &self,
@@ -261,7 +247,10 @@ mod tests {
         .expect("frame");
         let grid = ViewGrid::new(&bvh, &frame, -0.06, 1.06).expect("a grid");
         let toward = DVec3::Z;
-        let ask = |p: DVec3| grid.occluded(&bvh, p, toward, 1e-9, 100.0);
+        let ask = |p: DVec3| {
+            grid.occluder(&bvh, p, toward, 1e-9, 100.0)
+                .map(|o| o.is_some())
+        };
         // Under the stack: too many to walk, the hierarchy decides.
         assert_eq!(ask(DVec3::new(0.002, 0.002, -2.0)), None);
         // Elsewhere on the back triangle: nothing in front, as the hierarchy says.

@@ -316,7 +316,8 @@ impl<'a> Visibility<'a> {
         let by_grid = self
             .grid
             .as_ref()
-            .and_then(|g| g.occluded(self.bvh, p, dir, eps, far));
+            .and_then(|g| g.occluder(self.bvh, p, dir, eps, far))
+            .map(|o| o.is_some());
         !by_grid.unwrap_or_else(|| self.bvh.occluded(p, dir, eps, far))
     }
 
