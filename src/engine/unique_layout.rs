@@ -10,7 +10,7 @@ use rayon::prelude::*;
 use super::color::{decode_srgb16, encode_srgb16};
 use super::error::{Error, Result};
 use super::scene::{MaterialMaps, Scene, SceneTangents, Texture};
-use super::seam_padding::{pad, used_texels};
+use super::seam_padding::pad;
 use super::uv_raster::rasterize;
 
 /// Empty texels around each chart of a new layout (charts lie at least twice this apart).
@@ -316,8 +316,9 @@ fn rebake_with(
         texture.texels[texel as usize] = colour;
         written[texel as usize] = true;
     }
-    let used = used_texels(new, material, side, side);
-    pad(&mut texture, &used, &written);
+    // The new layout lies within the texture once, so the texels its triangles use are the
+    // ones just written (no second rasterisation).
+    pad(&mut texture, &written, &written);
     texture
 }
 
@@ -381,6 +382,7 @@ pub fn sample_bilinear(tex: &Texture, uv: DVec2) -> [u16; 4] {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::engine::seam_padding::used_texels;
     use glam::DVec3;
 
     /// Two unit squares side by side in space, both mapped onto the whole texture (shared UVs).
