@@ -123,18 +123,19 @@ fn batches(scene: &Scene, tris: &[usize], w: u32, h: u32, batch_texels: u64) -> 
     out
 }
 
-/// `raw` ordered by (texel, triangle, tile), as a full sort would order it, by one counting pass
-/// over the texels it spans (most hold one or two samples) and a sort of each texel's few:
-/// profiled at 4096², the general sort of millions of samples was 6% of a bake.
-fn sorted_by_texel(raw: Vec<RawSample>) -> Vec<RawSample> {
+/// The order of `raw` by (texel, triangle, tile), as a full sort would order it, by one counting
+/// pass over the texels it spans (most hold one or two samples) and a sort of each texel's few:
+/// profiled at 4096², the general sort of millions of samples was 6% of a bake. Indices, so the
+/// samples themselves are not moved.
+fn texel_order(raw: &[RawSample]) -> Vec<u32> {
     let (Some(lo), Some(hi)) = (
         raw.iter().map(|s| s.texel).min(),
         raw.iter().map(|s| s.texel).max(),
     ) else {
-        return raw;
+        return Vec::new();
     };
     let mut starts = vec![0u32; (hi - lo) as usize + 2];
-    for s in &raw {
+    for s in raw {
         starts[(s.texel - lo) as usize + 1] += 1;
     }
     for k in 1..starts.len() {
@@ -153,14 +154,14 @@ fn sorted_by_texel(raw: Vec<RawSample>) -> Vec<RawSample> {
             group.sort_unstable_by_key(|&i| (raw[i as usize].tri, raw[i as usize].tile));
         }
     }
-    order.into_iter().map(|i| raw[i as usize]).collect()
+    order
 }
 
-/// Samples sorted by texel, reduced to one group per texel.
-fn reduce(raw: Vec<RawSample>, frame: &Frame, eps: f64) -> Vec<TexelGroup> {
+/// Samples taken in `order` (by texel), reduced to one group per texel.
+fn reduce(raw: &[RawSample], order: &[u32], frame: &Frame, eps: f64) -> Vec<TexelGroup> {
     let eps2 = eps * eps;
     let mut out: Vec<TexelGroup> = Vec::new();
-    for s in raw {
+    for s in order.iter().map(|&i| raw[i as usize]) {
         let candidate = (s.keep == Some(true)).then(|| (frame.depth(s.point), s));
         match out.last_mut() {
             Some(g) if g.texel == s.texel => {
@@ -378,8 +379,9 @@ fn footprint_batched(
         };
         let reduced: Vec<Vec<TexelGroup>> = bands
             .par_iter()
-            .map(|pieces| {
-                let mut raw = Vec::new();
+            // One sample buffer per worker, kept from band to band.
+            .map_init(Vec::new, |raw, pieces| {
+                raw.clear();
                 for &(t, rows) in pieces {
                     let mut hint = None;
                     let c = scene.corners(t as usize);
@@ -397,7 +399,7 @@ fn footprint_batched(
                     });
                 }
                 // Fully ordered, so ties in depth go the same way on every run.
-                reduce(sorted_by_texel(raw), frame, same_eps)
+                reduce(raw, &texel_order(raw), frame, same_eps)
             })
             .collect();
         groups = if groups.is_empty() {
