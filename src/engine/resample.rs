@@ -12,6 +12,7 @@ use super::color::{decode_srgb16, encode_srgb16};
 use super::decal_image::DecalImage;
 use super::footprint::{Footprint, NONE};
 use super::scene::Texture;
+use super::seam_padding::neighbours;
 
 /// One texel the decal reaches, with what every channel's resampling reads: its frame
 /// coordinates, their change per texel step (the filter footprint), the decal's weight there
@@ -156,11 +157,7 @@ pub fn gutter_taps(
     for _ in 0..super::seam_padding::PADDING_TEXELS {
         let mut candidates: Vec<usize> = frontier
             .par_iter()
-            .flat_map_iter(|&p| {
-                [(1, 0), (-1, 0), (0, 1), (0, -1)]
-                    .into_iter()
-                    .filter_map(move |(di, dj)| neighbour(w, h, p, di, dj))
-            })
+            .flat_map_iter(|&p| neighbours(w, h, p))
             .filter(|&q| !used[q] && grid.get(q).is_none())
             .collect();
         candidates.par_sort_unstable();

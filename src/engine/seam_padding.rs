@@ -87,7 +87,7 @@ pub fn pad(texture: &mut Texture, used: &[bool], decorated: &[bool]) -> usize {
 }
 
 /// The 4-neighbours of texel `c` in a row-major `w × h` grid.
-fn neighbours(w: usize, h: usize, c: usize) -> impl Iterator<Item = usize> {
+pub(super) fn neighbours(w: usize, h: usize, c: usize) -> impl Iterator<Item = usize> {
     let (i, j) = (c % w, c / w);
     [
         (i > 0).then(|| c - 1),

@@ -28,20 +28,26 @@ pub fn rasterize(
 /// when it covers no texel centre), or `None` when its bounding box spans more than
 /// `max_texels` texels.
 pub fn texel_rows(corners_px: [DVec2; 3], max_texels: u64) -> Option<(i64, i64)> {
-    let [a, b, c] = corners_px;
-    let (lo, hi) = (a.min(b).min(c), a.max(b).max(c));
-    if !(lo.is_finite() && hi.is_finite()) {
+    let Some((i0, i1, j0, j1)) = texel_box(corners_px) else {
         return Some((0, -1));
-    }
-    let (i0, i1) = ((lo.x - 0.5).ceil() as i64, (hi.x - 0.5).floor() as i64);
-    let (j0, j1) = ((lo.y - 0.5).ceil() as i64, (hi.y - 0.5).floor() as i64);
-    if i1 < i0 || j1 < j0 {
-        return Some((0, -1));
-    }
+    };
     if ((i1 - i0 + 1) as u64).saturating_mul((j1 - j0 + 1) as u64) > max_texels {
         return None;
     }
     Some((j0, j1))
+}
+
+/// The unwrapped texel columns and rows `(i0, i1, j0, j1)` (inclusive) whose centres lie in the
+/// triangle's bounding box; `None` when none do or a corner is not finite.
+fn texel_box(corners_px: [DVec2; 3]) -> Option<(i64, i64, i64, i64)> {
+    let [a, b, c] = corners_px;
+    let (lo, hi) = (a.min(b).min(c), a.max(b).max(c));
+    if !(lo.is_finite() && hi.is_finite()) {
+        return None;
+    }
+    let (i0, i1) = ((lo.x - 0.5).ceil() as i64, (hi.x - 0.5).floor() as i64);
+    let (j0, j1) = ((lo.y - 0.5).ceil() as i64, (hi.y - 0.5).floor() as i64);
+    (i0 <= i1 && j0 <= j1).then_some((i0, i1, j0, j1))
 }
 
 /// As [`rasterize`] on the unwrapped rows `rows` (inclusive) only, with no size limit: rows of
@@ -53,19 +59,14 @@ pub fn rasterize_rows(
     rows: (i64, i64),
     mut f: impl FnMut(u32, [i32; 2], [f64; 3]),
 ) {
+    let Some((i0, i1, j0, j1)) = texel_box(corners_px) else {
+        return;
+    };
+    let (j0, j1) = (j0.max(rows.0), j1.min(rows.1));
+    if j1 < j0 {
+        return;
+    }
     let [a, b, c] = corners_px;
-    let lo = a.min(b).min(c);
-    let hi = a.max(b).max(c);
-    if !(lo.is_finite() && hi.is_finite()) {
-        return;
-    }
-    let i0 = (lo.x - 0.5).ceil() as i64;
-    let i1 = (hi.x - 0.5).floor() as i64;
-    let j0 = ((lo.y - 0.5).ceil() as i64).max(rows.0);
-    let j1 = ((hi.y - 0.5).floor() as i64).min(rows.1);
-    if i1 < i0 || j1 < j0 {
-        return;
-    }
     let area = (b - a).perp_dot(c - a);
     if area.abs() < 1e-300 {
         return;

@@ -26,6 +26,18 @@ const LONGEST_LIST: usize = 512;
 /// Boxes grow by this many cells, so a triangle the ray test accepts at its very edge is listed.
 const PAD: f64 = 1e-6;
 
+/// The largest f32 not above `v` (a lower bound that stays one in f32).
+pub(super) fn f32_at_most(v: f64) -> f32 {
+    let f = v as f32;
+    if f64::from(f) > v { f.next_down() } else { f }
+}
+
+/// The smallest f32 not below `v` (an upper bound that stays one in f32).
+pub(super) fn f32_at_least(v: f64) -> f32 {
+    let f = v as f32;
+    if f64::from(f) < v { f.next_up() } else { f }
+}
+
 /// Triangle lists per cell of a window of frame coordinates.
 pub struct ViewGrid {
     frame: Frame,
@@ -90,15 +102,10 @@ impl ViewGrid {
         // The boxes a point must lie in to meet the triangle, as the lists pad them.
         let padded = |&(a, b): &(DVec2, DVec2)| {
             let (a, b) = (a * cells as f64 - PAD, b * cells as f64 + PAD);
-            let down = |v: f64| {
-                let f = v as f32;
-                if f64::from(f) > v { f.next_down() } else { f }
-            };
-            let up = |v: f64| {
-                let f = v as f32;
-                if f64::from(f) < v { f.next_up() } else { f }
-            };
-            ([down(a.x), down(a.y)], [up(b.x), up(b.y)])
+            (
+                [f32_at_most(a.x), f32_at_most(a.y)],
+                [f32_at_least(b.x), f32_at_least(b.y)],
+            )
         };
         let total: usize = boxes
             .iter()

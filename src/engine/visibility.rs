@@ -20,7 +20,7 @@ use rayon::prelude::*;
 use super::bvh::{Bvh, hit};
 use super::frame::Frame;
 use super::scene::Scene;
-use super::view_grid::ViewGrid;
+use super::view_grid::{ViewGrid, f32_at_least, f32_at_most};
 
 /// Depth map resolution across the frame and its margin (full-detail bakes).
 pub const MAP_SIZE: usize = 1024;
@@ -113,8 +113,7 @@ fn depth_bounds(
                         let px = if gx > 0.0 { x as f64 + 1.0 } else { x as f64 };
                         let py = if gy > 0.0 { y as f64 + 1.0 } else { y as f64 };
                         let top = c[0].1 + gx * (px - c[0].0.x) + gy * (py - c[0].0.y);
-                        let t = top as f32;
-                        let t = if f64::from(t) < top { t.next_up() } else { t };
+                        let t = f32_at_least(top);
                         let cell = &mut cover[y * n + x];
                         if t < *cell {
                             *cell = t;
@@ -132,12 +131,7 @@ fn depth_bounds(
                 };
                 let cell = &mut map[y * n + x];
                 // Rounded down so the f32 bound stays a bound.
-                let b = bound as f32;
-                let b = if f64::from(b) > bound {
-                    b.next_down()
-                } else {
-                    b
-                };
+                let b = f32_at_most(bound);
                 if b < *cell {
                     *cell = b;
                 }
@@ -182,13 +176,7 @@ fn large_triangles(scene: &Scene, frame: &Frame, n: usize, overdraw: u64) -> (Ve
         let d = scene.corners(t).map(|p| frame.depth(p));
         least = least.min(d[0].min(d[1]).min(d[2]));
     }
-    let b = least as f32;
-    let b = if f64::from(b) > least {
-        b.next_down()
-    } else {
-        b
-    };
-    (large, b)
+    (large, f32_at_most(least))
 }
 
 /// The `size`² maps of the whole scene (lower depth bound, cover bound), the largest triangles
