@@ -172,7 +172,7 @@ fn pattern_of(valid: &[u8], c: usize, w: usize) -> u16 {
 }
 
 /// The normal equations restricted to the free nodes, matrix-free on the grid, and their
-/// right-hand sides (the fixed values moved across), one entry per free node.
+/// right-hand sides (the fixed values moved across), grid-sized (zero off the free nodes).
 fn normal_equations(p: &GridProblem) -> (StencilOperator, [Vec<f64>; 2]) {
     let w = p.width;
     let n = p.active.len();
@@ -186,13 +186,14 @@ fn normal_equations(p: &GridProblem) -> (StencilOperator, [Vec<f64>; 2]) {
         .iter()
         .map(|&c| pattern_of(&valid, c as usize, w))
         .collect();
-    let mut rhs = [vec![0.0; nodes.len()], vec![0.0; nodes.len()]];
-    for (k, (&c, &pattern)) in nodes.iter().zip(&patterns).enumerate() {
+    let mut rhs = [vec![0.0; n], vec![0.0; n]];
+    for (&c, &pattern) in nodes.iter().zip(&patterns) {
+        let c = c as usize;
         for &([dx, dy], v) in &stencils[pattern as usize] {
             let q = (c as isize + dy as isize * w as isize + dx as isize) as usize;
             if p.fixed[q] {
-                rhs[0][k] -= v * p.values[0][q];
-                rhs[1][k] -= v * p.values[1][q];
+                rhs[0][c] -= v * p.values[0][q];
+                rhs[1][c] -= v * p.values[1][q];
             }
         }
     }
@@ -262,20 +263,21 @@ pub fn solve_from(
     let free = a.nodes().to_vec();
     let solver = MultigridSolver::with_stencils(a);
     // Start from the affine map that fits the constraints best: exact on a plane, close elsewhere.
+    // The solver's vectors are grid-sized, zero off the free nodes.
     let initial = |k: usize| {
         let fit = affine_fit(problem, k);
-        free.iter()
-            .map(|&c| {
-                let c = c as usize;
-                let given = start.map_or(f64::NAN, |s| s.values[k][c]);
-                if given.is_finite() {
-                    given
-                } else {
-                    let (i, j) = ((c % problem.width) as f64, (c / problem.width) as f64);
-                    fit[0] + fit[1] * i + fit[2] * j
-                }
-            })
-            .collect::<Vec<f64>>()
+        let mut x = vec![0.0; problem.active.len()];
+        for &c in &free {
+            let c = c as usize;
+            let given = start.map_or(f64::NAN, |s| s.values[k][c]);
+            x[c] = if given.is_finite() {
+                given
+            } else {
+                let (i, j) = ((c % problem.width) as f64, (c / problem.width) as f64);
+                fit[0] + fit[1] * i + fit[2] * j
+            };
+        }
+        x
     };
     let [b0, b1] = &rhs;
     let (mut x0, mut x1) = (initial(0), initial(1));
@@ -300,21 +302,13 @@ pub fn solve_from(
             )
         },
     );
-    // Back on the grid: fixed nodes at their values, inactive ones 0.
-    let mut out = [
-        vec![0.0; problem.active.len()],
-        vec![0.0; problem.active.len()],
-    ];
+    // Fixed nodes at their values; the rest of the grid is already 0.
     for c in (0..problem.active.len()).filter(|&c| problem.fixed[c]) {
-        out[0][c] = problem.values[0][c];
-        out[1][c] = problem.values[1][c];
-    }
-    for (k, &c) in free.iter().enumerate() {
-        out[0][c as usize] = x0[k];
-        out[1][c as usize] = x1[k];
+        x0[c] = problem.values[0][c];
+        x1[c] = problem.values[1][c];
     }
     (
-        out,
+        [x0, x1],
         SolveStats {
             levels: solver.depth(),
             fine_iterations: it0.max(it1),

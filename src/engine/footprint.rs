@@ -6,6 +6,7 @@
 use glam::{DVec2, DVec3};
 use rayon::prelude::*;
 
+use super::divisor::Divisor;
 use super::frame::{Frame, inside_frame};
 use super::scene::Scene;
 use super::uv_raster::{rasterize, rasterize_rows, texel_rows, uv_area};
@@ -35,6 +36,8 @@ pub struct Footprint {
     pub skipped_triangles: usize,
     /// Whether some triangle of the material spans more than the whole texture (tiled UVs).
     pub tiled: bool,
+    /// The width as a divisor: texel to column and row without a division.
+    columns: Divisor,
 }
 
 /// One texel's surface point.
@@ -457,6 +460,7 @@ fn footprint_batched(
         samples,
         skipped_triangles,
         tiled,
+        columns: Divisor::new(w),
     })
 }
 
@@ -495,12 +499,8 @@ impl Footprint {
     /// Texel column and row of a sample.
     #[inline]
     pub fn texel_xy(&self, texel: u32) -> (u32, u32) {
-        (texel % self.width, texel / self.width)
-    }
-
-    /// Number of texels whose exact projection lies inside the frame.
-    pub fn inside_count(&self) -> usize {
-        self.samples.iter().filter(|s| s.inside()).count()
+        let (j, i) = self.columns.div_rem(texel);
+        (i, j)
     }
 }
 

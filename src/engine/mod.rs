@@ -15,6 +15,7 @@ pub mod color;
 pub mod decal_image;
 pub mod decal_layers;
 pub mod decal_limits;
+pub mod divisor;
 pub mod error;
 pub mod error_heat;
 pub mod footprint;

@@ -573,19 +573,27 @@ fn mapped_bake(
         .into_par_iter()
         .filter(|&k| covered[k])
         .collect();
+    // Samples are 72 bytes: at 4096² each pass over millions of them costs ~10 ms, so each is
+    // read twice here (its texel and exact point; its flags), not once per statistic.
+    let (mut uv, mut exact) = (Vec::new(), Vec::new());
+    kept.par_iter()
+        .map(|&k| {
+            let s = &fp.samples[k];
+            let (i, j) = fp.texel_xy(s.texel);
+            (DVec2::new(f64::from(i) + 0.5, f64::from(j) + 0.5), s.exact)
+        })
+        .unzip_into_vecs(&mut uv, &mut exact);
     let distances: Vec<f64> = kept
         .par_iter()
-        .map(|&k| (map[k].unwrap_or_default() - fp.samples[k].exact).length())
+        .zip(&exact)
+        .map(|(&k, e)| (map[k].unwrap_or_default() - *e).length())
         .collect();
-    let uv: Vec<DVec2> = kept
+    let (shared, inside_exact) = fp
+        .samples
         .par_iter()
-        .map(|&k| {
-            let (i, j) = fp.texel_xy(fp.samples[k].texel);
-            DVec2::new(f64::from(i) + 0.5, f64::from(j) + 0.5)
-        })
-        .collect();
-    let exact: Vec<DVec2> = kept.par_iter().map(|&k| fp.samples[k].exact).collect();
-    let shared = kept.par_iter().filter(|&&k| fp.samples[k].shared).count();
+        .zip(&covered)
+        .map(|(s, &c)| (usize::from(c && s.shared), usize::from(s.inside())))
+        .reduce(|| (0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
     let texels_covered = distances.len();
     let shared_fraction = if texels_covered > 0 {
         shared as f64 / texels_covered as f64
@@ -602,7 +610,6 @@ fn mapped_bake(
             count: fp.skipped_triangles,
         });
     }
-    let inside_exact = fp.inside_count();
     if method == Method::Warp && inside_exact > 0 {
         let missed = inside_exact.saturating_sub(texels_covered) as f64 / inside_exact as f64;
         if missed > 0.02 {

@@ -167,12 +167,21 @@ impl GridMatrix {
     }
 }
 
-/// What the V-cycle needs of a level's operator. Vectors hold one entry per unknown and one
-/// more, always zero (where a matrix-free row reads a neighbour that is no unknown).
+/// What the V-cycle needs of a level's operator. Its vectors hold [`Self::slots`] entries and
+/// one more, always zero; entries that are no unknown's slot stay zero.
 trait LevelOperator: Sync {
     /// Number of unknowns.
     fn unknowns(&self) -> usize;
-    /// `out = A x`.
+    /// Length of the level's vectors less their trailing zero: the unknowns, or for a
+    /// matrix-free level its whole grid.
+    fn slots(&self) -> usize {
+        self.unknowns()
+    }
+    /// The vector entry of unknown `k`.
+    fn slot(&self, k: usize) -> usize {
+        k
+    }
+    /// `out = A x` on the unknowns' slots (the other entries of `out` left alone).
     fn apply(&self, x: &[f64], out: &mut [f64]);
     /// One Gauss–Seidel sweep.
     fn gauss_seidel(&self, x: &mut [f64], b: &[f64], forward: bool);
@@ -211,26 +220,34 @@ impl LevelOperator for GridMatrix {
     }
 }
 
+/// Most coefficients a row stencil of [`StencilOperator`] has (the 13-point biharmonic).
+const STENCIL_REACH: usize = 13;
+
 /// A matrix-free operator on a grid: each unknown's row is one of a few stencils, chosen by a
-/// pattern number, so only the vectors and a grid-sized index travel through memory. Vectors
-/// hold one entry per unknown, however sparse the unknowns lie on the grid.
+/// pattern number, so only the vectors and a grid-sized index travel through memory. Its
+/// vectors are grid-sized (an unknown's slot is its grid index, zero elsewhere), so a row reads
+/// its neighbours at fixed offsets with no lookup.
 pub struct StencilOperator {
     width: usize,
     /// Grid index of each unknown, in increasing order.
     nodes: Vec<u32>,
     /// Stencil pattern of each unknown.
     pattern: Vec<u16>,
-    /// Per pattern: (grid offset, coefficient), the diagonal first.
-    table: Vec<Vec<(isize, f64)>>,
+    /// Per pattern: (grid offset, coefficient), the diagonal first, padded with zero
+    /// coefficients to a fixed length (a row is one unrolled loop).
+    table: Vec<[(isize, f64); STENCIL_REACH]>,
     /// Per pattern, per entry of `table`: the offset as (dx, dy).
     offsets: Vec<Vec<[i32; 2]>>,
-    /// Grid index to unknown, or the number of unknowns (the vectors' zero entry).
-    unknown: Vec<u32>,
+    /// Grid size: the vectors' length less their zero entry.
+    len: usize,
+    /// Whether each grid node is an unknown.
+    is_unknown: Vec<bool>,
 }
 
 impl StencilOperator {
     /// An operator from per-unknown patterns and per-pattern stencils given as
-    /// ((dx, dy), coefficient) lists; every neighbour outside the unknowns must meet zeros.
+    /// ((dx, dy), coefficient) lists of at most 13 entries; every neighbour a stencil reaches
+    /// must lie on the grid of `len` nodes, and those outside the unknowns meet zeros.
     pub fn new(
         width: usize,
         len: usize,
@@ -249,18 +266,21 @@ impl StencilOperator {
         let table = sorted
             .iter()
             .map(|st| {
-                st.iter()
-                    .map(|&([dx, dy], v)| (dy as isize * width as isize + dx as isize, v))
-                    .collect()
+                assert!(st.len() <= STENCIL_REACH, "stencil of {} entries", st.len());
+                let mut row = [(0isize, 0.0); STENCIL_REACH];
+                for (e, &([dx, dy], v)) in row.iter_mut().zip(st) {
+                    *e = (dy as isize * width as isize + dx as isize, v);
+                }
+                row
             })
             .collect();
         let offsets = sorted
             .iter()
             .map(|st| st.iter().map(|e| e.0).collect())
             .collect();
-        let mut unknown = vec![nodes.len() as u32; len];
-        for (k, &g) in nodes.iter().enumerate() {
-            unknown[g as usize] = k as u32;
+        let mut is_unknown = vec![false; len];
+        for &g in &nodes {
+            is_unknown[g as usize] = true;
         }
         Self {
             width,
@@ -268,20 +288,21 @@ impl StencilOperator {
             pattern,
             table,
             offsets,
-            unknown,
+            len,
+            is_unknown,
         }
     }
 
-    /// Row `k` times `x`, and the row's diagonal.
+    /// Row `k` times `x` (grid-sized), and the row's diagonal.
     #[inline]
     fn row(&self, k: usize, x: &[f64]) -> (f64, f64) {
         let g = self.nodes[k] as isize;
         let t = &self.table[self.pattern[k] as usize];
         let mut sum = 0.0;
         for &(o, v) in t {
-            sum += v * x[self.unknown[(g + o) as usize] as usize];
+            sum += v * x[(g + o) as usize];
         }
-        (sum, t.first().map_or(0.0, |e| e.1))
+        (sum, t[0].1)
     }
 
     /// Grid index of each unknown.
@@ -294,9 +315,15 @@ impl LevelOperator for StencilOperator {
     fn unknowns(&self) -> usize {
         self.nodes.len()
     }
+    fn slots(&self) -> usize {
+        self.len
+    }
+    fn slot(&self, k: usize) -> usize {
+        self.nodes[k] as usize
+    }
     fn apply(&self, x: &[f64], out: &mut [f64]) {
-        for (k, o) in out[..self.nodes.len()].iter_mut().enumerate() {
-            *o = self.row(k, x).0;
+        for (k, &g) in self.nodes.iter().enumerate() {
+            out[g as usize] = self.row(k, x).0;
         }
     }
     fn gauss_seidel(&self, x: &mut [f64], b: &[f64], forward: bool) {
@@ -305,7 +332,8 @@ impl LevelOperator for StencilOperator {
             let k = if forward { i } else { n - 1 - i };
             let (sum, d) = self.row(k, x);
             if d > 0.0 {
-                x[k] += (b[k] - sum) / d;
+                let g = self.nodes[k] as usize;
+                x[g] += (b[g] - sum) / d;
             }
         }
     }
@@ -314,7 +342,7 @@ impl LevelOperator for StencilOperator {
         let g = self.nodes[k] as isize;
         let pattern = self.pattern[k] as usize;
         for (&(o, v), &d) in self.table[pattern].iter().zip(&self.offsets[pattern]) {
-            if self.unknown[(g + o) as usize] as usize != self.nodes.len() {
+            if self.is_unknown[(g + o) as usize] {
                 out.push((d, v));
             }
         }
@@ -328,8 +356,17 @@ impl LevelOperator for StencilOperator {
 /// One grid of the hierarchy and its link to the next coarser one.
 struct Level {
     a: Box<dyn LevelOperator>,
-    /// Per unknown, its four coarse parents and their bilinear weights.
-    parents: Vec<[(u32, f64); 4]>,
+    /// Per unknown, its slot, its four coarse parents and their bilinear weights.
+    parents: Vec<(u32, [(u32, f64); 4])>,
+}
+
+/// Each unknown's coarse parents with its vector slot.
+fn with_slots(a: &dyn LevelOperator, parents: Vec<[(u32, f64); 4]>) -> Vec<(u32, [(u32, f64); 4])> {
+    parents
+        .into_iter()
+        .enumerate()
+        .map(|(k, ps)| (a.slot(k) as u32, ps))
+        .collect()
 }
 
 /// Coarsest grids with at most this many unknowns are solved directly.
@@ -367,6 +404,7 @@ impl MultigridSolver {
     fn build(fine: Box<dyn LevelOperator>) -> Self {
         // The fine operator always stays level 0, so vectors keep its layout.
         let (first, parents) = coarsen(fine.as_ref());
+        let parents = with_slots(fine.as_ref(), parents);
         let mut levels = vec![Level { a: fine, parents }];
         let mut current = first;
         while current.len() > DIRECT_LIMIT && levels.len() < 16 {
@@ -375,8 +413,8 @@ impl MultigridSolver {
                 break;
             }
             levels.push(Level {
+                parents: with_slots(&current, parents),
                 a: Box::new(std::mem::replace(&mut current, coarse)),
-                parents,
             });
         }
         let dense = (current.len() <= DENSE_LIMIT).then(|| Dense::new(&current));
@@ -396,16 +434,17 @@ impl MultigridSolver {
         self.levels[0].a.as_ref()
     }
 
-    /// Number of unknowns: the length of the vectors `solve` takes.
-    pub fn unknowns(&self) -> usize {
-        self.fine().unknowns()
+    /// The length of the vectors `solve` takes: the unknowns, or the grid of a matrix-free
+    /// operator.
+    pub fn vector_len(&self) -> usize {
+        self.fine().slots()
     }
 
     fn work(&self) -> Vec<Work> {
         let sizes = self
             .levels
             .iter()
-            .map(|l| l.a.unknowns())
+            .map(|l| l.a.slots())
             .chain(std::iter::once(self.coarsest.len()))
             .map(|n| n + 1);
         sizes
@@ -446,17 +485,17 @@ impl MultigridSolver {
         level.a.apply(&w.x, &mut w.r);
         let next = &mut below[0];
         next.b.iter_mut().for_each(|v| *v = 0.0);
-        for (si, ps) in level.parents.iter().enumerate() {
-            let r = w.b[si] - w.r[si];
-            for &(p, wt) in ps {
+        for &(si, ps) in &level.parents {
+            let r = w.b[si as usize] - w.r[si as usize];
+            for (p, wt) in ps {
                 next.b[p as usize] += wt * r;
             }
         }
         self.v_cycle(l + 1, work);
         let (here, below) = work.split_at_mut(l + 1);
         let (w, next) = (&mut here[l], &below[0]);
-        for (si, ps) in level.parents.iter().enumerate() {
-            w.x[si] += ps
+        for (si, ps) in &level.parents {
+            w.x[*si as usize] += ps
                 .iter()
                 .map(|&(p, wt)| wt * next.x[p as usize])
                 .sum::<f64>();
@@ -473,7 +512,8 @@ impl MultigridSolver {
     }
 
     /// Solves `A x = b` from the initial `x` until the preconditioned residual is `tolerance`
-    /// times that of the zero vector; returns the iterations used. Vectors have [`Self::unknowns`] entries.
+    /// times that of the zero vector; returns the iterations used. Vectors have
+    /// [`Self::vector_len`] entries, zero where no unknown sits.
     pub fn solve(&self, b: &[f64], x: &mut [f64], tolerance: f64, max_iterations: usize) -> usize {
         self.solve_scaled(b, x, tolerance, max_iterations, None).0
     }
@@ -490,8 +530,8 @@ impl MultigridSolver {
         scale: Option<f64>,
     ) -> (usize, f64) {
         let a = self.fine();
-        let n = a.unknowns();
-        if n == 0 {
+        let n = a.slots();
+        if a.unknowns() == 0 {
             return (0, 0.0);
         }
         // Working copies with the zero entry after the unknowns.

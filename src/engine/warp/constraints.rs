@@ -5,7 +5,7 @@ use glam::DVec2;
 use rayon::prelude::*;
 
 use super::super::biharmonic::GridProblem;
-use super::super::footprint::{Footprint, NONE};
+use super::super::footprint::{Footprint, NONE, TexelSample};
 use super::super::guiding_curves::GuidingCurve;
 use super::super::network::RefinedCell;
 
@@ -63,25 +63,20 @@ fn for_each_curve_texel(fp: &Footprint, curves: &[GuidingCurve], mut mark: impl 
     }
 }
 
-/// Samples on the outline of their patch: a 4-neighbour texel is not a sample of the same
-/// chart and tile (a UV seam, the edge of what V sees, the edge of the frame's margin).
-pub fn outline_samples(fp: &Footprint) -> Vec<bool> {
-    let (w, h) = (fp.width as i64, fp.height as i64);
-    fp.samples
-        .par_iter()
-        .map(|s| {
-            let (i, j) = fp.texel_xy(s.texel);
-            let (i, j) = (i64::from(i), i64::from(j));
-            [(1, 0), (-1, 0), (0, 1), (0, -1)].iter().any(|&(di, dj)| {
-                let (x, y) = (i + di, j + dj);
-                if x < 0 || y < 0 || x >= w || y >= h {
-                    return true;
-                }
-                let k = fp.lookup[(y * w + x) as usize];
-                k == NONE || fp.samples[k as usize].patch != s.patch
-            })
-        })
-        .collect()
+/// Whether a sample lies on the outline of its patch: a 4-neighbour texel is not a sample of
+/// the same chart and tile (a UV seam, the edge of what V sees, the edge of the frame's margin).
+pub fn on_outline(fp: &Footprint, s: &TexelSample) -> bool {
+    let (w, h) = (i64::from(fp.width), i64::from(fp.height));
+    let (i, j) = fp.texel_xy(s.texel);
+    let (i, j) = (i64::from(i), i64::from(j));
+    [(1, 0), (-1, 0), (0, 1), (0, -1)].iter().any(|&(di, dj)| {
+        let (x, y) = (i + di, j + dj);
+        if x < 0 || y < 0 || x >= w || y >= h {
+            return true;
+        }
+        let k = fp.lookup[(y * w + x) as usize];
+        k == NONE || fp.samples[k as usize].patch != s.patch
+    })
 }
 
 /// Bins a side of the lookup of held cells.

@@ -18,7 +18,7 @@ use super::biharmonic::{GridProblem, SolveOptions, SolveStart, SolveStats, solve
 use super::footprint::Footprint;
 use super::guiding_curves::GuidingCurve;
 use super::network::RefinedCell;
-pub use constraints::{constrained_samples, curve_texels, outline_samples};
+pub use constraints::{constrained_samples, curve_texels, on_outline};
 use constraints::{held_samples, pinned_patches, reached_by_constraints};
 use solve_grid::SolvedGrid;
 pub use solve_grid::WarpGrid;

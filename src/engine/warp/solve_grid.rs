@@ -2,11 +2,13 @@
 //! by side, each texel's block; made once per footprint and shared by every warp solved on it.
 
 use glam::DVec2;
+use rayon::prelude::*;
 
 use super::super::biharmonic::GridProblem;
+use super::super::divisor::Divisor;
 use super::super::footprint::{Footprint, TexelSample};
 use super::WarpOptions;
-use super::constraints::outline_samples;
+use super::constraints::on_outline;
 
 /// What every warp of one footprint shares, whatever its network: the solve grid and each
 /// sample's place on it.
@@ -37,26 +39,35 @@ impl WarpGrid {
             fixed: vec![false; n],
             values: [vec![0.0; n], vec![0.0; n]],
         };
-        let mut block = Vec::with_capacity(fp.samples.len());
-        let mut is_node = Vec::with_capacity(fp.samples.len());
-        for s in &fp.samples {
-            let (i, j) = fp.texel_xy(s.texel);
-            let c = layout.block(s.patch, i, j);
-            let node = layout.is_node(s.patch, i, j);
-            if node {
-                nodes.active[c] = true;
-                nodes.chart[c] = s.patch;
-                nodes.values[0][c] = s.exact.x;
-                nodes.values[1][c] = s.exact.y;
-            }
-            block.push(c as u32);
-            is_node.push(node);
-        }
+        // One pass over the samples (72 bytes each: at 4096² a pass costs ~10 ms).
+        const NODE: u8 = 1;
+        const OUTLINE: u8 = 2;
+        let (mut block, mut flags) = (Vec::new(), Vec::new());
+        fp.samples
+            .par_iter()
+            .map(|s| {
+                let (i, j) = fp.texel_xy(s.texel);
+                let (c, node) = layout.place(s.patch, i, j);
+                let outline = options.pin_outline && on_outline(fp, s);
+                (
+                    c as u32,
+                    u8::from(node) * NODE + u8::from(outline) * OUTLINE,
+                )
+            })
+            .unzip_into_vecs(&mut block, &mut flags);
+        let is_node: Vec<bool> = flags.par_iter().map(|f| f & NODE != 0).collect();
         let outline = if options.pin_outline {
-            outline_samples(fp)
+            flags.par_iter().map(|f| f & OUTLINE != 0).collect()
         } else {
             Vec::new()
         };
+        for ((s, &c), _) in fp.samples.iter().zip(&block).zip(&is_node).filter(|x| *x.1) {
+            let c = c as usize;
+            nodes.active[c] = true;
+            nodes.chart[c] = s.patch;
+            nodes.values[0][c] = s.exact.x;
+            nodes.values[1][c] = s.exact.y;
+        }
         Self {
             layout,
             block,
@@ -83,6 +94,8 @@ const PACK_GAP: usize = 4;
 /// stencil joins two patches), so the grid holds about as many nodes as the footprint has.
 pub(super) struct SolveLayout {
     k: u32,
+    /// `k` as a divisor (a texel's block without a division).
+    step: Divisor,
     width: usize,
     height: usize,
     /// Per patch: the texel its lattice starts at.
@@ -93,15 +106,8 @@ pub(super) struct SolveLayout {
 
 impl SolveLayout {
     pub(super) fn new(fp: &Footprint, k: u32) -> Self {
-        let patches = fp.samples.iter().map(|s| s.patch + 1).max().unwrap_or(0) as usize;
-        let mut lo = vec![[u32::MAX; 2]; patches];
-        let mut hi = vec![[0u32; 2]; patches];
-        for s in &fp.samples {
-            let (i, j) = fp.texel_xy(s.texel);
-            let (l, h) = (&mut lo[s.patch as usize], &mut hi[s.patch as usize]);
-            *l = [l[0].min(i), l[1].min(j)];
-            *h = [h[0].max(i), h[1].max(j)];
-        }
+        let (lo, hi) = patch_bounds(fp);
+        let patches = lo.len();
         let all_lo = lo
             .iter()
             .fold([u32::MAX; 2], |a, l| [a[0].min(l[0]), a[1].min(l[1])]);
@@ -112,6 +118,7 @@ impl SolveLayout {
         // One lattice over the footprint's bounding box, a two-node inactive border.
         let whole = Self {
             k,
+            step: Divisor::new(k),
             width: nodes(all_lo[0], all_hi[0]) + 4,
             height: nodes(all_lo[1], all_hi[1]) + 4,
             origin: vec![all_lo; patches],
@@ -151,6 +158,7 @@ impl SolveLayout {
         if 2 * width * height < whole.width * whole.height {
             Self {
                 k,
+                step: Divisor::new(k),
                 width,
                 height,
                 origin: lo,
@@ -161,19 +169,16 @@ impl SolveLayout {
         }
     }
 
-    /// Whether texel (i, j) of `patch` is the centre of its block (a node).
-    fn is_node(&self, patch: u32, i: u32, j: u32) -> bool {
-        let o = self.origin[patch as usize];
-        let half = self.k / 2;
-        (i - o[0]) % self.k == half && (j - o[1]) % self.k == half
-    }
-
-    /// The node whose block holds texel (i, j) of `patch`.
-    fn block(&self, patch: u32, i: u32, j: u32) -> usize {
+    /// The node whose block holds texel (i, j) of `patch`, and whether the texel is that
+    /// block's centre (the node's own texel).
+    fn place(&self, patch: u32, i: u32, j: u32) -> (usize, bool) {
         let (o, d) = (self.origin[patch as usize], self.offset[patch as usize]);
-        let x = ((i - o[0]) / self.k) as usize + d[0];
-        let y = ((j - o[1]) / self.k) as usize + d[1];
-        y * self.width + x
+        let ((x, rx), (y, ry)) = (self.step.div_rem(i - o[0]), self.step.div_rem(j - o[1]));
+        let half = self.k / 2;
+        (
+            (y as usize + d[1]) * self.width + x as usize + d[0],
+            rx == half && ry == half,
+        )
     }
 
     /// Texel (i, j) of `patch` in grid coordinates (nodes at integers).
@@ -185,6 +190,38 @@ impl SolveLayout {
             (f64::from(j - o[1]) - half) / kf + d[1] as f64,
         )
     }
+}
+
+/// Per patch of the footprint, the smallest and largest texel coordinates of its samples
+/// (`u32::MAX` and 0 for a patch with none), gathered on both cores.
+fn patch_bounds(fp: &Footprint) -> (Vec<[u32; 2]>, Vec<[u32; 2]>) {
+    type Bounds = (Vec<[u32; 2]>, Vec<[u32; 2]>);
+    let widen = |(lo, hi): &mut Bounds, patch: usize, l: [u32; 2], h: [u32; 2]| {
+        if patch >= lo.len() {
+            lo.resize(patch + 1, [u32::MAX; 2]);
+            hi.resize(patch + 1, [0; 2]);
+        }
+        let (a, b) = (&mut lo[patch], &mut hi[patch]);
+        *a = [a[0].min(l[0]), a[1].min(l[1])];
+        *b = [b[0].max(h[0]), b[1].max(h[1])];
+    };
+    // Plain loops over chunks: a fold per sample through rayon cost several times the pass.
+    fp.samples
+        .par_chunks(1 << 14)
+        .map(|chunk| {
+            let mut bounds = Bounds::default();
+            for s in chunk {
+                let (i, j) = fp.texel_xy(s.texel);
+                widen(&mut bounds, s.patch as usize, [i, j], [i, j]);
+            }
+            bounds
+        })
+        .reduce(Bounds::default, |mut bounds, (lo, hi)| {
+            for (p, (l, h)) in lo.into_iter().zip(hi).enumerate() {
+                widen(&mut bounds, p, l, h);
+            }
+            bounds
+        })
 }
 
 /// The solved nodes and where the texels sit among them.
