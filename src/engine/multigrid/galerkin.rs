@@ -113,6 +113,7 @@ fn row_window(a: &dyn LevelOperator, r: usize, row: &mut Vec<([i32; 2], f64)>) -
 pub(super) fn coarsen(a: &dyn LevelOperator) -> (GridMatrix, Vec<[(u32, f64); 4]>) {
     let mut rows = StencilRows::new(coarse_positions(a));
     let parents: Vec<[(u32, f64); 4]> = (0..a.unknowns())
+        .into_par_iter()
         .map(|k| {
             let (c, w) = parents_of(a.position(k));
             std::array::from_fn(|e| {
@@ -126,18 +127,21 @@ pub(super) fn coarsen(a: &dyn LevelOperator) -> (GridMatrix, Vec<[(u32, f64); 4]
         .into_par_iter()
         .map_init(Vec::new, |row, r| row_window(a, r, row))
         .collect();
-    for (r, (row_parents, window)) in parents.iter().zip(&windows).enumerate() {
-        let weights = parents_of(a.position(r)).1;
-        for (e, step) in PARENT_STEPS.iter().enumerate() {
-            let pi = row_parents[e].0;
-            let wi = weights[e];
-            // The parent's place in the window: coarse offsets run −2..=2 from it.
-            let (px, py) = (1 + step[0], 1 + step[1]);
-            for (slot, &v) in window.iter().enumerate() {
-                if v != 0.0 {
-                    let (x, y) = ((slot % 4) as i32, (slot / 4) as i32);
-                    rows.add_offset(pi, [x - px, y - py], wi * v);
-                }
+    // Per parent and window slot, the entry of the parent's 5×5 row the slot adds to (coarse
+    // offsets run −2..=2 from the parent, which sits at (1, 1) + its step in the window). Zero
+    // slots add nothing to the entries kept, so every slot is added without a test.
+    let targets: [[usize; 16]; 4] = std::array::from_fn(|e| {
+        let [sx, sy] = PARENT_STEPS[e];
+        std::array::from_fn(|slot| {
+            let (x, y) = ((slot % 4) as i32 - 1 - sx, (slot / 4) as i32 - 1 - sy);
+            ((y + 2) * 5 + x + 2) as usize
+        })
+    });
+    for (row_parents, window) in parents.iter().zip(&windows) {
+        for (&(pi, wi), target) in row_parents.iter().zip(&targets) {
+            let acc = rows.row_mut(pi);
+            for (&t, &v) in target.iter().zip(window) {
+                acc[t] += wi * v;
             }
         }
     }

@@ -96,6 +96,12 @@ impl StencilRows {
         self.acc[row as usize][((d[1] + 2) * 5 + d[0] + 2) as usize] += v;
     }
 
+    /// The 5×5 window of entries of `row`, row-major, offsets −2..=2 each way.
+    #[inline]
+    pub fn row_mut(&mut self, row: u32) -> &mut [f64; 25] {
+        &mut self.acc[row as usize]
+    }
+
     /// The compressed matrix.
     pub fn finish(self) -> GridMatrix {
         let n = self.pos.len();
