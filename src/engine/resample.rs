@@ -323,8 +323,16 @@ pub fn filtered_sample(decal: &DecalImage, center: DVec2, dx: DVec2, dy: DVec2) 
     let (major, minor, axis) = if lx >= ly { (lx, ly, dx) } else { (ly, lx, dy) };
     // As many taps as the footprint is longer than wide, no closer than a pixel apart: a
     // footprint under a pixel (the texture magnifies the decal) is one bilinear tap.
-    let taps = (major / minor.max(1.0)).ceil().clamp(1.0, 8.0);
-    let lod = (major / taps).max(1.0).log2();
+    // (`ceil` and `log2` are calls on the baseline x86-64 target: skipped where the answer is
+    // known, as it is wherever the texture magnifies the decal.)
+    let ratio = major / minor.max(1.0);
+    let taps = if ratio <= 1.0 {
+        1.0
+    } else {
+        ratio.ceil().min(8.0)
+    };
+    let spacing = (major / taps).max(1.0);
+    let lod = if spacing == 1.0 { 0.0 } else { spacing.log2() };
     let n = taps as usize;
     let mut acc = [0.0f32; 4];
     for t in 0..n {

@@ -244,7 +244,9 @@ impl SolvedGrid<'_> {
         let n = gw * gh;
         let (i, j) = fp.texel_xy(s.texel);
         let (gx, gy) = self.layout.position(s.patch, i, j);
-        let (x0, y0) = (gx.floor() as usize, gy.floor() as usize);
+        // Grid coordinates are positive (patches sit two nodes in): truncation is the floor,
+        // without the call `floor` costs on the baseline x86-64 target.
+        let (x0, y0) = (gx as usize, gy as usize);
         let (tx, ty) = (gx - x0 as f64, gy - y0 as f64);
         let usable = |c: usize| c < n && p.active[c] && p.chart[c] == s.patch;
         let corners = [
