@@ -93,8 +93,7 @@ const PACK_GAP: usize = 4;
 /// atlas of many small charts), each is moved next to the others (the solve is the same: no
 /// stencil joins two patches), so the grid holds about as many nodes as the footprint has.
 pub(super) struct SolveLayout {
-    k: u32,
-    /// `k` as a divisor (a texel's block without a division).
+    /// Texels per node along each axis, as a divisor (a texel's block without a division).
     step: Divisor,
     width: usize,
     height: usize,
@@ -117,7 +116,6 @@ impl SolveLayout {
         let nodes = |from: u32, to: u32| (to - from + 1).div_ceil(k) as usize;
         // One lattice over the footprint's bounding box, a two-node inactive border.
         let whole = Self {
-            k,
             step: Divisor::new(k),
             width: nodes(all_lo[0], all_hi[0]) + 4,
             height: nodes(all_lo[1], all_hi[1]) + 4,
@@ -157,7 +155,6 @@ impl SolveLayout {
         let (width, height) = (right + 2, y + shelf + 2);
         if 2 * width * height < whole.width * whole.height {
             Self {
-                k,
                 step: Divisor::new(k),
                 width,
                 height,
@@ -174,7 +171,7 @@ impl SolveLayout {
     fn place(&self, patch: u32, i: u32, j: u32) -> (usize, bool) {
         let (o, d) = (self.origin[patch as usize], self.offset[patch as usize]);
         let ((x, rx), (y, ry)) = (self.step.div_rem(i - o[0]), self.step.div_rem(j - o[1]));
-        let half = self.k / 2;
+        let half = self.step.get() / 2;
         (
             (y as usize + d[1]) * self.width + x as usize + d[0],
             rx == half && ry == half,
@@ -184,7 +181,8 @@ impl SolveLayout {
     /// Texel (i, j) of `patch` in grid coordinates (nodes at integers).
     pub(super) fn position(&self, patch: u32, i: u32, j: u32) -> (f64, f64) {
         let (o, d) = (self.origin[patch as usize], self.offset[patch as usize]);
-        let (kf, half) = (f64::from(self.k), f64::from(self.k / 2));
+        let k = self.step.get();
+        let (kf, half) = (f64::from(k), f64::from(k / 2));
         (
             (f64::from(i - o[0]) - half) / kf + d[0] as f64,
             (f64::from(j - o[1]) - half) / kf + d[1] as f64,
