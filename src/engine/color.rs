@@ -2,6 +2,8 @@
 
 use std::sync::OnceLock;
 
+use rayon::prelude::*;
+
 /// sRGB-encoded value in [0,1] to linear light.
 #[inline]
 pub fn srgb_to_linear(c: f32) -> f32 {
@@ -94,7 +96,6 @@ fn encode_exact(c: f32) -> u16 {
 }
 
 fn encode_table() -> &'static [Bucket] {
-    use rayon::prelude::*;
     static TABLE: OnceLock<Vec<Bucket>> = OnceLock::new();
     TABLE.get_or_init(|| {
         let (from, to) = (TABLE_FROM.to_bits(), 1.0f32.to_bits());
@@ -150,7 +151,6 @@ fn encode_channel16(c: f32) -> u16 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use rayon::prelude::*;
 
     #[test]
     fn fast_8bit_encoding_is_within_one_step() {

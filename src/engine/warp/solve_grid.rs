@@ -203,7 +203,7 @@ fn patch_bounds(fp: &Footprint) -> (Vec<[u32; 2]>, Vec<[u32; 2]>) {
         *a = [a[0].min(l[0]), a[1].min(l[1])];
         *b = [b[0].max(h[0]), b[1].max(h[1])];
     };
-    // Plain loops over chunks: a fold per sample through rayon cost several times the pass.
+    // Each chunk's bounds in a plain loop, then merged.
     fp.samples
         .par_chunks(1 << 14)
         .map(|chunk| {
