@@ -58,10 +58,11 @@ pub struct Relayout {
 /// # Errors
 /// [`Error::InvalidParameter`] naming the material when it has no triangles or the unwrap fails.
 pub fn relayout(scene: &Scene, requests: &[(u32, u32)]) -> Result<Relayout> {
-    let mut layouts = Vec::with_capacity(requests.len());
-    for &(material, side) in requests {
-        layouts.push(unwrap_material(scene, material, side)?);
-    }
+    // Materials unwrap independently, on every core.
+    let layouts: Vec<MaterialLayout> = requests
+        .par_iter()
+        .map(|&(material, side)| unwrap_material(scene, material, side))
+        .collect::<Result<_>>()?;
     // Relaid primitives whose material has a normal texture keep the tangents it was made in
     // (others get MikkTSpace on their new UVs when a bake needs them).
     let keeps_frame = requests
@@ -75,15 +76,16 @@ pub fn relayout(scene: &Scene, requests: &[(u32, u32)]) -> Result<Relayout> {
     let mut new_scene = rebuild(scene, &tangents, &layouts);
     for layout in &layouts {
         let m = layout.material as usize;
-        let texture = rebake_base(scene, &new_scene, layout.material, layout.side);
+        // A textureless material stays so: its colour is its factor at every point, and the
+        // bake makes its texture only where a decal lands on it.
+        let texture = scene.materials[m]
+            .texture
+            .as_ref()
+            .map(|tex| rebake_base(scene, &new_scene, layout.material, layout.side, tex));
         let maps = rebake_maps(scene, &new_scene, layout.material, layout.side);
         let mat = &mut new_scene.materials[m];
         mat.maps = maps;
-        if mat.texture.is_none() {
-            // The new texture holds the factor; the material multiplies by white.
-            mat.base_color_factor = [1.0; 4];
-        }
-        mat.texture = Some(texture);
+        mat.texture = texture;
     }
     Ok(Relayout {
         scene: new_scene,
@@ -270,15 +272,11 @@ fn rebuild(scene: &Scene, tangents: &SceneTangents, layouts: &[MaterialLayout]) 
     out
 }
 
-/// The material's base colour, read through the old UVs, on the new layout; gutters take the
-/// colour of the charts beside them.
-fn rebake_base(old: &Scene, new: &Scene, material: u32, side: u32) -> Texture {
-    let m = &old.materials[material as usize];
-    let factor = m.base_color_factor;
-    let sixteen = m.texture.as_ref().is_some_and(|t| t.sixteen_bit);
-    rebake_with(old, new, material, side, sixteen, |uv| match &m.texture {
-        Some(tex) => sample_bilinear(tex, uv),
-        None => encode_srgb16(factor),
+/// The material's base colour texture `tex`, read through the old UVs, on the new layout;
+/// gutters take the colour of the charts beside them.
+fn rebake_base(old: &Scene, new: &Scene, material: u32, side: u32, tex: &Texture) -> Texture {
+    rebake_with(old, new, material, side, tex.sixteen_bit, |uv| {
+        sample_bilinear(tex, uv)
     })
 }
 
@@ -469,22 +467,17 @@ mod tests {
     }
 
     #[test]
-    fn textureless_material_gets_its_factor_baked() {
+    fn textureless_material_keeps_its_factor_and_no_texture() {
         let mut scene = mirrored_squares();
         scene.materials[0].texture = None;
         scene.materials[0].base_color_factor = [0.5, 0.25, 1.0, 1.0];
         let r = relayout(&scene, &[(0, 32)]).expect("relayout");
         let m = &r.scene.materials[0];
-        assert_eq!(m.base_color_factor, [1.0; 4]);
-        let tex = m.texture.as_ref().expect("texture");
-        let want = encode_srgb16([0.5, 0.25, 1.0, 1.0]);
+        assert_eq!(m.base_color_factor, [0.5, 0.25, 1.0, 1.0]);
+        assert!(m.texture.is_none(), "no texture of one colour is made");
+        // The new layout is in place all the same: its texels are used once each.
         let used = used_texels(&r.scene, 0, 32, 32);
-        let used_count = used.iter().filter(|&&u| u).count();
-        assert!(used_count > 100);
-        for (k, &u) in used.iter().enumerate() {
-            if u {
-                assert_eq!(tex.texels[k], want);
-            }
-        }
+        assert!(used.iter().filter(|&&u| u).count() > 100);
+        assert!(r.layouts[0].charts >= 1);
     }
 }
