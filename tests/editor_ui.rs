@@ -369,9 +369,10 @@ fn auto_network_reports_its_choice_and_the_heat_map_shows_the_error() {
         shown.texels[s.texel as usize],
         encode_srgb16(heat_color(error_px, 2.0))
     );
-    let off = (0..m.footprint.lookup.len())
-        .find(|&t| m.footprint.lookup[t] == u32::MAX)
-        .expect("a texel off the decal");
+    let fp = &m.footprint;
+    let off = (0..fp.width * fp.height)
+        .find(|&t| fp.lookup.at(t % fp.width, t / fp.width) == u32::MAX)
+        .expect("a texel off the decal") as usize;
     let base = export.textures[&m.material].texels[off];
     assert_eq!(
         shown.texels[off],

@@ -63,8 +63,13 @@ struct Case<'a> {
     method: Method,
 }
 
+/// Whether `--only` asks for the case `name`.
+fn wanted(name: &str) -> bool {
+    name.contains(ONLY.get().map_or("", String::as_str))
+}
+
 fn run_case(case: &Case, decal: &DecalImage, repeat: usize) -> Result<Value, Failure> {
-    if !case.name.contains(ONLY.get().map_or("", String::as_str)) {
+    if !wanted(&case.name) {
         return Ok(Value::Null);
     }
     let mut chosen = None;
@@ -334,6 +339,13 @@ pub fn run(args: &BenchArgs) -> Result<(), Failure> {
         Frame::new(&default_project().decals[0].frame_spec()).map_err(|e| fail(e.to_string()))?;
     let sizes: &[u32] = if args.quick { &[1024] } else { &[1024, 4096] };
     for &size in sizes {
+        // Scenes are made only for the cases asked for (a case's memory is then its own).
+        if !["wineglass", "duck.glb", "can.glb"]
+            .iter()
+            .any(|n| wanted(&format!("{n} {size}")))
+        {
+            continue;
+        }
         let glass = PreparedScene::new(wineglass::scene(
             crate::assets_gen::WINEGLASS_AROUND,
             crate::assets_gen::WINEGLASS_ALONG,
@@ -404,8 +416,12 @@ pub fn run(args: &BenchArgs) -> Result<(), Failure> {
     if "channels wineglass 1024".contains(args.only.as_str()) {
         println!("{}", super::bench_channels::channel_cost(args.repeat)?);
     }
-    if "car project 4096".contains(args.only.as_str()) {
-        car_export(4096)?;
+    if wanted("car project 4096") {
+        if args.only.is_empty() {
+            car_in_own_process(args.repeat)?;
+        } else {
+            car_export(4096)?;
+        }
     }
     // About a million triangles: 708 × 708 quads.
     for size in [1024, 4096] {
@@ -443,7 +459,7 @@ fn rough_models(decal: &DecalImage, repeat: usize) -> Result<(), Failure> {
         ("terrain", crate::assets_gen::rough::terrain_project()),
     ] {
         let case_name = format!("{name} 1024");
-        if !case_name.contains(ONLY.get().map_or("", String::as_str)) {
+        if !wanted(&case_name) {
             continue;
         }
         let model = repo.join(format!("assets/{name}.glb"));
@@ -469,6 +485,26 @@ fn rough_models(decal: &DecalImage, repeat: usize) -> Result<(), Failure> {
                 json!({ "case": case_name, "auto_over_uniform_8x8_time": auto / uniform, "target": 3.0 })
             );
         }
+    }
+    Ok(())
+}
+
+/// The car case run as `bench --only "car project 4096"` in a process of its own, its line
+/// printed: its peak memory is the export's, not what the cases before it left behind.
+fn car_in_own_process(repeat: usize) -> Result<(), Failure> {
+    let exe = std::env::current_exe().map_err(|e| fail(format!("the bench's own program: {e}")))?;
+    let out = std::process::Command::new(exe)
+        .args(["bench", "--only", "car project 4096", "--repeat"])
+        .arg(repeat.to_string())
+        .stderr(std::process::Stdio::inherit())
+        .output()
+        .map_err(|e| fail(format!("running the car case: {e}")))?;
+    if !out.status.success() {
+        return Err(fail(format!("the car case failed ({})", out.status)));
+    }
+    let text = String::from_utf8_lossy(&out.stdout);
+    for line in text.lines().filter(|l| l.contains("\"car project")) {
+        println!("{line}");
     }
     Ok(())
 }

@@ -12,8 +12,7 @@ use super::scene::Scene;
 use super::uv_raster::{rasterize, rasterize_rows, texel_rows, uv_area};
 pub use super::visibility::Visibility;
 
-/// No sample at this texel.
-pub const NONE: u32 = u32::MAX;
+pub use super::texel_lookup::{NONE, TexelLookup};
 
 /// How far outside the frame (in frame fractions) texels are kept, so the warp has room to
 /// extrapolate past the boundary curves.
@@ -28,8 +27,8 @@ pub struct Footprint {
     pub width: u32,
     /// Texture height in texels.
     pub height: u32,
-    /// Per texel (row-major), the index of its sample, or [`NONE`].
-    pub lookup: Vec<u32>,
+    /// Per texel, the index of its sample, or [`NONE`].
+    pub lookup: TexelLookup,
     /// Visible samples within the frame and its margin, sorted by texel.
     pub samples: Vec<TexelSample>,
     /// Triangles under the frame left out because their UVs tile over the texture many times.
@@ -230,7 +229,7 @@ fn chosen_samples(
     frame: &Frame,
     w: u32,
     h: u32,
-) -> (Vec<u32>, Vec<TexelSample>) {
+) -> (TexelLookup, Vec<TexelSample>) {
     let per_band: Vec<Vec<TexelSample>> = groups
         .into_par_iter()
         .map(|band| {
@@ -269,11 +268,8 @@ fn chosen_samples(
             }
         };
     }
-    let mut lookup = vec![NONE; (w as usize) * (h as usize)];
-    for (k, s) in samples.iter().enumerate() {
-        lookup[s.texel as usize] = k as u32;
-    }
-    (lookup, samples)
+    let entries = samples.iter().enumerate().map(|(k, s)| (s.texel, k as u32));
+    (TexelLookup::new(w, h, entries), samples)
 }
 
 fn barycentric_point(c: [DVec3; 3], w: [f64; 3]) -> DVec3 {
@@ -418,6 +414,7 @@ fn footprint_batched(
     }
     // Pass B: the material's other triangles, wherever they land on the footprint's texels.
     let mut tiled = false;
+    let columns = Divisor::new(w);
     let hits: Vec<(Vec<u32>, bool)> = others
         .par_iter()
         .map(|&t| {
@@ -431,7 +428,8 @@ fn footprint_batched(
                     h,
                     tile,
                     |texel, _, bary| {
-                        let k = lookup[texel as usize];
+                        let (y, x) = columns.div_rem(texel);
+                        let k = lookup.at(x, y);
                         if k != NONE
                             && (samples[k as usize].point - barycentric_point(c, bary)).length()
                                 > same_eps
@@ -460,7 +458,7 @@ fn footprint_batched(
         samples,
         skipped_triangles,
         tiled,
-        columns: Divisor::new(w),
+        columns,
     })
 }
 

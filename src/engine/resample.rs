@@ -237,9 +237,10 @@ impl Grid<'_> {
 
     /// Texel `q` of the texture, if the decal has it (covered or grown into the gutter).
     fn get(&self, q: usize) -> Option<GridTexel> {
-        match self.fp.lookup.get(q) {
-            Some(&k) if k != NONE => self.decal(k as usize),
-            _ => None,
+        let (x, y) = self.fp.texel_xy(q as u32);
+        match self.fp.lookup.at(x, y) {
+            NONE => None,
+            k => self.decal(k as usize),
         }
         .or_else(|| self.gutter.get(&q).copied())
     }
@@ -301,7 +302,7 @@ fn derivatives(fp: &Footprint, map: &[Option<DVec2>], k: usize) -> (DVec2, DVec2
         if x < 0 || y < 0 || x >= i64::from(fp.width) || y >= i64::from(fp.height) {
             return None;
         }
-        let n = fp.lookup[(y as u32 * fp.width + x as u32) as usize];
+        let n = fp.lookup.at(x as u32, y as u32);
         if n == NONE || fp.samples[n as usize].patch != s.patch {
             return None;
         }

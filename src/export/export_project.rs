@@ -393,11 +393,9 @@ fn map_exr(m: &MaterialBake) -> Vec<u8> {
     // A texel the decal does not cover.
     const EMPTY: [f32; 4] = [0.0, 0.0, 0.0, 1.0];
     let fp = &m.footprint;
-    let w = fp.width as usize;
     super::exr_zip::rgba_f32(fp.width, fp.height, EMPTY, |y, out| {
-        let row = &fp.lookup[y * w..(y + 1) * w];
-        for (px, &k) in out.chunks_exact_mut(4).zip(row) {
-            let k = k as usize;
+        for (x, px) in out.chunks_exact_mut(4).enumerate() {
+            let k = fp.lookup.at(x as u32, y as u32) as usize;
             let covered = k < m.covered.len() && m.covered[k];
             px.copy_from_slice(&match (covered, m.map.get(k).copied().flatten()) {
                 (true, Some(rs)) => [rs.x as f32, rs.y as f32, 1.0, 1.0],

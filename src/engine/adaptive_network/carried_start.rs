@@ -35,7 +35,7 @@ pub(super) fn carried_start(
                             let (i, j) = fp.texel_xy(s.texel);
                             let ci = scale(i, fp.width, coarse.width);
                             let cj = scale(j, fp.height, coarse.height);
-                            let k = *coarse.lookup.get((cj * coarse.width + ci) as usize)?;
+                            let k = coarse.lookup.at(ci, cj);
                             let c = coarse.samples.get(k as usize).filter(|_| k != NONE)?;
                             if c.chart != s.chart || c.tile != s.tile {
                                 return None;

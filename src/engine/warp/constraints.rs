@@ -39,7 +39,7 @@ fn for_each_curve_texel(fp: &Footprint, curves: &[GuidingCurve], mut mark: impl 
                 y.rem_euclid(h) as u32,
             )
         };
-        let k = fp.lookup[(j * fp.width + i) as usize];
+        let k = fp.lookup.at(i, j);
         if k != NONE && fp.samples[k as usize].chart == chart && fp.samples[k as usize].tile == tile
         {
             mark(k);
@@ -74,7 +74,7 @@ pub fn on_outline(fp: &Footprint, s: &TexelSample) -> bool {
         if x < 0 || y < 0 || x >= w || y >= h {
             return true;
         }
-        let k = fp.lookup[(y * w + x) as usize];
+        let k = fp.lookup.at(x as u32, y as u32);
         k == NONE || fp.samples[k as usize].patch != s.patch
     })
 }

@@ -1,0 +1,130 @@
+//! Texel → sample index over a texture, stored in square tiles so that it costs memory where a
+//! footprint lies, not over the whole texture: a decal covering a tenth of a 4096² texture
+//! keeps a few megabytes instead of 64 (a car export holds ten such lookups at once).
+
+use super::divisor::Divisor;
+
+/// Marks a texel with no sample.
+pub const NONE: u32 = u32::MAX;
+
+/// Texels a tile side (a power of two).
+const TILE_SHIFT: u32 = 5;
+const TILE: u32 = 1 << TILE_SHIFT;
+const TILE_MASK: u32 = TILE - 1;
+
+/// For each texel of a `width × height` texture, the index of its sample, or [`NONE`].
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct TexelLookup {
+    width: u32,
+    height: u32,
+    tiles_x: u32,
+    /// Per tile (row-major), the offset of its block in `blocks`, or [`NONE`] when no texel of
+    /// it has a sample.
+    tiles: Vec<u32>,
+    /// `TILE²` entries per held tile, row-major within it.
+    blocks: Vec<u32>,
+}
+
+impl TexelLookup {
+    /// The lookup of `entries` (texel index, sample index) on a `width × height` texture; texels
+    /// outside it are left out, a texel given twice keeps its last entry.
+    pub fn new(width: u32, height: u32, entries: impl Iterator<Item = (u32, u32)> + Clone) -> Self {
+        let tiles_x = width.div_ceil(TILE);
+        let tiles_y = height.div_ceil(TILE);
+        let mut tiles = vec![NONE; tiles_x as usize * tiles_y as usize];
+        let texels = u64::from(width) * u64::from(height);
+        let columns = Divisor::new(width.max(1));
+        let tile_of = |texel: u32| {
+            let (y, x) = columns.div_rem(texel);
+            ((y >> TILE_SHIFT) * tiles_x + (x >> TILE_SHIFT)) as usize
+        };
+        let inside = |&(texel, _): &(u32, u32)| u64::from(texel) < texels;
+        let mut held = 0u32;
+        for (texel, _) in entries.clone().filter(inside) {
+            let t = &mut tiles[tile_of(texel)];
+            if *t == NONE {
+                *t = held * TILE * TILE;
+                held += 1;
+            }
+        }
+        let mut blocks = vec![NONE; held as usize * (TILE * TILE) as usize];
+        for (texel, sample) in entries.filter(inside) {
+            let (y, x) = columns.div_rem(texel);
+            let base = tiles[tile_of(texel)];
+            blocks[(base + ((y & TILE_MASK) << TILE_SHIFT) + (x & TILE_MASK)) as usize] = sample;
+        }
+        Self {
+            width,
+            height,
+            tiles_x,
+            tiles,
+            blocks,
+        }
+    }
+
+    /// The sample at texel column `x`, row `y` ([`NONE`] when none, or outside the texture).
+    #[inline]
+    pub fn at(&self, x: u32, y: u32) -> u32 {
+        if x >= self.width || y >= self.height {
+            return NONE;
+        }
+        let tile = (y >> TILE_SHIFT) * self.tiles_x + (x >> TILE_SHIFT);
+        match self.tiles[tile as usize] {
+            NONE => NONE,
+            base => {
+                self.blocks[(base + ((y & TILE_MASK) << TILE_SHIFT) + (x & TILE_MASK)) as usize]
+            }
+        }
+    }
+
+    /// Bytes held (for memory figures).
+    pub fn bytes(&self) -> usize {
+        4 * (self.tiles.len() + self.blocks.len())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn finds_what_a_dense_table_holds_and_nothing_else() {
+        let (w, h) = (300u32, 200u32);
+        // A disc of texels and a few strays, one texel given twice.
+        let mut entries: Vec<(u32, u32)> = (0..w * h)
+            .filter(|&t| {
+                let (x, y) = (f64::from(t % w), f64::from(t / w));
+                (x - 40.0).hypot(y - 30.0) < 17.0 || t % 9973 == 0
+            })
+            .enumerate()
+            .map(|(k, t)| (t, k as u32))
+            .collect();
+        entries.push((entries[3].0, 12345));
+        entries.push((w * h + 5, 7));
+        let mut dense = vec![NONE; (w * h) as usize];
+        for &(t, k) in &entries {
+            if t < w * h {
+                dense[t as usize] = k;
+            }
+        }
+        let lookup = TexelLookup::new(w, h, entries.iter().copied());
+        for y in 0..h + 3 {
+            for x in 0..w + 3 {
+                let want = if x < w && y < h {
+                    dense[(y * w + x) as usize]
+                } else {
+                    NONE
+                };
+                assert_eq!(lookup.at(x, y), want, "texel ({x}, {y})");
+            }
+        }
+        assert_eq!(lookup.at(entries[3].0 % w, entries[3].0 / w), 12345);
+        // Only the tiles the disc and the strays touch are held.
+        assert!(
+            lookup.bytes() < (w * h) as usize * 4,
+            "{} bytes",
+            lookup.bytes()
+        );
+        assert!(TexelLookup::new(w, h, std::iter::empty()).blocks.is_empty());
+    }
+}
