@@ -297,6 +297,17 @@ fn over(c: [f32; 4], opacity: f32, base: [f32; 4]) -> [f32; 4] {
 fn derivatives(fp: &Footprint, map: &[Option<DVec2>], k: usize) -> (DVec2, DVec2) {
     let s = fp.samples[k];
     let (i, j) = fp.texel_xy(s.texel);
+    // Samples are sorted by texel, one a texel: a row neighbour, if any, is the sample beside
+    // this one (no lookup).
+    let beside = |n: Option<usize>, texel: Option<u32>| -> Option<DVec2> {
+        let (n, texel) = (n?, texel?);
+        let q = fp.samples.get(n)?;
+        (q.texel == texel && q.patch == s.patch)
+            .then_some(map[n])
+            .flatten()
+    };
+    let left = beside(k.checked_sub(1), (i > 0).then(|| s.texel - 1));
+    let right = beside(Some(k + 1), (i + 1 < fp.width).then(|| s.texel + 1));
     let at = |di: i64, dj: i64| -> Option<DVec2> {
         let (x, y) = (i64::from(i) + di, i64::from(j) + dj);
         if x < 0 || y < 0 || x >= i64::from(fp.width) || y >= i64::from(fp.height) {
@@ -315,7 +326,7 @@ fn derivatives(fp: &Footprint, map: &[Option<DVec2>], k: usize) -> (DVec2, DVec2
         (Some(a), None) => center - a,
         (None, None) => DVec2::ZERO,
     };
-    (diff(at(-1, 0), at(1, 0)), diff(at(0, -1), at(0, 1)))
+    (diff(left, right), diff(at(0, -1), at(0, 1)))
 }
 
 /// A sample of the decal over the parallelogram spanned by `dx`, `dy` (decal pixels).

@@ -1,6 +1,8 @@
 //! Texel → sample index over a texture, stored in square tiles so that it costs memory where a
 //! footprint lies, not over the whole texture: a decal covering a tenth of a 4096² texture
-//! keeps a few megabytes instead of 64 (a car export holds ten such lookups at once).
+//! keeps a few megabytes instead of 64 (a car export holds ten such lookups at once). A
+//! footprint over most of its texture keeps one dense table instead (one load a lookup: the
+//! resample reads four neighbours per texel, 30% slower through tiles at 4096²).
 
 use super::divisor::Divisor;
 
@@ -19,10 +21,11 @@ pub struct TexelLookup {
     height: u32,
     tiles_x: u32,
     /// Per tile (row-major), the offset of its block in `blocks`, or [`NONE`] when no texel of
-    /// it has a sample.
+    /// it has a sample; empty when the table is dense.
     tiles: Vec<u32>,
-    /// `TILE²` entries per held tile, row-major within it.
+    /// `TILE²` entries per held tile, row-major within it; or, dense, one per texel, row-major.
     blocks: Vec<u32>,
+    dense: bool,
 }
 
 impl TexelLookup {
@@ -47,6 +50,9 @@ impl TexelLookup {
                 held += 1;
             }
         }
+        if u64::from(held) * u64::from(TILE * TILE) * 2 > texels {
+            return Self::dense(width, height, entries.filter(inside));
+        }
         let mut blocks = vec![NONE; held as usize * (TILE * TILE) as usize];
         for (texel, sample) in entries.filter(inside) {
             let (y, x) = columns.div_rem(texel);
@@ -59,6 +65,23 @@ impl TexelLookup {
             tiles_x,
             tiles,
             blocks,
+            dense: false,
+        }
+    }
+
+    /// One entry per texel, for a footprint over most of its texture.
+    fn dense(width: u32, height: u32, entries: impl Iterator<Item = (u32, u32)>) -> Self {
+        let mut blocks = vec![NONE; width as usize * height as usize];
+        for (texel, sample) in entries {
+            blocks[texel as usize] = sample;
+        }
+        Self {
+            width,
+            height,
+            tiles_x: 0,
+            tiles: Vec::new(),
+            blocks,
+            dense: true,
         }
     }
 
@@ -67,6 +90,9 @@ impl TexelLookup {
     pub fn at(&self, x: u32, y: u32) -> u32 {
         if x >= self.width || y >= self.height {
             return NONE;
+        }
+        if self.dense {
+            return self.blocks[(y * self.width + x) as usize];
         }
         let tile = (y >> TILE_SHIFT) * self.tiles_x + (x >> TILE_SHIFT);
         match self.tiles[tile as usize] {
@@ -125,6 +151,26 @@ mod tests {
             "{} bytes",
             lookup.bytes()
         );
+        assert!(!lookup.dense);
         assert!(TexelLookup::new(w, h, std::iter::empty()).blocks.is_empty());
+    }
+
+    #[test]
+    fn a_lookup_over_most_of_its_texture_is_dense_and_finds_the_same() {
+        let (w, h) = (70u32, 50u32);
+        let entries: Vec<(u32, u32)> = (0..w * h)
+            .filter(|t| t % 3 != 0)
+            .map(|t| (t, t * 7))
+            .collect();
+        let lookup = TexelLookup::new(w, h, entries.iter().copied());
+        assert!(lookup.dense);
+        for y in 0..h {
+            for x in 0..w {
+                let t = y * w + x;
+                let want = if t % 3 != 0 { t * 7 } else { NONE };
+                assert_eq!(lookup.at(x, y), want);
+            }
+        }
+        assert_eq!(lookup.at(w, 0), NONE);
     }
 }
