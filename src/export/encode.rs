@@ -40,3 +40,21 @@ pub fn png(texture: &Texture, name: &str) -> Result<Vec<u8>> {
     }
     Ok(out)
 }
+
+/// The PNGs an export has encoded, by the texture each holds, so that `model.glb` embeds those
+/// bytes instead of encoding the same textures again.
+#[derive(Default)]
+pub struct EncodedPngs<'a>(pub Vec<(&'a Texture, &'a [u8])>);
+
+impl EncodedPngs<'_> {
+    /// `texture` as PNG: the bytes already encoded for it, or encoded now.
+    ///
+    /// # Errors
+    /// As [`png`].
+    pub fn png(&self, texture: &Texture, name: &str) -> Result<std::borrow::Cow<'_, [u8]>> {
+        match self.0.iter().find(|(t, _)| std::ptr::eq(*t, texture)) {
+            Some((_, bytes)) => Ok(std::borrow::Cow::Borrowed(bytes)),
+            None => png(texture, name).map(std::borrow::Cow::Owned),
+        }
+    }
+}

@@ -170,8 +170,8 @@ pub fn export_bake(
     }
     let written = written_channels(bake);
     let channel_textures = channel_files(bake, &written, &names);
-    for (name, texture) in &channel_textures {
-        jobs.push((name.clone(), None, EncodeJob::Texture(texture)));
+    for (name, texture) in channel_textures {
+        jobs.push((name, None, EncodeJob::Texture(texture)));
     }
     for (k, decal) in bake.decals.iter().enumerate() {
         for (m, map_name) in decal.bake.materials.iter().zip(&map_names[k]) {
@@ -183,11 +183,11 @@ pub fn export_bake(
         }
     }
     let encoded: Vec<Encoded> = jobs
-        .into_par_iter()
+        .par_iter()
         .map(|(name, decal, job)| {
             let t = Instant::now();
-            let bytes = job.encode(&name);
-            (name, decal, bytes, t.elapsed().as_secs_f64() * 1e3)
+            let bytes = job.encode(name);
+            (name.clone(), *decal, bytes, t.elapsed().as_secs_f64() * 1e3)
         })
         .collect();
     let mut encode_ms = vec![0.0; bake.decals.len()];
@@ -202,7 +202,18 @@ pub fn export_bake(
     let mut glb_ms = 0.0;
     if options.glb {
         let t = Instant::now();
-        let glb = super::model_glb::model_glb(model_path, &bake.model, &bake.textures, &written)?;
+        // The textures' PNGs as just encoded (jobs and files are in one order).
+        let pngs = super::encode::EncodedPngs(
+            jobs.iter()
+                .zip(&files)
+                .filter_map(|((_, _, job), (_, bytes))| match job {
+                    EncodeJob::Texture(t) => Some((*t, bytes.as_slice())),
+                    _ => None,
+                })
+                .collect(),
+        );
+        let glb =
+            super::model_glb::model_glb(model_path, &bake.model, &bake.textures, &written, &pngs)?;
         files.push(("model.glb".into(), glb));
         glb_ms = t.elapsed().as_secs_f64() * 1e3;
     }
@@ -222,11 +233,11 @@ pub fn export_bake(
 /// source's size: `<material>.normal.png`, `<material>.orm.png` where the material reads
 /// occlusion and metallic-roughness from one image (else `<material>.metallic_roughness.png`
 /// and `<material>.occlusion.png`), `<material>.emissive.png`.
-fn channel_files(
+fn channel_files<'a>(
     bake: &ProjectBake,
-    written: &BTreeMap<u32, WrittenChannels>,
+    written: &'a BTreeMap<u32, WrittenChannels>,
     names: &[String],
-) -> Vec<(String, Texture)> {
+) -> Vec<(String, &'a Texture)> {
     let mut out = Vec::new();
     for (&m, c) in written {
         let name = &names[m as usize];
@@ -242,7 +253,7 @@ fn channel_files(
         ];
         for (kind, t) in files {
             if let Some(t) = t {
-                out.push((format!("{name}.{kind}.png"), t.clone()));
+                out.push((format!("{name}.{kind}.png"), t));
             }
         }
     }

@@ -12,7 +12,6 @@ use crate::bake::LoadedModel;
 use crate::engine::error::Result;
 use crate::engine::scene::Texture;
 
-use super::encode;
 use super::glb_binary::floats;
 use super::model_glb::{ARRAY_BUFFER, FLOAT, Writer, array_mut};
 
@@ -69,7 +68,7 @@ fn material_channels<'a>(
     }
 }
 
-impl Writer {
+impl Writer<'_> {
     /// Points glTF material `index` (the scene's material `m`) at its channel textures, read
     /// like its base colour (`info`: the base colour's texture info without its index).
     pub(super) fn set_channels(
@@ -206,7 +205,7 @@ impl Writer {
         template: &Value,
         sampler: Option<&Value>,
     ) -> Result<Value> {
-        let png = encode::png(texture, name)?;
+        let png = self.pngs.png(texture, name)?;
         let view = self.bin.push(&png, None);
         let images = array_mut(&mut self.doc, "images");
         images.push(json!({ "bufferView": view, "mimeType": "image/png", "name": name }));

@@ -27,7 +27,7 @@ pub(super) const FLOAT: u64 = 5126;
 
 /// The GLB bytes of the model at `model_path` with `textures` (composited base colours, per
 /// material index), `channels` (the other channels the decals changed) and the unique layouts
-/// of `model`.
+/// of `model`; textures `pngs` holds are embedded as encoded there.
 ///
 /// # Errors
 /// [`Error::Model`] when the source cannot be read again or uses what the copy cannot carry
@@ -37,6 +37,7 @@ pub fn model_glb(
     model: &LoadedModel,
     textures: &BTreeMap<u32, Texture>,
     channels: &BTreeMap<u32, WrittenChannels>,
+    pngs: &encode::EncodedPngs<'_>,
 ) -> Result<Vec<u8>> {
     let err = |reason: String| Error::Model {
         path: model_path.to_owned(),
@@ -65,7 +66,7 @@ pub fn model_glb(
     let mut doc: Value = serde_json::from_slice(&json_bytes).map_err(|e| err(e.to_string()))?;
     let mut bin = gather_buffers(&mut doc, &buffers);
     embed_images(&mut doc, &mut bin, base).map_err(err)?;
-    let mut writer = Writer { doc, bin };
+    let mut writer = Writer { doc, bin, pngs };
     let scene = &model.prepared.scene;
     let gltf_materials = array(&writer.doc, "materials").len();
 
@@ -113,7 +114,7 @@ pub fn model_glb(
     for &m in channels.keys().filter(|m| !relaid.contains(m)) {
         writer.channels_of(m, None, model, channels, gltf_materials)?;
     }
-    let Writer { mut doc, bin } = writer;
+    let Writer { mut doc, bin, .. } = writer;
     doc["bufferViews"] = Value::Array(bin.views.clone());
     doc["buffers"] = json!([{ "byteLength": bin.bytes.len() }]);
     Ok(container(&doc, &bin.bytes))
@@ -228,9 +229,11 @@ impl MeshCopies {
     }
 }
 
-pub(super) struct Writer {
+pub(super) struct Writer<'a> {
     pub(super) doc: Value,
     pub(super) bin: BinBuilder,
+    /// The export's PNGs, embedded as they are.
+    pub(super) pngs: &'a encode::EncodedPngs<'a>,
 }
 
 /// Bytes per component and components per element of an accessor.
@@ -253,7 +256,7 @@ fn element_layout(accessor: &Value) -> Option<(usize, usize)> {
     Some((size, comps))
 }
 
-impl Writer {
+impl Writer<'_> {
     /// The texture coordinate set a relaid material's base colour reads: the set it read
     /// before, unless another of its textures reads that set too (then a new set after the
     /// primitives' last one).
@@ -447,7 +450,7 @@ impl Writer {
         let Some(texture) = textures.get(&m).or(material.texture.as_ref()) else {
             return Ok(());
         };
-        let png = encode::png(texture, &material.name)?;
+        let png = self.pngs.png(texture, &material.name)?;
         let view = self.bin.push(&png, None);
         let images = array_mut(&mut self.doc, "images");
         images.push(json!({ "bufferView": view, "mimeType": "image/png", "name": material.name }));
