@@ -1,8 +1,8 @@
 //! Texel → sample index over a texture, stored in square tiles so that it costs memory where a
 //! footprint lies, not over the whole texture: a decal covering a tenth of a 4096² texture
 //! keeps a few megabytes instead of 64 (a car export holds ten such lookups at once). A
-//! footprint over most of its texture keeps one dense table instead (one load a lookup: the
-//! resample reads four neighbours per texel, 30% slower through tiles at 4096²).
+//! footprint over an eighth of its texture's tiles or more keeps one dense table instead (one
+//! load a lookup: the resample reads a texel's neighbours through it).
 
 use super::divisor::Divisor;
 
@@ -50,7 +50,10 @@ impl TexelLookup {
                 held += 1;
             }
         }
-        if u64::from(held) * u64::from(TILE * TILE) * 2 > texels {
+        // Dense where the table costs at most 8 times the tiles (32 bytes per texel of a held
+        // tile, beside the ~100 a sample holds): a lookup through tiles is two dependent loads
+        // (wine glass 4096², 19% of the tiles held: resample 292 → 346 ms through tiles).
+        if u64::from(held) * u64::from(TILE * TILE) * 8 >= texels {
             return Self::dense(width, height, entries.filter(inside));
         }
         let mut blocks = vec![NONE; held as usize * (TILE * TILE) as usize];
@@ -69,7 +72,7 @@ impl TexelLookup {
         }
     }
 
-    /// One entry per texel, for a footprint over most of its texture.
+    /// One entry per texel, for a footprint over an eighth of its texture's tiles or more.
     fn dense(width: u32, height: u32, entries: impl Iterator<Item = (u32, u32)>) -> Self {
         let mut blocks = vec![NONE; width as usize * height as usize];
         for (texel, sample) in entries {
@@ -115,12 +118,12 @@ mod tests {
 
     #[test]
     fn finds_what_a_dense_table_holds_and_nothing_else() {
-        let (w, h) = (300u32, 200u32);
+        let (w, h) = (600u32, 400u32);
         // A disc of texels and a few strays, one texel given twice.
         let mut entries: Vec<(u32, u32)> = (0..w * h)
             .filter(|&t| {
                 let (x, y) = (f64::from(t % w), f64::from(t / w));
-                (x - 40.0).hypot(y - 30.0) < 17.0 || t % 9973 == 0
+                (x - 40.0).hypot(y - 30.0) < 17.0 || t % 49999 == 0
             })
             .enumerate()
             .map(|(k, t)| (t, k as u32))
