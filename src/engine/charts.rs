@@ -15,9 +15,9 @@ pub fn triangle_charts(scene: &Scene) -> Vec<u32> {
     let mut classes: HashMap<[i64; 5], u32> = HashMap::with_capacity(scene.positions.len());
     let class: Vec<u32> = (0..scene.positions.len())
         .map(|v| {
-            let p = scene.positions[v] / scale * 1e7;
+            let [x, y, z] = quantised_position(scene.positions[v], scale);
             let t = scene.uvs[v] * 1e7;
-            let key = [p.x, p.y, p.z, t.x, t.y].map(|c| c.round() as i64);
+            let key = [x, y, z, t.x.round() as i64, t.y.round() as i64];
             let next = classes.len() as u32;
             *classes.entry(key).or_insert(next)
         })
@@ -73,6 +73,11 @@ fn union(parent: &mut [u32], a: u32, b: u32) {
     }
 }
 
+/// A position on a grid of 1e-7 of the scene's diagonal `scale`: points closer than that are one.
+fn quantised_position(p: glam::DVec3, scale: f64) -> [i64; 3] {
+    (p / scale * 1e7).to_array().map(|c| c.round() as i64)
+}
+
 /// A welded id per vertex: vertices at the same position (split at UV seams or normals) share one.
 pub fn welded_vertices(scene: &Scene) -> Vec<u32> {
     let scale = scene.diagonal().max(1e-30);
@@ -80,11 +85,9 @@ pub fn welded_vertices(scene: &Scene) -> Vec<u32> {
     scene
         .positions
         .iter()
-        .map(|p| {
-            let q = *p / scale * 1e7;
+        .map(|&p| {
             let next = ids.len() as u32;
-            *ids.entry([q.x.round() as i64, q.y.round() as i64, q.z.round() as i64])
-                .or_insert(next)
+            *ids.entry(quantised_position(p, scale)).or_insert(next)
         })
         .collect()
 }

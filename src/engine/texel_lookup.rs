@@ -37,14 +37,11 @@ impl TexelLookup {
         let mut tiles = vec![NONE; tiles_x as usize * tiles_y as usize];
         let texels = u64::from(width) * u64::from(height);
         let columns = Divisor::new(width.max(1));
-        let tile_of = |texel: u32| {
-            let (y, x) = columns.div_rem(texel);
-            ((y >> TILE_SHIFT) * tiles_x + (x >> TILE_SHIFT)) as usize
-        };
         let inside = |&(texel, _): &(u32, u32)| u64::from(texel) < texels;
         let mut held = 0u32;
         for (texel, _) in entries.clone().filter(inside) {
-            let t = &mut tiles[tile_of(texel)];
+            let (y, x) = columns.div_rem(texel);
+            let t = &mut tiles[tile_index(tiles_x, x, y)];
             if *t == NONE {
                 *t = held * TILE * TILE;
                 held += 1;
@@ -59,8 +56,7 @@ impl TexelLookup {
         let mut blocks = vec![NONE; held as usize * (TILE * TILE) as usize];
         for (texel, sample) in entries.filter(inside) {
             let (y, x) = columns.div_rem(texel);
-            let base = tiles[tile_of(texel)];
-            blocks[(base + ((y & TILE_MASK) << TILE_SHIFT) + (x & TILE_MASK)) as usize] = sample;
+            blocks[block_slot(tiles[tile_index(tiles_x, x, y)], x, y)] = sample;
         }
         Self {
             width,
@@ -97,12 +93,9 @@ impl TexelLookup {
         if self.dense {
             return self.blocks[(y * self.width + x) as usize];
         }
-        let tile = (y >> TILE_SHIFT) * self.tiles_x + (x >> TILE_SHIFT);
-        match self.tiles[tile as usize] {
+        match self.tiles[tile_index(self.tiles_x, x, y)] {
             NONE => NONE,
-            base => {
-                self.blocks[(base + ((y & TILE_MASK) << TILE_SHIFT) + (x & TILE_MASK)) as usize]
-            }
+            base => self.blocks[block_slot(base, x, y)],
         }
     }
 
@@ -110,6 +103,18 @@ impl TexelLookup {
     pub fn bytes(&self) -> usize {
         4 * (self.tiles.len() + self.blocks.len())
     }
+}
+
+/// The tile holding texel (`x`, `y`), tiles row-major `tiles_x` a row.
+#[inline]
+fn tile_index(tiles_x: u32, x: u32, y: u32) -> usize {
+    ((y >> TILE_SHIFT) * tiles_x + (x >> TILE_SHIFT)) as usize
+}
+
+/// Texel (`x`, `y`)'s entry in `blocks`, its tile's block starting at `base`.
+#[inline]
+fn block_slot(base: u32, x: u32, y: u32) -> usize {
+    (base + ((y & TILE_MASK) << TILE_SHIFT) + (x & TILE_MASK)) as usize
 }
 
 #[cfg(test)]
