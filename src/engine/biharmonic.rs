@@ -11,7 +11,7 @@
 //! are solved on both cores at once.
 
 /// A masked grid problem; index `j * width + i`. The grid must have an inactive border of at
-/// least one node on every side.
+/// least two nodes on every side.
 #[derive(Clone, Debug, Default)]
 pub struct GridProblem {
     /// Grid width in nodes.
@@ -322,7 +322,7 @@ mod tests {
     use super::*;
 
     fn square(n: usize) -> GridProblem {
-        let w = n + 2;
+        let w = n + 4;
         let mut p = GridProblem {
             width: w,
             height: w,
@@ -331,8 +331,8 @@ mod tests {
             fixed: vec![false; w * w],
             values: [vec![0.0; w * w], vec![0.0; w * w]],
         };
-        for j in 1..=n {
-            for i in 1..=n {
+        for j in 2..n + 2 {
+            for i in 2..n + 2 {
                 p.active[j * w + i] = true;
             }
         }
@@ -372,8 +372,8 @@ mod tests {
                 -0.004 * i as f64 + 0.009 * j as f64 + 0.5,
             ]
         };
-        for j in 1..=n {
-            for i in 1..=n {
+        for j in 2..n + 2 {
+            for i in 2..n + 2 {
                 let ring = i == 10 || i == 110 || j == 10 || j == 110;
                 if ring {
                     let c = j * w + i;
@@ -387,8 +387,8 @@ mod tests {
         let (x, stats) = solve(&p, SolveOptions::default());
         assert!(stats.levels >= 3);
         let mut worst: f64 = 0.0;
-        for j in 1..=n {
-            for i in 1..=n {
+        for j in 2..n + 2 {
+            for i in 2..n + 2 {
                 let v = f(i, j);
                 let c = j * w + i;
                 worst = worst

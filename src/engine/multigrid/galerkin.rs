@@ -109,8 +109,8 @@ fn row_window(a: &dyn LevelOperator, r: usize, row: &mut Vec<([i32; 2], f64)>) -
     window
 }
 
-/// The next coarser operator PᵀAP and the prolongation weights.
-pub(super) fn coarsen(a: &dyn LevelOperator) -> (GridMatrix, Vec<[(u32, f64); 4]>) {
+/// The next coarser operator PᵀAP.
+pub(super) fn coarsen(a: &dyn LevelOperator) -> GridMatrix {
     let mut rows = StencilRows::new(coarse_positions(a));
     let parents: Vec<[(u32, f64); 4]> = (0..a.unknowns())
         .into_par_iter()
@@ -145,5 +145,5 @@ pub(super) fn coarsen(a: &dyn LevelOperator) -> (GridMatrix, Vec<[(u32, f64); 4]
             }
         }
     }
-    (rows.finish(), parents)
+    rows.finish()
 }

@@ -10,9 +10,15 @@
 
 mod dense_cholesky;
 mod galerkin;
+mod stencil_operator;
+mod transfer;
+mod window_operator;
 
 use dense_cholesky::Dense;
 use galerkin::coarsen;
+pub use stencil_operator::StencilOperator;
+use transfer::{Run, prolong_add, restrict, runs};
+use window_operator::WindowOperator;
 
 /// A sparse symmetric matrix over grid-embedded unknowns (compressed rows).
 #[derive(Clone, Debug, Default)]
@@ -160,33 +166,35 @@ impl GridMatrix {
             *o = self.row_dot(r, x);
         }
     }
+}
 
-    fn gauss_seidel(&self, x: &mut [f64], b: &[f64], forward: bool) {
-        let n = self.len();
-        for k in 0..n {
-            let r = if forward { k } else { n - 1 - k };
-            let d = self.diag[r];
-            if d > 0.0 {
-                x[r] += (b[r] - self.row_dot(r, x)) / d;
-            }
-        }
+/// Where a level's vectors lie on its grid: entry `(y − origin.y) · width + x − origin.x` holds
+/// the node at grid position (x, y).
+#[derive(Clone, Copy, Debug)]
+struct GridFrame {
+    width: usize,
+    height: usize,
+    origin: [i32; 2],
+}
+
+impl GridFrame {
+    fn slot(&self, p: [i32; 2]) -> usize {
+        (p[1] - self.origin[1]) as usize * self.width + (p[0] - self.origin[0]) as usize
     }
 }
 
-/// What the V-cycle needs of a level's operator. Its vectors hold [`Self::slots`] entries and
-/// one more, always zero; entries that are no unknown's slot stay zero.
+/// What the V-cycle needs of a level's operator. Its vectors hold [`Self::slots`] entries (the
+/// nodes of its grid frame) and one more, always zero; entries that are no unknown's slot stay
+/// zero.
 trait LevelOperator: Sync {
     /// Number of unknowns.
     fn unknowns(&self) -> usize;
-    /// Length of the level's vectors less their trailing zero: the unknowns, or for a
-    /// matrix-free level its whole grid.
-    fn slots(&self) -> usize {
-        self.unknowns()
-    }
-    /// The vector entry of unknown `k`.
-    fn slot(&self, k: usize) -> usize {
-        k
-    }
+    /// Length of the level's vectors less their trailing zero.
+    fn slots(&self) -> usize;
+    /// The vector entry of unknown `k` (increasing with `k`).
+    fn slot(&self, k: usize) -> usize;
+    /// The grid the vectors lie on.
+    fn frame(&self) -> GridFrame;
     /// `out = A x` on the unknowns' slots (the other entries of `out` left alone).
     fn apply(&self, x: &[f64], out: &mut [f64]);
     /// One Gauss–Seidel sweep.
@@ -197,182 +205,18 @@ trait LevelOperator: Sync {
     fn position(&self, k: usize) -> [i32; 2];
 }
 
-impl LevelOperator for GridMatrix {
-    fn unknowns(&self) -> usize {
-        self.len()
-    }
-    fn apply(&self, x: &[f64], out: &mut [f64]) {
-        GridMatrix::apply(self, x, out);
-    }
-    fn gauss_seidel(&self, x: &mut [f64], b: &[f64], forward: bool) {
-        GridMatrix::gauss_seidel(self, x, b, forward);
-    }
-    fn row_offsets(&self, r: usize, out: &mut Vec<([i32; 2], f64)>) {
-        out.clear();
-        let p = self.pos[r];
-        let range = self.row_ptr[r] as usize..self.row_ptr[r + 1] as usize;
-        out.extend(
-            self.cols[range.clone()]
-                .iter()
-                .zip(&self.vals[range])
-                .map(|(&c, &v)| {
-                    let q = self.pos[c as usize];
-                    ([q[0] - p[0], q[1] - p[1]], v)
-                }),
-        );
-    }
-    fn position(&self, k: usize) -> [i32; 2] {
-        self.pos[k]
-    }
-}
-
-/// Most coefficients a row stencil of [`StencilOperator`] has (the 13-point biharmonic).
-const STENCIL_REACH: usize = 13;
-
-/// A matrix-free operator on a grid: each unknown's row is one of a few stencils, chosen by a
-/// pattern number, so only the vectors and a grid-sized index travel through memory. Its
-/// vectors are grid-sized (an unknown's slot is its grid index, zero elsewhere), so a row reads
-/// its neighbours at fixed offsets with no lookup.
-pub struct StencilOperator {
-    width: usize,
-    /// Grid index of each unknown, in increasing order.
-    nodes: Vec<u32>,
-    /// Stencil pattern of each unknown.
-    pattern: Vec<u16>,
-    /// Per pattern: (grid offset, coefficient), the diagonal first, padded with zero
-    /// coefficients to a fixed length (a row is one unrolled loop).
-    table: Vec<[(isize, f64); STENCIL_REACH]>,
-    /// Per pattern, per entry of `table`: the offset as (dx, dy).
-    offsets: Vec<Vec<[i32; 2]>>,
-    /// Grid size: the vectors' length less their zero entry.
-    len: usize,
-    /// Whether each grid node is an unknown.
-    is_unknown: Vec<bool>,
-}
-
-impl StencilOperator {
-    /// An operator from per-unknown patterns and per-pattern stencils given as
-    /// ((dx, dy), coefficient) lists of at most 13 entries; every neighbour a stencil reaches
-    /// must lie on the grid of `len` nodes, and those outside the unknowns meet zeros.
-    pub fn new(
-        width: usize,
-        len: usize,
-        nodes: Vec<u32>,
-        pattern: Vec<u16>,
-        stencils: &[Vec<([i32; 2], f64)>],
-    ) -> Self {
-        let sorted: Vec<Vec<([i32; 2], f64)>> = stencils
-            .iter()
-            .map(|st| {
-                let mut t = st.clone();
-                t.sort_by_key(|&([dx, dy], _)| (dx != 0 || dy != 0, dy, dx));
-                t
-            })
-            .collect();
-        let table = sorted
-            .iter()
-            .map(|st| {
-                assert!(st.len() <= STENCIL_REACH, "stencil of {} entries", st.len());
-                let mut row = [(0isize, 0.0); STENCIL_REACH];
-                for (e, &([dx, dy], v)) in row.iter_mut().zip(st) {
-                    *e = (dy as isize * width as isize + dx as isize, v);
-                }
-                row
-            })
-            .collect();
-        let offsets = sorted
-            .iter()
-            .map(|st| st.iter().map(|e| e.0).collect())
-            .collect();
-        let mut is_unknown = vec![false; len];
-        for &g in &nodes {
-            is_unknown[g as usize] = true;
-        }
-        Self {
-            width,
-            nodes,
-            pattern,
-            table,
-            offsets,
-            len,
-            is_unknown,
-        }
-    }
-
-    /// Row `k` times `x` (grid-sized), and the row's diagonal.
-    #[inline]
-    fn row(&self, k: usize, x: &[f64]) -> (f64, f64) {
-        let g = self.nodes[k] as isize;
-        let t = &self.table[self.pattern[k] as usize];
-        let mut sum = 0.0;
-        for &(o, v) in t {
-            sum += v * x[(g + o) as usize];
-        }
-        (sum, t[0].1)
-    }
-
-    /// Grid index of each unknown.
-    pub fn nodes(&self) -> &[u32] {
-        &self.nodes
-    }
-}
-
-impl LevelOperator for StencilOperator {
-    fn unknowns(&self) -> usize {
-        self.nodes.len()
-    }
-    fn slots(&self) -> usize {
-        self.len
-    }
-    fn slot(&self, k: usize) -> usize {
-        self.nodes[k] as usize
-    }
-    fn apply(&self, x: &[f64], out: &mut [f64]) {
-        for (k, &g) in self.nodes.iter().enumerate() {
-            out[g as usize] = self.row(k, x).0;
-        }
-    }
-    fn gauss_seidel(&self, x: &mut [f64], b: &[f64], forward: bool) {
-        let n = self.nodes.len();
-        for i in 0..n {
-            let k = if forward { i } else { n - 1 - i };
-            let (sum, d) = self.row(k, x);
-            if d > 0.0 {
-                let g = self.nodes[k] as usize;
-                x[g] += (b[g] - sum) / d;
-            }
-        }
-    }
-    fn row_offsets(&self, k: usize, out: &mut Vec<([i32; 2], f64)>) {
-        out.clear();
-        let g = self.nodes[k] as isize;
-        let pattern = self.pattern[k] as usize;
-        for (&(o, v), &d) in self.table[pattern].iter().zip(&self.offsets[pattern]) {
-            if self.is_unknown[(g + o) as usize] {
-                out.push((d, v));
-            }
-        }
-    }
-    fn position(&self, k: usize) -> [i32; 2] {
-        let g = self.nodes[k] as usize;
-        [(g % self.width) as i32, (g / self.width) as i32]
-    }
-}
-
-/// One grid of the hierarchy and its link to the next coarser one.
+/// One grid of the hierarchy.
 struct Level {
     a: Box<dyn LevelOperator>,
-    /// Per unknown, its slot, its four coarse parents and their bilinear weights.
-    parents: Vec<(u32, [(u32, f64); 4])>,
+    /// Its unknowns in runs along the grid rows (for the transfers).
+    runs: Vec<Run>,
 }
 
-/// Each unknown's coarse parents with its vector slot.
-fn with_slots(a: &dyn LevelOperator, parents: Vec<[(u32, f64); 4]>) -> Vec<(u32, [(u32, f64); 4])> {
-    parents
-        .into_iter()
-        .enumerate()
-        .map(|(k, ps)| (a.slot(k) as u32, ps))
-        .collect()
+impl Level {
+    fn new(a: Box<dyn LevelOperator>) -> Self {
+        let runs = runs(a.unknowns(), |k| a.slot(k), |k| a.position(k));
+        Self { a, runs }
+    }
 }
 
 /// Coarsest grids with at most this many unknowns are solved directly.
@@ -384,8 +228,10 @@ const SWEEPS: usize = 1;
 
 /// The hierarchy, built once per operator, reusable for any right-hand side.
 pub struct MultigridSolver {
+    /// The smoothed levels, finest first.
     levels: Vec<Level>,
-    coarsest: GridMatrix,
+    /// The coarsest level, solved directly where small enough.
+    coarsest: Level,
     dense: Option<Dense>,
 }
 
@@ -397,11 +243,6 @@ struct Work {
 }
 
 impl MultigridSolver {
-    /// Builds the hierarchy of an SPD matrix.
-    pub fn new(a: GridMatrix) -> Self {
-        Self::build(Box::new(a))
-    }
-
     /// Builds the hierarchy of a matrix-free SPD operator (its vectors are grid-sized).
     pub fn with_stencils(a: StencilOperator) -> Self {
         Self::build(Box::new(a))
@@ -409,24 +250,24 @@ impl MultigridSolver {
 
     fn build(fine: Box<dyn LevelOperator>) -> Self {
         // The fine operator always stays level 0, so vectors keep its layout.
-        let (first, parents) = coarsen(fine.as_ref());
-        let parents = with_slots(fine.as_ref(), parents);
-        let mut levels = vec![Level { a: fine, parents }];
-        let mut current = first;
-        while current.len() > DIRECT_LIMIT && levels.len() < 16 {
-            let (coarse, parents) = coarsen(&current);
-            if coarse.len() * 10 > current.len() * 9 {
-                break;
+        let mut current = coarsen(fine.as_ref());
+        let mut levels = vec![Level::new(fine)];
+        let coarsest = loop {
+            let op = WindowOperator::new(&current);
+            if current.len() <= DIRECT_LIMIT || levels.len() >= 16 {
+                break op;
             }
-            levels.push(Level {
-                parents: with_slots(&current, parents),
-                a: Box::new(std::mem::replace(&mut current, coarse)),
-            });
-        }
+            let coarse = coarsen(&op);
+            if coarse.len() * 10 > current.len() * 9 {
+                break op;
+            }
+            levels.push(Level::new(Box::new(op)));
+            current = coarse;
+        };
         let dense = (current.len() <= DENSE_LIMIT).then(|| Dense::new(&current));
         Self {
             levels,
-            coarsest: current,
+            coarsest: Level::new(Box::new(coarsest)),
             dense,
         }
     }
@@ -450,8 +291,8 @@ impl MultigridSolver {
         let sizes = self
             .levels
             .iter()
+            .chain(std::iter::once(&self.coarsest))
             .map(|l| l.a.slots())
-            .chain(std::iter::once(self.coarsest.len()))
             .map(|n| n + 1);
         sizes
             .map(|n| Work {
@@ -463,14 +304,23 @@ impl MultigridSolver {
     }
 
     fn coarsest_solve(&self, b: &[f64], x: &mut [f64]) {
+        let a = self.coarsest.a.as_ref();
+        x.iter_mut().for_each(|v| *v = 0.0);
         match &self.dense {
-            Some(d) => d.solve(&b[..d.n], &mut x[..d.n]),
+            Some(d) => {
+                // The factor numbers the unknowns in order; the vectors are the grid's.
+                let packed: Vec<f64> = (0..d.n).map(|k| b[a.slot(k)]).collect();
+                let mut solved = vec![0.0; d.n];
+                d.solve(&packed, &mut solved);
+                for (k, v) in solved.into_iter().enumerate() {
+                    x[a.slot(k)] = v;
+                }
+            }
             None => {
                 // A coarsest grid too large to factor (coarsening stalled): symmetric sweeps.
-                x.iter_mut().for_each(|v| *v = 0.0);
                 for _ in 0..20 {
-                    self.coarsest.gauss_seidel(x, b, true);
-                    self.coarsest.gauss_seidel(x, b, false);
+                    a.gauss_seidel(x, b, true);
+                    a.gauss_seidel(x, b, false);
                 }
             }
         }
@@ -484,28 +334,24 @@ impl MultigridSolver {
             self.coarsest_solve(&w.b, &mut w.x);
             return;
         };
+        let coarse = self.levels.get(l + 1).unwrap_or(&self.coarsest);
         w.x.iter_mut().for_each(|v| *v = 0.0);
         for _ in 0..SWEEPS {
             level.a.gauss_seidel(&mut w.x, &w.b, true);
         }
+        // The residual on the unknowns (zero elsewhere, as b and A x are), restricted.
         level.a.apply(&w.x, &mut w.r);
-        let next = &mut below[0];
-        next.b.iter_mut().for_each(|v| *v = 0.0);
-        for &(si, ps) in &level.parents {
-            let r = w.b[si as usize] - w.r[si as usize];
-            for (p, wt) in ps {
-                next.b[p as usize] += wt * r;
+        for run in &level.runs {
+            let range = run.slot..run.slot + run.len;
+            for (r, b) in w.r[range.clone()].iter_mut().zip(&w.b[range]) {
+                *r = b - *r;
             }
         }
+        restrict(level.a.frame(), &w.r, &coarse.runs, &mut below[0].b);
         self.v_cycle(l + 1, work);
         let (here, below) = work.split_at_mut(l + 1);
-        let (w, next) = (&mut here[l], &below[0]);
-        for (si, ps) in &level.parents {
-            w.x[*si as usize] += ps
-                .iter()
-                .map(|&(p, wt)| wt * next.x[p as usize])
-                .sum::<f64>();
-        }
+        let w = &mut here[l];
+        prolong_add(coarse.a.frame(), &below[0].x, &level.runs, &mut w.x);
         for _ in 0..SWEEPS {
             level.a.gauss_seidel(&mut w.x, &w.b, false);
         }
@@ -595,32 +441,38 @@ impl MultigridSolver {
 mod tests {
     use super::*;
 
-    /// The 5-point Laplacian plus a small mass term on an n×n grid (SPD).
-    fn laplacian(n: i32) -> GridMatrix {
-        let pos: Vec<[i32; 2]> = (0..n * n).map(|k| [k % n, k / n]).collect();
-        let mut rows = StencilRows::new(pos.clone());
-        for (k, p) in pos.iter().enumerate() {
-            rows.add(k as u32, k as u32, 4.01);
-            for d in [[1, 0], [-1, 0], [0, 1], [0, -1]] {
-                if let Some(c) = rows.at([p[0] + d[0], p[1] + d[1]]) {
-                    rows.add(k as u32, c, -1.0);
-                }
-            }
-        }
-        rows.finish()
+    /// The 5-point Laplacian plus a small mass term on an n×n block of a grid with a two-node
+    /// border (SPD): the operator and the grid index of each unknown.
+    fn laplacian(n: usize) -> StencilOperator {
+        let w = n + 4;
+        let nodes: Vec<u32> = (0..n * n)
+            .map(|k| ((k / n + 2) * w + k % n + 2) as u32)
+            .collect();
+        let stencil = vec![
+            ([0, 0], 4.01),
+            ([1, 0], -1.0),
+            ([-1, 0], -1.0),
+            ([0, 1], -1.0),
+            ([0, -1], -1.0),
+        ];
+        let patterns = vec![0; nodes.len()];
+        StencilOperator::new(w, w * w, nodes, patterns, &[stencil])
     }
 
     #[test]
     fn converges_in_few_iterations_independent_of_size() {
         for n in [40, 160] {
             let a = laplacian(n);
-            let x_true: Vec<f64> = (0..a.len())
-                .map(|k| ((k * 7919) % 101) as f64 / 101.0)
-                .collect();
-            let mut b = vec![0.0; a.len()];
+            let len = a.slots() + 1;
+            let mut x_true = vec![0.0; len];
+            for (k, &g) in a.nodes().iter().enumerate() {
+                x_true[g as usize] = ((k * 7919) % 101) as f64 / 101.0;
+            }
+            let mut b = vec![0.0; len];
             a.apply(&x_true, &mut b);
-            let solver = MultigridSolver::new(a);
-            let mut x = vec![0.0; b.len()];
+            let solver = MultigridSolver::with_stencils(a);
+            assert!(solver.depth() >= 3, "{} levels", solver.depth());
+            let mut x = vec![0.0; len];
             let it = solver.solve(&b, &mut x, 1e-10, 100);
             let err = x
                 .iter()
