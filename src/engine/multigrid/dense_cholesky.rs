@@ -2,7 +2,8 @@
 //! matrix's band (unknowns in grid order couple at most about two grid rows apart, and the
 //! factor fills no entry outside the band), so it costs n·b² rather than n³.
 
-use super::GridMatrix;
+use super::LevelOperator;
+use super::window_operator::WindowOperator;
 
 /// The Cholesky factor of the coarsest operator.
 pub(super) struct Dense {
@@ -15,19 +16,20 @@ pub(super) struct Dense {
 
 impl Dense {
     /// The factor of `a` (symmetric, positive semi-definite).
-    pub(super) fn new(a: &GridMatrix) -> Self {
-        let n = a.len();
+    pub(super) fn new(a: &WindowOperator) -> Self {
+        let n = a.unknowns();
         let mut l = vec![0.0; n * n];
         let mut band = 0;
+        let mut entries = Vec::with_capacity(25);
         for r in 0..n {
-            for k in a.row_ptr[r] as usize..a.row_ptr[r + 1] as usize {
-                let c = a.cols[k] as usize;
-                l[r * n + c] = a.vals[k];
+            a.row_entries(r, &mut entries);
+            for &(c, v) in &entries {
+                l[r * n + c] = v;
                 band = band.max(r.abs_diff(c));
             }
         }
         // A tiny shift keeps a semi-definite operator (a patch held by few constraints) factorable.
-        let scale = a.diag.iter().copied().fold(0.0, f64::max);
+        let scale = (0..n).map(|r| a.diagonal(r)).fold(0.0, f64::max);
         for j in 0..n {
             // Entries further than the band from the diagonal are zero, in the factor too.
             let from = j.saturating_sub(band);

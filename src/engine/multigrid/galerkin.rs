@@ -3,7 +3,8 @@
 
 use rayon::prelude::*;
 
-use super::{GridMatrix, LevelOperator, StencilRows};
+use super::LevelOperator;
+use super::window_operator::WindowOperator;
 
 /// Fine node i sits at coarse coordinate (i − 0.5) / 2: its parents are the coarse nodes at
 /// this corner and the next, with bilinear weights (odd fine coordinates a quarter cell past
@@ -110,15 +111,16 @@ fn row_window(a: &dyn LevelOperator, r: usize, row: &mut Vec<([i32; 2], f64)>) -
 }
 
 /// The next coarser operator PᵀAP.
-pub(super) fn coarsen(a: &dyn LevelOperator) -> GridMatrix {
-    let mut rows = StencilRows::new(coarse_positions(a));
+pub(super) fn coarsen(a: &dyn LevelOperator) -> WindowOperator {
+    let positions = coarse_positions(a);
+    let index = PositionIndex::new(&positions);
     let parents: Vec<[(u32, f64); 4]> = (0..a.unknowns())
         .into_par_iter()
         .map(|k| {
             let (c, w) = parents_of(a.position(k));
             std::array::from_fn(|e| {
                 let d = PARENT_STEPS[e];
-                (rows.at([c[0] + d[0], c[1] + d[1]]).unwrap_or(0), w[e])
+                (index.at([c[0] + d[0], c[1] + d[1]]).unwrap_or(0), w[e])
             })
         })
         .collect();
@@ -129,7 +131,8 @@ pub(super) fn coarsen(a: &dyn LevelOperator) -> GridMatrix {
         .collect();
     // Per parent and window slot, the entry of the parent's 5×5 row the slot adds to (coarse
     // offsets run −2..=2 from the parent, which sits at (1, 1) + its step in the window). Zero
-    // slots add nothing to the entries kept, so every slot is added without a test.
+    // slots add nothing, so every slot is added without a test; an entry toward a node that is
+    // no coarse unknown stays zero (every column's parents are unknowns).
     let targets: [[usize; 16]; 4] = std::array::from_fn(|e| {
         let [sx, sy] = PARENT_STEPS[e];
         std::array::from_fn(|slot| {
@@ -137,13 +140,68 @@ pub(super) fn coarsen(a: &dyn LevelOperator) -> GridMatrix {
             ((y + 2) * 5 + x + 2) as usize
         })
     });
-    for (row_parents, window) in parents.iter().zip(&windows) {
-        for (&(pi, wi), target) in row_parents.iter().zip(&targets) {
-            let acc = rows.row_mut(pi);
-            for (&t, &v) in target.iter().zip(window) {
-                acc[t] += wi * v;
+    // Bands of coarse rows on both cores, each adding only into its own rows, every fine row in
+    // order (the same sums as one pass).
+    let mut rows = vec![[0.0f64; 25]; positions.len()];
+    let band = positions
+        .len()
+        .div_ceil(rayon::current_num_threads().max(1) * 2)
+        .max(1);
+    rows.par_chunks_mut(band)
+        .enumerate()
+        .for_each(|(b, chunk)| {
+            let range = (b * band) as u32..(b * band + chunk.len()) as u32;
+            for (row_parents, window) in parents.iter().zip(&windows) {
+                for (&(pi, wi), target) in row_parents.iter().zip(&targets) {
+                    if range.contains(&pi) {
+                        let acc = &mut chunk[(pi - range.start) as usize];
+                        for (&t, &v) in target.iter().zip(window) {
+                            acc[t] += wi * v;
+                        }
+                    }
+                }
+            }
+        });
+    WindowOperator::new(positions, rows)
+}
+
+/// The unknown at each grid position of a coarse level's bounding box.
+struct PositionIndex {
+    index: Vec<u32>,
+    origin: [i32; 2],
+    width: usize,
+}
+
+impl PositionIndex {
+    fn new(pos: &[[i32; 2]]) -> Self {
+        let (mut lo, mut hi) = ([0, 0], [0, 0]);
+        if let Some(&first) = pos.first() {
+            (lo, hi) = (first, first);
+        }
+        for p in pos {
+            for d in 0..2 {
+                lo[d] = lo[d].min(p[d]);
+                hi[d] = hi[d].max(p[d]);
             }
         }
+        let width = (hi[0] - lo[0] + 1) as usize;
+        let mut index = vec![u32::MAX; width * (hi[1] - lo[1] + 1) as usize];
+        for (k, p) in pos.iter().enumerate() {
+            index[(p[1] - lo[1]) as usize * width + (p[0] - lo[0]) as usize] = k as u32;
+        }
+        Self {
+            index,
+            origin: lo,
+            width,
+        }
     }
-    rows.finish()
+
+    fn at(&self, p: [i32; 2]) -> Option<u32> {
+        let (x, y) = (p[0] - self.origin[0], p[1] - self.origin[1]);
+        if x < 0 || y < 0 || x as usize >= self.width {
+            return None;
+        }
+        let k = *self.index.get(y as usize * self.width + x as usize)?;
+        (k != u32::MAX).then_some(k)
+    }
 }

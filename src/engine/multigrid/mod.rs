@@ -18,155 +18,6 @@ use dense_cholesky::Dense;
 use galerkin::coarsen;
 pub use stencil_operator::StencilOperator;
 use transfer::{Run, prolong_add, restrict, runs};
-use window_operator::WindowOperator;
-
-/// A sparse symmetric matrix over grid-embedded unknowns (compressed rows).
-#[derive(Clone, Debug, Default)]
-pub struct GridMatrix {
-    /// Grid position (column, row) of each unknown.
-    pub pos: Vec<[i32; 2]>,
-    /// Row starts into `cols`/`vals`, one more than the unknowns.
-    pub row_ptr: Vec<u32>,
-    /// Column of each stored entry.
-    pub cols: Vec<u32>,
-    /// Value of each stored entry.
-    pub vals: Vec<f64>,
-    /// Diagonal of each row.
-    pub diag: Vec<f64>,
-}
-
-/// Row stencils within a 5×5 window, accumulated densely then compressed.
-pub struct StencilRows {
-    pos: Vec<[i32; 2]>,
-    index: Vec<u32>,
-    origin: [i32; 2],
-    width: usize,
-    acc: Vec<[f64; 25]>,
-}
-
-const NONE: u32 = u32::MAX;
-
-impl StencilRows {
-    /// Rows for unknowns at `pos` (distinct positions).
-    pub fn new(pos: Vec<[i32; 2]>) -> Self {
-        let (mut lo, mut hi) = ([i32::MAX; 2], [i32::MIN; 2]);
-        for p in &pos {
-            for k in 0..2 {
-                lo[k] = lo[k].min(p[k]);
-                hi[k] = hi[k].max(p[k]);
-            }
-        }
-        if pos.is_empty() {
-            lo = [0, 0];
-            hi = [0, 0];
-        }
-        let width = (hi[0] - lo[0] + 1) as usize;
-        let height = (hi[1] - lo[1] + 1) as usize;
-        let mut index = vec![NONE; width * height];
-        for (k, p) in pos.iter().enumerate() {
-            index[(p[1] - lo[1]) as usize * width + (p[0] - lo[0]) as usize] = k as u32;
-        }
-        let acc = vec![[0.0; 25]; pos.len()];
-        Self {
-            pos,
-            index,
-            origin: lo,
-            width,
-            acc,
-        }
-    }
-
-    /// The unknown at a grid position, if any.
-    #[inline]
-    pub fn at(&self, p: [i32; 2]) -> Option<u32> {
-        let x = p[0] - self.origin[0];
-        let y = p[1] - self.origin[1];
-        if x < 0 || y < 0 || x as usize >= self.width {
-            return None;
-        }
-        let k = *self.index.get(y as usize * self.width + x as usize)?;
-        (k != NONE).then_some(k)
-    }
-
-    /// Adds `v` to entry (row, col); the two must lie within two nodes of each other.
-    #[inline]
-    pub fn add(&mut self, row: u32, col: u32, v: f64) {
-        let (a, b) = (self.pos[row as usize], self.pos[col as usize]);
-        self.add_offset(row, [b[0] - a[0], b[1] - a[1]], v);
-    }
-
-    /// Adds `v` to the entry of `row` whose column lies `d` from it on the grid (|d| ≤ 2).
-    #[inline]
-    pub fn add_offset(&mut self, row: u32, d: [i32; 2], v: f64) {
-        debug_assert!(d[0].abs() <= 2 && d[1].abs() <= 2, "stencil reach exceeded");
-        self.acc[row as usize][((d[1] + 2) * 5 + d[0] + 2) as usize] += v;
-    }
-
-    /// The 5×5 window of entries of `row`, row-major, offsets −2..=2 each way.
-    #[inline]
-    pub fn row_mut(&mut self, row: u32) -> &mut [f64; 25] {
-        &mut self.acc[row as usize]
-    }
-
-    /// The compressed matrix.
-    pub fn finish(self) -> GridMatrix {
-        let n = self.pos.len();
-        let mut m = GridMatrix {
-            row_ptr: Vec::with_capacity(n + 1),
-            diag: vec![0.0; n],
-            ..Default::default()
-        };
-        m.row_ptr.push(0);
-        for (r, row) in self.acc.iter().enumerate() {
-            let p = self.pos[r];
-            for (o, &v) in row.iter().enumerate() {
-                if v == 0.0 {
-                    continue;
-                }
-                let q = [p[0] + (o % 5) as i32 - 2, p[1] + (o / 5) as i32 - 2];
-                if let Some(c) = self.at(q) {
-                    m.cols.push(c);
-                    m.vals.push(v);
-                    if c as usize == r {
-                        m.diag[r] = v;
-                    }
-                }
-            }
-            m.row_ptr.push(m.cols.len() as u32);
-        }
-        m.pos = self.pos;
-        m
-    }
-}
-
-impl GridMatrix {
-    /// Number of unknowns.
-    pub fn len(&self) -> usize {
-        self.pos.len()
-    }
-
-    /// Whether there are no unknowns.
-    pub fn is_empty(&self) -> bool {
-        self.pos.is_empty()
-    }
-
-    #[inline]
-    fn row_dot(&self, r: usize, x: &[f64]) -> f64 {
-        let (a, b) = (self.row_ptr[r] as usize, self.row_ptr[r + 1] as usize);
-        self.cols[a..b]
-            .iter()
-            .zip(&self.vals[a..b])
-            .map(|(&c, &v)| v * x[c as usize])
-            .sum()
-    }
-
-    /// `out = A x` (entries past the unknowns left alone).
-    pub fn apply(&self, x: &[f64], out: &mut [f64]) {
-        for (r, o) in out[..self.len()].iter_mut().enumerate() {
-            *o = self.row_dot(r, x);
-        }
-    }
-}
 
 /// Where a level's vectors lie on its grid: entry `(y − origin.y) · width + x − origin.x` holds
 /// the node at grid position (x, y).
@@ -252,22 +103,20 @@ impl MultigridSolver {
         // The fine operator always stays level 0, so vectors keep its layout.
         let mut current = coarsen(fine.as_ref());
         let mut levels = vec![Level::new(fine)];
-        let coarsest = loop {
-            let op = WindowOperator::new(&current);
-            if current.len() <= DIRECT_LIMIT || levels.len() >= 16 {
-                break op;
+        while current.unknowns() > DIRECT_LIMIT && levels.len() < 16 {
+            let coarse = coarsen(&current);
+            if coarse.unknowns() * 10 > current.unknowns() * 9 {
+                break;
             }
-            let coarse = coarsen(&op);
-            if coarse.len() * 10 > current.len() * 9 {
-                break op;
-            }
-            levels.push(Level::new(Box::new(op)));
-            current = coarse;
-        };
-        let dense = (current.len() <= DENSE_LIMIT).then(|| Dense::new(&current));
+            levels.push(Level::new(Box::new(std::mem::replace(
+                &mut current,
+                coarse,
+            ))));
+        }
+        let dense = (current.unknowns() <= DENSE_LIMIT).then(|| Dense::new(&current));
         Self {
             levels,
-            coarsest: Level::new(Box::new(coarsest)),
+            coarsest: Level::new(Box::new(current)),
             dense,
         }
     }

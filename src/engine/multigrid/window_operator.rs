@@ -3,7 +3,7 @@
 //! unknowns like the finest level's stencils.
 
 use super::transfer::consecutive_runs;
-use super::{GridFrame, GridMatrix, LevelOperator};
+use super::{GridFrame, LevelOperator};
 
 /// Nodes of inactive border the frame keeps on every side of its unknowns.
 const BORDER: i32 = 2;
@@ -30,13 +30,14 @@ const RIGHT1: usize = 13;
 const RIGHT2: usize = 14;
 
 impl WindowOperator {
-    /// The operator of `a` (entries at most two nodes apart each way, positions row-major).
-    pub(super) fn new(a: &GridMatrix) -> Self {
+    /// The operator whose unknowns lie at `pos` (row-major, distinct) with the 5×5 windows
+    /// `rows` (entries toward nodes that are no unknown zero).
+    pub(super) fn new(pos: Vec<[i32; 2]>, rows: Vec<[f64; 25]>) -> Self {
         let (mut lo, mut hi) = ([0, 0], [0, 0]);
-        if let Some(first) = a.pos.first() {
-            (lo, hi) = (*first, *first);
+        if let Some(&first) = pos.first() {
+            (lo, hi) = (first, first);
         }
-        for p in &a.pos {
+        for p in &pos {
             for d in 0..2 {
                 lo[d] = lo[d].min(p[d]);
                 hi[d] = hi[d].max(p[d]);
@@ -47,24 +48,11 @@ impl WindowOperator {
             height: (hi[1] - lo[1] + 1 + 2 * BORDER) as usize,
             origin: [lo[0] - BORDER, lo[1] - BORDER],
         };
-        let slots: Vec<u32> = a.pos.iter().map(|&p| frame.slot(p) as u32).collect();
+        let slots: Vec<u32> = pos.iter().map(|&p| frame.slot(p) as u32).collect();
         assert!(
             slots.windows(2).all(|s| s[0] < s[1]),
             "coarse unknowns out of grid order"
         );
-        let rows: Vec<[f64; 25]> = (0..a.len())
-            .map(|r| {
-                let mut window = [0.0; 25];
-                let p = a.pos[r];
-                for e in a.row_ptr[r] as usize..a.row_ptr[r + 1] as usize {
-                    let q = a.pos[a.cols[e] as usize];
-                    let (dx, dy) = (q[0] - p[0], q[1] - p[1]);
-                    assert!(dx.abs() <= 2 && dy.abs() <= 2, "entry beyond the window");
-                    window[((dy + 2) * 5 + dx + 2) as usize] += a.vals[e];
-                }
-                window
-            })
-            .collect();
         let inverse_diagonal = rows
             .iter()
             .map(|w| if w[12] > 0.0 { 1.0 / w[12] } else { 0.0 })
@@ -73,10 +61,29 @@ impl WindowOperator {
             runs: consecutive_runs(&slots),
             frame,
             slots,
-            pos: a.pos.clone(),
+            pos,
             rows,
             inverse_diagonal,
         }
+    }
+
+    /// The nonzero entries of row `k` as (column unknown, value).
+    pub(super) fn row_entries(&self, k: usize, out: &mut Vec<(usize, f64)>) {
+        out.clear();
+        let (w, g) = (self.frame.width as isize, self.slots[k] as isize);
+        for (o, &v) in self.rows[k].iter().enumerate() {
+            let q = g + ((o / 5) as isize - 2) * w + (o % 5) as isize - 2;
+            if v != 0.0
+                && let Ok(c) = self.slots.binary_search(&(q as u32))
+            {
+                out.push((c, v));
+            }
+        }
+    }
+
+    /// The diagonal of row `k`.
+    pub(super) fn diagonal(&self, k: usize) -> f64 {
+        self.rows[k][12]
     }
 
     /// A run's first unknown, count and first grid index.
