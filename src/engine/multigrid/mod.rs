@@ -48,6 +48,9 @@ trait LevelOperator: Sync {
     fn frame(&self) -> GridFrame;
     /// `out = A x` on the unknowns' slots (the other entries of `out` left alone).
     fn apply(&self, x: &[f64], out: &mut [f64]);
+    /// The V-cycle's pre-smoothing: `x` ← one forward Gauss–Seidel sweep from zero (whatever
+    /// `x` held), `r` ← the residual `b − A x` on the unknowns.
+    fn presmooth(&self, x: &mut [f64], b: &[f64], r: &mut [f64]);
     /// One Gauss–Seidel sweep.
     fn gauss_seidel(&self, x: &mut [f64], b: &[f64], forward: bool);
     /// The stored entries of row `r` as (column's grid position less the row's, value).
@@ -74,8 +77,6 @@ impl Level {
 const DIRECT_LIMIT: usize = 400;
 /// The largest coarsest grid factored densely.
 const DENSE_LIMIT: usize = 2000;
-/// Gauss–Seidel sweeps before and after each coarse correction.
-const SWEEPS: usize = 1;
 
 /// The hierarchy, built once per operator, reusable for any right-hand side.
 pub struct MultigridSolver {
@@ -184,26 +185,13 @@ impl MultigridSolver {
             return;
         };
         let coarse = self.levels.get(l + 1).unwrap_or(&self.coarsest);
-        w.x.iter_mut().for_each(|v| *v = 0.0);
-        for _ in 0..SWEEPS {
-            level.a.gauss_seidel(&mut w.x, &w.b, true);
-        }
-        // The residual on the unknowns (zero elsewhere, as b and A x are), restricted.
-        level.a.apply(&w.x, &mut w.r);
-        for run in &level.runs {
-            let range = run.slot..run.slot + run.len;
-            for (r, b) in w.r[range.clone()].iter_mut().zip(&w.b[range]) {
-                *r = b - *r;
-            }
-        }
+        level.a.presmooth(&mut w.x, &w.b, &mut w.r);
         restrict(level.a.frame(), &w.r, &coarse.runs, &mut below[0].b);
         self.v_cycle(l + 1, work);
         let (here, below) = work.split_at_mut(l + 1);
         let w = &mut here[l];
         prolong_add(coarse.a.frame(), &below[0].x, &level.runs, &mut w.x);
-        for _ in 0..SWEEPS {
-            level.a.gauss_seidel(&mut w.x, &w.b, false);
-        }
+        level.a.gauss_seidel(&mut w.x, &w.b, false);
     }
 
     fn precondition(&self, r: &[f64], z: &mut [f64], work: &mut [Work]) {

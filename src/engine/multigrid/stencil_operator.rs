@@ -194,6 +194,54 @@ impl StencilOperator {
             }
         }
     }
+
+    /// A forward sweep from zero: of each row only the places before the node in grid order
+    /// hold values yet (the two rows up, the two nodes behind it on its own row), so only they
+    /// are read; every unknown is written, so `x` need not be zeroed first.
+    fn sweep_from_zero(&self, x: &mut [f64], b: &[f64]) {
+        let w = self.width;
+        for r in 0..self.runs.len() {
+            let (k, n, g) = self.run(r);
+            let (above, rest) = x.split_at_mut(g - 2);
+            let own = &mut rest[..n + 4];
+            let (up2, up1) = (
+                &above[g - 2 * w..g - 2 * w + n],
+                &above[g - w - 1..g - w + n + 1],
+            );
+            let (patterns, b) = (&self.pattern[k..k + n], &b[g..g + n]);
+            let mut behind = [own[1], own[0]];
+            for (j, (&pattern, &b)) in patterns.iter().zip(b).enumerate() {
+                let (c, inv) = (
+                    &self.table[pattern as usize],
+                    self.inverse_diagonal[pattern as usize],
+                );
+                let u = &up1[j..j + 3];
+                let lower = c[0] * up2[j] + (c[1] * u[0] + c[2] * u[1] + c[3] * u[2]);
+                let new = (b - lower) * inv - (c[4] * inv) * behind[1] - (c[5] * inv) * behind[0];
+                own[j + 2] = new;
+                behind = [new, behind[0]];
+            }
+        }
+    }
+
+    /// `r = −U x` on the unknowns, U the places after each node in grid order: after a forward
+    /// sweep from zero, the rest of each row's residual is zero.
+    fn upper_residual(&self, x: &[f64], r: &mut [f64]) {
+        let w = self.width;
+        for run in 0..self.runs.len() {
+            let (k, n, g) = self.run(run);
+            let own = &x[g..g + n + 2];
+            let (down1, down2) = (&x[g + w - 1..g + w + n + 1], &x[g + 2 * w..g + 2 * w + n]);
+            let patterns = &self.pattern[k..k + n];
+            for (j, (o, &p)) in r[g..g + n].iter_mut().zip(patterns).enumerate() {
+                let c = &self.table[p as usize];
+                let d = &down1[j..j + 3];
+                *o = -((c[7] * own[j + 1] + c[8] * own[j + 2])
+                    + (c[9] * d[0] + c[10] * d[1] + c[11] * d[2])
+                    + c[12] * down2[j]);
+            }
+        }
+    }
 }
 
 impl LevelOperator for StencilOperator {
@@ -229,6 +277,10 @@ impl LevelOperator for StencilOperator {
                     + (c[7] * m[3] + c[8] * m[4]);
             }
         }
+    }
+    fn presmooth(&self, x: &mut [f64], b: &[f64], r: &mut [f64]) {
+        self.sweep_from_zero(x, b);
+        self.upper_residual(x, r);
     }
     fn gauss_seidel(&self, x: &mut [f64], b: &[f64], forward: bool) {
         if forward {

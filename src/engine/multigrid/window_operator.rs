@@ -126,6 +126,47 @@ impl WindowOperator {
             }
         }
     }
+
+    /// A forward sweep from zero, reading only the places before each node in grid order (see
+    /// the finest level's).
+    fn sweep_from_zero(&self, x: &mut [f64], b: &[f64]) {
+        let w = self.frame.width;
+        for r in 0..self.runs.len() {
+            let (k, n, g) = self.run(r);
+            let (above, rest) = x.split_at_mut(g - 2);
+            let own = &mut rest[..n + 4];
+            let up2 = &above[g - 2 * w - 2..g - 2 * w + n + 2];
+            let up1 = &above[g - w - 2..g - w + n + 2];
+            let rows = &self.rows[k..k + n];
+            let mut behind = [own[1], own[0]];
+            for (j, c) in rows.iter().enumerate() {
+                let inv = self.inverse_diagonal[k + j];
+                let lower =
+                    row_terms(&up2[j..j + 5], &c[0..5]) + row_terms(&up1[j..j + 5], &c[5..10]);
+                let new = (b[g + j] - lower) * inv
+                    - (c[LEFT2] * inv) * behind[1]
+                    - (c[LEFT1] * inv) * behind[0];
+                own[j + 2] = new;
+                behind = [new, behind[0]];
+            }
+        }
+    }
+
+    /// `r = −U x` on the unknowns (see the finest level's).
+    fn upper_residual(&self, x: &[f64], r: &mut [f64]) {
+        let w = self.frame.width;
+        for run in 0..self.runs.len() {
+            let (k, n, g) = self.run(run);
+            let own = &x[g..g + n + 2];
+            let down1 = &x[g + w - 2..g + w + n + 2];
+            let down2 = &x[g + 2 * w - 2..g + 2 * w + n + 2];
+            for (j, (o, c)) in r[g..g + n].iter_mut().zip(&self.rows[k..k + n]).enumerate() {
+                *o = -((c[RIGHT1] * own[j + 1] + c[RIGHT2] * own[j + 2])
+                    + row_terms(&down1[j..j + 5], &c[15..20])
+                    + row_terms(&down2[j..j + 5], &c[20..25]));
+            }
+        }
+    }
 }
 
 /// The four grid rows a run of `n` unknowns from grid index `g` reads beside its own (two up,
@@ -157,13 +198,16 @@ impl<'a> OuterRows<'a> {
     /// Unknown `j` of the run: its row's terms off its grid row.
     #[inline(always)]
     fn dot(&self, c: &[f64; 25], j: usize) -> f64 {
-        let term = |row: &[f64], c: &[f64]| {
-            let v = &row[j..j + 5];
-            (c[0] * v[0] + c[1] * v[1]) + c[2] * v[2] + (c[3] * v[3] + c[4] * v[4])
-        };
+        let term = |row: &[f64], c: &[f64]| row_terms(&row[j..j + 5], c);
         (term(self.rows[0], &c[0..5]) + term(self.rows[1], &c[5..10]))
             + (term(self.rows[2], &c[15..20]) + term(self.rows[3], &c[20..25]))
     }
+}
+
+/// Five nodes of one grid row times their five window coefficients.
+#[inline(always)]
+fn row_terms(v: &[f64], c: &[f64]) -> f64 {
+    (c[0] * v[0] + c[1] * v[1]) + c[2] * v[2] + (c[3] * v[3] + c[4] * v[4])
 }
 
 impl LevelOperator for WindowOperator {
@@ -197,6 +241,10 @@ impl LevelOperator for WindowOperator {
                     + (c[13] * m[3] + c[14] * m[4]);
             }
         }
+    }
+    fn presmooth(&self, x: &mut [f64], b: &[f64], r: &mut [f64]) {
+        self.sweep_from_zero(x, b);
+        self.upper_residual(x, r);
     }
     fn gauss_seidel(&self, x: &mut [f64], b: &[f64], forward: bool) {
         if forward {
