@@ -194,10 +194,14 @@ impl MultigridSolver {
         level.a.gauss_seidel(&mut w.x, &w.b, false);
     }
 
-    fn precondition(&self, r: &[f64], z: &mut [f64], work: &mut [Work]) {
-        work[0].b.copy_from_slice(r);
+    /// `z ≈ A⁻¹ r` by one V-cycle; the vectors trade places with the finest level's scratch
+    /// ones instead of being copied (the V-cycle writes every unknown of its `x`, and the
+    /// entries off the unknowns are zero in all of them).
+    fn precondition(&self, r: &mut Vec<f64>, z: &mut Vec<f64>, work: &mut [Work]) {
+        std::mem::swap(&mut work[0].b, r);
         self.v_cycle(0, work);
-        z.copy_from_slice(&work[0].x);
+        std::mem::swap(&mut work[0].b, r);
+        std::mem::swap(&mut work[0].x, z);
     }
 
     /// Solves `A x = b` from the initial `x` until the preconditioned residual is `tolerance`
@@ -229,9 +233,8 @@ impl MultigridSolver {
             p[..n].copy_from_slice(&v[..n]);
             p
         };
-        let (b, mut xs) = (padded(b), padded(x));
-        let dot =
-            |u: &[f64], v: &[f64]| u[..n].iter().zip(&v[..n]).map(|(a, b)| a * b).sum::<f64>();
+        let (mut b, mut xs) = (padded(b), padded(x));
+        let dot = |u: &[f64], v: &[f64]| dot(&u[..n], &v[..n]);
         let mut work = self.work();
         let mut r = vec![0.0; n + 1];
         a.apply(&xs, &mut r);
@@ -241,10 +244,10 @@ impl MultigridSolver {
         let mut z = vec![0.0; n + 1];
         // The scale: the preconditioned residual of the zero vector, so a good start saves work.
         let r0 = scale.unwrap_or_else(|| {
-            self.precondition(&b, &mut z, &mut work);
+            self.precondition(&mut b, &mut z, &mut work);
             dot(&b, &z).abs().sqrt()
         });
-        self.precondition(&r, &mut z, &mut work);
+        self.precondition(&mut r, &mut z, &mut work);
         let mut p = z.clone();
         let mut rz = dot(&r, &z);
         let mut ap = vec![0.0; n + 1];
@@ -256,22 +259,40 @@ impl MultigridSolver {
                 break;
             }
             let alpha = rz / pap;
-            for k in 0..n {
-                xs[k] += alpha * p[k];
-                r[k] -= alpha * ap[k];
+            for ((x, r), (p, ap)) in xs[..n].iter_mut().zip(&mut r[..n]).zip(p.iter().zip(&ap)) {
+                *x += alpha * p;
+                *r -= alpha * ap;
             }
-            self.precondition(&r, &mut z, &mut work);
+            self.precondition(&mut r, &mut z, &mut work);
             let rz_next = dot(&r, &z);
             let beta = rz_next / rz;
             rz = rz_next;
-            for k in 0..n {
-                p[k] = z[k] + beta * p[k];
+            for (p, z) in p[..n].iter_mut().zip(&z) {
+                *p = z + beta * *p;
             }
             it += 1;
         }
         x[..n].copy_from_slice(&xs[..n]);
         (it, r0)
     }
+}
+
+/// `u · v` in four partial sums (one sum's chain of additions would bound its speed).
+fn dot(u: &[f64], v: &[f64]) -> f64 {
+    let mut s = [0.0f64; 4];
+    let (cu, cv) = (u.chunks_exact(4), v.chunks_exact(4));
+    let tail: f64 = cu
+        .remainder()
+        .iter()
+        .zip(cv.remainder())
+        .map(|(a, b)| a * b)
+        .sum();
+    for (a, b) in cu.zip(cv) {
+        for k in 0..4 {
+            s[k] += a[k] * b[k];
+        }
+    }
+    (s[0] + s[1]) + (s[2] + s[3]) + tail
 }
 
 #[cfg(test)]

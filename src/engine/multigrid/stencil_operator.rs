@@ -267,14 +267,24 @@ impl LevelOperator for StencilOperator {
             let (k, n, g) = self.run(r);
             let outer = OuterRows::new(x, x, 0, g, n, w);
             let own = &x[g - 2..g + n + 2];
-            let patterns = &self.pattern[k..k + n];
-            for (j, (o, &p)) in out[g..g + n].iter_mut().zip(patterns).enumerate() {
-                let c = &self.table[p as usize];
-                let m = &own[j..j + 5];
-                *o = outer.dot(c, j)
-                    + (c[4] * m[0] + c[5] * m[1])
-                    + c[DIAGONAL] * m[2]
-                    + (c[7] * m[3] + c[8] * m[4]);
+            let out = &mut out[g..g + n];
+            // Stretches of one pattern (most of a row's inside) with their coefficients held
+            // through the loop, which then runs on vector registers.
+            let mut j0 = 0;
+            for stretch in self.pattern[k..k + n].chunk_by(|a, b| a == b) {
+                let (c, m) = (&self.table[stretch[0] as usize], stretch.len());
+                let (up2, down2) = (&outer.up2[j0..j0 + m], &outer.down2[j0..j0 + m]);
+                let (up1, down1) = (&outer.up1[j0..j0 + m + 2], &outer.down1[j0..j0 + m + 2]);
+                let mid = &own[j0..j0 + m + 4];
+                for (i, o) in out[j0..j0 + m].iter_mut().enumerate() {
+                    *o = ((c[0] * up2[i] + c[12] * down2[i])
+                        + (c[1] * up1[i] + c[2] * up1[i + 1] + c[3] * up1[i + 2])
+                        + (c[9] * down1[i] + c[10] * down1[i + 1] + c[11] * down1[i + 2]))
+                        + (c[4] * mid[i] + c[5] * mid[i + 1])
+                        + c[DIAGONAL] * mid[i + 2]
+                        + (c[7] * mid[i + 3] + c[8] * mid[i + 4]);
+                }
+                j0 += m;
             }
         }
     }
