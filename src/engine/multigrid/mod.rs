@@ -10,6 +10,7 @@
 
 mod dense_cholesky;
 mod galerkin;
+mod run_sweeps;
 mod stencil_operator;
 mod transfer;
 mod window_operator;

@@ -1,6 +1,7 @@
 //! The finest level's operator, matrix-free: each unknown's row is one of a few 13-point
 //! stencils on the grid, read along runs of consecutive unknowns.
 
+use super::run_sweeps::{RunRows, gauss_seidel, presmooth};
 use super::transfer::consecutive_runs;
 use super::{GridFrame, LevelOperator};
 
@@ -46,44 +47,6 @@ pub struct StencilOperator {
     len: usize,
     /// Whether each grid node is an unknown.
     is_unknown: Vec<bool>,
-}
-
-/// The grid rows a run of `len` unknowns from grid index `g` reads, above and below its own:
-/// two rows up and down (one node per unknown), one row up and down (one more each side).
-struct OuterRows<'a> {
-    up2: &'a [f64],
-    up1: &'a [f64],
-    down1: &'a [f64],
-    down2: &'a [f64],
-}
-
-impl<'a> OuterRows<'a> {
-    /// The rows from `above` (the vector before the run's own row span) and `below` (after
-    /// it, starting at `below_from`).
-    fn new(
-        above: &'a [f64],
-        below: &'a [f64],
-        below_from: usize,
-        g: usize,
-        len: usize,
-        w: usize,
-    ) -> Self {
-        Self {
-            up2: &above[g - 2 * w..g - 2 * w + len],
-            up1: &above[g - w - 1..g - w + len + 1],
-            down1: &below[g + w - 1 - below_from..g + w + len + 1 - below_from],
-            down2: &below[g + 2 * w - below_from..g + 2 * w + len - below_from],
-        }
-    }
-
-    /// Unknown `j` of the run: its row's terms off its grid row.
-    #[inline(always)]
-    fn dot(&self, c: &[f64; 13], j: usize) -> f64 {
-        let (u, d) = (&self.up1[j..j + 3], &self.down1[j..j + 3]);
-        (c[0] * self.up2[j] + c[12] * self.down2[j])
-            + (c[1] * u[0] + c[2] * u[1] + c[3] * u[2])
-            + (c[9] * d[0] + c[10] * d[1] + c[11] * d[2])
-    }
 }
 
 impl StencilOperator {
@@ -145,102 +108,44 @@ impl StencilOperator {
     pub fn nodes(&self) -> &[u32] {
         &self.nodes
     }
+}
 
-    /// A run's first unknown, count and first grid index.
-    fn run(&self, r: usize) -> (usize, usize, usize) {
-        let (k, n) = self.runs[r];
-        (k as usize, n as usize, self.nodes[k as usize] as usize)
+impl RunRows for StencilOperator {
+    fn width(&self) -> usize {
+        self.width
     }
-
-    /// One Gauss–Seidel sweep, forward (increasing grid index) or backward, run by run. The
-    /// two row neighbours behind an unknown along the sweep were updated just before it: their
-    /// new values are carried in registers and enter after the rest of the row, so each row
-    /// waits on the one before for a multiply and a subtraction only.
-    fn sweep<const FORWARD: bool>(&self, x: &mut [f64], b: &[f64]) {
-        let w = self.width;
-        for i in 0..self.runs.len() {
-            let r = if FORWARD { i } else { self.runs.len() - 1 - i };
-            let (k, n, g) = self.run(r);
-            // The run's own grid row span [g − 2, g + n + 2) apart from the rows it reads.
-            let (above, rest) = x.split_at_mut(g - 2);
-            let (own, below) = rest.split_at_mut(n + 4);
-            let outer = OuterRows::new(above, below, g + n + 2, g, n, w);
-            let (patterns, b) = (&self.pattern[k..k + n], &b[g..g + n]);
-            // Places (in STENCIL_PLACES) one and two behind and ahead along the sweep, and
-            // the values behind the run's first unknown (memory: they are no unknown of this
-            // run).
-            let (near, far, ahead1, ahead2, step) = if FORWARD {
-                (5, 4, 7, 8, 1)
-            } else {
-                (7, 8, 5, 4, -1)
-            };
-            let mut behind = if FORWARD {
-                [own[1], own[0]]
-            } else {
-                [own[n + 2], own[n + 3]]
-            };
-            for s in 0..n {
-                let j = if FORWARD { s } else { n - 1 - s };
-                let pattern = patterns[j] as usize;
-                let (c, inv) = (&self.table[pattern], self.inverse_diagonal[pattern]);
-                let ahead = (j as isize + 2 + step) as usize;
-                let rest = outer.dot(c, j)
-                    + c[DIAGONAL] * own[j + 2]
-                    + (c[ahead1] * own[ahead] + c[ahead2] * own[(ahead as isize + step) as usize]);
-                let base = own[j + 2] + (b[j] - rest) * inv;
-                let new = base - (c[far] * inv) * behind[1] - (c[near] * inv) * behind[0];
-                own[j + 2] = new;
-                behind = [new, behind[0]];
-            }
-        }
+    fn runs(&self) -> &[(u32, u32)] {
+        &self.runs
     }
-
-    /// A forward sweep from zero: of each row only the places before the node in grid order
-    /// hold values yet (the two rows up, the two nodes behind it on its own row), so only they
-    /// are read; every unknown is written, so `x` need not be zeroed first.
-    fn sweep_from_zero(&self, x: &mut [f64], b: &[f64]) {
-        let w = self.width;
-        for r in 0..self.runs.len() {
-            let (k, n, g) = self.run(r);
-            let (above, rest) = x.split_at_mut(g - 2);
-            let own = &mut rest[..n + 4];
-            let (up2, up1) = (
-                &above[g - 2 * w..g - 2 * w + n],
-                &above[g - w - 1..g - w + n + 1],
-            );
-            let (patterns, b) = (&self.pattern[k..k + n], &b[g..g + n]);
-            let mut behind = [own[1], own[0]];
-            for (j, (&pattern, &b)) in patterns.iter().zip(b).enumerate() {
-                let (c, inv) = (
-                    &self.table[pattern as usize],
-                    self.inverse_diagonal[pattern as usize],
-                );
-                let u = &up1[j..j + 3];
-                let lower = c[0] * up2[j] + (c[1] * u[0] + c[2] * u[1] + c[3] * u[2]);
-                let new = (b - lower) * inv - (c[4] * inv) * behind[1] - (c[5] * inv) * behind[0];
-                own[j + 2] = new;
-                behind = [new, behind[0]];
-            }
-        }
+    fn grid_index(&self, k: usize) -> usize {
+        self.nodes[k] as usize
     }
-
-    /// `r = −U x` on the unknowns, U the places after each node in grid order: after a forward
-    /// sweep from zero, the rest of each row's residual is zero.
-    fn upper_residual(&self, x: &[f64], r: &mut [f64]) {
-        let w = self.width;
-        for run in 0..self.runs.len() {
-            let (k, n, g) = self.run(run);
-            let own = &x[g..g + n + 2];
-            let (down1, down2) = (&x[g + w - 1..g + w + n + 1], &x[g + 2 * w..g + 2 * w + n]);
-            let patterns = &self.pattern[k..k + n];
-            for (j, (o, &p)) in r[g..g + n].iter_mut().zip(patterns).enumerate() {
-                let c = &self.table[p as usize];
-                let d = &down1[j..j + 3];
-                *o = -((c[7] * own[j + 1] + c[8] * own[j + 2])
-                    + (c[9] * d[0] + c[10] * d[1] + c[11] * d[2])
-                    + c[12] * down2[j]);
-            }
-        }
+    #[inline(always)]
+    fn own_row(&self, k: usize) -> ([f64; 5], f64) {
+        let p = self.pattern[k] as usize;
+        let c = &self.table[p];
+        ([c[4], c[5], c[6], c[7], c[8]], self.inverse_diagonal[p])
+    }
+    #[inline(always)]
+    fn above(&self, k: usize, j: usize, up: [&[f64]; 2]) -> f64 {
+        let c = &self.table[self.pattern[k] as usize];
+        let u = &up[1][j + 1..j + 4];
+        c[0] * up[0][j + 2] + (c[1] * u[0] + c[2] * u[1] + c[3] * u[2])
+    }
+    #[inline(always)]
+    fn below(&self, k: usize, j: usize, down: [&[f64]; 2]) -> f64 {
+        let c = &self.table[self.pattern[k] as usize];
+        let d = &down[0][j + 1..j + 4];
+        (c[9] * d[0] + c[10] * d[1] + c[11] * d[2]) + c[12] * down[1][j + 2]
+    }
+    #[inline(always)]
+    fn outer(&self, k: usize, j: usize, up: [&[f64]; 2], down: [&[f64]; 2]) -> f64 {
+        // The order the sums were pinned in: the two far rows, then the near ones.
+        let c = &self.table[self.pattern[k] as usize];
+        let (u, d) = (&up[1][j + 1..j + 4], &down[0][j + 1..j + 4]);
+        (c[0] * up[0][j + 2] + c[12] * down[1][j + 2])
+            + (c[1] * u[0] + c[2] * u[1] + c[3] * u[2])
+            + (c[9] * d[0] + c[10] * d[1] + c[11] * d[2])
     }
 }
 
@@ -265,7 +170,8 @@ impl LevelOperator for StencilOperator {
         let w = self.width;
         for r in 0..self.runs.len() {
             let (k, n, g) = self.run(r);
-            let outer = OuterRows::new(x, x, 0, g, n, w);
+            let (up2, up1) = (&x[g - 2 * w..g - 2 * w + n], &x[g - w - 1..g - w + n + 1]);
+            let (down1, down2) = (&x[g + w - 1..g + w + n + 1], &x[g + 2 * w..g + 2 * w + n]);
             let own = &x[g - 2..g + n + 2];
             let out = &mut out[g..g + n];
             // Stretches of one pattern (most of a row's inside) with their coefficients held
@@ -273,8 +179,8 @@ impl LevelOperator for StencilOperator {
             let mut j0 = 0;
             for stretch in self.pattern[k..k + n].chunk_by(|a, b| a == b) {
                 let (c, m) = (&self.table[stretch[0] as usize], stretch.len());
-                let (up2, down2) = (&outer.up2[j0..j0 + m], &outer.down2[j0..j0 + m]);
-                let (up1, down1) = (&outer.up1[j0..j0 + m + 2], &outer.down1[j0..j0 + m + 2]);
+                let (up2, down2) = (&up2[j0..j0 + m], &down2[j0..j0 + m]);
+                let (up1, down1) = (&up1[j0..j0 + m + 2], &down1[j0..j0 + m + 2]);
                 let mid = &own[j0..j0 + m + 4];
                 for (i, o) in out[j0..j0 + m].iter_mut().enumerate() {
                     *o = ((c[0] * up2[i] + c[12] * down2[i])
@@ -289,15 +195,10 @@ impl LevelOperator for StencilOperator {
         }
     }
     fn presmooth(&self, x: &mut [f64], b: &[f64], r: &mut [f64]) {
-        self.sweep_from_zero(x, b);
-        self.upper_residual(x, r);
+        presmooth(self, x, b, r);
     }
     fn gauss_seidel(&self, x: &mut [f64], b: &[f64], forward: bool) {
-        if forward {
-            self.sweep::<true>(x, b);
-        } else {
-            self.sweep::<false>(x, b);
-        }
+        gauss_seidel(self, x, b, forward);
     }
     fn row_offsets(&self, k: usize, out: &mut Vec<([i32; 2], f64)>) {
         out.clear();
