@@ -3,8 +3,8 @@
 
 use rayon::prelude::*;
 
-use super::LevelOperator;
 use super::window_operator::WindowOperator;
+use super::{GridFrame, LevelOperator};
 
 /// Fine node i sits at coarse coordinate (i − 0.5) / 2: its parents are the coarse nodes at
 /// this corner and the next, with bilinear weights (odd fine coordinates a quarter cell past
@@ -167,41 +167,22 @@ pub(super) fn coarsen(a: &dyn LevelOperator) -> WindowOperator {
 
 /// The unknown at each grid position of a coarse level's bounding box.
 struct PositionIndex {
+    frame: GridFrame,
     index: Vec<u32>,
-    origin: [i32; 2],
-    width: usize,
 }
 
 impl PositionIndex {
     fn new(pos: &[[i32; 2]]) -> Self {
-        let (mut lo, mut hi) = ([0, 0], [0, 0]);
-        if let Some(&first) = pos.first() {
-            (lo, hi) = (first, first);
+        let frame = GridFrame::around(pos, 0);
+        let mut index = vec![u32::MAX; frame.width * frame.height];
+        for (k, &p) in pos.iter().enumerate() {
+            index[frame.slot(p)] = k as u32;
         }
-        for p in pos {
-            for d in 0..2 {
-                lo[d] = lo[d].min(p[d]);
-                hi[d] = hi[d].max(p[d]);
-            }
-        }
-        let width = (hi[0] - lo[0] + 1) as usize;
-        let mut index = vec![u32::MAX; width * (hi[1] - lo[1] + 1) as usize];
-        for (k, p) in pos.iter().enumerate() {
-            index[(p[1] - lo[1]) as usize * width + (p[0] - lo[0]) as usize] = k as u32;
-        }
-        Self {
-            index,
-            origin: lo,
-            width,
-        }
+        Self { frame, index }
     }
 
     fn at(&self, p: [i32; 2]) -> Option<u32> {
-        let (x, y) = (p[0] - self.origin[0], p[1] - self.origin[1]);
-        if x < 0 || y < 0 || x as usize >= self.width {
-            return None;
-        }
-        let k = *self.index.get(y as usize * self.width + x as usize)?;
+        let k = self.index[self.frame.contains(p).then(|| self.frame.slot(p))?];
         (k != u32::MAX).then_some(k)
     }
 }

@@ -18,7 +18,7 @@ mod window_operator;
 use dense_cholesky::Dense;
 use galerkin::coarsen;
 pub use stencil_operator::StencilOperator;
-use transfer::{Run, prolong_add, restrict, runs};
+use transfer::{Run, prolong_add, restrict};
 
 /// Where a level's vectors lie on its grid: entry `(y − origin.y) · width + x − origin.x` holds
 /// the node at grid position (x, y).
@@ -30,6 +30,32 @@ struct GridFrame {
 }
 
 impl GridFrame {
+    /// The smallest frame holding every position of `pos` with `border` nodes to spare on each
+    /// side (one node at the origin for none).
+    fn around(pos: &[[i32; 2]], border: i32) -> Self {
+        let (mut lo, mut hi) = ([0, 0], [0, 0]);
+        if let Some(&first) = pos.first() {
+            (lo, hi) = (first, first);
+        }
+        for p in pos {
+            for d in 0..2 {
+                lo[d] = lo[d].min(p[d]);
+                hi[d] = hi[d].max(p[d]);
+            }
+        }
+        Self {
+            width: (hi[0] - lo[0] + 1 + 2 * border) as usize,
+            height: (hi[1] - lo[1] + 1 + 2 * border) as usize,
+            origin: [lo[0] - border, lo[1] - border],
+        }
+    }
+
+    /// Whether grid position `p` lies in the frame.
+    fn contains(&self, p: [i32; 2]) -> bool {
+        let (x, y) = (p[0] - self.origin[0], p[1] - self.origin[1]);
+        x >= 0 && y >= 0 && (x as usize) < self.width && (y as usize) < self.height
+    }
+
     fn slot(&self, p: [i32; 2]) -> usize {
         (p[1] - self.origin[1]) as usize * self.width + (p[0] - self.origin[0]) as usize
     }
@@ -47,6 +73,8 @@ trait LevelOperator: Sync {
     fn slot(&self, k: usize) -> usize;
     /// The grid the vectors lie on.
     fn frame(&self) -> GridFrame;
+    /// Runs of unknowns at consecutive slots along the grid rows: (first unknown, count).
+    fn runs(&self) -> &[(u32, u32)];
     /// `out = A x` on the unknowns' slots (the other entries of `out` left alone).
     fn apply(&self, x: &[f64], out: &mut [f64]);
     /// The V-cycle's pre-smoothing: `x` ← one forward Gauss–Seidel sweep from zero (whatever
@@ -69,7 +97,15 @@ struct Level {
 
 impl Level {
     fn new(a: Box<dyn LevelOperator>) -> Self {
-        let runs = runs(a.unknowns(), |k| a.slot(k), |k| a.position(k));
+        let runs = a
+            .runs()
+            .iter()
+            .map(|&(k, len)| Run {
+                slot: a.slot(k as usize),
+                pos: a.position(k as usize),
+                len: len as usize,
+            })
+            .collect();
         Self { a, runs }
     }
 }

@@ -2,16 +2,12 @@
 //! read their own grid row as one slice and the two rows above and below as four more, so no
 //! neighbour costs a range check of its own.
 
+use super::LevelOperator;
+
 /// What a level's rows are to the passes: each unknown's coefficients on its own grid row and
 /// its terms on the rows above and below. The row slices given to them start two nodes before
 /// the run's first unknown and run two past its last.
-pub(super) trait RunRows: Sync {
-    /// Grid width in nodes.
-    fn width(&self) -> usize;
-    /// Runs of unknowns at consecutive grid indices: (first unknown, count).
-    fn runs(&self) -> &[(u32, u32)];
-    /// Grid index of unknown `k`.
-    fn grid_index(&self, k: usize) -> usize;
+pub(super) trait RunRows: LevelOperator {
     /// How many runs there are.
     fn run_count(&self) -> usize {
         self.runs().len()
@@ -19,7 +15,7 @@ pub(super) trait RunRows: Sync {
     /// Run `r`'s first unknown, count and first grid index.
     fn run(&self, r: usize) -> (usize, usize, usize) {
         let (k, n) = self.runs()[r];
-        (k as usize, n as usize, self.grid_index(k as usize))
+        (k as usize, n as usize, self.slot(k as usize))
     }
     /// Unknown `k`'s coefficients at offsets −2..=2 on its own grid row, and the reciprocal of
     /// its diagonal (0 where the diagonal is not positive).
@@ -60,7 +56,7 @@ fn outer_rows<'a>(
 /// in registers and enter after the rest of the row, so each row waits on the one before for a
 /// multiply and a subtraction only.
 fn sweep<const FORWARD: bool>(op: &impl RunRows, x: &mut [f64], b: &[f64]) {
-    let w = op.width();
+    let w = op.frame().width;
     for i in 0..op.run_count() {
         let (k, n, g) = op.run(if FORWARD { i } else { op.run_count() - 1 - i });
         // The run's own grid row span [g − 2, g + n + 2) apart from the rows it reads.
@@ -95,7 +91,7 @@ fn sweep<const FORWARD: bool>(op: &impl RunRows, x: &mut [f64], b: &[f64]) {
 /// hold values yet (the two rows up, the two nodes behind it on its own row), so only they are
 /// read; every unknown is written, so `x` need not be zeroed first.
 fn sweep_from_zero(op: &impl RunRows, x: &mut [f64], b: &[f64]) {
-    let w = op.width();
+    let w = op.frame().width;
     for r in 0..op.run_count() {
         let (k, n, g) = op.run(r);
         let (above, rest) = x.split_at_mut(g - 2);
@@ -119,7 +115,7 @@ fn sweep_from_zero(op: &impl RunRows, x: &mut [f64], b: &[f64]) {
 /// `r = −U x` on the unknowns, U the places after each unknown in grid order: after a forward
 /// sweep from zero, the rest of each row's residual is zero.
 fn upper_residual(op: &impl RunRows, x: &[f64], r: &mut [f64]) {
-    let w = op.width();
+    let w = op.frame().width;
     for run in 0..op.run_count() {
         let (k, n, g) = op.run(run);
         let own = &x[g - 2..g + n + 2];
@@ -136,7 +132,7 @@ fn upper_residual(op: &impl RunRows, x: &[f64], r: &mut [f64]) {
 
 /// `out = A x` on the unknowns.
 pub(super) fn apply(op: &impl RunRows, x: &[f64], out: &mut [f64]) {
-    let w = op.width();
+    let w = op.frame().width;
     for run in 0..op.run_count() {
         let (k, n, g) = op.run(run);
         let own = &x[g - 2..g + n + 2];

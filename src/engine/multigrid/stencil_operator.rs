@@ -111,15 +111,6 @@ impl StencilOperator {
 }
 
 impl RunRows for StencilOperator {
-    fn width(&self) -> usize {
-        self.width
-    }
-    fn runs(&self) -> &[(u32, u32)] {
-        &self.runs
-    }
-    fn grid_index(&self, k: usize) -> usize {
-        self.nodes[k] as usize
-    }
     #[inline(always)]
     fn own_row(&self, k: usize) -> ([f64; 5], f64) {
         let p = self.pattern[k] as usize;
@@ -165,6 +156,9 @@ impl LevelOperator for StencilOperator {
             height: self.len / self.width,
             origin: [0, 0],
         }
+    }
+    fn runs(&self) -> &[(u32, u32)] {
+        &self.runs
     }
     fn apply(&self, x: &[f64], out: &mut [f64]) {
         let w = self.width;

@@ -17,27 +17,6 @@ pub(super) struct Run {
     pub(super) len: usize,
 }
 
-/// The runs of a level's unknowns, from each unknown's slot and position.
-pub(super) fn runs(
-    unknowns: usize,
-    slot: impl Fn(usize) -> usize,
-    pos: impl Fn(usize) -> [i32; 2],
-) -> Vec<Run> {
-    let mut runs: Vec<Run> = Vec::new();
-    for k in 0..unknowns {
-        let s = slot(k);
-        match runs.last_mut() {
-            Some(run) if run.slot + run.len == s => run.len += 1,
-            _ => runs.push(Run {
-                slot: s,
-                pos: pos(k),
-                len: 1,
-            }),
-        }
-    }
-    runs
-}
-
 /// Runs of consecutive grid indices in increasing `slots`: (first, count).
 pub(super) fn consecutive_runs(slots: &[u32]) -> Vec<(u32, u32)> {
     let mut runs: Vec<(u32, u32)> = Vec::new();
@@ -169,7 +148,15 @@ mod tests {
     }
 
     fn runs_at(frame: GridFrame, pos: &[[i32; 2]]) -> Vec<Run> {
-        runs(pos.len(), |k| frame.slot(pos[k]), |k| pos[k])
+        let slots: Vec<u32> = pos.iter().map(|&p| frame.slot(p) as u32).collect();
+        consecutive_runs(&slots)
+            .into_iter()
+            .map(|(k, len)| Run {
+                slot: slots[k as usize] as usize,
+                pos: pos[k as usize],
+                len: len as usize,
+            })
+            .collect()
     }
 
     #[test]

@@ -28,21 +28,7 @@ impl WindowOperator {
     /// The operator whose unknowns lie at `pos` (row-major, distinct) with the 5×5 windows
     /// `rows` (entries toward nodes that are no unknown zero).
     pub(super) fn new(pos: Vec<[i32; 2]>, rows: Vec<[f64; 25]>) -> Self {
-        let (mut lo, mut hi) = ([0, 0], [0, 0]);
-        if let Some(&first) = pos.first() {
-            (lo, hi) = (first, first);
-        }
-        for p in &pos {
-            for d in 0..2 {
-                lo[d] = lo[d].min(p[d]);
-                hi[d] = hi[d].max(p[d]);
-            }
-        }
-        let frame = GridFrame {
-            width: (hi[0] - lo[0] + 1 + 2 * BORDER) as usize,
-            height: (hi[1] - lo[1] + 1 + 2 * BORDER) as usize,
-            origin: [lo[0] - BORDER, lo[1] - BORDER],
-        };
+        let frame = GridFrame::around(&pos, BORDER);
         let slots: Vec<u32> = pos.iter().map(|&p| frame.slot(p) as u32).collect();
         assert!(
             slots.windows(2).all(|s| s[0] < s[1]),
@@ -89,15 +75,6 @@ fn row_terms(v: &[f64], c: &[f64]) -> f64 {
 }
 
 impl RunRows for WindowOperator {
-    fn width(&self) -> usize {
-        self.frame.width
-    }
-    fn runs(&self) -> &[(u32, u32)] {
-        &self.runs
-    }
-    fn grid_index(&self, k: usize) -> usize {
-        self.slots[k] as usize
-    }
     #[inline(always)]
     fn own_row(&self, k: usize) -> ([f64; 5], f64) {
         let c = &self.rows[k];
@@ -131,6 +108,9 @@ impl LevelOperator for WindowOperator {
     fn frame(&self) -> GridFrame {
         self.frame
     }
+    fn runs(&self) -> &[(u32, u32)] {
+        &self.runs
+    }
     fn apply(&self, x: &[f64], out: &mut [f64]) {
         apply(self, x, out);
     }
@@ -144,7 +124,7 @@ impl LevelOperator for WindowOperator {
         out.clear();
         for (o, &v) in self.rows[k].iter().enumerate() {
             let d = [(o % 5) as i32 - 2, (o / 5) as i32 - 2];
-            // A compressed row holds entries toward unknowns only: a nonzero one meets one.
+            // The Galerkin product leaves entries toward nodes that are no unknown zero.
             if v != 0.0 {
                 out.push((d, v));
             }
