@@ -370,6 +370,16 @@ fn footprint_batched(
     let mut skipped_triangles = 0;
     // Each band's groups, texel-sorted; bands follow each other in texel order.
     let mut groups: Vec<Vec<TexelGroup>> = Vec::new();
+    // Triangles with nothing in front need no ray per texel.
+    let mut clear = vec![false; scene.triangles.len()];
+    let proven: Vec<bool> = candidates
+        .par_iter()
+        .map(|&t| visibility.nothing_in_front(&scene.corners(t)))
+        .collect();
+    candidates
+        .iter()
+        .zip(proven)
+        .for_each(|(&t, p)| clear[t] = p);
     for batch in batches(scene, &candidates, w, h, batch_texels) {
         let bands = band_pieces(scene, &batch, w, h, &mut skipped_triangles);
         let near = |p: DVec3| {
@@ -383,11 +393,13 @@ fn footprint_batched(
                 raw.clear();
                 for &(t, rows) in pieces {
                     let mut hint = None;
+                    let open = clear[t as usize];
                     let c = scene.corners(t as usize);
                     let corners = texel_corners(scene, t as usize, w, h);
                     rasterize_rows(corners, w, h, rows, |texel, tile, bary| {
                         let point = barycentric_point(c, bary);
-                        let keep = near(point).then(|| visibility.visible_hinted(point, &mut hint));
+                        let keep = near(point)
+                            .then(|| open || visibility.visible_hinted(point, &mut hint));
                         raw.push(RawSample {
                             texel,
                             tile,

@@ -43,6 +43,7 @@ pub struct Visibility<'a> {
     toward_viewer: DVec3,
     eps: f64,
     far: f64,
+    diagonal: f64,
     depth: Vec<f32>,
     cover: Vec<f32>,
     size: usize,
@@ -271,6 +272,7 @@ impl<'a> Visibility<'a> {
             toward_viewer: -frame.view,
             eps: 1e-6 * scene_diagonal,
             far: 4.0 * scene_diagonal + 1.0,
+            diagonal: scene_diagonal,
             depth,
             cover,
             size,
@@ -333,6 +335,15 @@ impl<'a> Visibility<'a> {
             Some(None) => true,
             None => !self.bvh.occluded(p, dir, eps, far),
         }
+    }
+
+    /// Whether every point of a triangle (its corners) is proven visible at once: nothing in
+    /// front of any of them ([`ViewGrid::nothing_in_front`]); `false` where not proven, or
+    /// without the grid. Where `true`, [`Visibility::visible`] says so for each of its points.
+    pub fn nothing_in_front(&self, tri: &[DVec3; 3]) -> bool {
+        self.grid
+            .as_ref()
+            .is_some_and(|g| g.nothing_in_front(self.bvh, tri, self.eps, self.diagonal))
     }
 
     /// The exact rule through the hierarchy alone (the reference the grid is tested against).

@@ -12,6 +12,8 @@ use rayon::prelude::*;
 use super::bvh::{Bvh, hit};
 use super::frame::Frame;
 
+mod nothing_in_front;
+
 /// Cells across the window: about `CELLS_PER_ROOT` × √(triangles in it), so lists stay a few
 /// triangles long on a 60k- and a 1M-triangle model alike, within these bounds.
 const CELLS_PER_ROOT: f64 = 1.5;
