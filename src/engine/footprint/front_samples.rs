@@ -1,0 +1,252 @@
+//! Pass A of a footprint: the triangles near the frame rasterised into the texture, each texel
+//! reduced to its front-most visible sample near the frame (and whether other surface points
+//! share it). Triangles go in batches of at most [`BATCH_TEXELS`] rasterised texels, each batch
+//! reduced and merged, so memory follows the texture, not how many times its texels overlap (a
+//! model whose every quad covers the whole texture); within a batch, bands of rows go to the
+//! cores, each reduced in one worker's slots.
+
+use glam::DVec3;
+use rayon::prelude::*;
+
+use super::texel_slots::{BandSlots, Candidate, TexelGroup, flatten, merge};
+use super::{FRAME_MARGIN, TexelSample, Visibility, barycentric_point, texel_corners};
+use crate::engine::frame::Frame;
+use crate::engine::scene::Scene;
+use crate::engine::uv_raster::{rasterize_rows, texel_rows, uv_area};
+
+/// Most texels rasterised in one batch of pass A (about 100 MB of samples).
+pub(super) const BATCH_TEXELS: u64 = 1 << 21;
+
+/// The candidate triangles in batches of at most [`BATCH_TEXELS`] texels of UV bounding box
+/// (one batch where they all fit together, as on any ordinary model).
+pub(super) fn batches(
+    scene: &Scene,
+    tris: &[usize],
+    w: u32,
+    h: u32,
+    batch_texels: u64,
+) -> Vec<Vec<usize>> {
+    let texels = |t: usize| {
+        let c = texel_corners(scene, t, w, h);
+        let size = c[0].max(c[1]).max(c[2]) - c[0].min(c[1]).min(c[2]);
+        let n = (size.x.max(0.0) + 1.0) * (size.y.max(0.0) + 1.0);
+        if n.is_finite() { n as u64 } else { u64::MAX }
+    };
+    let sizes: Vec<u64> = tris.par_iter().map(|&t| texels(t)).collect();
+    let total = sizes.iter().fold(0u64, |a, &b| a.saturating_add(b));
+    // Up to four times the texture (any ordinary model) the samples all fit at once.
+    let at_once = if batch_texels == BATCH_TEXELS {
+        BATCH_TEXELS.max(4 * u64::from(w) * u64::from(h))
+    } else {
+        batch_texels
+    };
+    if total <= at_once {
+        return vec![tris.to_vec()];
+    }
+    let mut out = vec![Vec::new()];
+    let mut filled = 0u64;
+    for (&t, &n) in tris.iter().zip(&sizes) {
+        if filled > 0 && filled.saturating_add(n) > batch_texels {
+            out.push(Vec::new());
+            filled = 0;
+        }
+        filled = filled.saturating_add(n);
+        if let Some(last) = out.last_mut() {
+            last.push(t);
+        }
+    }
+    out
+}
+
+/// The fewest texels a triangle covers for its visibility to be proven for all of them at once:
+/// the proof costs about what this many rays do (1–2 µs on the wine glass).
+const PROOF_TEXELS: f64 = 48.0;
+
+/// Texels per band at most: a band's samples are reduced in one worker's slots (about 90 bytes
+/// a texel, so a band stays in the cache) and the bands' texel ranges follow each other.
+const BAND_TEXELS: u32 = 1 << 16;
+
+/// Texture rows per band for a texture `width` texels wide.
+fn band_rows(width: u32) -> i64 {
+    i64::from((BAND_TEXELS / width.max(1)).clamp(1, 32))
+}
+
+/// Each band's pieces of `tris`: a triangle and the unwrapped rows of it that wrap into the
+/// band. Triangles whose bounding box spans over four textures' texels are left out and counted
+/// in `skipped`.
+fn band_pieces(
+    scene: &Scene,
+    tris: &[usize],
+    w: u32,
+    h: u32,
+    skipped: &mut usize,
+) -> Vec<Vec<(u32, (i64, i64))>> {
+    let (hi, limit) = (i64::from(h), 4 * u64::from(w) * u64::from(h));
+    let rows: Vec<Option<(i64, i64)>> = tris
+        .par_iter()
+        .map(|&t| texel_rows(texel_corners(scene, t, w, h), limit))
+        .collect();
+    let band_rows = band_rows(w);
+    let mut bands = vec![Vec::new(); (hi as usize).div_ceil(band_rows as usize)];
+    for (&t, r) in tris.iter().zip(rows) {
+        let Some((first, last)) = r else {
+            *skipped += 1;
+            continue;
+        };
+        let mut j = first;
+        while j <= last {
+            let wrapped = j.rem_euclid(hi);
+            let band = wrapped / band_rows;
+            let end = last.min(j + ((band + 1) * band_rows).min(hi) - 1 - wrapped);
+            bands[band as usize].push((t as u32, (j, end)));
+            j = end + 1;
+        }
+    }
+    bands
+}
+
+/// What pass A reads: the scene, the frame's visibility, and which triangles are proven to have
+/// nothing in front.
+pub(super) struct FrontSamples<'a> {
+    scene: &'a Scene,
+    charts: &'a [u32],
+    visibility: &'a Visibility<'a>,
+    frame: &'a Frame,
+    /// Texture width and height.
+    size: (u32, u32),
+    /// Per scene triangle: every point of it visible, so its texels need no ray.
+    clear: Vec<bool>,
+    /// Surface points closer than this are one point.
+    same_eps: f64,
+}
+
+impl<'a> FrontSamples<'a> {
+    /// Pass A over `candidates` (the material's triangles near the frame), on a texture of
+    /// `size` texels.
+    pub fn new(
+        scene: &'a Scene,
+        charts: &'a [u32],
+        visibility: &'a Visibility<'a>,
+        frame: &'a Frame,
+        size: (u32, u32),
+        candidates: &[usize],
+    ) -> Self {
+        // Proven for the triangles whose texels cost more rays than the proof costs.
+        let texels = f64::from(size.0) * f64::from(size.1);
+        let proven: Vec<bool> = candidates
+            .par_iter()
+            .map(|&t| {
+                uv_area(scene.uv_corners(t)) * texels >= PROOF_TEXELS
+                    && visibility.nothing_in_front(&scene.corners(t))
+            })
+            .collect();
+        let mut clear = vec![false; scene.triangles.len()];
+        candidates
+            .iter()
+            .zip(proven)
+            .for_each(|(&t, p)| clear[t] = p);
+        Self {
+            scene,
+            charts,
+            visibility,
+            frame,
+            size,
+            clear,
+            same_eps: 1e-5 * scene.diagonal(),
+        }
+    }
+
+    /// Each band's samples, texel-sorted (the bands follow each other in texel order);
+    /// triangles spanning over four textures' texels are left out and counted in `skipped`.
+    pub fn samples(
+        &self,
+        candidates: &[usize],
+        batch_texels: u64,
+        skipped: &mut usize,
+    ) -> Vec<Vec<TexelSample>> {
+        let (w, h) = self.size;
+        let batches = batches(self.scene, candidates, w, h, batch_texels);
+        if let [batch] = batches.as_slice() {
+            let bands = band_pieces(self.scene, batch, w, h, skipped);
+            return self.reduce(&bands, |slots| {
+                slots.groups().filter_map(|g| self.sample(g)).collect()
+            });
+        }
+        // Rare (overlap past a batch): the batches' groups merged into one texel-sorted list.
+        let mut groups = Vec::new();
+        for batch in &batches {
+            let bands = band_pieces(self.scene, batch, w, h, skipped);
+            let reduced = self.reduce(&bands, |slots| slots.groups().copied().collect());
+            groups = merge(groups, flatten(reduced), self.same_eps);
+        }
+        vec![groups.iter().filter_map(|g| self.sample(g)).collect()]
+    }
+
+    /// The texel's sample: its front-most visible one, if any.
+    fn sample(&self, g: &TexelGroup) -> Option<TexelSample> {
+        let chosen = g.best?;
+        Some(TexelSample {
+            texel: g.texel,
+            tri: chosen.tri,
+            chart: self.charts[chosen.tri as usize],
+            tile: chosen.tile,
+            patch: 0,
+            point: chosen.point,
+            exact: self.frame.frame_coords(chosen.point),
+            shared: g.differs,
+        })
+    }
+
+    /// Every band's pieces rasterised into one worker's slots, then `emit`ted.
+    fn reduce<T: Send>(
+        &self,
+        bands: &[Vec<(u32, (i64, i64))>],
+        emit: impl Fn(&BandSlots) -> Vec<T> + Sync,
+    ) -> Vec<Vec<T>> {
+        let (w, h) = self.size;
+        let rows_per_band = band_rows(w) as u32;
+        bands
+            .par_iter()
+            .enumerate()
+            // One set of slots per worker, kept from band to band.
+            .map_init(BandSlots::default, |slots, (band, pieces)| {
+                if pieces.is_empty() {
+                    return Vec::new();
+                }
+                let first_row = band as u32 * rows_per_band;
+                let rows = rows_per_band.min(h - first_row);
+                slots.begin(first_row * w, (rows * w) as usize, self.same_eps);
+                for &(t, rows) in pieces {
+                    self.rasterize(slots, t, rows);
+                }
+                emit(slots)
+            })
+            .collect()
+    }
+
+    /// One triangle's texels on the unwrapped rows `rows`, into the slots.
+    fn rasterize(&self, slots: &mut BandSlots, t: u32, rows: (i64, i64)) {
+        let (w, h) = self.size;
+        let (lo, hi) = (-FRAME_MARGIN, 1.0 + FRAME_MARGIN);
+        let frame = self.frame;
+        let near = |p: DVec3| {
+            let rs = frame.frame_coords(p);
+            rs.x >= lo && rs.x <= hi && rs.y >= lo && rs.y <= hi
+        };
+        let mut hint = None;
+        let open = self.clear[t as usize];
+        let c = self.scene.corners(t as usize);
+        let corners = texel_corners(self.scene, t as usize, w, h);
+        rasterize_rows(corners, w, h, rows, |texel, tile, bary| {
+            let point = barycentric_point(c, bary);
+            let seen = near(point) && (open || self.visibility.visible_hinted(point, &mut hint));
+            let candidate = seen.then(|| Candidate {
+                depth: frame.depth(point),
+                tri: t,
+                tile,
+                point,
+            });
+            slots.add(texel, point, candidate);
+        });
+    }
+}
