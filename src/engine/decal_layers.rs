@@ -7,7 +7,6 @@
 use std::sync::Arc;
 
 use glam::{DVec2, DVec3, DVec4};
-use rayon::prelude::*;
 
 use super::color::{decode_srgb16, encode_srgb16};
 use super::decal_image::DecalImage;
@@ -15,6 +14,7 @@ use super::frame::Frame;
 use super::resample::{Tap, colour_at, colour_over};
 use super::scene::{Scene, Texture};
 use super::tangents::{TangentFrame, barycentric};
+use super::tap_bands::in_bands;
 
 /// The decal's normal map and how to read it.
 #[derive(Clone, Debug)]
@@ -155,17 +155,9 @@ pub struct Surface<'a> {
     pub frame: &'a Frame,
 }
 
-/// Values one tap writes, per channel.
-#[derive(Default)]
-struct TexelUpdate {
-    colour: Option<[u16; 4]>,
-    normal: Option<[u16; 4]>,
-    orm: Option<[u16; 4]>,
-    emissive: Option<[u16; 4]>,
-}
-
-/// Composites every channel of `layers` at `taps` into `targets` (each channel the decal has
-/// must have its texture there; those missing are left out).
+/// Composites every channel of `layers` at `taps` (sorted by texel, one a texel) into
+/// `targets` (each channel the decal has must have its texture there; those missing are left
+/// out).
 pub fn composite_layers(
     taps: &[Tap],
     layers: &DecalLayers,
@@ -176,74 +168,63 @@ pub fn composite_layers(
         return;
     };
     let scale = targets.emissive_scale.max(1e-6);
-    let t = &*targets;
-    let updates: Vec<(u32, TexelUpdate)> = taps
-        .par_iter()
-        .map(|tap| {
-            let texel = tap.texel as usize;
+    let texels = [
+        &mut targets.colour,
+        &mut targets.normal,
+        &mut targets.orm,
+        &mut targets.emissive,
+    ]
+    .map(|t| t.as_mut().map(|t| &mut t.texels[..]));
+    in_bands(taps, w, h, texels, |band, first, texels| {
+        let [colour_tex, normal_tex, orm_tex, emissive_tex] = texels;
+        for tap in band {
+            let i = (tap.texel - first) as usize;
             let mask = layers
                 .mask
                 .as_ref()
                 .map(|m| colour_at(m, tap)[0].clamp(0.0, 1.0));
             let colour = layers.colour.as_ref().map(|c| colour_at(c, tap));
             let alpha = layers.coverage(tap, mask, colour);
-            let mut u = TexelUpdate::default();
-            if let (Some(mut c), Some(tex)) = (colour, &t.colour) {
+            if let (Some(mut c), Some(tex)) = (colour, colour_tex.as_deref_mut()) {
                 if let Some(m) = mask {
                     c = c.map(|v| v * m);
                 }
-                u.colour = Some(colour_over(
-                    c,
-                    layers.opacity * tap.weight,
-                    tex.texels[texel],
-                ));
+                tex[i] = colour_over(c, layers.opacity * tap.weight, tex[i]);
             }
-            if let (Some(layer), Some(tex)) = (&layers.normal, &t.normal) {
+            if let (Some(layer), Some(tex)) = (&layers.normal, normal_tex.as_deref_mut()) {
                 let frame = tap_frame(surface.scene, surface.tangents, tap, w, h);
                 let d = decal_normal(layer, tap);
-                let current = frame.decode(decode_unit(tex.texels[texel]));
+                let current = frame.decode(decode_unit(tex[i]));
                 let n = relief_normal(d, current, surface.frame);
                 let baked = ((1.0 - f64::from(alpha)) * current + f64::from(alpha) * n)
                     .try_normalize()
                     .unwrap_or(current);
-                u.normal = Some(encode_unit(frame.encode(baked), tex.texels[texel][3]));
+                tex[i] = encode_unit(frame.encode(baked), tex[i][3]);
             }
-            if let (Some(image), Some(tex)) = (&layers.orm, &t.orm) {
+            if let (Some(image), Some(tex)) = (&layers.orm, orm_tex.as_deref_mut()) {
                 let v = colour_at(image, tap);
-                let base = tex.texels[texel];
-                u.orm = Some(std::array::from_fn(|k| {
+                let base = tex[i];
+                tex[i] = std::array::from_fn(|k| {
                     if k == 3 {
                         return base[3];
                     }
                     let b = f32::from(base[k]) / 65535.0;
                     unit16(b + alpha * (v[k] - b))
-                }));
+                });
             }
-            if let (Some((image, strength)), Some(tex)) = (&layers.emissive, &t.emissive) {
+            if let (Some((image, strength)), Some(tex)) =
+                (&layers.emissive, emissive_tex.as_deref_mut())
+            {
                 let e = colour_at(image, tap);
-                let base = decode_srgb16(tex.texels[texel]);
+                let base = decode_srgb16(tex[i]);
                 let mut out = base;
                 for k in 0..3 {
                     out[k] = base[k] + alpha * (e[k] * strength / scale - base[k]);
                 }
-                u.emissive = Some(encode_srgb16(out));
-            }
-            (tap.texel, u)
-        })
-        .collect();
-    for (texel, u) in updates {
-        let i = texel as usize;
-        for (value, tex) in [
-            (u.colour, &mut targets.colour),
-            (u.normal, &mut targets.normal),
-            (u.orm, &mut targets.orm),
-            (u.emissive, &mut targets.emissive),
-        ] {
-            if let (Some(v), Some(t)) = (value, tex.as_mut()) {
-                t.texels[i] = v;
+                tex[i] = encode_srgb16(out);
             }
         }
-    }
+    });
 }
 
 fn texture_size(t: &LayerTextures) -> Option<(u32, u32)> {

@@ -37,6 +37,7 @@ pub mod resample;
 pub mod scene;
 pub mod seam_padding;
 pub mod tangents;
+pub mod tap_bands;
 pub mod texel_lookup;
 pub mod unique_layout;
 pub mod uv_raster;

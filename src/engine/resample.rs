@@ -13,6 +13,7 @@ use super::decal_image::DecalImage;
 use super::footprint::{Footprint, NONE};
 use super::scene::Texture;
 use super::seam_padding::neighbours;
+use super::tap_bands::in_bands;
 
 /// One texel the decal reaches, with what every channel's resampling reads: its frame
 /// coordinates, their change per texel step (the filter footprint), the decal's weight there
@@ -35,7 +36,7 @@ pub struct Tap {
     pub weight: f32,
 }
 
-/// The footprint's covered texels as taps. `map[k]` holds the frame coordinates of sample
+/// The footprint's covered texels as taps, sorted by texel. `map[k]` holds the frame coordinates of sample
 /// `k`; `covered[k]` whether it takes the decal, `weights[k]` how strongly (missing weights
 /// count as 1).
 pub fn covered_taps(
@@ -44,24 +45,31 @@ pub fn covered_taps(
     covered: &[bool],
     weights: &[f32],
 ) -> Vec<Tap> {
-    (0..fp.samples.len())
+    // The covered samples first (small indices), so the taps are collected by index, each
+    // core writing its own part of the list (a filtered collect joins its parts on one core).
+    let chosen: Vec<u32> = (0..fp.samples.len() as u32)
         .into_par_iter()
-        .filter(|&k| covered[k])
-        .filter_map(|k| {
-            let rs = map[k]?;
+        .filter(|&k| covered[k as usize] && map[k as usize].is_some())
+        .collect();
+    let mut taps = Vec::new();
+    chosen
+        .par_iter()
+        .map(|&k| {
+            let k = k as usize;
             let (dx, dy) = derivatives(fp, map, k);
             let s = fp.samples[k];
-            Some(Tap {
+            Tap {
                 texel: s.texel,
                 tri: s.tri,
                 tile: s.tile,
-                rs,
+                rs: map[k].unwrap_or_default(),
                 dx,
                 dy,
                 weight: weights.get(k).copied().unwrap_or(1.0),
-            })
+            }
         })
-        .collect()
+        .collect_into_vec(&mut taps);
+    taps
 }
 
 /// The decal's colour at a tap (premultiplied linear RGBA, filtered over its footprint).
@@ -93,19 +101,25 @@ pub fn composite(
     );
 }
 
-/// Composites a decal's colour into `texture` at `taps`.
+/// Composites a decal's colour into `texture` at `taps` (sorted by texel, one a texel).
 pub fn composite_taps(taps: &[Tap], decal: &DecalImage, opacity: f32, texture: &mut Texture) {
-    let updates: Vec<(u32, [u16; 4])> = taps
-        .par_iter()
-        .map(|tap| {
-            let c = colour_at(decal, tap);
-            let base = texture.texels[tap.texel as usize];
-            (tap.texel, colour_over(c, opacity * tap.weight, base))
-        })
-        .collect();
-    for (texel, value) in updates {
-        texture.texels[texel as usize] = value;
-    }
+    let (w, h) = (texture.width, texture.height);
+    in_bands(
+        taps,
+        w,
+        h,
+        [Some(&mut texture.texels[..])],
+        |band, first, texels| {
+            let [Some(texels)] = texels else {
+                return;
+            };
+            for tap in band {
+                let c = colour_at(decal, tap);
+                let texel = &mut texels[(tap.texel - first) as usize];
+                *texel = colour_over(c, opacity * tap.weight, *texel);
+            }
+        },
+    );
 }
 
 /// Continues a decal into the gutter around its covered texels (see [`gutter_taps`]); returns
@@ -130,7 +144,7 @@ pub fn composite_gutter(
 /// [`PADDING_TEXELS`] rings deep, as taps: each gutter texel's frame coordinates extend the map
 /// of the texels inward linearly (from the neighbour and the one beyond it), so that bilinear
 /// and mip-mapped sampling across a chart border reads the decal's continuation, not a repeated
-/// edge.
+/// edge. Sorted by texel.
 ///
 /// [`PADDING_TEXELS`]: super::seam_padding::PADDING_TEXELS
 pub fn gutter_taps(
@@ -175,7 +189,7 @@ pub fn gutter_taps(
         frontier = ring.iter().map(|r| r.0).collect();
         gutter.extend(ring);
     }
-    gutter
+    let mut taps: Vec<Tap> = gutter
         .par_iter()
         .map(|&(q, g)| {
             let step = |di, dj| {
@@ -200,7 +214,9 @@ pub fn gutter_taps(
                 weight: g.weight,
             }
         })
-        .collect()
+        .collect();
+    taps.par_sort_unstable_by_key(|t| t.texel);
+    taps
 }
 
 /// A texel of the decal while the gutter grows: its frame coordinates, weight, and the

@@ -1,0 +1,111 @@
+//! Taps written into their textures by bands of rows on every core: the taps come sorted by
+//! texel (one a texel), so each band's taps are one slice of them and write only into the
+//! band's rows. Profiled at 4096², collecting every tap's new value and writing them back one
+//! by one on one core was a third of compositing a decal.
+
+use rayon::prelude::*;
+
+use super::resample::Tap;
+
+/// Texels per band (about a quarter of a megabyte of 16-bit RGBA a texture).
+const BAND_TEXELS: usize = 1 << 15;
+
+/// One texture's texels, row-major.
+pub type Texels<'a> = &'a mut [[u16; 4]];
+
+/// Calls `f(band_taps, first_texel, band_texels)` for bands of rows of `width × height`
+/// textures, on every core: `band_taps` are the taps (sorted by texel) inside the band, and
+/// `band_texels[k]` the band's rows of texture `k` (none where `textures[k]` is none or not
+/// `width × height`), whose texel `t` is at `t - first_texel`.
+pub fn in_bands<const N: usize>(
+    taps: &[Tap],
+    width: u32,
+    height: u32,
+    textures: [Option<Texels<'_>>; N],
+    f: impl Fn(&[Tap], u32, &mut [Option<Texels<'_>>; N]) + Sync,
+) {
+    let w = width.max(1) as usize;
+    let band_len = (BAND_TEXELS / w).max(1) * w;
+    let total = w * height as usize;
+    let bands = total.div_ceil(band_len);
+    let mut slices: Vec<[Option<Texels<'_>>; N]> =
+        (0..bands).map(|_| std::array::from_fn(|_| None)).collect();
+    for (k, texels) in textures.into_iter().enumerate() {
+        let Some(texels) = texels.filter(|t| t.len() == total) else {
+            continue;
+        };
+        for (band, chunk) in texels.chunks_mut(band_len).enumerate() {
+            slices[band][k] = Some(chunk);
+        }
+    }
+    let tap_at = |texel: usize| taps.partition_point(|t| (t.texel as usize) < texel);
+    slices
+        .into_par_iter()
+        .enumerate()
+        .for_each(|(band, mut texels)| {
+            let first = band * band_len;
+            let band_taps = &taps[tap_at(first)..tap_at(first + band_len)];
+            if !band_taps.is_empty() {
+                f(band_taps, first as u32, &mut texels);
+            }
+        });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::DVec2;
+
+    #[test]
+    fn every_tap_reaches_its_own_texel_in_each_texture_given() {
+        let (w, h) = (7u32, 9000u32);
+        let taps: Vec<Tap> = (0..w * h)
+            .filter(|t| t % 3 == 0)
+            .map(|texel| Tap {
+                texel,
+                tri: 0,
+                tile: [0, 0],
+                rs: DVec2::ZERO,
+                dx: DVec2::ZERO,
+                dy: DVec2::ZERO,
+                weight: 1.0,
+            })
+            .collect();
+        let mut a = vec![[0u16; 4]; (w * h) as usize];
+        let mut b = vec![[0u16; 4]; (w * h) as usize];
+        let mut wrong = vec![[0u16; 4]; 5];
+        in_bands(
+            &taps,
+            w,
+            h,
+            [
+                Some(&mut a[..]),
+                None,
+                Some(&mut b[..]),
+                Some(&mut wrong[..]),
+            ],
+            |band, first, texels| {
+                assert!(texels[1].is_none() && texels[3].is_none());
+                for tap in band {
+                    let i = (tap.texel - first) as usize;
+                    for (k, t) in texels.iter_mut().enumerate() {
+                        if let Some(t) = t {
+                            t[i] = [tap.texel as u16, k as u16, 1, 1];
+                        }
+                    }
+                }
+            },
+        );
+        for (t, (x, y)) in a.iter().zip(&b).enumerate() {
+            let want = |k: u16| {
+                if t % 3 == 0 {
+                    [t as u16, k, 1, 1]
+                } else {
+                    [0; 4]
+                }
+            };
+            assert_eq!((*x, *y), (want(0), want(2)), "texel {t}");
+        }
+        assert_eq!(wrong, vec![[0u16; 4]; 5]);
+    }
+}
