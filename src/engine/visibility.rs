@@ -340,10 +340,11 @@ impl<'a> Visibility<'a> {
     /// Whether every point of a triangle (its corners) is proven visible at once: nothing in
     /// front of any of them ([`ViewGrid::nothing_in_front`]); `false` where not proven, or
     /// without the grid. Where `true`, [`Visibility::visible`] says so for each of its points.
-    pub fn nothing_in_front(&self, tri: &[DVec3; 3]) -> bool {
+    /// `max_cells` bounds the proof's work (see [`ViewGrid::nothing_in_front`]).
+    pub fn nothing_in_front(&self, tri: &[DVec3; 3], max_cells: f64) -> bool {
         self.grid
             .as_ref()
-            .is_some_and(|g| g.nothing_in_front(self.bvh, tri, self.eps, self.diagonal))
+            .is_some_and(|g| g.nothing_in_front(self.bvh, tri, self.eps, self.diagonal, max_cells))
     }
 
     /// The exact rule through the hierarchy alone (the reference the grid is tested against).

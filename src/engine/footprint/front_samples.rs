@@ -136,8 +136,10 @@ impl<'a> FrontSamples<'a> {
         let proven: Vec<bool> = candidates
             .par_iter()
             .map(|&t| {
-                uv_area(scene.uv_corners(t)) * texels >= PROOF_TEXELS
-                    && visibility.nothing_in_front(&scene.corners(t))
+                // A grid cell's walk costs about what a ray does; at most half as many cells.
+                let covered = uv_area(scene.uv_corners(t)) * texels;
+                covered >= PROOF_TEXELS
+                    && visibility.nothing_in_front(&scene.corners(t), 0.5 * covered)
             })
             .collect();
         let mut clear = vec![false; scene.triangles.len()];

@@ -87,7 +87,8 @@ impl BandSlots {
     /// One sample of texel `texel` (inside the band) at `point`; `candidate` when visible.
     #[inline]
     pub fn add(&mut self, texel: u32, point: DVec3, candidate: Option<Candidate>) {
-        let k = (texel - self.start) as usize;
+        // Outside the band (never, as the pieces are cut) wraps past the slots and is ignored.
+        let k = texel.wrapping_sub(self.start) as usize;
         let (Some(stamp), Some(g)) = (self.stamps.get_mut(k), self.groups.get_mut(k)) else {
             return;
         };

@@ -120,8 +120,17 @@ impl ViewGrid {
 
     /// Whether no triangle of `bvh` can meet the ray toward the viewer from any point of `tri`
     /// at `t > t_min`, as [`ViewGrid::occluder`] asks it (`true`: every point of `tri` is
-    /// visible; `false`: not proven, ask per point). `diagonal` sets the rounding slack.
-    pub fn nothing_in_front(&self, bvh: &Bvh, tri: &[DVec3; 3], t_min: f64, diagonal: f64) -> bool {
+    /// visible; `false`: not proven, ask per point). `diagonal` sets the rounding slack; a
+    /// triangle whose box spans more than `max_cells` cells is left to the rays (the proof's
+    /// cost follows the cells, the rays' the texels: a ground plane under the whole frame).
+    pub fn nothing_in_front(
+        &self,
+        bvh: &Bvh,
+        tri: &[DVec3; 3],
+        t_min: f64,
+        diagonal: f64,
+        max_cells: f64,
+    ) -> bool {
         let world_to_cells = self.scale / self.frame.width.min(self.frame.height);
         let slack = SLACK * diagonal * world_to_cells;
         let steepest = STEEPEST / world_to_cells;
@@ -132,6 +141,10 @@ impl ViewGrid {
         let (lo, hi) = (c[0].min(c[1]).min(c[2]), c[0].max(c[1]).max(c[2]));
         let top = self.cells as f64;
         if !(lo.x - PAD >= 0.0 && lo.y - PAD >= 0.0 && hi.x + PAD < top && hi.y + PAD < top) {
+            return false;
+        }
+        let span = |a: f64, b: f64| (b + PAD).floor() - (a - PAD).floor() + 1.0;
+        if span(lo.x, hi.x) * span(lo.y, hi.y) > max_cells {
             return false;
         }
         // Only triangles reaching nearer than the farthest point of `tri` by `t_min` can hide it.
@@ -263,7 +276,7 @@ mod tests {
         let (mut proven, mut hidden_somewhere) = (0, 0);
         for t in 0..scene.triangles.len() {
             let c = scene.corners(t);
-            let clear = grid.nothing_in_front(&bvh, &c, t_min, d);
+            let clear = grid.nothing_in_front(&bvh, &c, t_min, d, f64::INFINITY);
             let mut hidden = false;
             for i in 0..=12 {
                 for j in 0..=12 - i {
@@ -276,6 +289,11 @@ mod tests {
             proven += usize::from(clear);
             hidden_somewhere += usize::from(hidden);
         }
+        // The floating quad has nothing in front; past a bound on the cells its box spans, the
+        // proof is not tried (its triangles are left to the rays).
+        let quad = scene.corners(scene.triangles.len() - 1);
+        assert!(grid.nothing_in_front(&bvh, &quad, t_min, d, f64::INFINITY));
+        assert!(!grid.nothing_in_front(&bvh, &quad, t_min, d, 4.0));
         let open = scene.triangles.len() - hidden_somewhere;
         assert!(hidden_somewhere > 100, "the quad hides {hidden_somewhere}");
         // Only steep slopes of the waves (neighbours in front by more than t_min over the
