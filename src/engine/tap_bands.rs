@@ -3,6 +3,8 @@
 //! band's rows. Profiled at 4096², collecting every tap's new value and writing them back one
 //! by one on one core was a third of compositing a decal.
 
+use std::borrow::Cow;
+
 use rayon::prelude::*;
 
 use super::resample::Tap;
@@ -14,7 +16,7 @@ const BAND_TEXELS: usize = 1 << 15;
 pub type Texels<'a> = &'a mut [[u16; 4]];
 
 /// Calls `f(band_taps, first_texel, band_texels)` for bands of rows of `width × height`
-/// textures, on every core: `band_taps` are the taps (sorted by texel) inside the band, and
+/// textures, on every core: `band_taps` are the taps inside the band, in texel order, and
 /// `band_texels[k]` the band's rows of texture `k` (none where `textures[k]` is none or not
 /// `width × height`), whose texel `t` is at `t - first_texel`.
 pub fn in_bands<const N: usize>(
@@ -38,13 +40,23 @@ pub fn in_bands<const N: usize>(
             slices[band][k] = Some(chunk);
         }
     }
+    // Sorted by their makers; a list that is not (or holds a texel twice) is sorted here, so a
+    // band's taps are always one slice and inside the band.
+    let taps: Cow<'_, [Tap]> = if taps.par_windows(2).all(|p| p[0].texel < p[1].texel) {
+        Cow::Borrowed(taps)
+    } else {
+        let mut sorted = taps.to_vec();
+        sorted.sort_by_key(|t| t.texel);
+        sorted.dedup_by_key(|t| t.texel);
+        Cow::Owned(sorted)
+    };
     let tap_at = |texel: usize| taps.partition_point(|t| (t.texel as usize) < texel);
     slices
         .into_par_iter()
         .enumerate()
         .for_each(|(band, mut texels)| {
             let first = band * band_len;
-            let band_taps = &taps[tap_at(first)..tap_at(first + band_len)];
+            let band_taps = &taps[tap_at(first)..tap_at((first + band_len).min(total))];
             if !band_taps.is_empty() {
                 f(band_taps, first as u32, &mut texels);
             }
@@ -71,6 +83,11 @@ mod tests {
                 weight: 1.0,
             })
             .collect();
+        // Given out of order and with texels past the texture, as a careless caller might.
+        let mut taps: Vec<Tap> = taps.into_iter().rev().collect();
+        let mut past = taps[0];
+        past.texel = w * h + 2;
+        taps.push(past);
         let mut a = vec![[0u16; 4]; (w * h) as usize];
         let mut b = vec![[0u16; 4]; (w * h) as usize];
         let mut wrong = vec![[0u16; 4]; 5];
