@@ -9,7 +9,9 @@ use glam::DVec3;
 use rayon::prelude::*;
 
 use super::texel_slots::{BandSlots, Candidate, TexelGroup, flatten, merge};
-use super::{FRAME_MARGIN, TexelSample, Visibility, barycentric_point, texel_corners};
+use super::{
+    FRAME_MARGIN, TexelSample, Visibility, barycentric_point, same_point_eps, texel_corners,
+};
 use crate::engine::frame::Frame;
 use crate::engine::scene::Scene;
 use crate::engine::uv_raster::{rasterize_rows, texel_rows, uv_area};
@@ -154,7 +156,7 @@ impl<'a> FrontSamples<'a> {
             frame,
             size,
             clear,
-            same_eps: 1e-5 * scene.diagonal(),
+            same_eps: same_point_eps(scene),
         }
     }
 

@@ -100,6 +100,11 @@ fn chosen_samples(
     (TexelLookup::new(w, h, entries), samples)
 }
 
+/// Surface points of one texel closer than this are one point (texture space not shared).
+fn same_point_eps(scene: &Scene) -> f64 {
+    1e-5 * scene.diagonal()
+}
+
 fn barycentric_point(c: [DVec3; 3], w: [f64; 3]) -> DVec3 {
     c[0] * w[0] + c[1] * w[1] + c[2] * w[2]
 }
@@ -161,7 +166,7 @@ fn footprint_batched(
     if !samples.iter().any(TexelSample::inside) {
         return None;
     }
-    let same_eps = 1e-5 * scene.diagonal();
+    let same_eps = same_point_eps(scene);
     // Pass B: the material's other triangles, wherever they land on the footprint's texels.
     let mut tiled = false;
     let columns = Divisor::new(w);

@@ -176,6 +176,12 @@ impl ViewGrid {
         })
     }
 
+    /// A point's frame coordinates in cell units.
+    #[inline]
+    fn cell_coords(&self, p: DVec3) -> DVec2 {
+        (self.frame.frame_coords(p) - DVec2::splat(self.lo)) * self.scale
+    }
+
     /// The first triangle of the point's cell list (an index into the hierarchy's triangles)
     /// that `origin + t·dir`, `t ∈ (t_min, t_max)`, crosses, for `dir` toward the viewer (−V) and
     /// `t_min ≥ 0`; `None` for a point outside the window or in an overfull cell (ask the
@@ -189,7 +195,7 @@ impl ViewGrid {
         t_min: f64,
         t_max: f64,
     ) -> Option<Option<u32>> {
-        let g = (self.frame.frame_coords(origin) - DVec2::splat(self.lo)) * self.scale;
+        let g = self.cell_coords(origin);
         let top = self.cells as f64;
         if !(g.x >= 0.0 && g.y >= 0.0 && g.x < top && g.y < top) {
             return None;

@@ -113,11 +113,6 @@ impl Polygon {
 }
 
 impl ViewGrid {
-    /// A triangle's corners in cell units.
-    fn cell_coords(&self, p: DVec3) -> DVec2 {
-        (self.frame.frame_coords(p) - DVec2::splat(self.lo)) * self.scale
-    }
-
     /// Whether no triangle of `bvh` can meet the ray toward the viewer from any point of `tri`
     /// at `t > t_min`, as [`ViewGrid::occluder`] asks it (`true`: every point of `tri` is
     /// visible; `false`: not proven, ask per point). `diagonal` sets the rounding slack; a
