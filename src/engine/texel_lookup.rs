@@ -99,6 +99,25 @@ impl TexelLookup {
         }
     }
 
+    /// Whether any texel of rows `rows` may have a sample: false only when none does (a held
+    /// tile answers for all its rows), so that a writer can pass over empty rows unread.
+    pub fn rows_may_hold(&self, rows: std::ops::Range<u32>) -> bool {
+        let rows = rows.start..rows.end.min(self.height);
+        if rows.is_empty() {
+            return false;
+        }
+        if self.dense {
+            let w = self.width as usize;
+            let texels = &self.blocks[rows.start as usize * w..rows.end as usize * w];
+            return texels.iter().any(|&k| k != NONE);
+        }
+        let tile_rows = (rows.start >> TILE_SHIFT)..=((rows.end - 1) >> TILE_SHIFT);
+        let tiles_x = self.tiles_x as usize;
+        tile_rows
+            .flat_map(|ty| &self.tiles[ty as usize * tiles_x..(ty as usize + 1) * tiles_x])
+            .any(|&t| t != NONE)
+    }
+
     /// Bytes held (for memory figures).
     pub fn bytes(&self) -> usize {
         4 * (self.tiles.len() + self.blocks.len())
@@ -161,13 +180,42 @@ mod tests {
         );
         assert!(!lookup.dense);
         assert!(TexelLookup::new(w, h, std::iter::empty()).blocks.is_empty());
+        rows_may_hold_answers_for_every_row(&lookup, &dense, w, h);
+    }
+
+    /// `rows_may_hold` is false exactly where no texel of the rows has a sample (sparse: up to
+    /// the tile rows), over runs of rows of several lengths.
+    fn rows_may_hold_answers_for_every_row(lookup: &TexelLookup, dense: &[u32], w: u32, h: u32) {
+        let held = |rows: std::ops::Range<u32>| {
+            rows.clone()
+                .any(|y| (0..w).any(|x| dense[(y * w + x) as usize] != NONE))
+        };
+        for len in [1, 5, 16, 40] {
+            for start in (0..h).step_by(3) {
+                let rows = start..(start + len).min(h);
+                let exact = held(rows.clone());
+                let tiled = held(
+                    (rows.start & !TILE_MASK)
+                        ..((rows.end - 1) | TILE_MASK).saturating_add(1).min(h),
+                );
+                let got = lookup.rows_may_hold(rows.clone());
+                if lookup.dense {
+                    assert_eq!(got, exact, "rows {rows:?}");
+                } else {
+                    assert!(got == tiled && (got || !exact), "rows {rows:?}");
+                }
+            }
+        }
+        assert!(!lookup.rows_may_hold(h..h + 9));
     }
 
     #[test]
     fn a_lookup_over_most_of_its_texture_is_dense_and_finds_the_same() {
         let (w, h) = (70u32, 50u32);
+        // Two texels in three, none in rows 20..27.
+        let kept = |t: u32| !t.is_multiple_of(3) && !(20..27).contains(&(t / w));
         let entries: Vec<(u32, u32)> = (0..w * h)
-            .filter(|t| t % 3 != 0)
+            .filter(|&t| kept(t))
             .map(|t| (t, t * 7))
             .collect();
         let lookup = TexelLookup::new(w, h, entries.iter().copied());
@@ -175,10 +223,14 @@ mod tests {
         for y in 0..h {
             for x in 0..w {
                 let t = y * w + x;
-                let want = if t % 3 != 0 { t * 7 } else { NONE };
+                let want = if kept(t) { t * 7 } else { NONE };
                 assert_eq!(lookup.at(x, y), want);
             }
         }
         assert_eq!(lookup.at(w, 0), NONE);
+        let dense: Vec<u32> = (0..w * h)
+            .map(|t| if kept(t) { t * 7 } else { NONE })
+            .collect();
+        rows_may_hold_answers_for_every_row(&lookup, &dense, w, h);
     }
 }

@@ -20,25 +20,25 @@ pub fn png(texture: &Texture, name: &str) -> Result<Vec<u8>> {
         PngEncoder::new_with_quality(&mut out, CompressionType::Fast, FilterType::Adaptive);
     let (w, h) = (texture.width, texture.height);
     if texture.sixteen_bit {
-        let bytes: Vec<u8> = texture
-            .texels
-            .iter()
-            .flat_map(|t| t.iter().flat_map(|c| c.to_be_bytes()))
-            .collect();
+        let bytes: Vec<u8> = channels(texture).flat_map(u16::to_be_bytes).collect();
         encoder
             .write_image(&bytes, w, h, ExtendedColorType::Rgba16)
             .map_err(|e| encode_error(name, &e))?;
     } else {
-        let bytes: Vec<u8> = texture
-            .texels
-            .iter()
-            .flat_map(|t| t.map(|c| ((u32::from(c) + 128) / 257) as u8))
+        let bytes: Vec<u8> = channels(texture)
+            .map(|c| ((u32::from(c) + 128) / 257) as u8)
             .collect();
         encoder
             .write_image(&bytes, w, h, ExtendedColorType::Rgba8)
             .map_err(|e| encode_error(name, &e))?;
     }
     Ok(out)
+}
+
+/// Every channel of every texel in order: a flat iterator of known length, so the encoders'
+/// bytes are collected into one allocation (a 4096² texture's 64 MB, not regrown by doubling).
+fn channels(texture: &Texture) -> impl ExactSizeIterator<Item = u16> + '_ {
+    texture.texels.as_flattened().iter().copied()
 }
 
 /// The PNGs an export has encoded, by the texture each holds, so that `model.glb` embeds those

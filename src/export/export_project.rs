@@ -399,12 +399,17 @@ impl EncodeJob<'_> {
 }
 
 /// The map as an OpenEXR file of RGBA float32: r, s, coverage, 1 (SPEC "What an export
-/// writes"), each line made from the footprint's lookup as its block is compressed.
+/// writes"), each line made from the footprint's lookup as its block is compressed; lines
+/// whose lookup tiles hold no texel are not made (they are the blank block).
 fn map_exr(m: &MaterialBake) -> Vec<u8> {
     // A texel the decal does not cover.
     const EMPTY: [f32; 4] = [0.0, 0.0, 0.0, 1.0];
     let fp = &m.footprint;
-    super::exr_zip::rgba_f32(fp.width, fp.height, EMPTY, |y, out| {
+    let empty_lines = |lines: std::ops::Range<usize>| {
+        !fp.lookup
+            .rows_may_hold(lines.start as u32..lines.end as u32)
+    };
+    super::exr_zip::rgba_f32(fp.width, fp.height, EMPTY, empty_lines, |y, out| {
         for (x, px) in out.chunks_exact_mut(4).enumerate() {
             let k = fp.lookup.at(x as u32, y as u32) as usize;
             let covered = k < m.covered.len() && m.covered[k];

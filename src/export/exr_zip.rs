@@ -16,33 +16,44 @@ const ZIP_COMPRESSION: u8 = 3;
 const FLOAT: i32 = 2;
 
 /// An OpenEXR file of `width × height` RGBA float32 pixels; `line(y, out)` fills row `y` of it,
-/// `4 × width` values, RGBA interleaved. Whole blocks of the pixel `blank` (a map's texels
-/// without the decal) are compressed once and that block repeated.
+/// `4 × width` values, RGBA interleaved. `blank_lines(lines)` answers true only when every
+/// pixel of `lines` is `blank` (a map's texels without the decal): those lines are not made.
+/// Whole blocks of `blank` are compressed once and that block repeated.
 pub fn rgba_f32(
     width: u32,
     height: u32,
     blank: [f32; 4],
+    blank_lines: impl Fn(std::ops::Range<usize>) -> bool + Sync,
     line: impl Fn(usize, &mut [f32]) + Sync,
 ) -> Vec<u8> {
     let (w, h) = (width as usize, height as usize);
     let blank_block = std::sync::OnceLock::new();
+    let blank_pixels = |lines: usize| blank.repeat(w * lines);
     let blocks: Vec<std::sync::Arc<Vec<u8>>> = (0..h.div_ceil(BLOCK_LINES))
         .into_par_iter()
         .map(|b| {
             let lines = b * BLOCK_LINES..((b + 1) * BLOCK_LINES).min(h);
-            let rgba = pixels(w, lines.clone(), &line);
             let full = lines.len() == BLOCK_LINES;
+            let known_blank = blank_lines(lines.clone());
+            if full && known_blank {
+                return blank_block
+                    .get_or_init(|| blank_block_of(w, &blank_pixels(BLOCK_LINES)))
+                    .clone();
+            }
+            let rgba = if known_blank {
+                blank_pixels(lines.len())
+            } else {
+                pixels(w, lines, &line)
+            };
             let same = |p: &[f32]| {
                 p.iter()
                     .zip(&blank)
                     .all(|(a, b)| a.to_bits() == b.to_bits())
             };
             if full && rgba.chunks_exact(4).all(same) {
-                blank_block
-                    .get_or_init(|| std::sync::Arc::new(block(w, &rgba)))
-                    .clone()
+                blank_block.get_or_init(|| blank_block_of(w, &rgba)).clone()
             } else {
-                std::sync::Arc::new(block(w, &rgba))
+                std::sync::Arc::new(block(w, &rgba, flate2::Compression::fast()))
             }
         })
         .collect();
@@ -61,6 +72,12 @@ pub fn rgba_f32(
     out
 }
 
+/// The block of blank pixels, compressed as small as zlib can: it is made once and stored for
+/// every blank block of the file (most of a map's).
+fn blank_block_of(w: usize, rgba: &[f32]) -> std::sync::Arc<Vec<u8>> {
+    std::sync::Arc::new(block(w, rgba, flate2::Compression::best()))
+}
+
 /// The RGBA pixels of `lines`, `w` a line.
 fn pixels(w: usize, lines: std::ops::Range<usize>, line: &impl Fn(usize, &mut [f32])) -> Vec<f32> {
     let mut rgba = vec![0.0f32; 4 * w * lines.len()];
@@ -73,7 +90,7 @@ fn pixels(w: usize, lines: std::ops::Range<usize>, line: &impl Fn(usize, &mut [f
 /// One block's data from its RGBA pixels (`w` a line): channels in name order (A, B, G, R) a
 /// line at a time, ZIP compressed (or as they are, where compressing would not make them
 /// smaller, as OpenEXR reads them).
-fn block(w: usize, rgba: &[f32]) -> Vec<u8> {
+fn block(w: usize, rgba: &[f32], level: flate2::Compression) -> Vec<u8> {
     let mut raw = Vec::with_capacity(4 * rgba.len());
     for line in rgba.chunks_exact(4 * w) {
         for channel in [3, 2, 1, 0] {
@@ -83,7 +100,7 @@ fn block(w: usize, rgba: &[f32]) -> Vec<u8> {
             );
         }
     }
-    let zipped = zip(&raw);
+    let zipped = zip(&raw, level);
     if zipped.len() < raw.len() {
         zipped
     } else {
@@ -93,7 +110,7 @@ fn block(w: usize, rgba: &[f32]) -> Vec<u8> {
 
 /// OpenEXR's ZIP scheme: the bytes reordered (even-indexed first, then odd), each replaced by
 /// its difference from the one before plus 128, then zlib.
-fn zip(raw: &[u8]) -> Vec<u8> {
+fn zip(raw: &[u8], level: flate2::Compression) -> Vec<u8> {
     let half = raw.len().div_ceil(2);
     let mut t = vec![0u8; raw.len()];
     let (even, odd) = t.split_at_mut(half);
@@ -109,10 +126,7 @@ fn zip(raw: &[u8]) -> Vec<u8> {
         previous = *v;
         *v = d;
     }
-    let mut z = flate2::write::ZlibEncoder::new(
-        Vec::with_capacity(raw.len() / 8),
-        flate2::Compression::fast(),
-    );
+    let mut z = flate2::write::ZlibEncoder::new(Vec::with_capacity(raw.len() / 8), level);
     // Writing into memory cannot fail.
     match std::io::Write::write_all(&mut z, &t).and_then(|()| z.finish()) {
         Ok(bytes) => bytes,
@@ -197,13 +211,19 @@ mod tests {
                 (x as f32 * 0.01 + y as f32 * 0.37 + c as f32) * if c == 2 { -1.0 } else { 1.0 }
             }
         };
-        let bytes = rgba_f32(w, h, [0.0, 0.0, 0.0, 1.0], |y, out| {
-            for (x, px) in out.chunks_exact_mut(4).enumerate() {
-                for (c, v) in px.iter_mut().enumerate() {
-                    *v = value(x, y, c);
+        let bytes = rgba_f32(
+            w,
+            h,
+            [0.0, 0.0, 0.0, 1.0],
+            |_| false,
+            |y, out| {
+                for (x, px) in out.chunks_exact_mut(4).enumerate() {
+                    for (c, v) in px.iter_mut().enumerate() {
+                        *v = value(x, y, c);
+                    }
                 }
-            }
-        });
+            },
+        );
         let (rw, rh, back) = read(&bytes);
         assert_eq!((rw, rh), (w, h));
         for y in 0..h as usize {
@@ -224,13 +244,28 @@ mod tests {
     fn an_empty_map_compresses_to_a_sliver_of_its_floats() {
         let (w, h) = (512u32, 512u32);
         let blank = [0.0, 0.0, 0.0, 1.0];
-        let bytes = rgba_f32(w, h, blank, |y, out| {
+        let mark_line = |y: usize, out: &mut [f32]| {
             for (x, px) in out.chunks_exact_mut(4).enumerate() {
                 // One texel of the decal in the middle: that block is compressed on its own.
                 let mark = (x, y) == (300, 250);
                 px.copy_from_slice(if mark { &[0.5, 0.25, 1.0, 1.0] } else { &blank });
             }
-        });
+        };
+        // Told which lines are blank, the writer makes only the marked block's lines, and the
+        // file is the one it writes when it makes and checks every line.
+        let made = std::sync::atomic::AtomicUsize::new(0);
+        let bytes = rgba_f32(
+            w,
+            h,
+            blank,
+            |lines| !lines.contains(&250),
+            |y, out| {
+                made.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                mark_line(y, out);
+            },
+        );
+        assert_eq!(made.into_inner(), BLOCK_LINES);
+        assert_eq!(bytes, rgba_f32(w, h, blank, |_| false, mark_line));
         let floats = (w * h * 16) as usize;
         assert!(
             bytes.len() * 100 < floats,
