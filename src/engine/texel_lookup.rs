@@ -21,7 +21,7 @@ pub struct TexelLookup {
     height: u32,
     tiles_x: u32,
     /// Per tile (row-major), the offset of its block in `blocks`, or [`NONE`] when no texel of
-    /// it has a sample; empty when the table is dense.
+    /// it has a sample (dense: only whether a texel of it has one).
     tiles: Vec<u32>,
     /// `TILE²` entries per held tile, row-major within it; or, dense, one per texel, row-major.
     blocks: Vec<u32>,
@@ -51,7 +51,7 @@ impl TexelLookup {
         // tile, beside the ~100 a sample holds): a lookup through tiles is two dependent loads
         // (wine glass 4096², 19% of the tiles held: resample 292 → 346 ms through tiles).
         if u64::from(held) * u64::from(TILE * TILE) * 8 >= texels {
-            return Self::dense(width, height, entries.filter(inside));
+            return Self::dense(width, height, (tiles_x, tiles), entries.filter(inside));
         }
         let mut blocks = vec![NONE; held as usize * (TILE * TILE) as usize];
         for (texel, sample) in entries.filter(inside) {
@@ -68,8 +68,14 @@ impl TexelLookup {
         }
     }
 
-    /// One entry per texel, for a footprint over an eighth of its texture's tiles or more.
-    fn dense(width: u32, height: u32, entries: impl Iterator<Item = (u32, u32)>) -> Self {
+    /// One entry per texel, for a footprint over an eighth of its texture's tiles or more;
+    /// `tiles` (tiles a row, marks) kept to tell which tiles hold a texel.
+    fn dense(
+        width: u32,
+        height: u32,
+        tiles: (u32, Vec<u32>),
+        entries: impl Iterator<Item = (u32, u32)>,
+    ) -> Self {
         let mut blocks = vec![NONE; width as usize * height as usize];
         for (texel, sample) in entries {
             blocks[texel as usize] = sample;
@@ -77,8 +83,8 @@ impl TexelLookup {
         Self {
             width,
             height,
-            tiles_x: 0,
-            tiles: Vec::new(),
+            tiles_x: tiles.0,
+            tiles: tiles.1,
             blocks,
             dense: true,
         }
@@ -99,23 +105,35 @@ impl TexelLookup {
         }
     }
 
-    /// Whether any texel of rows `rows` may have a sample: false only when none does (a held
-    /// tile answers for all its rows), so that a writer can pass over empty rows unread.
+    /// Whether any texel of rows `rows` may have a sample: false only when none does (a tile
+    /// holding one answers for all its texels), so that a writer can pass over empty rows.
     pub fn rows_may_hold(&self, rows: std::ops::Range<u32>) -> bool {
         let rows = rows.start..rows.end.min(self.height);
-        if rows.is_empty() {
+        !rows.is_empty()
+            && self.box_may_hold(
+                (0, self.width.saturating_sub(1)),
+                (rows.start, rows.end - 1),
+            )
+    }
+
+    /// Whether any texel of columns `x.0..=x.1` and rows `y.0..=y.1` may have a sample, as
+    /// [`TexelLookup::rows_may_hold`]: a triangle landing only on tiles that hold none adds
+    /// nothing to the footprint's texels, whatever it covers.
+    pub fn box_may_hold(&self, x: (u32, u32), y: (u32, u32)) -> bool {
+        let (x1, y1) = (
+            x.1.min(self.width.saturating_sub(1)),
+            y.1.min(self.height.saturating_sub(1)),
+        );
+        if self.tiles.is_empty() || x.0 > x1 || y.0 > y1 {
             return false;
         }
-        if self.dense {
-            let w = self.width as usize;
-            let texels = &self.blocks[rows.start as usize * w..rows.end as usize * w];
-            return texels.iter().any(|&k| k != NONE);
-        }
-        let tile_rows = (rows.start >> TILE_SHIFT)..=((rows.end - 1) >> TILE_SHIFT);
         let tiles_x = self.tiles_x as usize;
-        tile_rows
-            .flat_map(|ty| &self.tiles[ty as usize * tiles_x..(ty as usize + 1) * tiles_x])
-            .any(|&t| t != NONE)
+        let columns = (x.0 >> TILE_SHIFT) as usize..=(x1 >> TILE_SHIFT) as usize;
+        ((y.0 >> TILE_SHIFT) as usize..=(y1 >> TILE_SHIFT) as usize).any(|ty| {
+            self.tiles[ty * tiles_x + columns.start()..=ty * tiles_x + columns.end()]
+                .iter()
+                .any(|&t| t != NONE)
+        })
     }
 
     /// Bytes held (for memory figures).
@@ -183,37 +201,48 @@ mod tests {
         rows_may_hold_answers_for_every_row(&lookup, &dense, w, h);
     }
 
-    /// `rows_may_hold` is false exactly where no texel of the rows has a sample (sparse: up to
-    /// the tile rows), over runs of rows of several lengths.
+    /// `rows_may_hold` and `box_may_hold` are false exactly where no tile the rows or box touch
+    /// holds a texel with a sample (never where a texel in them has one), over runs of rows and
+    /// boxes of several sizes.
     fn rows_may_hold_answers_for_every_row(lookup: &TexelLookup, dense: &[u32], w: u32, h: u32) {
-        let held = |rows: std::ops::Range<u32>| {
-            rows.clone()
-                .any(|y| (0..w).any(|x| dense[(y * w + x) as usize] != NONE))
+        let held = |x: (u32, u32), y: (u32, u32)| {
+            (y.0..=y.1.min(h - 1))
+                .any(|y| (x.0..=x.1.min(w - 1)).any(|x| dense[(y * w + x) as usize] != NONE))
+        };
+        let tiled = |x: (u32, u32), y: (u32, u32)| {
+            held(
+                (x.0 & !TILE_MASK, x.1 | TILE_MASK),
+                (y.0 & !TILE_MASK, y.1 | TILE_MASK),
+            )
         };
         for len in [1, 5, 16, 40] {
             for start in (0..h).step_by(3) {
                 let rows = start..(start + len).min(h);
-                let exact = held(rows.clone());
-                let tiled = held(
-                    (rows.start & !TILE_MASK)
-                        ..((rows.end - 1) | TILE_MASK).saturating_add(1).min(h),
-                );
+                let y = (rows.start, rows.end - 1);
                 let got = lookup.rows_may_hold(rows.clone());
-                if lookup.dense {
-                    assert_eq!(got, exact, "rows {rows:?}");
-                } else {
-                    assert!(got == tiled && (got || !exact), "rows {rows:?}");
+                assert!(
+                    got == tiled((0, w - 1), y) && (got || !held((0, w - 1), y)),
+                    "rows {rows:?}"
+                );
+                for x0 in (0..w).step_by(7) {
+                    let x = (x0, x0 + len / 2);
+                    let got = lookup.box_may_hold(x, y);
+                    assert!(
+                        got == tiled(x, y) && (got || !held(x, y)),
+                        "box {x:?} {y:?}"
+                    );
                 }
             }
         }
         assert!(!lookup.rows_may_hold(h..h + 9));
+        assert!(!lookup.box_may_hold((w, w + 4), (0, h)));
     }
 
     #[test]
     fn a_lookup_over_most_of_its_texture_is_dense_and_finds_the_same() {
         let (w, h) = (70u32, 50u32);
-        // Two texels in three, none in rows 20..27.
-        let kept = |t: u32| !t.is_multiple_of(3) && !(20..27).contains(&(t / w));
+        // Two texels in three, none from row 32 (the second row of tiles) on.
+        let kept = |t: u32| !t.is_multiple_of(3) && t / w < 32;
         let entries: Vec<(u32, u32)> = (0..w * h)
             .filter(|&t| kept(t))
             .map(|t| (t, t * 7))

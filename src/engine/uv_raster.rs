@@ -39,7 +39,7 @@ pub fn texel_rows(corners_px: [DVec2; 3], max_texels: u64) -> Option<(i64, i64)>
 
 /// The unwrapped texel columns and rows `(i0, i1, j0, j1)` (inclusive) whose centres lie in the
 /// triangle's bounding box; `None` when none do or a corner is not finite.
-fn texel_box(corners_px: [DVec2; 3]) -> Option<(i64, i64, i64, i64)> {
+pub fn texel_box(corners_px: [DVec2; 3]) -> Option<(i64, i64, i64, i64)> {
     let [a, b, c] = corners_px;
     let (lo, hi) = (a.min(b).min(c), a.max(b).max(c));
     if !(lo.is_finite() && hi.is_finite()) {

@@ -9,7 +9,7 @@ use rayon::prelude::*;
 use super::divisor::Divisor;
 use super::frame::{Frame, inside_frame};
 use super::scene::Scene;
-use super::uv_raster::{rasterize, uv_area};
+use super::uv_raster::{rasterize, texel_box, uv_area};
 pub use super::visibility::Visibility;
 use front_samples::{BATCH_TEXELS, FrontSamples};
 
@@ -114,6 +114,19 @@ fn texel_corners(scene: &Scene, tri: usize, width: u32, height: u32) -> [DVec2; 
     scene.uv_corners(tri).map(|uv| uv * scale)
 }
 
+/// Whether a triangle (corners in texel units) lands, unwrapped, inside the texture and only on
+/// tiles of `lookup` that hold no sample, or on no texel centre: rasterising it would find none
+/// of the footprint's texels.
+fn on_empty_tiles(lookup: &TexelLookup, corners_px: [DVec2; 3], w: u32, h: u32) -> bool {
+    match texel_box(corners_px) {
+        None => true,
+        Some((i0, i1, j0, j1)) => {
+            let inside = i0 >= 0 && j0 >= 0 && i1 < i64::from(w) && j1 < i64::from(h);
+            inside && !lookup.box_may_hold((i0 as u32, i1 as u32), (j0 as u32, j1 as u32))
+        }
+    }
+}
+
 /// The footprint of a frame on one material with a texture of `width × height`; `None` when
 /// no visible texel of it lies inside the frame.
 pub fn footprint(
@@ -167,7 +180,8 @@ fn footprint_batched(
         return None;
     }
     let same_eps = same_point_eps(scene);
-    // Pass B: the material's other triangles, wherever they land on the footprint's texels.
+    // Pass B: the material's other triangles, wherever they land on the footprint's texels
+    // (one landing only on tiles that hold none of them is not rasterised).
     let mut tiled = false;
     let columns = Divisor::new(w);
     let hits: Vec<(Vec<u32>, bool)> = others
@@ -176,23 +190,21 @@ fn footprint_batched(
             let c = scene.corners(t);
             let mut out = Vec::new();
             let huge = uv_area(scene.uv_corners(t)) >= 1.0;
+            let corners = texel_corners(scene, t, w, h);
+            if !huge && on_empty_tiles(&lookup, corners, w, h) {
+                return (out, false);
+            }
             let ok = !huge
-                && rasterize(
-                    texel_corners(scene, t, w, h),
-                    w,
-                    h,
-                    tile,
-                    |texel, _, bary| {
-                        let (y, x) = columns.div_rem(texel);
-                        let k = lookup.at(x, y);
-                        if k != NONE
-                            && (samples[k as usize].point - barycentric_point(c, bary)).length()
-                                > same_eps
-                        {
-                            out.push(k);
-                        }
-                    },
-                );
+                && rasterize(corners, w, h, tile, |texel, _, bary| {
+                    let (y, x) = columns.div_rem(texel);
+                    let k = lookup.at(x, y);
+                    if k != NONE
+                        && (samples[k as usize].point - barycentric_point(c, bary)).length()
+                            > same_eps
+                    {
+                        out.push(k);
+                    }
+                });
             (out, !ok)
         })
         .collect();
