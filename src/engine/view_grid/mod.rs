@@ -40,6 +40,55 @@ pub(super) fn f32_at_least(v: f64) -> f32 {
     if f64::from(f) < v { f.next_up() } else { f }
 }
 
+/// A triangle's cells, `(x0, y0, x1, y1)` inclusive.
+type CellBox = (usize, usize, usize, usize);
+
+/// The bands of cell rows a grid is counted and filled by, a few per core.
+#[derive(Clone, Copy)]
+struct RowBands {
+    /// Rows a band (the last may hold fewer).
+    rows: usize,
+    count: usize,
+    cells: usize,
+}
+
+impl RowBands {
+    fn new(cells: usize) -> Self {
+        let wanted = (2 * rayon::current_num_threads()).clamp(1, cells.max(1));
+        let rows = cells.div_ceil(wanted).max(1);
+        Self {
+            rows,
+            count: cells.div_ceil(rows),
+            cells,
+        }
+    }
+
+    /// Band `b`'s rows.
+    fn of(&self, b: usize) -> std::ops::Range<usize> {
+        b * self.rows..((b + 1) * self.rows).min(self.cells)
+    }
+}
+
+/// Calls `f(k, cell)` for each box `(k, box)` of `boxes` and each of its cells on `rows` (cells
+/// row-major, `cells` a row), in that order.
+fn for_band_cells(
+    boxes: impl Iterator<Item = (usize, CellBox)>,
+    rows: std::ops::Range<usize>,
+    cells: usize,
+    mut f: impl FnMut(usize, usize),
+) {
+    for (k, (x0, y0, x1, y1)) in boxes {
+        if y1 < rows.start || y0 >= rows.end {
+            continue;
+        }
+        for y in y0.max(rows.start)..=y1.min(rows.end - 1) {
+            for x in x0..=x1 {
+                f(k, y * cells + x);
+            }
+        }
+    }
+}
+
 /// Triangle lists per cell of a window of frame coordinates.
 pub struct ViewGrid {
     frame: Frame,
@@ -99,8 +148,7 @@ impl ViewGrid {
                 first(b.y + 2.0 * PAD),
             ))
         };
-        let boxes: Vec<Option<(usize, usize, usize, usize)>> =
-            unit_boxes.par_iter().map(cell_box).collect();
+        let boxes: Vec<Option<CellBox>> = unit_boxes.par_iter().map(cell_box).collect();
         // The boxes a point must lie in to meet the triangle, as the lists pad them.
         let padded = |&(a, b): &(DVec2, DVec2)| {
             let (a, b) = (a * cells as f64 - PAD, b * cells as f64 + PAD);
@@ -117,14 +165,23 @@ impl ViewGrid {
         if total > ENTRY_LIMIT * cells * cells || total > u32::MAX as usize {
             return None;
         }
+        // Counted and filled by bands of cell rows on every core, each band reading every box
+        // and writing its own rows only: the lists are those of one pass in depth order.
+        let bands = RowBands::new(cells);
         let mut starts = vec![0u32; cells * cells + 1];
-        for &(x0, y0, x1, y1) in boxes.iter().flatten() {
-            for y in y0..=y1 {
-                for x in x0..=x1 {
-                    starts[y * cells + x + 1] += 1;
-                }
-            }
-        }
+        starts[1..]
+            .par_chunks_mut(bands.rows * cells)
+            .enumerate()
+            .for_each(|(b, counts)| {
+                let first = b * bands.rows * cells;
+                let all = boxes
+                    .iter()
+                    .enumerate()
+                    .filter_map(|(t, b)| b.map(|b| (t, b)));
+                for_band_cells(all, bands.of(b), cells, |_, cell| {
+                    counts[cell - first] += 1;
+                });
+            });
         for k in 1..starts.len() {
             starts[k] += starts[k - 1];
         }
@@ -139,7 +196,24 @@ impl ViewGrid {
             .collect();
         let mut order: Vec<u32> = (0..tris.len() as u32).collect();
         order.par_sort_unstable_by(|&a, &b| nearest[a as usize].total_cmp(&nearest[b as usize]));
-        let mut fill = starts.clone();
+        // Each listed triangle's box and entry gathered in depth order once (on every core), so
+        // the bands then read them in sequence.
+        let listed: Vec<(CellBox, Entry)> = order
+            .par_iter()
+            .filter_map(|&t| {
+                let t = t as usize;
+                let (lo, hi) = padded(&unit_boxes[t]);
+                boxes[t].map(|b| {
+                    let entry = Entry {
+                        nearest: nearest[t],
+                        tri: t as u32,
+                        lo,
+                        hi,
+                    };
+                    (b, entry)
+                })
+            })
+            .collect();
         let blank = Entry {
             nearest: 0.0,
             tri: 0,
@@ -147,25 +221,30 @@ impl ViewGrid {
             hi: [0.0; 2],
         };
         let mut entries = vec![blank; total];
-        for &t in &order {
-            let Some((x0, y0, x1, y1)) = boxes[t as usize] else {
-                continue;
-            };
-            let (lo, hi) = padded(&unit_boxes[t as usize]);
-            let entry = Entry {
-                nearest: nearest[t as usize],
-                tri: t,
-                lo,
-                hi,
-            };
-            for y in y0..=y1 {
-                for x in x0..=x1 {
-                    let slot = &mut fill[y * cells + x];
-                    entries[*slot as usize] = entry;
-                    *slot += 1;
-                }
-            }
+        let mut slices = Vec::with_capacity(bands.count);
+        let mut rest = entries.as_mut_slice();
+        for b in 0..bands.count {
+            let rows = bands.of(b);
+            let len = starts[rows.end * cells] - starts[rows.start * cells];
+            let (slice, tail) = rest.split_at_mut(len as usize);
+            slices.push((b, slice));
+            rest = tail;
         }
+        slices.into_par_iter().for_each(|(b, slice)| {
+            let rows = bands.of(b);
+            let first = rows.start * cells;
+            let base = starts[first];
+            let mut fill: Vec<u32> = starts[first..rows.end * cells]
+                .iter()
+                .map(|&s| s - base)
+                .collect();
+            let in_depth_order = listed.iter().map(|&(b, _)| b).enumerate();
+            for_band_cells(in_depth_order, rows, cells, |k, cell| {
+                let slot = &mut fill[cell - first];
+                slice[*slot as usize] = listed[k].1;
+                *slot += 1;
+            });
+        });
         Some(Self {
             frame: *frame,
             cells,
