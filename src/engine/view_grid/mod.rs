@@ -89,6 +89,73 @@ fn for_band_cells(
     }
 }
 
+/// Where each cell's list starts (cells row-major, one more: the end), from the cell boxes of
+/// the listed triangles.
+fn list_starts(boxes: &[Option<CellBox>], bands: RowBands) -> Vec<u32> {
+    let cells = bands.cells;
+    let mut starts = vec![0u32; cells * cells + 1];
+    starts[1..]
+        .par_chunks_mut(bands.rows * cells)
+        .enumerate()
+        .for_each(|(b, counts)| {
+            let first = b * bands.rows * cells;
+            let all = boxes
+                .iter()
+                .enumerate()
+                .filter_map(|(t, b)| b.map(|b| (t, b)));
+            for_band_cells(all, bands.of(b), cells, |_, cell| {
+                counts[cell - first] += 1;
+            });
+        });
+    for k in 1..starts.len() {
+        starts[k] += starts[k - 1];
+    }
+    starts
+}
+
+/// The `total` list entries: each of `listed` (in depth order) in every cell of its box, each
+/// band of cell rows filled by one task.
+fn fill_lists(
+    listed: &[(CellBox, Entry)],
+    starts: &[u32],
+    bands: RowBands,
+    total: usize,
+) -> Vec<Entry> {
+    let cells = bands.cells;
+    let blank = Entry {
+        nearest: 0.0,
+        tri: 0,
+        lo: [0.0; 2],
+        hi: [0.0; 2],
+    };
+    let mut entries = vec![blank; total];
+    let mut slices = Vec::with_capacity(bands.count);
+    let mut rest = entries.as_mut_slice();
+    for b in 0..bands.count {
+        let rows = bands.of(b);
+        let len = starts[rows.end * cells] - starts[rows.start * cells];
+        let (slice, tail) = rest.split_at_mut(len as usize);
+        slices.push((b, slice));
+        rest = tail;
+    }
+    slices.into_par_iter().for_each(|(b, slice)| {
+        let rows = bands.of(b);
+        let first = rows.start * cells;
+        let base = starts[first];
+        let mut fill: Vec<u32> = starts[first..rows.end * cells]
+            .iter()
+            .map(|&s| s - base)
+            .collect();
+        let in_depth_order = listed.iter().map(|&(b, _)| b).enumerate();
+        for_band_cells(in_depth_order, rows, cells, |k, cell| {
+            let slot = &mut fill[cell - first];
+            slice[*slot as usize] = listed[k].1;
+            *slot += 1;
+        });
+    });
+    entries
+}
+
 /// Triangle lists per cell of a window of frame coordinates.
 pub struct ViewGrid {
     frame: Frame,
@@ -168,23 +235,7 @@ impl ViewGrid {
         // Counted and filled by bands of cell rows on every core, each band reading every box
         // and writing its own rows only: the lists are those of one pass in depth order.
         let bands = RowBands::new(cells);
-        let mut starts = vec![0u32; cells * cells + 1];
-        starts[1..]
-            .par_chunks_mut(bands.rows * cells)
-            .enumerate()
-            .for_each(|(b, counts)| {
-                let first = b * bands.rows * cells;
-                let all = boxes
-                    .iter()
-                    .enumerate()
-                    .filter_map(|(t, b)| b.map(|b| (t, b)));
-                for_band_cells(all, bands.of(b), cells, |_, cell| {
-                    counts[cell - first] += 1;
-                });
-            });
-        for k in 1..starts.len() {
-            starts[k] += starts[k - 1];
-        }
+        let starts = list_starts(&boxes, bands);
         // Filled in order of depth, so every cell's list is sorted front to back.
         let nearest: Vec<f64> = tris
             .par_iter()
@@ -214,37 +265,7 @@ impl ViewGrid {
                 })
             })
             .collect();
-        let blank = Entry {
-            nearest: 0.0,
-            tri: 0,
-            lo: [0.0; 2],
-            hi: [0.0; 2],
-        };
-        let mut entries = vec![blank; total];
-        let mut slices = Vec::with_capacity(bands.count);
-        let mut rest = entries.as_mut_slice();
-        for b in 0..bands.count {
-            let rows = bands.of(b);
-            let len = starts[rows.end * cells] - starts[rows.start * cells];
-            let (slice, tail) = rest.split_at_mut(len as usize);
-            slices.push((b, slice));
-            rest = tail;
-        }
-        slices.into_par_iter().for_each(|(b, slice)| {
-            let rows = bands.of(b);
-            let first = rows.start * cells;
-            let base = starts[first];
-            let mut fill: Vec<u32> = starts[first..rows.end * cells]
-                .iter()
-                .map(|&s| s - base)
-                .collect();
-            let in_depth_order = listed.iter().map(|&(b, _)| b).enumerate();
-            for_band_cells(in_depth_order, rows, cells, |k, cell| {
-                let slot = &mut fill[cell - first];
-                slice[*slot as usize] = listed[k].1;
-                *slot += 1;
-            });
-        });
+        let entries = fill_lists(&listed, &starts, bands, total);
         Some(Self {
             frame: *frame,
             cells,
