@@ -34,27 +34,25 @@ pub fn rgba_f32(
         .map(|b| {
             let lines = b * BLOCK_LINES..((b + 1) * BLOCK_LINES).min(h);
             let full = lines.len() == BLOCK_LINES;
-            let known_blank = blank_lines(lines.clone());
-            if full && known_blank {
-                return blank_block
-                    .get_or_init(|| blank_block_of(w, &blank_pixels(BLOCK_LINES)))
-                    .clone();
-            }
-            let rgba = if known_blank {
-                blank_pixels(lines.len())
-            } else {
-                pixels(w, lines, &line)
-            };
             let same = |p: &[f32]| {
                 p.iter()
                     .zip(&blank)
                     .all(|(a, b)| a.to_bits() == b.to_bits())
             };
-            if full && rgba.chunks_exact(4).all(same) {
-                blank_block.get_or_init(|| blank_block_of(w, &rgba)).clone()
-            } else {
-                std::sync::Arc::new(block(w, &rgba, flate2::Compression::fast()))
+            // Lines known blank are not made; the others are checked.
+            let made = (!blank_lines(lines.clone())).then(|| pixels(w, lines.clone(), &line));
+            let is_blank = made
+                .as_ref()
+                .is_none_or(|rgba| rgba.chunks_exact(4).all(same));
+            if full && is_blank {
+                // Made once, as small as zlib can: it stands for most of a map's blocks.
+                let best = || block(w, &blank_pixels(BLOCK_LINES), flate2::Compression::best());
+                return blank_block
+                    .get_or_init(|| std::sync::Arc::new(best()))
+                    .clone();
             }
+            let rgba = made.unwrap_or_else(|| blank_pixels(lines.len()));
+            std::sync::Arc::new(block(w, &rgba, flate2::Compression::fast()))
         })
         .collect();
     let mut out = header(width, height);
@@ -70,12 +68,6 @@ pub fn rgba_f32(
         out.extend_from_slice(data);
     }
     out
-}
-
-/// The block of blank pixels, compressed as small as zlib can: it is made once and stored for
-/// every blank block of the file (most of a map's).
-fn blank_block_of(w: usize, rgba: &[f32]) -> std::sync::Arc<Vec<u8>> {
-    std::sync::Arc::new(block(w, rgba, flate2::Compression::best()))
 }
 
 /// The RGBA pixels of `lines`, `w` a line.

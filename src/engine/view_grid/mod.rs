@@ -253,8 +253,8 @@ impl ViewGrid {
             .par_iter()
             .filter_map(|&t| {
                 let t = t as usize;
-                let (lo, hi) = padded(&unit_boxes[t]);
                 boxes[t].map(|b| {
+                    let (lo, hi) = padded(&unit_boxes[t]);
                     let entry = Entry {
                         nearest: nearest[t],
                         tri: t as u32,
