@@ -19,9 +19,10 @@ use crate::engine::network::{Network, NetworkSpec};
 use crate::engine::pipeline::{
     BakeControl, DecalBake, Detail, Method, PreparedScene, bake_decal_under,
 };
-use crate::engine::resample::{covered_taps, gutter_taps};
+use crate::engine::resample::{CoveredTaps, gutter_taps};
 use crate::engine::scene::Texture;
 use crate::engine::seam_padding::used_texels;
+use crate::engine::tap_bands::TapList;
 use crate::project::{DecalSpec, Project};
 
 use super::scene_cache::{BakeKey, CachedBake};
@@ -294,7 +295,7 @@ pub fn bake_project(
     for (i, d, frame, layers, decal, network, auto) in baked {
         let t = Instant::now();
         for m in &decal.materials {
-            let taps = covered_taps(&m.footprint, &m.map, &m.covered, &m.weights);
+            let taps = CoveredTaps::new(&m.footprint, &m.map, &m.covered, &m.weights);
             let scale = scales.get(&m.material).copied().unwrap_or(1.0);
             let mut targets = bake.targets(m.material, &layers, scale, control.detail);
             composite_layers(
@@ -483,7 +484,7 @@ fn pad_gutters(prepared: &PreparedScene, bake: &mut ProjectBake, layers: &[(Deca
             {
                 let taps = gutter_taps(&m.footprint, &m.map, &m.covered, &m.weights, &used);
                 composite_layers(
-                    &taps,
+                    &TapList::new(taps),
                     layers,
                     surface(prepared, layers, frame),
                     &mut targets,

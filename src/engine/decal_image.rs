@@ -194,8 +194,16 @@ impl DecalImage {
 
     fn bilinear(&self, level: usize, x: f64, y: f64) -> [f32; 4] {
         let m = &self.levels[level];
-        let sx = f64::from(m.width) / f64::from(self.levels[0].width);
-        let sy = f64::from(m.height) / f64::from(self.levels[0].height);
+        // Level 0's scale is 1 (and its two divisions are worth skipping: most samples of a
+        // decal the texture magnifies are there).
+        let (sx, sy) = if level == 0 {
+            (1.0, 1.0)
+        } else {
+            (
+                f64::from(m.width) / f64::from(self.levels[0].width),
+                f64::from(m.height) / f64::from(self.levels[0].height),
+            )
+        };
         let fx = (x * sx - 0.5).clamp(0.0, f64::from(m.width - 1));
         let fy = (y * sy - 0.5).clamp(0.0, f64::from(m.height - 1));
         let (x0, y0) = (fx as u32, fy as u32);

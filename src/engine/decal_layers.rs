@@ -14,7 +14,7 @@ use super::frame::Frame;
 use super::resample::{Tap, colour_at, colour_over};
 use super::scene::{Scene, Texture};
 use super::tangents::{TangentFrame, barycentric};
-use super::tap_bands::in_bands;
+use super::tap_bands::{TapSource, in_bands};
 
 /// The decal's normal map and how to read it.
 #[derive(Clone, Debug)]
@@ -155,11 +155,11 @@ pub struct Surface<'a> {
     pub frame: &'a Frame,
 }
 
-/// Composites every channel of `layers` at `taps` (sorted by texel, one a texel) into
+/// Composites every channel of `layers` at the taps of `taps` into
 /// `targets` (each channel the decal has must have its texture there; those missing are left
 /// out).
 pub fn composite_layers(
-    taps: &[Tap],
+    taps: &dyn TapSource,
     layers: &DecalLayers,
     surface: Surface<'_>,
     targets: &mut LayerTextures,

@@ -4,6 +4,7 @@
 //! light.
 
 use std::collections::HashMap;
+use std::ops::Range;
 
 use glam::DVec2;
 use rayon::prelude::*;
@@ -13,7 +14,7 @@ use super::decal_image::DecalImage;
 use super::footprint::{Footprint, NONE};
 use super::scene::Texture;
 use super::seam_padding::neighbours;
-use super::tap_bands::in_bands;
+use super::tap_bands::{TapList, TapSource, in_bands};
 
 /// One texel the decal reaches, with what every channel's resampling reads: its frame
 /// coordinates, their change per texel step (the filter footprint), the decal's weight there
@@ -36,40 +37,76 @@ pub struct Tap {
     pub weight: f32,
 }
 
-/// The footprint's covered texels as taps, sorted by texel. `map[k]` holds the frame coordinates of sample
-/// `k`; `covered[k]` whether it takes the decal, `weights[k]` how strongly (missing weights
-/// count as 1).
-pub fn covered_taps(
-    fp: &Footprint,
-    map: &[Option<DVec2>],
-    covered: &[bool],
-    weights: &[f32],
-) -> Vec<Tap> {
-    // The covered samples first (small indices), so the taps are collected by index, each
-    // core writing its own part of the list (a filtered collect joins its parts on one core).
-    let chosen: Vec<u32> = (0..fp.samples.len() as u32)
-        .into_par_iter()
-        .filter(|&k| covered[k as usize] && map[k as usize].is_some())
-        .collect();
-    let mut taps = Vec::new();
-    chosen
-        .par_iter()
-        .map(|&k| {
-            let k = k as usize;
-            let (dx, dy) = derivatives(fp, map, k);
-            let s = fp.samples[k];
-            Tap {
-                texel: s.texel,
-                tri: s.tri,
-                tile: s.tile,
-                rs: map[k].unwrap_or_default(),
-                dx,
-                dy,
-                weight: weights.get(k).copied().unwrap_or(1.0),
-            }
-        })
-        .collect_into_vec(&mut taps);
-    taps
+/// The footprint's covered texels as taps (`map[k]` holds the frame coordinates of sample `k`,
+/// `covered[k]` whether it takes the decal, `weights[k]` how strongly; missing weights count as
+/// 1), made band by band as they are read: the 72-byte taps of a 4096² bake are never all in
+/// memory, and made and read a band at a time they stay in the cache (profiled at 4096², a
+/// list of them, ~200 MB, was a third of compositing, much of it the kernel handing out pages).
+pub struct CoveredTaps<'a> {
+    fp: &'a Footprint,
+    map: &'a [Option<DVec2>],
+    covered: &'a [bool],
+    weights: &'a [f32],
+}
+
+impl<'a> CoveredTaps<'a> {
+    /// The covered texels of `fp`.
+    pub fn new(
+        fp: &'a Footprint,
+        map: &'a [Option<DVec2>],
+        covered: &'a [bool],
+        weights: &'a [f32],
+    ) -> Self {
+        Self {
+            fp,
+            map,
+            covered,
+            weights,
+        }
+    }
+
+    /// Whether sample `k` takes the decal.
+    fn takes(&self, k: usize) -> bool {
+        self.covered.get(k).copied().unwrap_or(false)
+            && self.map.get(k).is_some_and(Option::is_some)
+    }
+
+    /// Sample `k` as a tap.
+    fn tap(&self, k: usize) -> Tap {
+        let (dx, dy) = derivatives(self.fp, self.map, k);
+        let s = self.fp.samples[k];
+        Tap {
+            texel: s.texel,
+            tri: s.tri,
+            tile: s.tile,
+            rs: self.map[k].unwrap_or_default(),
+            dx,
+            dy,
+            weight: self.weights.get(k).copied().unwrap_or(1.0),
+        }
+    }
+}
+
+impl TapSource for CoveredTaps<'_> {
+    fn read(&self, texels: Range<usize>, f: &mut dyn FnMut(&[Tap])) {
+        let samples = &self.fp.samples;
+        let at = |texel: usize| samples.partition_point(|s| (s.texel as usize) < texel);
+        // A footprint's samples are in texel order, one a texel; one that is not out of order
+        // or outside the band (a footprint made wrong) is passed over, not written elsewhere.
+        let mut last = None;
+        let taps: Vec<Tap> = (at(texels.start)..at(texels.end))
+            .filter(|&k| {
+                let t = samples[k].texel;
+                let next = texels.contains(&(t as usize)) && last.is_none_or(|l| t > l);
+                last = last.max(Some(t));
+                next && self.takes(k)
+            })
+            .map(|k| self.tap(k))
+            .collect();
+        if !taps.is_empty() {
+            f(&taps);
+        }
+    }
 }
 
 /// The decal's colour at a tap (premultiplied linear RGBA, filtered over its footprint).
@@ -83,7 +120,7 @@ pub fn colour_over(c: [f32; 4], alpha: f32, base: [u16; 4]) -> [u16; 4] {
     encode_srgb16(over(c, alpha, decode_srgb16(base)))
 }
 
-/// Composites a decal into `texture` at the footprint's covered texels (see [`covered_taps`]).
+/// Composites a decal into `texture` at the footprint's covered texels (see [`CoveredTaps`]).
 pub fn composite(
     fp: &Footprint,
     map: &[Option<DVec2>],
@@ -93,8 +130,8 @@ pub fn composite(
     opacity: f32,
     texture: &mut Texture,
 ) {
-    composite_taps(
-        &covered_taps(fp, map, covered, weights),
+    composite_from(
+        &CoveredTaps::new(fp, map, covered, weights),
         decal,
         opacity,
         texture,
@@ -103,6 +140,11 @@ pub fn composite(
 
 /// Composites a decal's colour into `texture` at `taps` (sorted by texel, one a texel).
 pub fn composite_taps(taps: &[Tap], decal: &DecalImage, opacity: f32, texture: &mut Texture) {
+    composite_from(&TapList::new(taps), decal, opacity, texture);
+}
+
+/// Composites a decal's colour into `texture` at the taps of `taps`.
+fn composite_from(taps: &dyn TapSource, decal: &DecalImage, opacity: f32, texture: &mut Texture) {
     let (w, h) = (texture.width, texture.height);
     in_bands(
         taps,
@@ -347,6 +389,12 @@ fn derivatives(fp: &Footprint, map: &[Option<DVec2>], k: usize) -> (DVec2, DVec2
 
 /// A sample of the decal over the parallelogram spanned by `dx`, `dy` (decal pixels).
 pub fn filtered_sample(decal: &DecalImage, center: DVec2, dx: DVec2, dy: DVec2) -> [f32; 4] {
+    // A footprint within a pixel both ways is one bilinear tap at level 0, as below, without
+    // the two square roots and the division (profiled at 4096², where the texture magnifies the
+    // decal, they were most of this function's time).
+    if dx.length_squared() <= 1.0 && dy.length_squared() <= 1.0 {
+        return decal.sample(center.x, center.y, 0.0);
+    }
     let (lx, ly) = (dx.length(), dy.length());
     let (major, minor, axis) = if lx >= ly { (lx, ly, dx) } else { (ly, lx, dy) };
     // As many taps as the footprint is longer than wide, no closer than a pixel apart: a

@@ -2,10 +2,11 @@
 //! material, and the materials' base color textures.
 
 use glam::{DVec2, DVec3, DVec4};
+use rayon::prelude::*;
 
 /// A base color texture as stored in the file: sRGB-encoded RGBA, 16 bits per channel
 /// (8-bit sources are widened by ×257, so they round-trip exactly).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Debug, PartialEq)]
 pub struct Texture {
     /// Width in texels.
     pub width: u32,
@@ -15,6 +16,24 @@ pub struct Texture {
     pub texels: Vec<[u16; 4]>,
     /// Whether the source had more than 8 bits per channel (exported as 16-bit PNG then).
     pub sixteen_bit: bool,
+}
+
+impl Clone for Texture {
+    /// A copy made on every core: a 4096² texture is 128 MB, and one core alone spends ~90 ms
+    /// on it (mostly the kernel handing out and clearing its pages).
+    fn clone(&self) -> Self {
+        let mut texels = Vec::new();
+        self.texels
+            .par_iter()
+            .copied()
+            .collect_into_vec(&mut texels);
+        Self {
+            width: self.width,
+            height: self.height,
+            texels,
+            sixteen_bit: self.sixteen_bit,
+        }
+    }
 }
 
 impl Texture {

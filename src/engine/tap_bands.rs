@@ -1,9 +1,10 @@
-//! Taps written into their textures by bands of rows on every core: the taps come sorted by
-//! texel (one a texel), so each band's taps are one slice of them and write only into the
-//! band's rows. Profiled at 4096², collecting every tap's new value and writing them back one
+//! Taps written into their textures by bands of rows on every core: the taps come in texel
+//! order (one a texel), listed beforehand or made as each band is read, so each band's taps
+//! write only into the band's rows. Profiled at 4096², collecting every tap's new value and writing them back one
 //! by one on one core was a third of compositing a decal.
 
 use std::borrow::Cow;
+use std::ops::Range;
 
 use rayon::prelude::*;
 
@@ -15,12 +16,49 @@ const BAND_TEXELS: usize = 1 << 15;
 /// One texture's texels, row-major.
 pub type Texels<'a> = &'a mut [[u16; 4]];
 
+/// Taps in texel order (one a texel), read a band at a time: a list made beforehand
+/// ([`TapList`]) or taps made as each band is read, so that millions of them never stand in
+/// memory at once.
+pub trait TapSource: Sync {
+    /// Calls `f` with the taps whose texels lie in `texels`, in texel order (not at all where
+    /// there are none).
+    fn read(&self, texels: Range<usize>, f: &mut dyn FnMut(&[Tap]));
+}
+
+/// Taps listed beforehand, in texel order: a list that is not (or holds a texel twice) is
+/// sorted and the repeats dropped, so that a band's taps are always one slice of it.
+pub struct TapList<'a>(Cow<'a, [Tap]>);
+
+impl<'a> TapList<'a> {
+    /// The taps of `taps`, in texel order.
+    pub fn new(taps: impl Into<Cow<'a, [Tap]>>) -> Self {
+        let taps = taps.into();
+        if taps.par_windows(2).all(|p| p[0].texel < p[1].texel) {
+            return Self(taps);
+        }
+        let mut sorted = taps.into_owned();
+        sorted.sort_by_key(|t| t.texel);
+        sorted.dedup_by_key(|t| t.texel);
+        Self(Cow::Owned(sorted))
+    }
+}
+
+impl TapSource for TapList<'_> {
+    fn read(&self, texels: Range<usize>, f: &mut dyn FnMut(&[Tap])) {
+        let at = |texel: usize| self.0.partition_point(|t| (t.texel as usize) < texel);
+        let taps = &self.0[at(texels.start)..at(texels.end)];
+        if !taps.is_empty() {
+            f(taps);
+        }
+    }
+}
+
 /// Calls `f(band_taps, first_texel, band_texels)` for bands of rows of `width × height`
 /// textures, on every core: `band_taps` are the taps inside the band, in texel order, and
 /// `band_texels[k]` the band's rows of texture `k` (none where `textures[k]` is none or not
 /// `width × height`), whose texel `t` is at `t - first_texel`.
 pub fn in_bands<const N: usize>(
-    taps: &[Tap],
+    taps: &dyn TapSource,
     width: u32,
     height: u32,
     textures: [Option<Texels<'_>>; N],
@@ -40,26 +78,14 @@ pub fn in_bands<const N: usize>(
             slices[band][k] = Some(chunk);
         }
     }
-    // Sorted by their makers; a list that is not (or holds a texel twice) is sorted here, so a
-    // band's taps are always one slice and inside the band.
-    let taps: Cow<'_, [Tap]> = if taps.par_windows(2).all(|p| p[0].texel < p[1].texel) {
-        Cow::Borrowed(taps)
-    } else {
-        let mut sorted = taps.to_vec();
-        sorted.sort_by_key(|t| t.texel);
-        sorted.dedup_by_key(|t| t.texel);
-        Cow::Owned(sorted)
-    };
-    let tap_at = |texel: usize| taps.partition_point(|t| (t.texel as usize) < texel);
     slices
         .into_par_iter()
         .enumerate()
         .for_each(|(band, mut texels)| {
             let first = band * band_len;
-            let band_taps = &taps[tap_at(first)..tap_at((first + band_len).min(total))];
-            if !band_taps.is_empty() {
+            taps.read(first..(first + band_len).min(total), &mut |band_taps| {
                 f(band_taps, first as u32, &mut texels);
-            }
+            });
         });
 }
 
@@ -92,7 +118,7 @@ mod tests {
         let mut b = vec![[0u16; 4]; (w * h) as usize];
         let mut wrong = vec![[0u16; 4]; 5];
         in_bands(
-            &taps,
+            &TapList::new(taps),
             w,
             h,
             [
