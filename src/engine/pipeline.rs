@@ -542,7 +542,10 @@ fn material_bake(
 ) -> MaterialBake {
     let (map, constrained, texels_held) = match method {
         Method::Exact => (
-            fp.samples.iter().map(|s| Some(s.exact)).collect::<Vec<_>>(),
+            fp.samples
+                .par_iter()
+                .map(|s| Some(s.exact))
+                .collect::<Vec<_>>(),
             0,
             0,
         ),
