@@ -21,7 +21,6 @@ use crate::engine::pipeline::{
 };
 use crate::engine::resample::{CoveredTaps, gutter_taps};
 use crate::engine::scene::Texture;
-use crate::engine::seam_padding::used_texels;
 use crate::engine::tap_bands::TapList;
 use crate::project::{DecalSpec, Project};
 
@@ -472,7 +471,7 @@ fn pad_gutters(prepared: &PreparedScene, bake: &mut ProjectBake, layers: &[(Deca
         .collect();
     for material in materials {
         let (w, h) = prepared.bake_size(material, bake.resolution, bake.detail);
-        let used = used_texels(&prepared.scene, material, w, h);
+        let used = prepared.used_texels.of(&prepared.scene, material, w, h);
         let mut targets = bake.channels.remove(&material).unwrap_or_default();
         targets.colour = bake.textures.remove(&material);
         for (decal, (layers, frame)) in bake.decals.iter().zip(layers) {

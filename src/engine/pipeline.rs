@@ -180,6 +180,8 @@ pub struct PreparedScene {
     /// The middle of the scene's bounding box (the renderer's origin).
     pub center: DVec3,
     tangents: std::sync::OnceLock<super::scene::SceneTangents>,
+    /// The texels each material's triangles use, per texture size (the seam padding's).
+    pub used_texels: super::seam_padding::UsedTexels,
 }
 
 impl PreparedScene {
@@ -202,6 +204,7 @@ impl PreparedScene {
             diagonal,
             center: (lo + hi) * 0.5,
             tangents: std::sync::OnceLock::new(),
+            used_texels: super::seam_padding::UsedTexels::default(),
         }
     }
 

@@ -3,6 +3,9 @@
 //! sampling across a UV seam reads the decal instead of the texture's gutter and shows no seam
 //! line. Texels some surface uses are never touched.
 
+use std::collections::HashMap;
+use std::sync::{Arc, Mutex};
+
 use rayon::prelude::*;
 
 use super::scene::{Scene, Texture};
@@ -33,6 +36,39 @@ pub fn used_texels(scene: &Scene, material: u32, width: u32, height: u32) -> Vec
     used.into_iter()
         .map(|u| everywhere || u.into_inner())
         .collect()
+}
+
+/// Texture sizes up to this many texels keep their [`used_texels`] in a [`UsedTexels`] memo (4 MB
+/// each at most: an editor's drags at 1024² or 2048²); a larger one is made each time, so an
+/// export at 4096² holds no more memory than before.
+const MEMO_TEXELS: u64 = 2048 * 2048;
+
+/// [`used_texels`] kept per material and texture size: the scene does not change between the
+/// bakes of a drag, and they were ~6 ms of a 1024² wine glass bake's ~10 ms of padding.
+#[derive(Debug, Default)]
+pub struct UsedTexels {
+    kept: Mutex<HashMap<TextureKey, Arc<Vec<bool>>>>,
+}
+
+/// A material and a texture size.
+type TextureKey = (u32, u32, u32);
+
+impl UsedTexels {
+    /// [`used_texels`] of `scene` (the scene this memo belongs to).
+    pub fn of(&self, scene: &Scene, material: u32, width: u32, height: u32) -> Arc<Vec<bool>> {
+        let key = (material, width, height);
+        if u64::from(width) * u64::from(height) > MEMO_TEXELS {
+            return Arc::new(used_texels(scene, material, width, height));
+        }
+        if let Some(kept) = self.kept.lock().ok().and_then(|k| k.get(&key).cloned()) {
+            return kept;
+        }
+        let used = Arc::new(used_texels(scene, material, width, height));
+        if let Ok(mut kept) = self.kept.lock() {
+            kept.insert(key, Arc::clone(&used));
+        }
+        used
+    }
 }
 
 /// Grows the decorated texels (`decorated`) of `texture` into unused texels (`used` false), one
@@ -121,6 +157,43 @@ mod tests {
         assert_eq!(t.texels[7], [2000, 0, 0, 65535]);
         // Used texels outside the decal keep their colour.
         assert_eq!(t.texels[1], [100, 100, 100, 65535]);
+    }
+
+    /// One triangle over the lower-left half of the texture.
+    fn half_texture_triangle() -> Scene {
+        use glam::{DVec2, DVec3};
+        let mut scene = Scene::default();
+        scene.materials.push(crate::engine::scene::Material {
+            name: "half".into(),
+            base_color_factor: [1.0; 4],
+            texture: None,
+            maps: Default::default(),
+        });
+        let positions = [DVec3::ZERO, DVec3::X, DVec3::Y];
+        let uvs = [
+            DVec2::new(0.0, 0.0),
+            DVec2::new(1.0, 1.0),
+            DVec2::new(0.0, 1.0),
+        ];
+        scene.push_mesh(&positions, &uvs, &[[0, 1, 2]], 0);
+        scene
+    }
+
+    #[test]
+    fn the_memo_gives_the_used_texels_and_keeps_only_small_textures() {
+        let scene = half_texture_triangle();
+        let memo = UsedTexels::default();
+        let want = used_texels(&scene, 0, 64, 32);
+        let used = want.iter().filter(|&&u| u).count();
+        assert!((900..=1150).contains(&used), "{used} of 2048 texels used");
+        let first = memo.of(&scene, 0, 64, 32);
+        assert_eq!(*first, want);
+        assert!(Arc::ptr_eq(&first, &memo.of(&scene, 0, 64, 32)));
+        // Another size is its own entry, a texture past the memo's limit none.
+        assert_eq!(*memo.of(&scene, 0, 32, 32), used_texels(&scene, 0, 32, 32));
+        let big = memo.of(&scene, 0, 4096, 2048);
+        assert!(!Arc::ptr_eq(&big, &memo.of(&scene, 0, 4096, 2048)));
+        assert_eq!(memo.kept.lock().map(|k| k.len()).ok(), Some(2));
     }
 
     /// Padding as a scan of every texel per ring: what [`pad`] must give.
