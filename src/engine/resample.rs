@@ -91,8 +91,8 @@ impl TapSource for CoveredTaps<'_> {
     fn read(&self, texels: Range<usize>, f: &mut dyn FnMut(&[Tap])) {
         let samples = &self.fp.samples;
         let at = |texel: usize| samples.partition_point(|s| (s.texel as usize) < texel);
-        // A footprint's samples are in texel order, one a texel; one that is not out of order
-        // or outside the band (a footprint made wrong) is passed over, not written elsewhere.
+        // A footprint's samples are in texel order, one a texel: a sample out of order or
+        // outside the band (a footprint made wrong) is passed over, not written elsewhere.
         let mut last = None;
         let taps: Vec<Tap> = (at(texels.start)..at(texels.end))
             .filter(|&k| {

@@ -19,8 +19,8 @@ pub struct Texture {
 }
 
 impl Clone for Texture {
-    /// A copy made on every core: a 4096² texture is 128 MB, and one core alone spends ~90 ms
-    /// on it (mostly the kernel handing out and clearing its pages).
+    /// A copy made on every core: a 4096² texture is 128 MB, which one core copied in ~90 ms
+    /// into new pages (mostly the kernel handing them out and clearing them), two in 61–66.
     fn clone(&self) -> Self {
         let mut texels = Vec::new();
         self.texels
