@@ -21,6 +21,7 @@ use crate::engine::pipeline::{
 };
 use crate::engine::resample::{CoveredTaps, gutter_taps};
 use crate::engine::scene::Texture;
+use crate::engine::seam_padding::gutter_region;
 use crate::engine::tap_bands::TapList;
 use crate::project::{DecalSpec, Project};
 
@@ -471,7 +472,18 @@ fn pad_gutters(prepared: &PreparedScene, bake: &mut ProjectBake, layers: &[(Deca
         .collect();
     for material in materials {
         let (w, h) = prepared.bake_size(material, bake.resolution, bake.detail);
-        let used = prepared.used_texels.of(&prepared.scene, material, w, h);
+        let footprints = bake
+            .decals
+            .iter()
+            .flat_map(|d| &d.bake.materials)
+            .filter(|m| m.material == material)
+            .map(|m| &m.footprint);
+        let Some(region) = gutter_region(footprints, w, h) else {
+            continue;
+        };
+        let used = prepared
+            .used_texels
+            .of(&prepared.scene, material, (w, h), region);
         let mut targets = bake.channels.remove(&material).unwrap_or_default();
         targets.colour = bake.textures.remove(&material);
         for (decal, (layers, frame)) in bake.decals.iter().zip(layers) {

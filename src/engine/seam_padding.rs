@@ -8,8 +8,9 @@ use std::sync::{Arc, Mutex};
 
 use rayon::prelude::*;
 
+use super::footprint::Footprint;
 use super::scene::{Scene, Texture};
-use super::uv_raster::rasterize;
+use super::uv_raster::{rasterize, texel_box};
 
 /// How many texels deep the padding goes.
 pub const PADDING_TEXELS: usize = 4;
@@ -17,25 +18,92 @@ pub const PADDING_TEXELS: usize = 4;
 /// The texels of a `width × height` texture whose centers some triangle of `material` covers
 /// (UVs wrapped as sampling wraps them).
 pub fn used_texels(scene: &Scene, material: u32, width: u32, height: u32) -> Vec<bool> {
+    used_texels_in(scene, material, (width, height), None)
+}
+
+/// Texel columns and rows, inclusive: `(x0, x1, y0, y1)`.
+pub type TexelRegion = (u32, u32, u32, u32);
+
+/// As [`used_texels`] on a texture of `size`, exact inside `region` where one is given (texels
+/// outside it may read unused): a triangle landing, unwrapped, inside the texture but away from
+/// the region is not rasterised (a car material's table at 4096² took up to 0.9 s whole).
+fn used_texels_in(
+    scene: &Scene,
+    material: u32,
+    size: (u32, u32),
+    region: Option<TexelRegion>,
+) -> Vec<bool> {
     use std::sync::atomic::{AtomicBool, Ordering::Relaxed};
+    let (width, height) = size;
     let used: Vec<AtomicBool> = (0..width as usize * height as usize)
+        .into_par_iter()
         .map(|_| AtomicBool::new(false))
         .collect();
     let scale = glam::DVec2::new(f64::from(width), f64::from(height));
     let tile = u64::from(width) * u64::from(height);
+    let away = |corners: [glam::DVec2; 3]| {
+        let Some((x0, x1, y0, y1)) = region else {
+            return false;
+        };
+        match texel_box(corners) {
+            None => true,
+            Some((i0, i1, j0, j1)) => {
+                let inside = i0 >= 0 && j0 >= 0 && i1 < i64::from(width) && j1 < i64::from(height);
+                inside
+                    && (i1 < i64::from(x0)
+                        || i0 > i64::from(x1)
+                        || j1 < i64::from(y0)
+                        || j0 > i64::from(y1))
+            }
+        }
+    };
     // A triangle spanning the texture many times uses all of it.
     let everywhere = (0..scene.triangles.len())
         .into_par_iter()
         .filter(|&t| scene.triangle_material[t] == material)
         .any(|t| {
             let corners = scene.uv_corners(t).map(|uv| uv * scale);
-            !rasterize(corners, width, height, 4 * tile, |texel, _, _| {
-                used[texel as usize].store(true, Relaxed);
-            })
+            !away(corners)
+                && !rasterize(corners, width, height, 4 * tile, |texel, _, _| {
+                    used[texel as usize].store(true, Relaxed);
+                })
         });
-    used.into_iter()
+    used.into_par_iter()
         .map(|u| everywhere || u.into_inner())
         .collect()
+}
+
+/// The texels the gutters of decals with footprints `footprints` on a `width × height`
+/// texture can reach: the box of their samples grown by [`PADDING_TEXELS`] and one more.
+pub fn gutter_region<'a>(
+    footprints: impl Iterator<Item = &'a Footprint>,
+    width: u32,
+    height: u32,
+) -> Option<TexelRegion> {
+    let grow = PADDING_TEXELS as u32 + 1;
+    footprints
+        .flat_map(|fp| {
+            let rows = fp.samples.first().zip(fp.samples.last());
+            let columns = fp
+                .samples
+                .par_iter()
+                .map(|s| fp.texel_xy(s.texel).0)
+                .fold(|| (u32::MAX, 0), |(a, b), x| (a.min(x), b.max(x)))
+                .reduce(|| (u32::MAX, 0), |p, q| (p.0.min(q.0), p.1.max(q.1)));
+            rows.map(|(a, b)| {
+                let (y0, y1) = (fp.texel_xy(a.texel).1, fp.texel_xy(b.texel).1);
+                (columns.0, columns.1, y0.min(y1), y0.max(y1))
+            })
+        })
+        .reduce(|p, q| (p.0.min(q.0), p.1.max(q.1), p.2.min(q.2), p.3.max(q.3)))
+        .map(|(x0, x1, y0, y1)| {
+            (
+                x0.saturating_sub(grow),
+                x1.saturating_add(grow).min(width.saturating_sub(1)),
+                y0.saturating_sub(grow),
+                y1.saturating_add(grow).min(height.saturating_sub(1)),
+            )
+        })
 }
 
 /// Texture sizes up to this many texels keep their [`used_texels`] in a [`UsedTexels`] memo (4 MB
@@ -54,11 +122,19 @@ pub struct UsedTexels {
 type TextureKey = (u32, u32, u32);
 
 impl UsedTexels {
-    /// [`used_texels`] of `scene` (the scene this memo belongs to).
-    pub fn of(&self, scene: &Scene, material: u32, width: u32, height: u32) -> Arc<Vec<bool>> {
+    /// [`used_texels`] of `scene` (the scene this memo belongs to), exact at least inside
+    /// `region` (a texture past the memo's size is made there only).
+    pub fn of(
+        &self,
+        scene: &Scene,
+        material: u32,
+        (width, height): (u32, u32),
+        region: TexelRegion,
+    ) -> Arc<Vec<bool>> {
         let key = (material, width, height);
         if u64::from(width) * u64::from(height) > MEMO_TEXELS {
-            return Arc::new(used_texels(scene, material, width, height));
+            let size = (width, height);
+            return Arc::new(used_texels_in(scene, material, size, Some(region)));
         }
         if let Some(kept) = self.kept.lock().ok().and_then(|k| k.get(&key).cloned()) {
             return kept;
@@ -179,6 +255,39 @@ mod tests {
         scene
     }
 
+    /// A region holding every texel of the tests' textures.
+    const ALL: TexelRegion = (0, u32::MAX, 0, u32::MAX);
+
+    #[test]
+    fn used_texels_in_a_region_are_those_of_the_whole_table_there() {
+        use glam::{DVec2, DVec3};
+        let mut scene = half_texture_triangle();
+        // A small triangle far from the region, one wrapped in from the next repetition over
+        // it, and one in it.
+        let p = [DVec3::ZERO, DVec3::X, DVec3::Y];
+        for uv in [
+            [(0.80, 0.05), (0.95, 0.05), (0.80, 0.20)],
+            [(1.10, 0.30), (1.30, 0.30), (1.10, 0.50)],
+            [(0.20, 0.60), (0.35, 0.60), (0.20, 0.75)],
+        ] {
+            let uv = uv.map(|(u, v)| DVec2::new(u, v));
+            scene.push_mesh(&p, &uv, &[[0, 1, 2]], 0);
+        }
+        let (w, h) = (64, 64);
+        let whole = used_texels(&scene, 0, w, h);
+        let region = (0, 30, 10, 50);
+        let near = used_texels_in(&scene, 0, (w, h), Some(region));
+        let at = |x: u32, y: u32| (y * w + x) as usize;
+        for y in region.2..=region.3 {
+            for x in region.0..=region.1 {
+                assert_eq!(near[at(x, y)], whole[at(x, y)], "texel ({x}, {y})");
+            }
+        }
+        // The far triangle was left out, the wrapped one is in.
+        assert!(whole[at(55, 6)] && !near[at(55, 6)]);
+        assert!(whole[at(10, 25)] && near[at(10, 25)]);
+    }
+
     #[test]
     fn the_memo_gives_the_used_texels_and_keeps_only_small_textures() {
         let scene = half_texture_triangle();
@@ -186,13 +295,16 @@ mod tests {
         let want = used_texels(&scene, 0, 64, 32);
         let used = want.iter().filter(|&&u| u).count();
         assert!((900..=1150).contains(&used), "{used} of 2048 texels used");
-        let first = memo.of(&scene, 0, 64, 32);
+        let first = memo.of(&scene, 0, (64, 32), ALL);
         assert_eq!(*first, want);
-        assert!(Arc::ptr_eq(&first, &memo.of(&scene, 0, 64, 32)));
+        assert!(Arc::ptr_eq(&first, &memo.of(&scene, 0, (64, 32), ALL)));
         // Another size is its own entry, a texture past the memo's limit none.
-        assert_eq!(*memo.of(&scene, 0, 32, 32), used_texels(&scene, 0, 32, 32));
-        let big = memo.of(&scene, 0, 4096, 2048);
-        assert!(!Arc::ptr_eq(&big, &memo.of(&scene, 0, 4096, 2048)));
+        assert_eq!(
+            *memo.of(&scene, 0, (32, 32), ALL),
+            used_texels(&scene, 0, 32, 32)
+        );
+        let big = memo.of(&scene, 0, (4096, 2048), ALL);
+        assert!(!Arc::ptr_eq(&big, &memo.of(&scene, 0, (4096, 2048), ALL)));
         assert_eq!(memo.kept.lock().map(|k| k.len()).ok(), Some(2));
     }
 
