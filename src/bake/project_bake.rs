@@ -478,9 +478,8 @@ fn pad_gutters(prepared: &PreparedScene, bake: &mut ProjectBake, layers: &[(Deca
             .flat_map(|d| &d.bake.materials)
             .filter(|m| m.material == material)
             .map(|m| &m.footprint);
-        let Some(region) = gutter_region(footprints, w, h) else {
-            continue;
-        };
+        // No footprint, no gutter: the region is then one texel, and nothing reads it.
+        let region = || gutter_region(footprints, w, h).unwrap_or_default();
         let used = prepared
             .used_texels
             .of(&prepared.scene, material, (w, h), region);

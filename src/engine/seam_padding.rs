@@ -122,20 +122,21 @@ pub struct UsedTexels {
 type TextureKey = (u32, u32, u32);
 
 impl UsedTexels {
-    /// [`used_texels`] of `scene` (the scene this memo belongs to), exact at least inside
-    /// `region` (a texture past the memo's size is made there only).
+    /// [`used_texels`] of `scene` (the scene this memo belongs to) on a texture of `size`,
+    /// exact at least inside `region()` (asked only of a texture past the memo's size, which is
+    /// made there only).
     pub fn of(
         &self,
         scene: &Scene,
         material: u32,
-        (width, height): (u32, u32),
-        region: TexelRegion,
+        size: (u32, u32),
+        region: impl FnOnce() -> TexelRegion,
     ) -> Arc<Vec<bool>> {
-        let key = (material, width, height);
+        let (width, height) = size;
         if u64::from(width) * u64::from(height) > MEMO_TEXELS {
-            let size = (width, height);
-            return Arc::new(used_texels_in(scene, material, size, Some(region)));
+            return Arc::new(used_texels_in(scene, material, size, Some(region())));
         }
+        let key = (material, width, height);
         if let Some(kept) = self.kept.lock().ok().and_then(|k| k.get(&key).cloned()) {
             return kept;
         }
@@ -295,16 +296,19 @@ mod tests {
         let want = used_texels(&scene, 0, 64, 32);
         let used = want.iter().filter(|&&u| u).count();
         assert!((900..=1150).contains(&used), "{used} of 2048 texels used");
-        let first = memo.of(&scene, 0, (64, 32), ALL);
+        let first = memo.of(&scene, 0, (64, 32), || ALL);
         assert_eq!(*first, want);
-        assert!(Arc::ptr_eq(&first, &memo.of(&scene, 0, (64, 32), ALL)));
+        assert!(Arc::ptr_eq(&first, &memo.of(&scene, 0, (64, 32), || ALL)));
         // Another size is its own entry, a texture past the memo's limit none.
         assert_eq!(
-            *memo.of(&scene, 0, (32, 32), ALL),
+            *memo.of(&scene, 0, (32, 32), || ALL),
             used_texels(&scene, 0, 32, 32)
         );
-        let big = memo.of(&scene, 0, (4096, 2048), ALL);
-        assert!(!Arc::ptr_eq(&big, &memo.of(&scene, 0, (4096, 2048), ALL)));
+        let big = memo.of(&scene, 0, (4096, 2048), || ALL);
+        assert!(!Arc::ptr_eq(
+            &big,
+            &memo.of(&scene, 0, (4096, 2048), || ALL)
+        ));
         assert_eq!(memo.kept.lock().map(|k| k.len()).ok(), Some(2));
     }
 

@@ -1,7 +1,7 @@
 //! Taps written into their textures by bands of rows on every core: the taps come in texel
 //! order (one a texel), listed beforehand or made as each band is read, so each band's taps
-//! write only into the band's rows. Profiled at 4096², collecting every tap's new value and writing them back one
-//! by one on one core was a third of compositing a decal.
+//! write only into the band's rows. Profiled at 4096², collecting every tap's new value and
+//! writing them back one by one on one core was a third of compositing a decal.
 
 use std::borrow::Cow;
 use std::ops::Range;
