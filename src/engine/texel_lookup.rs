@@ -4,6 +4,8 @@
 //! footprint over an eighth of its texture's tiles or more keeps one dense table instead (one
 //! load a lookup: the resample reads a texel's neighbours through it).
 
+use rayon::prelude::*;
+
 use super::divisor::Divisor;
 
 /// Marks a texel with no sample.
@@ -68,6 +70,67 @@ impl TexelLookup {
         }
     }
 
+    /// As [`TexelLookup::new`] with sample `k` at texel `texels[k]`, the texels ascending and
+    /// each once (a footprint's samples), built on all cores one row of tiles each: at 4096²
+    /// the serial build was a tenth of the footprint's time.
+    pub fn of_sorted(width: u32, height: u32, texels: &[u32]) -> Self {
+        let inside = u64::from(width) * u64::from(height);
+        let texels = &texels[..texels.partition_point(|&t| u64::from(t) < inside)];
+        if texels.is_empty() {
+            return Self::new(width, height, std::iter::empty());
+        }
+        let tiles_x = width.div_ceil(TILE) as usize;
+        let tiles_y = height.div_ceil(TILE) as usize;
+        // The texels of each row of tiles (`TILE` texture rows).
+        let band = u64::from(TILE) * u64::from(width);
+        let start = |r: usize| texels.partition_point(|&t| u64::from(t) < r as u64 * band);
+        let ranges: Vec<std::ops::Range<usize>> =
+            (0..tiles_y).map(|r| start(r)..start(r + 1)).collect();
+        let columns = Divisor::new(width.max(1));
+        let mut tiles = vec![NONE; tiles_x * tiles_y];
+        let held: u64 = tiles
+            .par_chunks_mut(tiles_x.max(1))
+            .zip(&ranges)
+            .map(|(row, range)| {
+                let mut held = 0;
+                for &t in &texels[range.clone()] {
+                    let mark = &mut row[(columns.div_rem(t).1 >> TILE_SHIFT) as usize];
+                    if *mark == NONE {
+                        (*mark, held) = (0, held + 1);
+                    }
+                }
+                held
+            })
+            .sum();
+        if held * u64::from(TILE * TILE) * 8 < inside {
+            let entries = texels.iter().enumerate().map(|(k, &t)| (t, k as u32));
+            return Self::new(width, height, entries);
+        }
+        let mut blocks = Vec::new();
+        (0..inside as usize)
+            .into_par_iter()
+            .map(|_| NONE)
+            .collect_into_vec(&mut blocks);
+        blocks
+            .par_chunks_mut(band as usize)
+            .zip(&ranges)
+            .enumerate()
+            .for_each(|(r, (rows, range))| {
+                let first = r as u64 * band;
+                for k in range.clone() {
+                    rows[(u64::from(texels[k]) - first) as usize] = k as u32;
+                }
+            });
+        Self {
+            width,
+            height,
+            tiles_x: tiles_x as u32,
+            tiles,
+            blocks,
+            dense: true,
+        }
+    }
+
     /// One entry per texel, for a footprint over an eighth of its texture's tiles or more;
     /// `tiles` (tiles a row, marks) kept to tell which tiles hold a texel.
     fn dense(
@@ -80,11 +143,17 @@ impl TexelLookup {
         for (texel, sample) in entries {
             blocks[texel as usize] = sample;
         }
+        // Marks only (held or not): the blocks are not tiled.
+        let mut marks = tiles.1;
+        marks
+            .iter_mut()
+            .filter(|m| **m != NONE)
+            .for_each(|m| *m = 0);
         Self {
             width,
             height,
             tiles_x: tiles.0,
-            tiles: tiles.1,
+            tiles: marks,
             blocks,
             dense: true,
         }
@@ -261,5 +330,26 @@ mod tests {
             .map(|t| if kept(t) { t * 7 } else { NONE })
             .collect();
         rows_may_hold_answers_for_every_row(&lookup, &dense, w, h);
+    }
+
+    #[test]
+    fn sorted_samples_give_the_lookup_of_their_entries_dense_or_not() {
+        let (w, h) = (300u32, 170u32);
+        let disc = |t: u32| (f64::from(t % w) - 90.0).hypot(f64::from(t / w) - 60.0) < 20.0;
+        let most = |t: u32| !t.is_multiple_of(5) && t / w > 40;
+        for (kept, dense) in [(&disc as &dyn Fn(u32) -> bool, false), (&most, true)] {
+            // A texel past the texture's end is left out by both.
+            let mut texels: Vec<u32> = (0..w * h).filter(|&t| kept(t)).collect();
+            texels.push(w * h + 3);
+            let entries = texels.iter().enumerate().map(|(k, &t)| (t, k as u32));
+            let one = TexelLookup::of_sorted(w, h, &texels);
+            assert_eq!(one, TexelLookup::new(w, h, entries));
+            assert_eq!(one.dense, dense);
+            assert_eq!(one.at(texels[7] % w, texels[7] / w), 7);
+        }
+        assert_eq!(
+            TexelLookup::of_sorted(w, h, &[]),
+            TexelLookup::new(w, h, std::iter::empty())
+        );
     }
 }

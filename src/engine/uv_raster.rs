@@ -77,21 +77,52 @@ pub fn rasterize_rows(
         let y = j as f64 + 0.5;
         let tj = j.rem_euclid(h);
         let tile_y = j.div_euclid(h) as i32;
-        for i in i0..=i1 {
+        let (first, last) = row_span(corners_px, y, (i0, i1));
+        if first > last {
+            continue;
+        }
+        // The wrapped column and its tile followed along the row (no division per texel).
+        let (mut ti, mut tile_x) = (first.rem_euclid(w), first.div_euclid(w) as i32);
+        for i in first..=last {
             let p = DVec2::new(i as f64 + 0.5, y);
             let wa = (b - p).perp_dot(c - p) * inv;
             let wb = (c - p).perp_dot(a - p) * inv;
             let wc = 1.0 - wa - wb;
             if wa >= 0.0 && wb >= 0.0 && wc >= 0.0 {
-                let ti = i.rem_euclid(w);
-                f(
-                    (tj * w + ti) as u32,
-                    [i.div_euclid(w) as i32, tile_y],
-                    [wa, wb, wc],
-                );
+                f((tj * w + ti) as u32, [tile_x, tile_y], [wa, wb, wc]);
+            }
+            ti += 1;
+            if ti == w {
+                (ti, tile_x) = (0, tile_x + 1);
             }
         }
     }
+}
+
+/// The columns of `columns` (inclusive) whose centres on the row at height `y` may lie in the
+/// triangle: where the row crosses its edges, widened by a texel each way so that rounding never
+/// drops a centre the barycentric test keeps (the test still decides each texel). About half of
+/// a triangle's bounding box lies outside it.
+fn row_span(corners_px: [DVec2; 3], y: f64, columns: (i64, i64)) -> (i64, i64) {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for k in 0..3 {
+        let (p, q) = (corners_px[k], corners_px[(k + 1) % 3]);
+        if (p.y <= y && y <= q.y) || (q.y <= y && y <= p.y) {
+            let x = if p.y == q.y {
+                lo = lo.min(p.x.min(q.x));
+                p.x.max(q.x)
+            } else {
+                p.x + (y - p.y) * (q.x - p.x) / (q.y - p.y)
+            };
+            (lo, hi) = (lo.min(x), hi.max(x));
+        }
+    }
+    if !(lo.is_finite() && hi.is_finite()) {
+        return columns;
+    }
+    let first = ((lo - 0.5).ceil() - 1.0).max(columns.0 as f64) as i64;
+    let last = ((hi - 0.5).floor() + 1.0).min(columns.1 as f64) as i64;
+    (first, last)
 }
 
 /// The area of a triangle given in UV units (1.0 = the whole texture once).
@@ -163,5 +194,70 @@ mod tests {
         assert!(whole.len() > 100);
         assert_eq!(whole, pieces);
         assert_eq!(texel_rows(tri, 100), None, "its box spans 13 x 19 texels");
+    }
+
+    /// The bounding-box scan the row spans cut short: every centre the barycentric test keeps.
+    fn box_scan(tri: [DVec2; 3], w: u32, h: u32) -> Vec<(u32, [i32; 2], [f64; 3])> {
+        let mut out = Vec::new();
+        let Some((i0, i1, j0, j1)) = texel_box(tri) else {
+            return out;
+        };
+        let [a, b, c] = tri;
+        let inv = 1.0 / (b - a).perp_dot(c - a);
+        let (wi, hi) = (i64::from(w), i64::from(h));
+        for j in j0..=j1 {
+            for i in i0..=i1 {
+                let p = DVec2::new(i as f64 + 0.5, j as f64 + 0.5);
+                let wa = (b - p).perp_dot(c - p) * inv;
+                let wb = (c - p).perp_dot(a - p) * inv;
+                let wc = 1.0 - wa - wb;
+                if wa >= 0.0 && wb >= 0.0 && wc >= 0.0 {
+                    let texel = (j.rem_euclid(hi) * wi + i.rem_euclid(wi)) as u32;
+                    let tile = [i.div_euclid(wi) as i32, j.div_euclid(hi) as i32];
+                    out.push((texel, tile, [wa, wb, wc]));
+                }
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn row_spans_keep_every_centre_of_the_box_scan() {
+        // Triangles of all shapes (thin slivers, centres on edges, corners on texel centres,
+        // wrapping past the texture) from a fixed linear congruential sequence.
+        let mut state = 0x2545_f491_4f6c_dd1d_u64;
+        let mut next = |scale: f64| {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((state >> 11) as f64 / (1u64 << 53) as f64 - 0.3) * scale
+        };
+        let mut visited = 0;
+        for k in 0..3000 {
+            let scale = [3.0, 20.0, 90.0][k % 3];
+            let a = DVec2::new(next(scale), next(scale));
+            let mut tri = [a, a + DVec2::new(next(scale), next(scale)), a];
+            tri[2] = match k % 4 {
+                // A sliver: the third corner almost on the first edge.
+                0 => tri[0].lerp(tri[1], 0.37) + DVec2::new(next(0.02), next(0.02)),
+                // Corners on texel centres: edges through rows of centres.
+                1 => {
+                    tri = tri.map(|p| p.floor() + DVec2::splat(0.5));
+                    a.floor() + DVec2::new(0.5, next(scale).floor() + 0.5)
+                }
+                _ => a + DVec2::new(next(scale), next(scale)),
+            };
+            let mut got = Vec::new();
+            if (tri[1] - tri[0]).perp_dot(tri[2] - tri[0]).abs() < 1e-300 {
+                continue;
+            }
+            rasterize_rows(tri, 16, 12, (i64::MIN, i64::MAX), |t, tile, w| {
+                got.push((t, tile, w))
+            });
+            let want = box_scan(tri, 16, 12);
+            visited += want.len();
+            assert_eq!(got, want, "triangle {k}: {tri:?}");
+        }
+        assert!(visited > 100_000, "{visited} centres");
     }
 }

@@ -107,6 +107,10 @@ fn band_pieces(
     bands
 }
 
+/// How far inside the margin (frame fractions) a triangle's corners lie for its points to be
+/// taken as inside without a test: far above the rounding of a convex combination.
+const NEAR_SLACK: f64 = 1e-6;
+
 /// What pass A reads: the scene, the frame's visibility, and which triangles are proven to have
 /// nothing in front.
 pub(super) struct FrontSamples<'a> {
@@ -240,10 +244,18 @@ impl<'a> FrontSamples<'a> {
         let mut hint = None;
         let open = self.clear[t as usize];
         let c = self.scene.corners(t as usize);
+        // Frame coordinates are affine in the point: a triangle well inside the margin has
+        // every point inside, so its texels skip the test (and its two divisions).
+        let all_near = c.iter().all(|&p| {
+            let rs = frame.frame_coords(p);
+            let (lo, hi) = (lo + NEAR_SLACK, hi - NEAR_SLACK);
+            rs.x >= lo && rs.x <= hi && rs.y >= lo && rs.y <= hi
+        });
         let corners = texel_corners(self.scene, t as usize, w, h);
         rasterize_rows(corners, w, h, rows, |texel, tile, bary| {
             let point = barycentric_point(c, bary);
-            let seen = near(point) && (open || self.visibility.visible_hinted(point, &mut hint));
+            let seen = (all_near || near(point))
+                && (open || self.visibility.visible_hinted(point, &mut hint));
             let candidate = seen.then(|| Candidate {
                 depth: frame.depth(point),
                 tri: t,

@@ -3,6 +3,8 @@
 //! sees (the visibility rule), and which texels also belong to other surface points (texture
 //! space the model reuses: mirrored halves, tiled UVs).
 
+use std::collections::{HashMap, HashSet};
+
 use glam::{DVec2, DVec3};
 use rayon::prelude::*;
 
@@ -71,33 +73,80 @@ impl TexelSample {
     }
 }
 
-/// The texture's lookup and its samples (texel order) from each band's: the patches numbered in
-/// order of first appearance.
+/// A patch's key: the chart and the repetition of the texture.
+type PatchKey = (u32, [i32; 2]);
+
+/// The texture's lookup and its samples (texel order) from each band's, the patches numbered in
+/// order of first appearance; the bands copied into one list on all cores.
 fn chosen_samples(
     per_band: Vec<Vec<TexelSample>>,
     w: u32,
     h: u32,
 ) -> (TexelLookup, Vec<TexelSample>) {
-    let mut samples = Vec::with_capacity(per_band.iter().map(Vec::len).sum());
-    per_band.into_iter().for_each(|band| samples.extend(band));
-    // Patches numbered as a texel-order scan meets them; runs of one patch skip the map.
-    let mut patches: std::collections::HashMap<(u32, [i32; 2]), u32> =
-        std::collections::HashMap::new();
-    let mut last: Option<((u32, [i32; 2]), u32)> = None;
-    for s in &mut samples {
-        let key = (s.chart, s.tile);
-        s.patch = match last {
-            Some((k, p)) if k == key => p,
-            _ => {
-                let next = patches.len() as u32;
-                let p = *patches.entry(key).or_insert(next);
-                last = Some((key, p));
-                p
-            }
-        };
+    let patches = patch_numbers(&per_band);
+    let mut starts = Vec::with_capacity(per_band.len() + 1);
+    starts.push(0);
+    for band in &per_band {
+        starts.push(starts[starts.len() - 1] + band.len());
     }
-    let entries = samples.iter().enumerate().map(|(k, s)| (s.texel, k as u32));
-    (TexelLookup::new(w, h, entries), samples)
+    let total = starts[per_band.len()];
+    let mut samples = Vec::new();
+    (0..total)
+        .into_par_iter()
+        .with_min_len(1 << 12)
+        // A worker's run of indices lies in one band or a few in a row: found once, followed.
+        .map_init(
+            || (0usize, None::<(PatchKey, u32)>),
+            |(band, last), k| {
+                if !(starts[*band]..starts[*band + 1]).contains(&k) {
+                    *band = starts.partition_point(|&s| s <= k) - 1;
+                }
+                let mut s = per_band[*band][k - starts[*band]];
+                let key = (s.chart, s.tile);
+                s.patch = match *last {
+                    Some((k, p)) if k == key => p,
+                    _ => {
+                        let p = patches.get(&key).copied().unwrap_or(0);
+                        *last = Some((key, p));
+                        p
+                    }
+                };
+                s
+            },
+        )
+        .collect_into_vec(&mut samples);
+    drop(per_band);
+    let texels: Vec<u32> = samples.par_iter().map(|s| s.texel).collect();
+    (TexelLookup::of_sorted(w, h, &texels), samples)
+}
+
+/// Each (chart, tile) of the bands' samples numbered as a texel-order scan meets it: each
+/// band's keys in order on all cores, then merged in band order.
+fn patch_numbers(per_band: &[Vec<TexelSample>]) -> HashMap<PatchKey, u32> {
+    let firsts: Vec<Vec<PatchKey>> = per_band
+        .par_iter()
+        .map(|band| {
+            let (mut seen, mut order) = (HashSet::new(), Vec::new());
+            let mut last = None;
+            for s in band {
+                let key = (s.chart, s.tile);
+                // Runs of one patch skip the set.
+                if last != Some(key) {
+                    last = Some(key);
+                    if seen.insert(key) {
+                        order.push(key);
+                    }
+                }
+            }
+            order
+        })
+        .collect();
+    let mut patches = HashMap::new();
+    for key in firsts.into_iter().flatten() {
+        let next = patches.len() as u32;
+        patches.entry(key).or_insert(next);
+    }
+    patches
 }
 
 /// Surface points of one texel closer than this are one point (texture space not shared).
