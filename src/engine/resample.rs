@@ -11,7 +11,7 @@ use rayon::prelude::*;
 
 use super::color::{decode_srgb16, encode_srgb16};
 use super::decal_image::DecalImage;
-use super::footprint::{Footprint, NONE};
+use super::footprint::{Footprint, NONE, TexelSample};
 use super::scene::Texture;
 use super::seam_padding::neighbours;
 use super::tap_bands::{TapList, TapSource, in_bands};
@@ -71,9 +71,9 @@ impl<'a> CoveredTaps<'a> {
             && self.map.get(k).is_some_and(Option::is_some)
     }
 
-    /// Sample `k` as a tap.
-    fn tap(&self, k: usize) -> Tap {
-        let (dx, dy) = derivatives(self.fp, self.map, k);
+    /// Sample `k` as a tap, its neighbours a row up and down found by `rows`.
+    fn tap(&self, k: usize, rows: &mut RowCursors) -> Tap {
+        let (dx, dy) = derivatives(self.fp, self.map, k, rows);
         let s = self.fp.samples[k];
         Tap {
             texel: s.texel,
@@ -91,21 +91,51 @@ impl TapSource for CoveredTaps<'_> {
     fn read(&self, texels: Range<usize>, f: &mut dyn FnMut(&[Tap])) {
         let samples = &self.fp.samples;
         let at = |texel: usize| samples.partition_point(|s| (s.texel as usize) < texel);
+        let w = self.fp.width as usize;
+        let mut rows = RowCursors {
+            up: at(texels.start.saturating_sub(w)),
+            down: at(texels.start.saturating_add(w)),
+        };
         // A footprint's samples are in texel order, one a texel: a sample out of order or
         // outside the band (a footprint made wrong) is passed over, not written elsewhere.
         let mut last = None;
-        let taps: Vec<Tap> = (at(texels.start)..at(texels.end))
-            .filter(|&k| {
+        let band = at(texels.start)..at(texels.end);
+        // Sized for every sample of the band at once: growing it moved each tap again.
+        let mut taps = Vec::with_capacity(band.len());
+        taps.extend(
+            band.filter(|&k| {
                 let t = samples[k].texel;
                 let next = texels.contains(&(t as usize)) && last.is_none_or(|l| t > l);
                 last = last.max(Some(t));
                 next && self.takes(k)
             })
-            .map(|k| self.tap(k))
-            .collect();
+            .map(|k| self.tap(k, &mut rows)),
+        );
         if !taps.is_empty() {
             f(&taps);
         }
+    }
+}
+
+/// Where the samples a row above and a row below the last one asked for lie: the texels asked
+/// for only grow, so both move forward through the samples (in texel order) and the neighbours
+/// of a band are found in one pass over its rows, not through the lookup (profiled at 4096²,
+/// the lookup's reads into other rows were most of the time a tap took).
+pub(super) struct RowCursors {
+    up: usize,
+    down: usize,
+}
+
+impl RowCursors {
+    /// The sample at `texel` from `cursor` on (moved up to it), if one is there.
+    fn find(samples: &[TexelSample], cursor: &mut usize, texel: u32) -> Option<usize> {
+        while samples.get(*cursor).is_some_and(|s| s.texel < texel) {
+            *cursor += 1;
+        }
+        samples
+            .get(*cursor)
+            .is_some_and(|s| s.texel == texel)
+            .then_some(*cursor)
     }
 }
 
@@ -351,32 +381,36 @@ fn over(c: [f32; 4], opacity: f32, base: [f32; 4]) -> [f32; 4] {
     out
 }
 
-/// Derivatives of the map per texel step in x and y (central where both neighbours exist).
-fn derivatives(fp: &Footprint, map: &[Option<DVec2>], k: usize) -> (DVec2, DVec2) {
+/// Derivatives of the map per texel step in x and y (central where both neighbours exist),
+/// from the neighbours of the same patch; those a row away are found by `rows`.
+fn derivatives(
+    fp: &Footprint,
+    map: &[Option<DVec2>],
+    k: usize,
+    rows: &mut RowCursors,
+) -> (DVec2, DVec2) {
     let s = fp.samples[k];
     let (i, j) = fp.texel_xy(s.texel);
+    let w = fp.width;
     // Samples are sorted by texel, one a texel: a row neighbour, if any, is the sample beside
-    // this one (no lookup).
+    // this one.
+    let same_patch = |n: usize| (fp.samples[n].patch == s.patch).then_some(map[n]).flatten();
     let beside = |n: Option<usize>, texel: Option<u32>| -> Option<DVec2> {
         let (n, texel) = (n?, texel?);
-        let q = fp.samples.get(n)?;
-        (q.texel == texel && q.patch == s.patch)
-            .then_some(map[n])
+        (fp.samples.get(n)?.texel == texel)
+            .then(|| same_patch(n))
             .flatten()
     };
     let left = beside(k.checked_sub(1), (i > 0).then(|| s.texel - 1));
-    let right = beside(Some(k + 1), (i + 1 < fp.width).then(|| s.texel + 1));
-    let at = |di: i64, dj: i64| -> Option<DVec2> {
-        let (x, y) = (i64::from(i) + di, i64::from(j) + dj);
-        if x < 0 || y < 0 || x >= i64::from(fp.width) || y >= i64::from(fp.height) {
-            return None;
-        }
-        let n = fp.lookup.at(x as u32, y as u32);
-        if n == NONE || fp.samples[n as usize].patch != s.patch {
-            return None;
-        }
-        map[n as usize]
-    };
+    let right = beside(Some(k + 1), (i + 1 < w).then(|| s.texel + 1));
+    let up = (j > 0)
+        .then(|| RowCursors::find(&fp.samples, &mut rows.up, s.texel - w))
+        .flatten()
+        .and_then(same_patch);
+    let down = (j + 1 < fp.height)
+        .then(|| RowCursors::find(&fp.samples, &mut rows.down, s.texel + w))
+        .flatten()
+        .and_then(same_patch);
     let center = map[k].unwrap_or_default();
     let diff = |minus: Option<DVec2>, plus: Option<DVec2>| match (minus, plus) {
         (Some(a), Some(b)) => (b - a) * 0.5,
@@ -384,7 +418,7 @@ fn derivatives(fp: &Footprint, map: &[Option<DVec2>], k: usize) -> (DVec2, DVec2
         (Some(a), None) => center - a,
         (None, None) => DVec2::ZERO,
     };
-    (diff(left, right), diff(at(0, -1), at(0, 1)))
+    (diff(left, right), diff(up, down))
 }
 
 /// A sample of the decal over the parallelogram spanned by `dx`, `dy` (decal pixels).

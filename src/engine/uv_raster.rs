@@ -73,11 +73,13 @@ pub fn rasterize_rows(
     }
     let inv = 1.0 / area;
     let (w, h) = (i64::from(width), i64::from(height));
+    // A box a few texels wide has little outside the triangle to skip.
+    let spans = (i1 - i0 >= NARROW_BOX).then(|| RowSpans::new(corners_px));
     for j in j0..=j1 {
         let y = j as f64 + 0.5;
         let tj = j.rem_euclid(h);
         let tile_y = j.div_euclid(h) as i32;
-        let (first, last) = row_span(corners_px, y, (i0, i1));
+        let (first, last) = spans.as_ref().map_or((i0, i1), |s| s.at(y, (i0, i1)));
         if first > last {
             continue;
         }
@@ -99,30 +101,56 @@ pub fn rasterize_rows(
     }
 }
 
-/// The columns of `columns` (inclusive) whose centres on the row at height `y` may lie in the
-/// triangle: where the row crosses its edges, widened by a texel each way so that rounding never
-/// drops a centre the barycentric test keeps (the test still decides each texel). About half of
-/// a triangle's bounding box lies outside it.
-fn row_span(corners_px: [DVec2; 3], y: f64, columns: (i64, i64)) -> (i64, i64) {
-    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    for k in 0..3 {
-        let (p, q) = (corners_px[k], corners_px[(k + 1) % 3]);
-        if (p.y <= y && y <= q.y) || (q.y <= y && y <= p.y) {
-            let x = if p.y == q.y {
-                lo = lo.min(p.x.min(q.x));
-                p.x.max(q.x)
+/// Boxes fewer columns wide than this are scanned whole.
+const NARROW_BOX: i64 = 4;
+
+/// Where each row crosses a triangle's edges: per edge its rows' range, a point of it and the
+/// change of x per row; a horizontal edge holds its least and greatest x instead, and no change.
+struct RowSpans {
+    edges: [(f64, f64, DVec2, Option<f64>); 3],
+}
+
+impl RowSpans {
+    fn new(corners_px: [DVec2; 3]) -> Self {
+        let edge = |k: usize| {
+            let (p, q) = (corners_px[k], corners_px[(k + 1) % 3]);
+            let rows = (p.y.min(q.y), p.y.max(q.y));
+            if p.y == q.y {
+                (rows.0, rows.1, DVec2::new(p.x.min(q.x), p.x.max(q.x)), None)
             } else {
-                p.x + (y - p.y) * (q.x - p.x) / (q.y - p.y)
-            };
-            (lo, hi) = (lo.min(x), hi.max(x));
+                (rows.0, rows.1, p, Some((q.x - p.x) / (q.y - p.y)))
+            }
+        };
+        Self {
+            edges: [edge(0), edge(1), edge(2)],
         }
     }
-    if !(lo.is_finite() && hi.is_finite()) {
-        return columns;
+
+    /// The columns of `columns` (inclusive) whose centres on the row at height `y` may lie in
+    /// the triangle: where the row crosses its edges, widened by a texel each way so that
+    /// rounding never drops a centre the barycentric test keeps (the test still decides each
+    /// texel). About half of a triangle's bounding box lies outside it.
+    fn at(&self, y: f64, columns: (i64, i64)) -> (i64, i64) {
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for &(y0, y1, p, slope) in &self.edges {
+            if y0 <= y && y <= y1 {
+                let (a, b) = match slope {
+                    Some(m) => {
+                        let x = p.x + (y - p.y) * m;
+                        (x, x)
+                    }
+                    None => (p.x, p.y),
+                };
+                (lo, hi) = (lo.min(a), hi.max(b));
+            }
+        }
+        if !(lo.is_finite() && hi.is_finite()) {
+            return columns;
+        }
+        let first = ((lo - 0.5).ceil() - 1.0).max(columns.0 as f64) as i64;
+        let last = ((hi - 0.5).floor() + 1.0).min(columns.1 as f64) as i64;
+        (first, last)
     }
-    let first = ((lo - 0.5).ceil() - 1.0).max(columns.0 as f64) as i64;
-    let last = ((hi - 0.5).floor() + 1.0).min(columns.1 as f64) as i64;
-    (first, last)
 }
 
 /// The area of a triangle given in UV units (1.0 = the whole texture once).

@@ -177,7 +177,10 @@ impl<'a> FrontSamples<'a> {
         if let [batch] = batches.as_slice() {
             let bands = band_pieces(self.scene, batch, w, h, skipped);
             return self.reduce(&bands, |slots| {
-                slots.groups().filter_map(|g| self.sample(g)).collect()
+                // Sized at once: growing the list moved every sample again.
+                let mut samples = Vec::with_capacity(slots.visible());
+                samples.extend(slots.groups().filter_map(|g| self.sample(g)));
+                samples
             });
         }
         // Rare (overlap past a batch): the batches' groups merged into one texel-sorted list.

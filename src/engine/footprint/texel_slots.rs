@@ -60,6 +60,8 @@ pub(super) struct BandSlots {
     start: u32,
     len: usize,
     eps2: f64,
+    /// Texels of the band with a visible sample so far.
+    visible: usize,
 }
 
 impl BandSlots {
@@ -82,6 +84,7 @@ impl BandSlots {
             self.groups.resize(len, blank);
         }
         (self.start, self.len, self.eps2) = (start, len, eps * eps);
+        self.visible = 0;
     }
 
     /// One sample of texel `texel` (inside the band) at `point`; `candidate` when visible.
@@ -94,6 +97,7 @@ impl BandSlots {
         };
         if *stamp != self.generation {
             *stamp = self.generation;
+            self.visible += usize::from(candidate.is_some());
             *g = TexelGroup {
                 texel,
                 best: candidate,
@@ -108,8 +112,14 @@ impl BandSlots {
         if let Some(c) = candidate
             && g.best.is_none_or(|b| c.wins_over(&b))
         {
+            self.visible += usize::from(g.best.is_none());
             g.best = Some(c);
         }
+    }
+
+    /// How many of the band's texels have a visible sample (what a list of them holds).
+    pub fn visible(&self) -> usize {
+        self.visible
     }
 
     /// The band's texels that got samples, in texel order.
@@ -184,6 +194,7 @@ mod tests {
                 .groups()
                 .map(|g| (g.texel, g.best.map(|b| b.tri), g.differs))
                 .collect();
+            assert_eq!(slots.visible(), 2, "texels 7 and 9");
             seen.push(got);
         }
         // Texel 7: depth 1.0 twice, triangle 0 first in order; its points lie apart.
@@ -191,6 +202,6 @@ mod tests {
         assert_eq!(seen, vec![expected.clone(), expected]);
         // A new band: nothing of the last one is left.
         slots.begin(100, 4, 1e-3);
-        assert_eq!(slots.groups().count(), 0);
+        assert_eq!((slots.groups().count(), slots.visible()), (0, 0));
     }
 }
