@@ -270,7 +270,9 @@ fn error_px(bake: &crate::bake::ProjectBake) -> Option<crate::engine::isometry::
 }
 
 /// Bakes along a drag (the frame moving by 1% of its width per step) as the editor's worker
-/// does, the model loaded once; the median bake time and the last bake.
+/// does, the model loaded once; the median bake time and the last bake. A full-detail step is
+/// the drag's end: the preview of its position (untimed) comes before it, as the drag's last
+/// step does before the artist lets go.
 #[cfg(feature = "gui")]
 fn drag_bakes(
     project: &crate::project::Project,
@@ -279,20 +281,28 @@ fn drag_bakes(
     repeat: usize,
 ) -> Result<(f64, crate::bake::ProjectBake), Failure> {
     use crate::bake::{BakeOptions, SceneCache, bake_project};
-    let control = BakeControl {
+    use crate::engine::pipeline::Detail;
+    let control = |detail| BakeControl {
         detail,
         cancelled: &|| false,
         progress: &|_| {},
     };
-    let bake = |project: &crate::project::Project, cache: &mut SceneCache| {
+    let bake_at = |detail, project: &crate::project::Project, cache: &mut SceneCache| {
         bake_project(
             project,
             project_path,
             cache,
             &BakeOptions::default(),
-            control,
+            control(detail),
         )
         .map_err(|e| fail(e.to_string()))
+    };
+    let bake = |project: &crate::project::Project, cache: &mut SceneCache| {
+        if detail == Detail::Full {
+            bake_at(Detail::Preview(crate::app::PREVIEW_SIDE), project, cache)?;
+        }
+        let t = Instant::now();
+        bake_at(detail, project, cache).map(|b| (b, t.elapsed().as_secs_f64() * 1e3))
     };
     let mut project = project.clone();
     let spec = project.decals[0].frame_spec();
@@ -305,9 +315,8 @@ fn drag_bakes(
     for k in 1..=repeat.max(5) {
         let c = frame.center + frame.right * (0.01 * k as f64 * frame.width);
         project.decals[0].center = c.to_array();
-        let t = Instant::now();
-        let baked = bake(&project, &mut cache)?;
-        times.push(t.elapsed().as_secs_f64() * 1e3);
+        let (baked, ms) = bake(&project, &mut cache)?;
+        times.push(ms);
         last = Some(baked);
     }
     let baked = last.ok_or_else(|| fail("no bake".into()))?;

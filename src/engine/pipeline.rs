@@ -182,6 +182,8 @@ pub struct PreparedScene {
     tangents: std::sync::OnceLock<super::scene::SceneTangents>,
     /// The texels each material's triangles use, per texture size (the seam padding's).
     pub used_texels: super::seam_padding::UsedTexels,
+    /// The view grids of the frames last previewed.
+    pub view_grids: super::view_grid::GridMemo,
 }
 
 impl PreparedScene {
@@ -205,6 +207,7 @@ impl PreparedScene {
             center: (lo + hi) * 0.5,
             tangents: std::sync::OnceLock::new(),
             used_texels: super::seam_padding::UsedTexels::default(),
+            view_grids: super::view_grid::GridMemo::default(),
         }
     }
 
@@ -363,12 +366,17 @@ pub fn sample_decal<'a>(
     let mut timings = Timings::default();
     let t = Instant::now();
     control.report("visibility");
-    let visibility = Visibility::with_map_size(
+    // A preview's grid is kept for the bakes of its frame after it (the drag's end).
+    let preview = matches!(control.detail, Detail::Preview(_));
+    let grid =
+        (prepared.view_grids).grid(frame, preview, || Visibility::grid_of(&prepared.bvh, frame));
+    let visibility = Visibility::with_grid(
         &prepared.bvh,
         &prepared.scene,
         frame,
         prepared.diagonal,
         control.detail.visibility_map_size(),
+        grid,
     );
     control.check()?;
     let mut footprints = Vec::new();

@@ -14,6 +14,8 @@
 //! closer than the tolerance in front of a surface are the one case the maps do not see: a thin
 //! shell's two sides less than `DEPTH_TOLERANCE_PX` map pixels apart along V.
 
+use std::sync::Arc;
+
 use glam::{DVec2, DVec3};
 use rayon::prelude::*;
 
@@ -38,7 +40,7 @@ const OVERDRAW_LIMIT: u64 = 64;
 pub struct Visibility<'a> {
     bvh: &'a Bvh,
     /// The triangles binned along V: the rays' fast path (none for hostile overlap).
-    grid: Option<ViewGrid>,
+    grid: Option<Arc<ViewGrid>>,
     frame: Frame,
     toward_viewer: DVec3,
     eps: f64,
@@ -231,7 +233,26 @@ impl<'a> Visibility<'a> {
         scene_diagonal: f64,
         size: usize,
     ) -> Self {
-        let grid = ViewGrid::new(bvh, frame, MAP_LO, MAP_HI);
+        let grid = Self::grid_of(bvh, frame);
+        Self::with_grid(bvh, scene, frame, scene_diagonal, size, grid)
+    }
+
+    /// The grid [`Visibility::with_map_size`] bins the triangles of `bvh` in for `frame` (none
+    /// for hostile overlap): made once, it may serve several bakes of the frame.
+    pub fn grid_of(bvh: &Bvh, frame: &Frame) -> Option<Arc<ViewGrid>> {
+        ViewGrid::new(bvh, frame, MAP_LO, MAP_HI).map(Arc::new)
+    }
+
+    /// As [`Visibility::with_map_size`] with the frame's grid made beforehand
+    /// ([`Visibility::grid_of`] for the same `bvh` and `frame`).
+    pub fn with_grid(
+        bvh: &'a Bvh,
+        scene: &Scene,
+        frame: &Frame,
+        scene_diagonal: f64,
+        size: usize,
+        grid: Option<Arc<ViewGrid>>,
+    ) -> Self {
         Self::with_overdraw(
             bvh,
             scene,
@@ -252,7 +273,7 @@ impl<'a> Visibility<'a> {
         scene_diagonal: f64,
         size: usize,
         overdraw: u64,
-        grid: Option<ViewGrid>,
+        grid: Option<Arc<ViewGrid>>,
     ) -> Self {
         // With the grid every point gets the exact rule at about the cost of a map lookup; the
         // maps are built only where it cannot be (none: every point goes to `visible_exact`).

@@ -12,7 +12,10 @@ use rayon::prelude::*;
 use super::bvh::{Bvh, hit};
 use super::frame::Frame;
 
+mod grid_memo;
 mod nothing_in_front;
+
+pub use grid_memo::GridMemo;
 
 /// Cells across the window: about `CELLS_PER_ROOT` × √(triangles in it), so lists stay a few
 /// triangles long on a 60k- and a 1M-triangle model alike, within these bounds.
@@ -274,6 +277,11 @@ impl ViewGrid {
             starts,
             entries,
         })
+    }
+
+    /// Bytes held (what [`GridMemo`] bounds).
+    pub fn bytes(&self) -> usize {
+        4 * self.starts.len() + std::mem::size_of::<Entry>() * self.entries.len()
     }
 
     /// A point's frame coordinates in cell units.
