@@ -147,6 +147,12 @@ pub fn colour_at(decal: &DecalImage, tap: &Tap) -> [f32; 4] {
 
 /// `c` (premultiplied) at `alpha` over the sRGB-encoded texel `base`.
 pub fn colour_over(c: [f32; 4], alpha: f32, base: [u16; 4]) -> [u16; 4] {
+    // Opaque over anything is itself: `over` gives `c` bit for bit there (the base's terms are
+    // multiplied by zero, the alpha is one), so the base is not decoded (an opaque label's
+    // every texel; profiled at 4096², decoding and "over" were an eighth of compositing).
+    if alpha == 1.0 && c[3] == 1.0 {
+        return encode_srgb16([c[0], c[1], c[2], 1.0]);
+    }
     encode_srgb16(over(c, alpha, decode_srgb16(base)))
 }
 
@@ -458,4 +464,36 @@ pub fn filtered_sample(decal: &DecalImage, center: DVec2, dx: DVec2, dy: DVec2) 
         }
     }
     acc.map(|v| v / n as f32)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_opaque_colour_over_any_base_is_what_over_gives() {
+        // Opaque decal colours over bases of every alpha, the slow path beside the fast one.
+        let mut state = 0x9e37_79b9_u32;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 17;
+            state ^= state << 5;
+            state
+        };
+        for _ in 0..20_000 {
+            let c = [0, 1, 2].map(|_| (next() % 10_001) as f32 / 10_000.0);
+            let c = [c[0], c[1], c[2], 1.0];
+            let base = [0, 1, 2, 3].map(|_| (next() % 65_536) as u16);
+            let slow = encode_srgb16(over(c, 1.0, decode_srgb16(base)));
+            assert_eq!(colour_over(c, 1.0, base), slow, "{c:?} over {base:?}");
+        }
+        // Not opaque (the decal's alpha or the opacity): the base shows through.
+        let base = [40_000, 1_000, 20_000, 65_535];
+        let c = [0.5, 0.25, 0.0, 1.0];
+        assert_ne!(colour_over(c, 0.5, base), colour_over(c, 1.0, base));
+        assert_ne!(
+            colour_over([0.25, 0.125, 0.0, 0.5], 1.0, base),
+            colour_over(c, 1.0, base)
+        );
+    }
 }
