@@ -368,8 +368,9 @@ pub fn sample_decal<'a>(
     control.report("visibility");
     // A preview's grid is kept for the bakes of its frame after it (the drag's end).
     let preview = matches!(control.detail, Detail::Preview(_));
-    let grid =
-        (prepared.view_grids).grid(frame, preview, || Visibility::grid_of(&prepared.bvh, frame));
+    let grid = prepared
+        .view_grids
+        .grid(frame, preview, || Visibility::grid_of(&prepared.bvh, frame));
     let visibility = Visibility::with_grid(
         &prepared.bvh,
         &prepared.scene,

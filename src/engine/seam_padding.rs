@@ -10,7 +10,7 @@ use rayon::prelude::*;
 
 use super::footprint::Footprint;
 use super::scene::{Scene, Texture};
-use super::uv_raster::{rasterize, texel_box};
+use super::uv_raster::{Landing, landing, rasterize};
 
 /// How many texels deep the padding goes.
 pub const PADDING_TEXELS: usize = 4;
@@ -45,16 +45,10 @@ fn used_texels_in(
         let Some((x0, x1, y0, y1)) = region else {
             return false;
         };
-        match texel_box(corners) {
-            None => true,
-            Some((i0, i1, j0, j1)) => {
-                let inside = i0 >= 0 && j0 >= 0 && i1 < i64::from(width) && j1 < i64::from(height);
-                inside
-                    && (i1 < i64::from(x0)
-                        || i0 > i64::from(x1)
-                        || j1 < i64::from(y0)
-                        || j0 > i64::from(y1))
-            }
+        match landing(corners, width, height) {
+            Landing::Nowhere => true,
+            Landing::Inside(i0, i1, j0, j1) => i1 < x0 || i0 > x1 || j1 < y0 || j0 > y1,
+            Landing::Wrapping => false,
         }
     };
     // A triangle spanning the texture many times uses all of it.

@@ -50,6 +50,29 @@ pub fn texel_box(corners_px: [DVec2; 3]) -> Option<(i64, i64, i64, i64)> {
     (i0 <= i1 && j0 <= j1).then_some((i0, i1, j0, j1))
 }
 
+/// Where a triangle (corners in texel units) lands on a `width × height` texture, unwrapped.
+pub enum Landing {
+    /// On no texel centre.
+    Nowhere,
+    /// Inside the texture, on the centres of columns `i0..=i1` and rows `j0..=j1` at most.
+    Inside(u32, u32, u32, u32),
+    /// Past its edge: its texels wrap in from the texture's other side.
+    Wrapping,
+}
+
+/// Where the triangle with corners `corners_px` lands (see [`Landing`]).
+pub fn landing(corners_px: [DVec2; 3], width: u32, height: u32) -> Landing {
+    match texel_box(corners_px) {
+        None => Landing::Nowhere,
+        Some((i0, i1, j0, j1))
+            if i0 >= 0 && j0 >= 0 && i1 < i64::from(width) && j1 < i64::from(height) =>
+        {
+            Landing::Inside(i0 as u32, i1 as u32, j0 as u32, j1 as u32)
+        }
+        Some(_) => Landing::Wrapping,
+    }
+}
+
 /// As [`rasterize`] on the unwrapped rows `rows` (inclusive) only, with no size limit: rows of
 /// one triangle visited in pieces visit each texel as one call would.
 pub fn rasterize_rows(

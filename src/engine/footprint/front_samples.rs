@@ -240,8 +240,10 @@ impl<'a> FrontSamples<'a> {
         let (w, h) = self.size;
         let (lo, hi) = (-FRAME_MARGIN, 1.0 + FRAME_MARGIN);
         let frame = self.frame;
-        let near = |p: DVec3| {
+        // Inside the frame and its margin, less `slack` each way.
+        let near = |p: DVec3, slack: f64| {
             let rs = frame.frame_coords(p);
+            let (lo, hi) = (lo + slack, hi - slack);
             rs.x >= lo && rs.x <= hi && rs.y >= lo && rs.y <= hi
         };
         let mut hint = None;
@@ -249,15 +251,11 @@ impl<'a> FrontSamples<'a> {
         let c = self.scene.corners(t as usize);
         // Frame coordinates are affine in the point: a triangle well inside the margin has
         // every point inside, so its texels skip the test (and its two divisions).
-        let all_near = c.iter().all(|&p| {
-            let rs = frame.frame_coords(p);
-            let (lo, hi) = (lo + NEAR_SLACK, hi - NEAR_SLACK);
-            rs.x >= lo && rs.x <= hi && rs.y >= lo && rs.y <= hi
-        });
+        let all_near = c.iter().all(|&p| near(p, NEAR_SLACK));
         let corners = texel_corners(self.scene, t as usize, w, h);
         rasterize_rows(corners, w, h, rows, |texel, tile, bary| {
             let point = barycentric_point(c, bary);
-            let seen = (all_near || near(point))
+            let seen = (all_near || near(point, 0.0))
                 && (open || self.visibility.visible_hinted(point, &mut hint));
             let candidate = seen.then(|| Candidate {
                 depth: frame.depth(point),

@@ -11,7 +11,7 @@ use rayon::prelude::*;
 use super::divisor::Divisor;
 use super::frame::{Frame, inside_frame};
 use super::scene::Scene;
-use super::uv_raster::{rasterize, texel_box, uv_area};
+use super::uv_raster::{Landing, landing, rasterize, uv_area};
 pub use super::visibility::Visibility;
 use front_samples::{BATCH_TEXELS, FrontSamples};
 
@@ -167,12 +167,10 @@ fn texel_corners(scene: &Scene, tri: usize, width: u32, height: u32) -> [DVec2; 
 /// tiles of `lookup` that hold no sample, or on no texel centre: rasterising it would find none
 /// of the footprint's texels.
 fn on_empty_tiles(lookup: &TexelLookup, corners_px: [DVec2; 3], w: u32, h: u32) -> bool {
-    match texel_box(corners_px) {
-        None => true,
-        Some((i0, i1, j0, j1)) => {
-            let inside = i0 >= 0 && j0 >= 0 && i1 < i64::from(w) && j1 < i64::from(h);
-            inside && !lookup.box_may_hold((i0 as u32, i1 as u32), (j0 as u32, j1 as u32))
-        }
+    match landing(corners_px, w, h) {
+        Landing::Nowhere => true,
+        Landing::Inside(i0, i1, j0, j1) => !lookup.box_may_hold((i0, i1), (j0, j1)),
+        Landing::Wrapping => false,
     }
 }
 

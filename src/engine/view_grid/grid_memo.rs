@@ -56,11 +56,13 @@ impl GridMemo {
     }
 
     /// How many grids are kept.
+    #[cfg(test)]
     pub fn len(&self) -> usize {
         self.kept.lock().map_or(0, |k| k.len())
     }
 
     /// Whether none is.
+    #[cfg(test)]
     pub fn is_empty(&self) -> bool {
         self.len() == 0
     }
