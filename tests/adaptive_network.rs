@@ -9,10 +9,10 @@ mod common;
 use std::time::Instant;
 
 use glam::DVec3;
-use isodecal::engine::adaptive_network::{AutoSettings, bake_decal_auto, network_max_error};
 use isodecal::engine::frame::Frame;
-use isodecal::engine::gltf_import;
+use isodecal::engine::import::gltf_scene;
 use isodecal::engine::network::Network;
+use isodecal::engine::pipeline::auto::{AutoSettings, bake_decal_auto, network_max_error};
 use isodecal::engine::pipeline::{BakeControl, Method, PreparedScene, bake_decal, sample_decal};
 
 const RESOLUTION: u32 = 1024;
@@ -28,7 +28,7 @@ fn glass() -> Case {
     let project = isodecal::assets_gen::default_project();
     Case {
         name: "wine glass",
-        prepared: PreparedScene::new(gltf_import::scene(&path).expect("glass")),
+        prepared: PreparedScene::new(gltf_scene::scene(&path).expect("glass")),
         frame: Frame::new(&project.decals[0].frame_spec()).expect("frame"),
     }
 }
@@ -38,7 +38,7 @@ fn teapot() -> Case {
     let path = common::repo().join("assets/teapot.glb");
     Case {
         name: "teapot",
-        prepared: PreparedScene::new(gltf_import::scene(&path).expect("teapot")),
+        prepared: PreparedScene::new(gltf_scene::scene(&path).expect("teapot")),
         frame: common::frame(
             [2.0, 1.6, 6.0],
             [0.0, 0.0, -1.0],
@@ -51,7 +51,7 @@ fn teapot() -> Case {
 /// A frame looking along `view` at the middle of a shared model, `fraction` of its extent wide.
 fn shared(name: &'static str, file: &str, view: DVec3, fraction: f64) -> Option<Case> {
     let path = common::shared_model(file)?;
-    let prepared = PreparedScene::new(gltf_import::scene(&path).expect("model"));
+    let prepared = PreparedScene::new(gltf_scene::scene(&path).expect("model"));
     let (lo, hi) = prepared.scene.bounds();
     let (center, extent) = ((lo + hi) * 0.5, (hi - lo).length());
     let size = fraction * extent;

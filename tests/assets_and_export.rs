@@ -147,7 +147,7 @@ fn the_teapot_project_exports_three_decals_into_one_material() {
     let source = gltf::Gltf::open(repo.join("assets/teapot.glb")).expect("source");
     assert_eq!(doc.meshes().count(), source.meshes().count());
     assert_eq!(doc.nodes().count(), source.nodes().count());
-    let scene = isodecal::engine::gltf_import::scene(&glb).expect("reads back");
+    let scene = isodecal::engine::import::gltf_scene::scene(&glb).expect("reads back");
     let png = image::open(out.path().join("porcelain.png"))
         .expect("png")
         .to_rgba8();

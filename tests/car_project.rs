@@ -7,7 +7,7 @@
 mod common;
 
 use isodecal::assets_gen::car::car_project;
-use isodecal::engine::gltf_import;
+use isodecal::engine::import::gltf_scene;
 use isodecal::export::{ExportOptions, export_project};
 
 #[test]
@@ -80,7 +80,7 @@ fn car_decals_land_where_their_frames_are_in_the_exported_glb() {
     assert_eq!(images.len(), export.bake.textures.len());
 
     // Each decal's cell centres, projected exactly onto the re-imported model, read the decal.
-    let scene = gltf_import::scene(&glb_path).expect("our importer reads it too");
+    let scene = gltf_scene::scene(&glb_path).expect("our importer reads it too");
     assert_eq!(
         scene.triangles.len(),
         export.bake.model.prepared.scene.triangles.len()
@@ -102,7 +102,7 @@ fn car_decals_land_where_their_frames_are_in_the_exported_glb() {
         assert_eq!(p.wrong, 0, "{}: worst {:.3}", d.name, p.worst);
     }
     // Elsewhere the car keeps its colours: the source (black) base colour away from the decals.
-    let original = gltf_import::scene(&car).expect("source");
+    let original = gltf_scene::scene(&car).expect("source");
     let away = common::frame(
         [0.0, 70.0, -300.0],
         [0.0, 0.0, 1.0],

@@ -5,11 +5,11 @@ use std::collections::BTreeSet;
 use std::sync::Mutex;
 
 use isodecal::assets_gen::{default_project, wineglass};
+use isodecal::engine::composite::resample::CoveredTaps;
+use isodecal::engine::composite::tap_bands::{TapSource, in_bands};
 use isodecal::engine::frame::Frame;
 use isodecal::engine::network::Network;
 use isodecal::engine::pipeline::{Method, PreparedScene, bake_decal};
-use isodecal::engine::resample::CoveredTaps;
-use isodecal::engine::tap_bands::{TapSource, in_bands};
 
 /// The texels `source`'s bands hand out, sorted; fails where one lies outside its band or a
 /// band's taps are out of order.

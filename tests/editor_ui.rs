@@ -341,7 +341,7 @@ fn starting_on_a_damaged_project_shows_the_error_and_the_default_project() {
 #[test]
 fn auto_network_reports_its_choice_and_the_heat_map_shows_the_error() {
     use isodecal::engine::color::encode_srgb16;
-    use isodecal::engine::error_heat::heat_color;
+    use isodecal::engine::composite::error_heat::heat_color;
     let (_dir, _project, mut h) = started();
     h.state_mut().project_mut().decals[0].network = NetworkSpec::Auto;
     settle(&mut h);
@@ -495,7 +495,7 @@ fn angle_limit_and_depth_range_are_shown_on_the_model() {
         let w = m.weights[k];
         let (i, j) = m.footprint.texel_xy(s.texel);
         // Hatching: only texels on its stripes are tinted.
-        if w < 1.0 && !isodecal::engine::decal_limits::on_hatch(i, j, w <= 0.0) {
+        if w < 1.0 && !isodecal::engine::pipeline::decal_limits::on_hatch(i, j, w <= 0.0) {
             kept += usize::from(!differs);
             full += 1;
             continue;
@@ -738,7 +738,7 @@ fn another_model_asks_what_to_do_with_the_decals_and_fits_them() {
     let before = h.state().project().decals[0].clone();
     let teapot = common::repo().join("assets/teapot.glb");
     h.state_mut().apply(isodecal::app::AppCommand::UsePath(
-        isodecal::app::file_dialogs::PathKind::Model,
+        isodecal::app::path_kind::PathKind::Model,
         teapot,
     ));
     settle(&mut h);

@@ -248,7 +248,7 @@ fn mutated_models_never_panic() {
         std::fs::write(&file, v.to_string()).expect("write");
         // An error is what it should give; a panic caught at the boundary means a check is
         // missing before the gltf crate.
-        if let Err(e) = isodecal::engine::gltf_import::scene(&file) {
+        if let Err(e) = isodecal::engine::import::gltf_scene::scene(&file) {
             failures += 1;
             if e.to_string().contains("the glTF reader failed") {
                 caught.push(format!("{}: {e}", v));
@@ -306,7 +306,7 @@ fn mutated_teapots_never_panic() {
         }
         let file = dir.path().join(format!("teapot-{case}.glb"));
         std::fs::write(&file, isodecal::export::glb_binary::container(&v, &bin)).expect("write");
-        if let Err(e) = isodecal::engine::gltf_import::scene(&file) {
+        if let Err(e) = isodecal::engine::import::gltf_scene::scene(&file) {
             refused += 1;
             if e.to_string().contains("the glTF reader failed") {
                 caught.push(format!("{path:?}: {e}"));
@@ -482,7 +482,7 @@ fn instances_past_the_triangle_limit_are_refused_before_the_scene_is_built() {
     let path = dir.path().join("instances.gltf");
     std::fs::write(&path, doc.to_string()).expect("write");
     let t = Instant::now();
-    let e = isodecal::engine::gltf_import::scene(&path).expect_err("refused");
+    let e = isodecal::engine::import::gltf_scene::scene(&path).expect_err("refused");
     assert!(e.to_string().contains("draws 50000000 triangles"), "{e}");
     assert!(t.elapsed() < Duration::from_secs(5), "{:?}", t.elapsed());
 }

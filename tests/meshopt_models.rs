@@ -127,7 +127,7 @@ fn compress(src: &Path, dst: &Path, filter: bool) {
         .unwrap_or_default();
     doc["extensionsUsed"] = Value::Array([used, vec![json!(MESHOPT)]].concat());
     doc["extensionsRequired"] = Value::Array([required, vec![json!(MESHOPT)]].concat());
-    let glb = isodecal::engine::glb_container::container(&doc, &bin);
+    let glb = isodecal::engine::import::glb_container::container(&doc, &bin);
     std::fs::write(dst, glb).expect("write");
 }
 
@@ -143,7 +143,7 @@ fn packed_parts(d: &Path) -> (Value, Vec<u8>) {
 }
 
 fn scene(path: &Path) -> isodecal::engine::scene::Scene {
-    isodecal::engine::gltf_import::scene(path).expect("loads")
+    isodecal::engine::import::gltf_scene::scene(path).expect("loads")
 }
 
 #[test]
@@ -335,9 +335,12 @@ fn a_broken_stream_is_refused_naming_the_view() {
         let (mut doc, mut bin) = (doc.clone(), bin.clone());
         change(&mut doc, &mut bin);
         let bad = d.join("bad.glb");
-        std::fs::write(&bad, isodecal::engine::glb_container::container(&doc, &bin))
-            .expect("write");
-        let e = isodecal::engine::gltf_import::scene(&bad).expect_err(what);
+        std::fs::write(
+            &bad,
+            isodecal::engine::import::glb_container::container(&doc, &bin),
+        )
+        .expect("write");
+        let e = isodecal::engine::import::gltf_scene::scene(&bad).expect_err(what);
         let text = e.to_string();
         assert!(e.is_bad_input(), "{what}: {text}");
         assert!(
@@ -391,10 +394,10 @@ fn mutated_compressed_models_never_panic() {
         let file = d.join(format!("mutant-{case}.glb"));
         std::fs::write(
             &file,
-            isodecal::engine::glb_container::container(&doc, &bin),
+            isodecal::engine::import::glb_container::container(&doc, &bin),
         )
         .expect("write");
-        if let Err(e) = isodecal::engine::gltf_import::scene(&file) {
+        if let Err(e) = isodecal::engine::import::gltf_scene::scene(&file) {
             refused += 1;
             if e.to_string().contains("the glTF reader failed") {
                 caught.push(e.to_string());

@@ -12,7 +12,7 @@ use std::process::Command;
 
 use glam::DVec3;
 use isodecal::engine::frame::Frame;
-use isodecal::engine::gltf_import;
+use isodecal::engine::import::gltf_scene;
 use isodecal::engine::network::NetworkSpec;
 use isodecal::project::Project;
 
@@ -23,7 +23,7 @@ const F32_SLACK: f64 = 2e-7;
 /// A project with one `auto` decal of the default decal image on `model`, looking along `view`
 /// at the middle of its bounds, `fraction` of its extent wide.
 fn centred_project(model: &Path, view: DVec3, fraction: f64) -> Project {
-    let scene = gltf_import::scene(model).expect("model");
+    let scene = gltf_scene::scene(model).expect("model");
     let (lo, hi) = scene.bounds();
     let (center, extent) = ((lo + hi) * 0.5, (hi - lo).length());
     let mut p = isodecal::assets_gen::default_project();
@@ -139,7 +139,7 @@ fn auto_meets_the_tolerance_read_back_from_the_written_maps() {
         let spec = &project.decals[case.decal];
         let frame = Frame::new(&spec.frame_spec()).expect("frame");
         let scene =
-            gltf_import::scene(&Project::resolve(&case.project, &project.model)).expect("model");
+            gltf_scene::scene(&Project::resolve(&case.project, &project.model)).expect("model");
         // What `auto` says it reached is what the maps hold (the limits applied).
         let auto_max = d["auto"]["error_max"].as_f64().expect("auto max");
         let maps_max = d["materials"]

@@ -4,7 +4,7 @@
 
 mod common;
 
-use isodecal::engine::seam_padding::{PADDING_TEXELS, used_texels};
+use isodecal::engine::texels::seam_padding::{PADDING_TEXELS, used_texels};
 use isodecal::project::{DecalSpec, PROJECT_VERSION, Project};
 
 #[test]
@@ -12,7 +12,7 @@ fn gutter_texels_beside_the_decal_are_padded_and_nothing_else_changes() {
     let Some(duck) = common::shared_model("duck.glb") else {
         return;
     };
-    let scene = isodecal::engine::gltf_import::scene(&duck).expect("duck");
+    let scene = isodecal::engine::import::gltf_scene::scene(&duck).expect("duck");
     let (lo, hi) = scene.bounds();
     let (center, extent) = ((lo + hi) * 0.5, (hi - lo).length());
     let dir = tempfile::tempdir().expect("temp dir");

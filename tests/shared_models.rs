@@ -5,7 +5,7 @@
 mod common;
 
 use glam::DVec3;
-use isodecal::engine::gltf_import;
+use isodecal::engine::import::gltf_scene;
 use isodecal::engine::network::Network;
 use isodecal::engine::pipeline::{Method, PreparedScene, bake_decal};
 
@@ -36,7 +36,7 @@ struct Outcome {
 
 fn run(name: &str, view: DVec3, fraction: f64, resolution: u32) -> Option<Outcome> {
     let path = common::shared_model(name)?;
-    let prepared = PreparedScene::new(gltf_import::scene(&path).expect("model loads"));
+    let prepared = PreparedScene::new(gltf_scene::scene(&path).expect("model loads"));
     let frame = frame_on(&prepared, view, fraction);
     let mut max = [0.0; 2];
     let mut rms = [0.0; 2];

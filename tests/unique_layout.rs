@@ -10,9 +10,9 @@ mod common;
 
 use glam::DVec2;
 use image::RgbaImage;
-use isodecal::engine::bvh::Bvh;
 use isodecal::engine::frame::Frame;
-use isodecal::engine::gltf_import;
+use isodecal::engine::import::gltf_scene;
+use isodecal::engine::visibility::bvh::Bvh;
 use isodecal::export::{ExportOptions, export_project};
 use isodecal::project::{DecalSpec, PROJECT_VERSION, Project};
 
@@ -271,7 +271,7 @@ fn duck_with_a_unique_layout_shows_the_decal_once_and_without_seams() {
     let glb_path = dir.path().join("duck-decal.glb");
     std::fs::write(&glb_path, glb).expect("write");
     gltf::import(&glb_path).expect("gltf re-import");
-    let scene = gltf_import::scene(&glb_path).expect("reads back");
+    let scene = gltf_scene::scene(&glb_path).expect("reads back");
     let p = common::placement(&scene, &frame, &decal_image, 60.0);
     println!(
         "model.glb: {} cell centres checked, {} wrong",
@@ -379,7 +379,7 @@ fn a_model_without_texture_coordinates_takes_a_decal_through_a_unique_layout() {
         .and_then(|m| m.primitives().next())
         .expect("primitive");
     assert!(prim.get(&gltf::Semantic::TexCoords(0)).is_some());
-    let scene = gltf_import::scene(&glb).expect("reads back");
+    let scene = gltf_scene::scene(&glb).expect("reads back");
     let frame = common::frame(
         [0.0, 0.0, 3.0],
         [0.0, 0.0, -1.0],
@@ -482,7 +482,7 @@ fn instances_of_one_mesh_get_layouts_of_their_own_in_model_glb() {
         meshes[0], meshes[1],
         "the second node draws a copy of the mesh"
     );
-    let scene = gltf_import::scene(&glb_path).expect("reads back");
+    let scene = gltf_scene::scene(&glb_path).expect("reads back");
     let decal_image = image::open(&image_path).expect("decal").to_rgba8();
     let frame = common::frame(left.center, left.view, left.up, left.size);
     let on = common::placement(&scene, &frame, &decal_image, 60.0);

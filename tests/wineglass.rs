@@ -5,7 +5,7 @@
 mod common;
 
 use isodecal::engine::frame::Frame;
-use isodecal::engine::gltf_import;
+use isodecal::engine::import::gltf_scene;
 use isodecal::engine::isometry::ErrorStats;
 use isodecal::engine::network::Network;
 use isodecal::engine::pipeline::{PreparedScene, bake_decal};
@@ -16,7 +16,7 @@ fn four_by_thirty_two_beats_eight_by_eight_and_both_beat_the_naive_mapping() {
     let path = common::repo().join("projects/wineglass.ron");
     let p = project::load(&path).expect("default project");
     let decal = &p.decals[0];
-    let scene = gltf_import::scene(&project::Project::resolve(&path, &p.model)).expect("glass");
+    let scene = gltf_scene::scene(&project::Project::resolve(&path, &p.model)).expect("glass");
     let prepared = PreparedScene::new(scene);
     let frame = Frame::new(&decal.frame_spec()).expect("frame");
     let decal_px = 512.0;

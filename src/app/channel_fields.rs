@@ -4,68 +4,9 @@
 
 use eframe::egui;
 
-use super::file_dialogs::PathKind;
-use super::menus::MenuChoice;
+use super::commands::MenuChoice;
+use super::path_kind::{ImageField, PathKind};
 use crate::project::{DecalSpec, NormalGreen};
-
-/// Which image of a decal.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum ImageField {
-    /// Base colour.
-    Image,
-    /// Normal map.
-    Normal,
-    /// Occlusion, roughness, metallic.
-    Orm,
-    /// Emission.
-    Emissive,
-    /// Coverage mask.
-    Mask,
-}
-
-impl ImageField {
-    /// Every field, in the panel's order.
-    pub const ALL: [ImageField; 5] = [
-        ImageField::Image,
-        ImageField::Normal,
-        ImageField::Orm,
-        ImageField::Emissive,
-        ImageField::Mask,
-    ];
-
-    /// The panel's label.
-    pub fn label(self) -> &'static str {
-        match self {
-            ImageField::Image => "Colour",
-            ImageField::Normal => "Relief (normal)",
-            ImageField::Orm => "Occl./rough./metal",
-            ImageField::Emissive => "Glow (emissive)",
-            ImageField::Mask => "Mask",
-        }
-    }
-
-    /// The file dialog's title.
-    pub fn title(self) -> &'static str {
-        match self {
-            ImageField::Image => "Choose decal image",
-            ImageField::Normal => "Choose the decal's normal map",
-            ImageField::Orm => "Choose the decal's occlusion/roughness/metallic image",
-            ImageField::Emissive => "Choose the decal's emissive image",
-            ImageField::Mask => "Choose the decal's mask",
-        }
-    }
-
-    /// The field's path in `d`.
-    pub fn slot(self, d: &mut DecalSpec) -> &mut Option<String> {
-        match self {
-            ImageField::Image => &mut d.image,
-            ImageField::Normal => &mut d.normal,
-            ImageField::Orm => &mut d.orm,
-            ImageField::Emissive => &mut d.emissive,
-            ImageField::Mask => &mut d.mask,
-        }
-    }
-}
 
 fn zones_id() -> egui::Id {
     egui::Id::unique("isodecal channel drop zones")

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use super::decal_list::{self, ListAction};
 use super::document::Document;
 use super::editor_state::{EditorState, Pending};
-use super::file_dialogs::PathKind;
+use super::path_kind::PathKind;
 use super::view_settings::{Overlay, Panel};
 use crate::project::DecalSpec;
 
@@ -19,6 +19,14 @@ pub enum Answer {
     Discard,
     /// Stay.
     Cancel,
+}
+
+/// What a menu entry asks for.
+pub enum MenuChoice {
+    /// A command.
+    Command(Box<AppCommand>),
+    /// A path, through a dialog.
+    Ask(PathKind),
 }
 
 /// One thing the user asked for.

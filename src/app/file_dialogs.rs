@@ -5,53 +5,9 @@ use std::path::{Path, PathBuf};
 
 use eframe::egui::{self, Key};
 
-use super::channel_fields::{ImageField, field_at};
+use super::channel_fields::field_at;
 use super::commands::AppCommand;
-
-/// Which file a dialog asks for.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum PathKind {
-    /// A project to open.
-    OpenProject,
-    /// Where to save the project.
-    SaveProjectAs,
-    /// The model.
-    Model,
-    /// One of the selected decal's images.
-    DecalImage(ImageField),
-    /// A folder to export into.
-    ExportFolder,
-    /// A folder to export into, with `model.glb`.
-    ExportGlb,
-}
-
-impl PathKind {
-    /// The dialog's title, also the menu entry.
-    pub fn title(self) -> &'static str {
-        match self {
-            PathKind::OpenProject => "Open project",
-            PathKind::SaveProjectAs => "Save project as",
-            PathKind::Model => "Open model",
-            PathKind::DecalImage(field) => field.title(),
-            PathKind::ExportFolder => "Export into folder",
-            PathKind::ExportGlb => "Export model.glb into folder",
-        }
-    }
-
-    /// The kind a dropped file is used as, by its extension.
-    pub fn of_dropped(path: &Path) -> Option<Self> {
-        let ext = path
-            .extension()
-            .map(|e| e.to_string_lossy().to_lowercase())
-            .unwrap_or_default();
-        match ext.as_str() {
-            "ron" => Some(PathKind::OpenProject),
-            "glb" | "gltf" => Some(PathKind::Model),
-            "png" | "jpg" | "jpeg" => Some(PathKind::DecalImage(ImageField::Image)),
-            _ => None,
-        }
-    }
-}
+use super::path_kind::{ImageField, PathKind};
 
 /// The path field shown where no native dialog answers: its kind, text, the folder it started
 /// in and the files there it lists.

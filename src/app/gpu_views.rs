@@ -7,8 +7,8 @@ use std::sync::Arc;
 
 use super::editor_state::EditorState;
 use crate::bake::{LoadedModel, ProjectBake, material_shading, material_textures, shading_of};
-use crate::engine::decal_limits::{limits_overlay, overlay_over};
-use crate::engine::error_heat::{HEAT_TOP_PX, heat_over, heat_texture};
+use crate::engine::composite::error_heat::{HEAT_TOP_PX, heat_over, heat_texture};
+use crate::engine::pipeline::decal_limits::{limits_overlay, overlay_over};
 use crate::engine::scene::Texture;
 use crate::render::egui_callback::{SceneUpload, TextureUpdate};
 use crate::render::overlays::{curve_lines, frame_lines};

@@ -9,12 +9,13 @@ use std::sync::Arc;
 use eframe::egui;
 
 use super::commands::AppCommand;
+use super::commands::MenuChoice;
 use super::decal_list::ListAction;
 use super::editor_state::EditorState;
 use super::file_dialogs::{self, FileDialogs};
 use super::frame_handles::FrameHandle;
 use super::gpu_views::GpuViews;
-use super::menus::{self, MenuChoice};
+use super::menus;
 use super::properties_panel::properties_ui;
 use super::recovery::Recovery;
 use super::uv_view::UvPanel;

@@ -3,20 +3,11 @@
 
 use eframe::egui::{self, Key, Modifiers};
 
-use super::channel_fields::ImageField;
-use super::commands::AppCommand;
+use super::commands::{AppCommand, MenuChoice};
 use super::editor_state::EditorState;
-use super::file_dialogs::PathKind;
+use super::path_kind::{ImageField, PathKind};
 use super::placement::nudged;
 use super::view_settings::{Overlay, Panel};
-
-/// What a menu entry asks for.
-pub enum MenuChoice {
-    /// A command.
-    Command(Box<AppCommand>),
-    /// A path, through a dialog.
-    Ask(PathKind),
-}
 
 /// The menu bar; what the user chose.
 pub fn menu_ui(ui: &mut egui::Ui, state: &EditorState) -> Vec<MenuChoice> {

@@ -21,6 +21,7 @@ mod gpu_views;
 mod history;
 mod isodecal_app;
 pub mod menus;
+pub mod path_kind;
 pub mod placement;
 mod properties_panel;
 pub mod recent_files;

@@ -6,10 +6,10 @@ use glam::DVec3;
 
 use super::channel_fields::channel_fields_ui;
 use super::commands::AppCommand;
+use super::commands::MenuChoice;
 use super::decal_list;
 use super::editor_state::EditorState;
 use super::gpu_views::current_bake;
-use super::menus::MenuChoice;
 use super::view_settings::Overlay;
 use crate::bake::{BakeWarning, materials_needing_layout};
 use crate::engine::network::NetworkSpec;
@@ -225,7 +225,7 @@ fn quality_ui(ui: &mut egui::Ui, d: &mut DecalSpec) {
 
 /// What the limits' hatching means: a swatch of each colour and its words.
 fn limits_legend(ui: &mut egui::Ui) {
-    use crate::engine::decal_limits::{CUT_COLOUR, FADE_COLOUR};
+    use crate::engine::pipeline::decal_limits::{CUT_COLOUR, FADE_COLOUR};
     let swatch = |ui: &mut egui::Ui, c: [f32; 4]| {
         let (rect, _) = ui.allocate_exact_size(egui::vec2(14.0, 10.0), egui::Sense::hover());
         let colour = egui::Rgba::from_rgb(c[0], c[1], c[2]);
@@ -361,7 +361,7 @@ fn network_ui(ui: &mut egui::Ui, d: &mut DecalSpec, chosen: Option<NetworkSpec>)
             NetworkSpec::Auto => {
                 let tolerance = d
                     .auto_tolerance()
-                    .unwrap_or(crate::engine::adaptive_network::DEFAULT_TOLERANCE);
+                    .unwrap_or(crate::engine::pipeline::auto::DEFAULT_TOLERANCE);
                 let mut percent = tolerance * 100.0;
                 let r = ui
                     .add(

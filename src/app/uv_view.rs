@@ -7,9 +7,9 @@ use eframe::egui::{
 };
 
 use crate::bake::ProjectBake;
-use crate::engine::decal_layers::Channel;
-use crate::engine::error_heat::{heat_color, heat_texture};
-use crate::engine::guiding_curves::Family;
+use crate::engine::composite::decal_layers::Channel;
+use crate::engine::composite::error_heat::{heat_color, heat_texture};
+use crate::engine::network::guiding_curves::Family;
 use crate::engine::pipeline::MaterialBake;
 use crate::engine::scene::Texture;
 
@@ -431,7 +431,7 @@ impl UvPanel {
         let heat = state
             .view
             .heat
-            .then_some(crate::engine::error_heat::HEAT_TOP_PX);
+            .then_some(crate::engine::composite::error_heat::HEAT_TOP_PX);
         self.images = super::gpu_views::current_bake(state).and_then(|bake| {
             UvImages::new(
                 ctx,
@@ -507,7 +507,7 @@ impl UvPanel {
             arrangement,
         );
         if view.heat {
-            heat_legend(ui, crate::engine::error_heat::HEAT_TOP_PX);
+            heat_legend(ui, crate::engine::composite::error_heat::HEAT_TOP_PX);
         }
     }
 }

@@ -12,7 +12,7 @@ use super::frame_handles::{self, FrameHandle};
 use super::gpu_views::GpuViews;
 use super::placement::placed;
 use super::uv_view::heat_legend;
-use crate::engine::error_heat::HEAT_TOP_PX;
+use crate::engine::composite::error_heat::HEAT_TOP_PX;
 use crate::engine::frame::Frame;
 use crate::project::OrbitCamera;
 use crate::render::egui_callback::ViewportCallback;

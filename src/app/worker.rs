@@ -11,7 +11,7 @@ use std::time::Instant;
 
 use crate::bake::{BakeOptions, LoadedModel, ProjectBake, SceneCache, bake_project};
 use crate::engine::error::Error;
-use crate::engine::pipeline::{BakeControl, Detail};
+use crate::engine::pipeline::{BakeControl, Detail, Stage};
 use crate::project::Project;
 
 struct Job {
@@ -189,9 +189,9 @@ fn run_job(
         probe(generation);
         newest.load(Ordering::Acquire) > generation
     };
-    let told = |stage: &str| {
+    let told = |stage: &Stage<'_>| {
         if let Ok(mut p) = progress.lock() {
-            stage.clone_into(&mut p);
+            *p = stage.to_string();
         }
     };
     let control = BakeControl {

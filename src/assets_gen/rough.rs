@@ -9,7 +9,7 @@ use glam::{DVec2, DVec3};
 
 use super::glb_writer::MeshData;
 use crate::engine::network::NetworkSpec;
-use crate::engine::unique_layout::unwrap_meshes;
+use crate::engine::texels::unique_layout::unwrap_meshes;
 use crate::project::{DecalSpec, PROJECT_VERSION, Project};
 
 /// Texels a side of the rough models' atlases.

@@ -5,8 +5,8 @@
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use crate::engine::decal_image::{DecalImage, ImageKind};
-use crate::engine::decal_layers::{DecalLayers, NormalLayer};
+use crate::engine::composite::decal_image::{DecalImage, ImageKind};
+use crate::engine::composite::decal_layers::{DecalLayers, NormalLayer};
 use crate::engine::error::{Error, Result};
 use crate::engine::memory_budget::MemoryBudget;
 use crate::project::{DecalSpec, NormalGreen, Project};

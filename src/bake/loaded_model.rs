@@ -6,10 +6,10 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use crate::engine::error::Result;
-use crate::engine::gltf_import;
+use crate::engine::import::gltf_scene;
 use crate::engine::pipeline::PreparedScene;
 use crate::engine::scene::Scene;
-use crate::engine::unique_layout::{MaterialLayout, relayout};
+use crate::engine::texels::unique_layout::{MaterialLayout, relayout};
 
 use super::BakeWarning;
 
@@ -37,7 +37,7 @@ impl LoadedModel {
     /// [`layout_requests`]).
     pub fn load(model: &Path, unique_layout: &[String], resolution: u32) -> Result<Self> {
         Self::from_scene(
-            Arc::new(gltf_import::scene(model)?),
+            Arc::new(gltf_scene::scene(model)?),
             unique_layout,
             resolution,
         )

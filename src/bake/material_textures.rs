@@ -4,8 +4,8 @@
 
 use std::collections::BTreeMap;
 
-use crate::engine::decal_layers::{Channel, LayerTextures};
-use crate::engine::material_channels::base_channel_textures;
+use crate::engine::composite::decal_layers::{Channel, LayerTextures};
+use crate::engine::composite::material_channels::base_channel_textures;
 use crate::engine::scene::{Scene, Texture};
 
 use super::ProjectBake;

@@ -7,22 +7,24 @@ use std::path::Path;
 use std::sync::Arc;
 use std::time::Instant;
 
-use crate::engine::adaptive_network::{AutoOutcome, AutoSettings, bake_decal_auto};
-use crate::engine::decal_image::DecalImage;
-use crate::engine::decal_layers::{Channel, DecalLayers, LayerTextures, Surface, composite_layers};
-use crate::engine::decal_limits;
+use crate::engine::composite::decal_image::DecalImage;
+use crate::engine::composite::decal_layers::{
+    Channel, DecalLayers, LayerTextures, Surface, composite_layers,
+};
+use crate::engine::composite::material_channels::base_channel_textures;
+use crate::engine::composite::resample::{CoveredTaps, gutter_taps};
+use crate::engine::composite::tap_bands::TapList;
 use crate::engine::error::{Error, Result};
 use crate::engine::frame::Frame;
-use crate::engine::material_channels::base_channel_textures;
 use crate::engine::memory_budget::{BAKE_BYTES_PER_TEXEL, MemoryBudget, TEXTURE_BYTES_PER_TEXEL};
 use crate::engine::network::{Network, NetworkSpec};
+use crate::engine::pipeline::auto::{AutoOutcome, AutoSettings, bake_decal_auto};
+use crate::engine::pipeline::decal_limits;
 use crate::engine::pipeline::{
-    BakeControl, DecalBake, Detail, Method, PreparedScene, bake_decal_under,
+    BakeControl, DecalBake, Detail, Method, PreparedScene, Stage, bake_decal_under,
 };
-use crate::engine::resample::{CoveredTaps, gutter_taps};
 use crate::engine::scene::Texture;
-use crate::engine::seam_padding::gutter_region;
-use crate::engine::tap_bands::TapList;
+use crate::engine::texels::seam_padding::gutter_region;
 use crate::project::{DecalSpec, Project};
 
 use super::scene_cache::{BakeKey, CachedBake};
@@ -268,14 +270,13 @@ pub fn bake_project(
     for (k, (i, d, frame, layers)) in decals.into_iter().enumerate() {
         let key = BakeKey::new(d, control.detail, resolution);
         // Each decal's stages told with its name and the share of the whole bake done.
-        let progress = |stage: &str| {
-            let share = (k as f64 + stage_share(stage)) / count as f64;
-            control.report(&format!(
-                "{:.0}% · decal '{}' ({} of {count}): {stage}",
-                100.0 * share,
-                d.name,
-                k + 1
-            ));
+        let progress = |stage: &Stage<'_>| {
+            control.report(&Stage::Decal {
+                index: k,
+                count,
+                name: &d.name,
+                stage,
+            });
         };
         let told = BakeControl {
             progress: &progress,
@@ -286,13 +287,30 @@ pub fn bake_project(
             None => bake_decal(&prepared, i, d, &frame, resolution, told)?,
         };
         kept.push((key, (decal.clone(), network.clone(), auto.clone())));
-        baked.push((i, d, frame, layers, decal, network, auto));
+        baked.push(Baked {
+            index: i,
+            spec: d,
+            frame,
+            layers,
+            bake: decal,
+            network,
+            auto,
+        });
     }
     cache.keep_bakes(kept);
-    control.report("compositing the textures");
-    let scales = emissive_scales(&prepared.scene, baked.iter().map(|b| (&b.3, &*b.4)));
+    control.report(&Stage::Compositing);
+    let scales = emissive_scales(&prepared.scene, baked.iter().map(|b| (&b.layers, &*b.bake)));
     let mut all_layers = Vec::new();
-    for (i, d, frame, layers, decal, network, auto) in baked {
+    for Baked {
+        index: i,
+        spec: d,
+        frame,
+        layers,
+        bake: decal,
+        network,
+        auto,
+    } in baked
+    {
         let t = Instant::now();
         for m in &decal.materials {
             let taps = CoveredTaps::new(&m.footprint, &m.map, &m.covered, &m.weights);
@@ -324,6 +342,18 @@ pub fn bake_project(
     Ok(bake)
 }
 
+/// A decal baked and waiting to be composited: its project index and spec, frame, decoded
+/// layers, and the bake (fresh or cached) with its network.
+struct Baked<'a> {
+    index: usize,
+    spec: &'a DecalSpec,
+    frame: Frame,
+    layers: DecalLayers,
+    bake: Arc<DecalBake>,
+    network: Network,
+    auto: Option<AutoOutcome>,
+}
+
 /// Where a decal's layers land: the scene, its tangents (made only for a decal with relief) and
 /// the decal's frame.
 fn surface<'a>(prepared: &'a PreparedScene, layers: &DecalLayers, frame: &'a Frame) -> Surface<'a> {
@@ -334,18 +364,6 @@ fn surface<'a>(prepared: &'a PreparedScene, layers: &DecalLayers, frame: &'a Fra
             .as_ref()
             .map_or(&[], |_| prepared.tangents().world.as_slice()),
         frame,
-    }
-}
-
-/// About how far into a decal's bake a stage begins (for the progress shown).
-fn stage_share(stage: &str) -> f64 {
-    match stage {
-        "visibility" => 0.0,
-        // The network search comes before the final curves and warp.
-        _ if stage.starts_with("choosing") => 0.3,
-        "guiding curves" => 0.45,
-        "warp" | "projection" => 0.55,
-        _ => 0.9,
     }
 }
 

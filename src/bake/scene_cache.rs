@@ -7,12 +7,12 @@ use std::hash::{Hash as _, Hasher as _};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use crate::engine::adaptive_network::AutoOutcome;
-use crate::engine::decal_image::{DecalImage, ImageKind};
+use crate::engine::composite::decal_image::{DecalImage, ImageKind};
 use crate::engine::error::{Error, Result};
-use crate::engine::gltf_import;
+use crate::engine::import::gltf_scene;
 use crate::engine::memory_budget::MemoryBudget;
 use crate::engine::network::Network;
+use crate::engine::pipeline::auto::AutoOutcome;
 use crate::engine::pipeline::{DecalBake, Detail};
 use crate::engine::scene::Scene;
 use crate::project::DecalSpec;
@@ -41,23 +41,49 @@ pub(super) struct BakeKey {
 
 impl BakeKey {
     pub(super) fn new(d: &DecalSpec, detail: Detail, resolution: u32) -> Self {
+        // Every field named, none skipped by `..`: a field added to DecalSpec does not compile
+        // here until it is either hashed or said to change the composite only.
+        let DecalSpec {
+            // The composite only: the decal's images and how they blend over the texture.
+            name: _,
+            image: _,
+            normal: _,
+            normal_green: _,
+            normal_strength: _,
+            orm: _,
+            emissive: _,
+            emissive_strength: _,
+            mask: _,
+            opacity: _,
+            // A hidden decal is not baked at all.
+            hidden: _,
+            // The bake: where the decal lands and how its map is made.
+            center,
+            view,
+            up,
+            size,
+            network,
+            tolerance,
+            method,
+            depth_range,
+            angle_limit,
+        } = d;
         let mut h = std::collections::hash_map::DefaultHasher::new();
-        let floats = d
-            .center
+        let floats = center
             .iter()
-            .chain(&d.view)
-            .chain(&d.up)
-            .chain(&d.size)
-            .chain(d.tolerance.iter())
-            .chain(d.depth_range.iter())
-            .chain(d.angle_limit.iter());
+            .chain(view)
+            .chain(up)
+            .chain(size)
+            .chain(tolerance.iter())
+            .chain(depth_range.iter())
+            .chain(angle_limit.iter());
         for x in floats {
             x.to_bits().hash(&mut h);
         }
         // Options are told apart from each other by their presence.
-        (d.tolerance.is_some(), d.depth_range.is_some()).hash(&mut h);
-        d.angle_limit.is_some().hash(&mut h);
-        (d.network, d.method, resolution).hash(&mut h);
+        (tolerance.is_some(), depth_range.is_some()).hash(&mut h);
+        angle_limit.is_some().hash(&mut h);
+        (network, method, resolution).hash(&mut h);
         Self {
             parameters: h.finish(),
             detail,
@@ -99,7 +125,7 @@ impl SceneCache {
     ) -> Result<LoadedModel> {
         let key = file_key(path);
         if self.file.as_ref() != Some(&key) || self.original.is_none() {
-            self.original = Some(Arc::new(gltf_import::scene(path)?));
+            self.original = Some(Arc::new(gltf_scene::scene(path)?));
             self.file = Some(key);
             self.model = None;
             self.bakes.clear();

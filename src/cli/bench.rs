@@ -9,13 +9,13 @@ use glam::DVec3;
 use serde_json::{Value, json};
 
 use crate::assets_gen::{default_project, wineglass};
-use crate::engine::adaptive_network::{AutoSettings, bake_decal_auto};
-use crate::engine::decal_image::DecalImage;
+use crate::engine::composite::decal_image::DecalImage;
+use crate::engine::composite::resample::composite;
 use crate::engine::frame::Frame;
-use crate::engine::gltf_import;
+use crate::engine::import::gltf_scene;
 use crate::engine::network::NetworkSpec;
+use crate::engine::pipeline::auto::{AutoSettings, bake_decal_auto};
 use crate::engine::pipeline::{BakeControl, Method, PreparedScene, bake_decal};
-use crate::engine::resample::composite;
 use crate::engine::scene::{Scene, Texture};
 
 use super::Failure;
@@ -192,7 +192,7 @@ fn editor_figures(repeat: usize) -> Result<(), Failure> {
     let glass = crate::project::load(&glass_path).map_err(|e| fail(e.to_string()))?;
     editor_case(&gpu, "wineglass", &glass, &glass_path, repeat)?;
     let duck = root.join("../shared/models/duck.glb");
-    if let Ok(scene) = gltf_import::scene(&duck) {
+    if let Ok(scene) = gltf_scene::scene(&duck) {
         // A decal on the duck's side, 0.3 of its size, looking along -z.
         let (lo, hi) = scene.bounds();
         let (center, extent) = ((lo + hi) * 0.5, (hi - lo).length());
@@ -391,7 +391,7 @@ pub fn run(args: &BenchArgs) -> Result<(), Failure> {
         }
         let shared = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/models");
         for (file, fraction) in [("duck.glb", 0.3), ("can.glb", 0.25)] {
-            let Ok(scene) = gltf_import::scene(&shared.join(file)) else {
+            let Ok(scene) = gltf_scene::scene(&shared.join(file)) else {
                 continue;
             };
             let prepared = PreparedScene::new(with_texture_size(scene, size));
@@ -472,7 +472,7 @@ fn rough_models(decal: &DecalImage, repeat: usize) -> Result<(), Failure> {
             continue;
         }
         let model = repo.join(format!("assets/{name}.glb"));
-        let scene = gltf_import::scene(&model).map_err(|e| fail(e.to_string()))?;
+        let scene = gltf_scene::scene(&model).map_err(|e| fail(e.to_string()))?;
         let prepared = PreparedScene::new(scene);
         let frame = Frame::new(&project.decals[0].frame_spec()).map_err(|e| fail(e.to_string()))?;
         let mut times = Vec::new();

@@ -65,7 +65,7 @@ pub enum Error {
     #[error("cancelled")]
     Cancelled,
     /// The input asks for more memory than the bake may take.
-    #[error("{what} needs {}, over the memory budget of {}", super::memory_budget::gib(*need), super::memory_budget::gib(*budget))]
+    #[error("{what} needs {}, over the memory budget of {}", gib(*need), gib(*budget))]
     OverBudget {
         /// What needs it, as the user names it (`decals[0].image`, `resolution` ...).
         what: String,
@@ -93,3 +93,8 @@ impl Error {
 
 /// Result with the engine's error.
 pub type Result<T> = std::result::Result<T, Error>;
+
+/// Bytes in GiB with two decimals, for messages.
+pub fn gib(bytes: u64) -> String {
+    format!("{:.2} GiB", bytes as f64 / f64::from(1u32 << 30))
+}

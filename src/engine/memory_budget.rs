@@ -63,11 +63,6 @@ impl MemoryBudget {
     }
 }
 
-/// Bytes in GiB with two decimals, for messages.
-pub fn gib(bytes: u64) -> String {
-    format!("{:.2} GiB", bytes as f64 / f64::from(1u32 << 30))
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

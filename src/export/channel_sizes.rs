@@ -10,8 +10,8 @@ use glam::DVec3;
 use rayon::prelude::*;
 
 use crate::bake::ProjectBake;
-use crate::engine::decal_layers::{Channel, LayerTextures, decode_unit, encode_unit};
-use crate::engine::material_channels::base_channel_textures;
+use crate::engine::composite::decal_layers::{Channel, LayerTextures, decode_unit, encode_unit};
+use crate::engine::composite::material_channels::base_channel_textures;
 use crate::engine::scene::{Material, Texture};
 
 /// One decorated material's channel textures as written.

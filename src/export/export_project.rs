@@ -8,14 +8,15 @@ use std::time::Instant;
 use rayon::prelude::*;
 
 use crate::bake::{BakeOptions, ProjectBake, SceneCache, bake_project};
+use crate::engine::composite::error_heat::{HEAT_TOP_PX, heat_texture};
 use crate::engine::error::{Error, Result};
-use crate::engine::error_heat::{HEAT_TOP_PX, heat_texture};
-use crate::engine::pipeline::{BakeControl, MaterialBake};
+use crate::engine::pipeline::{BakeControl, MaterialBake, Stage};
 use crate::engine::scene::Texture;
 use crate::project::Project;
 
 use super::channel_sizes::{WrittenChannels, written_channels};
 use super::encode;
+use super::file_names::file_safe;
 use super::report::{Report, build_report, material_names};
 
 /// Settings of an export beyond the project.
@@ -50,30 +51,6 @@ pub struct Export {
     pub bake: ProjectBake,
 }
 
-/// How the export's report asks for a unique layout: by the command line's flag.
-pub const UNIQUE_LAYOUT_REMEDY: &str = " (--unique-layout)";
-
-/// A material or decal name made safe for a file name: ASCII letters, digits, `-`, `_` and `.`
-/// kept, everything else `_`, at most [`FILE_SAFE_MAX`] characters.
-pub fn file_safe(name: &str) -> String {
-    let s: String = name
-        .chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() || c == '-' || c == '_' || c == '.' {
-                c
-            } else {
-                '_'
-            }
-        })
-        .collect();
-    // File systems take 255 bytes a name; a texture's name adds a decal's and a suffix.
-    let s: String = s.trim_matches('.').chars().take(FILE_SAFE_MAX).collect();
-    if s.is_empty() { "unnamed".into() } else { s }
-}
-
-/// The longest a material's or decal's name is kept in a file name (its characters are ASCII).
-const FILE_SAFE_MAX: usize = 96;
-
 /// Bakes and encodes a project (paths relative to `project_path`) without writing anything.
 ///
 /// # Errors
@@ -106,8 +83,9 @@ pub fn export_project_with(
             progress(stage);
         }
     };
+    let told = |stage: &Stage<'_>| tell(&stage.to_string());
     let control = BakeControl {
-        progress: &tell,
+        progress: &told,
         ..BakeControl::full()
     };
     let bake = bake_project(project, project_path, cache, &bake_options, control)?;

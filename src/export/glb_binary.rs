@@ -40,4 +40,4 @@ pub fn floats<const N: usize>(v: &[[f32; N]]) -> Vec<u8> {
         .collect()
 }
 
-pub use crate::engine::glb_container::container;
+pub use crate::engine::import::glb_container::container;

@@ -5,13 +5,15 @@ mod channel_sizes;
 pub mod encode;
 mod export_project;
 mod exr_zip;
+mod file_names;
 pub mod glb_binary;
 mod glb_channels;
 mod model_glb;
 mod report;
 
 pub use export_project::{
-    Export, ExportOptions, UNIQUE_LAYOUT_REMEDY, bake_report, export_bake, export_project,
-    export_project_with, file_safe, run_export, run_export_with,
+    Export, ExportOptions, bake_report, export_bake, export_project, export_project_with,
+    run_export, run_export_with,
 };
+pub use file_names::{UNIQUE_LAYOUT_REMEDY, file_safe};
 pub use report::{DecalReport, DecalTimings, LayoutReport, MaterialReport, Report};

@@ -14,8 +14,9 @@ use serde_json::{Map, Value, json};
 
 use super::channel_sizes::WrittenChannels;
 use crate::engine::error::{Error, Result};
+use crate::engine::import::files::{read_regular_file, uri_path};
 use crate::engine::scene::{PrimitiveSource, Texture};
-use crate::engine::unique_layout::{MaterialLayout, RelaidSpan};
+use crate::engine::texels::unique_layout::{MaterialLayout, RelaidSpan};
 
 use super::encode;
 use super::glb_binary::{BinBuilder, container, floats};
@@ -43,11 +44,11 @@ pub fn model_glb(
         path: model_path.to_owned(),
         reason,
     };
-    let decoded = crate::engine::gltf_import::model_bytes(model_path)?;
+    let decoded = crate::engine::import::gltf_scene::model_bytes(model_path)?;
     // As the import reads it: integer attributes are carried as they are.
-    let bytes = crate::engine::gltf_checks::without_required(
+    let bytes = crate::engine::import::checks::without_required(
         &decoded,
-        crate::engine::gltf_checks::QUANTIZATION,
+        crate::engine::import::checks::QUANTIZATION,
     )
     .into_owned();
     let gltf = gltf::Gltf::from_slice(&bytes).map_err(|e| err(e.to_string()))?;
@@ -174,15 +175,13 @@ fn embed_images(
         if uri.starts_with("data:") {
             continue;
         }
-        let file = uri.replace("%20", " ");
-        let path = base.map_or_else(|| file.clone().into(), |b| b.join(&file));
-        let data = std::fs::read(&path)
-            .map_err(|e| format!("cannot read its image {}: {e}", path.display()))?;
-        let mime = if file.to_ascii_lowercase().ends_with(".png") {
-            "image/png"
-        } else {
-            "image/jpeg"
-        };
+        let file = uri_path(&uri).map_err(|e| format!("its image {e}"))?;
+        let path = base.map_or_else(|| file.clone(), |b| b.join(&file));
+        let data = read_regular_file(&path).map_err(|e| format!("cannot read its image: {e}"))?;
+        let png = file
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("png"));
+        let mime = if png { "image/png" } else { "image/jpeg" };
         let view = bin.push(&data, None);
         if let Some(obj) = image.as_object_mut() {
             obj.remove("uri");

@@ -3,16 +3,16 @@
 
 use serde::Serialize;
 
-use crate::engine::decal_layers::Channel;
+use crate::engine::composite::decal_layers::Channel;
 
 use crate::bake::{BakeWarning, ProjectBake};
-use crate::engine::adaptive_network::AutoOutcome;
 use crate::engine::isometry::ErrorStats;
 use crate::engine::network::Network;
+use crate::engine::pipeline::auto::AutoOutcome;
 use crate::engine::pipeline::{PreparedScene, Timings};
 use crate::project::Project;
 
-use super::export_project::{UNIQUE_LAYOUT_REMEDY, file_safe};
+use super::file_names::{UNIQUE_LAYOUT_REMEDY, file_safe};
 
 /// The whole report.
 #[derive(Clone, Debug, Serialize)]

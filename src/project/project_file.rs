@@ -28,12 +28,12 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use crate::engine::adaptive_network::DEFAULT_TOLERANCE;
-use crate::engine::decal_limits::DecalLimits;
 use crate::engine::error::{Error, Result};
 use crate::engine::frame::FrameSpec;
 use crate::engine::network::NetworkSpec;
 use crate::engine::pipeline::Method;
+use crate::engine::pipeline::auto::DEFAULT_TOLERANCE;
+use crate::engine::pipeline::decal_limits::DecalLimits;
 
 /// The format version this build writes.
 pub const PROJECT_VERSION: u32 = 3;

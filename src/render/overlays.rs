@@ -5,7 +5,7 @@ use glam::DVec3;
 
 use super::scene_renderer::LineVertex;
 use crate::engine::frame::Frame;
-use crate::engine::guiding_curves::{Family, GuidingCurve};
+use crate::engine::network::guiding_curves::{Family, GuidingCurve};
 
 const FRAME_COLOR: [f32; 4] = [1.0, 0.8, 0.1, 1.0];
 const FAINT_FRAME_COLOR: [f32; 4] = [1.0, 0.8, 0.1, 0.4];

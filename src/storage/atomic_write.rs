@@ -6,79 +6,16 @@
 
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
-use std::time::{Duration, SystemTime};
+use std::time::SystemTime;
 
 use tempfile::NamedTempFile;
 
 use crate::engine::error::{Error, Result};
 
+use super::write_control::{STALE_AFTER, Writing, interrupted, test_delay, write_error};
+
 /// What every temporary's name holds, so stale ones of interrupted runs are recognised.
 pub const TEMP_MARK: &str = ".isodecal-tmp-";
-/// A temporary untouched for this long belongs to a run that was interrupted.
-pub(super) const STALE_AFTER: Duration = Duration::from_secs(10 * 60);
-
-/// Sets of files being written now (an interrupt then waits for them to roll back).
-static WRITING: AtomicUsize = AtomicUsize::new(0);
-/// An interrupt asked the writes under way to stop.
-static STOP: AtomicBool = AtomicBool::new(false);
-
-/// Whether a set of files is being written (an interrupt should ask it to stop, not exit).
-pub fn writing() -> bool {
-    WRITING.load(Ordering::SeqCst) > 0
-}
-
-/// Asks the writes under way to stop and put their folder back as it was.
-pub fn request_stop() {
-    STOP.store(true, Ordering::SeqCst);
-}
-
-/// Whether an interrupt asked the writes to stop.
-pub fn stop_requested() -> bool {
-    STOP.load(Ordering::SeqCst)
-}
-
-/// Counts a set of files as being written while it lives.
-struct Writing;
-
-impl Writing {
-    fn start() -> Self {
-        WRITING.fetch_add(1, Ordering::SeqCst);
-        Self
-    }
-}
-
-impl Drop for Writing {
-    fn drop(&mut self) {
-        WRITING.fetch_sub(1, Ordering::SeqCst);
-    }
-}
-
-/// A pause after each file, for the tests that interrupt a write (`ISODECAL_TEST_WRITE_DELAY_MS`).
-pub(super) fn test_delay() {
-    if let Some(ms) = std::env::var("ISODECAL_TEST_WRITE_DELAY_MS")
-        .ok()
-        .and_then(|v| v.parse::<u64>().ok())
-    {
-        std::thread::sleep(Duration::from_millis(ms));
-    }
-}
-
-pub(super) fn interrupted(dir: &Path) -> Result<()> {
-    if stop_requested() {
-        Err(write_error(dir, "interrupted; the folder is as it was"))
-    } else {
-        Ok(())
-    }
-}
-
-pub(super) fn write_error(path: &Path, reason: impl std::fmt::Display) -> Error {
-    Error::Write {
-        path: path.to_owned(),
-        reason: reason.to_string(),
-    }
-}
-
 fn refused(path: &Path, reason: &str) -> Error {
     Error::OutputRefused {
         path: path.to_owned(),
@@ -332,6 +269,7 @@ fn write_by_renames(dir: &Path, files: &[(String, Vec<u8>)], fail_at: Option<usi
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::time::Duration;
 
     fn listing(dir: &Path) -> Vec<(String, Vec<u8>)> {
         let mut out: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir)

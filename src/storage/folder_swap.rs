@@ -13,7 +13,7 @@ use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::SystemTime;
 
-use super::atomic_write::{STALE_AFTER, interrupted, test_delay, write_error};
+use super::write_control::{STALE_AFTER, interrupted, test_delay, write_error};
 use crate::engine::error::Result;
 
 /// What the name of every staging folder holds, followed by the process id that made it.

@@ -5,9 +5,9 @@
 mod atomic_write;
 #[cfg(target_os = "linux")]
 mod folder_swap;
+mod write_control;
 
-pub use atomic_write::{
-    TEMP_MARK, atomic_write, request_stop, stop_requested, write_all_or_nothing, writing,
-};
+pub use atomic_write::{TEMP_MARK, atomic_write, write_all_or_nothing};
 #[cfg(target_os = "linux")]
 pub use folder_swap::STAGE_MARK;
+pub use write_control::{request_stop, stop_requested, writing};

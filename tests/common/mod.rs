@@ -85,7 +85,7 @@ pub fn placement(
     decal: &image::RgbaImage,
     fade_from: f64,
 ) -> Placement {
-    let bvh = isodecal::engine::bvh::Bvh::new(scene);
+    let bvh = isodecal::engine::visibility::bvh::Bvh::new(scene);
     let diagonal = scene.diagonal();
     let mut out = Placement {
         checked: 0,
@@ -118,7 +118,7 @@ pub fn placement(
                 out.wrong_at.push((rs, angle, frame.depth(p)));
                 continue;
             };
-            let got = isodecal::engine::unique_layout::sample_bilinear(texture, uv);
+            let got = isodecal::engine::texels::unique_layout::sample_bilinear(texture, uv);
             let px = decal.get_pixel(
                 (rs.x * f64::from(decal.width())) as u32,
                 (rs.y * f64::from(decal.height())) as u32,
@@ -484,7 +484,7 @@ pub fn read_back_error(
             }
         }
     }
-    let bvh = isodecal::engine::bvh::Bvh::new(scene);
+    let bvh = isodecal::engine::visibility::bvh::Bvh::new(scene);
     let diagonal = scene.diagonal();
     let mut out = ReadBack::default();
     for (k, px) in map.pixels().enumerate() {

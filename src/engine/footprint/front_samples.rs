@@ -14,7 +14,7 @@ use super::{
 };
 use crate::engine::frame::Frame;
 use crate::engine::scene::Scene;
-use crate::engine::uv_raster::{rasterize_rows, texel_rows, uv_area};
+use crate::engine::texels::uv_raster::{rasterize_rows, texel_rows, uv_area};
 
 /// Most texels rasterised in one batch of pass A (about 100 MB of samples).
 pub(super) const BATCH_TEXELS: u64 = 1 << 21;

@@ -8,14 +8,14 @@ use std::collections::{HashMap, HashSet};
 use glam::{DVec2, DVec3};
 use rayon::prelude::*;
 
-use super::divisor::Divisor;
 use super::frame::{Frame, inside_frame};
 use super::scene::Scene;
-use super::uv_raster::{Landing, landing, rasterize, uv_area};
+use super::texels::divisor::Divisor;
+use super::texels::uv_raster::{Landing, landing, rasterize, uv_area};
 pub use super::visibility::Visibility;
 use front_samples::{BATCH_TEXELS, FrontSamples};
 
-pub use super::texel_lookup::{NONE, TexelLookup};
+pub use super::texels::texel_lookup::{NONE, TexelLookup};
 
 mod front_samples;
 mod texel_slots;

@@ -4,10 +4,10 @@
 use glam::DVec2;
 use rayon::prelude::*;
 
-use super::super::biharmonic::GridProblem;
 use super::super::footprint::{Footprint, NONE, TexelSample};
-use super::super::guiding_curves::GuidingCurve;
 use super::super::network::RefinedCell;
+use super::super::network::guiding_curves::GuidingCurve;
+use super::super::warp::biharmonic::GridProblem;
 
 /// Per sample of the footprint: whether a curve of its material passes through its texel.
 pub fn constrained_samples(fp: &Footprint, curves: &[GuidingCurve]) -> Vec<bool> {

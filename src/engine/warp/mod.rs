@@ -5,8 +5,11 @@
 //! through becomes a constraint holding the frame coordinates of its own surface point (the
 //! curve sampled at texel resolution, so constraints are exact to the texel and a plane is
 //! reproduced exactly). Between the constraints Δ²f = 0, on the footprint's texels, each chart
-//! (and each repetition of a tiled chart) separately ([`super::biharmonic`]). Parts of the
+//! (and each repetition of a tiled chart) separately ([`biharmonic`]). Parts of the
 //! footprint that no curve reaches are left uncovered.
+
+pub mod biharmonic;
+pub mod multigrid;
 
 mod constraints;
 mod solve_grid;
@@ -14,10 +17,10 @@ mod solve_grid;
 use glam::DVec2;
 use rayon::prelude::*;
 
-use super::biharmonic::{GridProblem, SolveOptions, SolveStart, SolveStats, solve_from};
 use super::footprint::Footprint;
-use super::guiding_curves::GuidingCurve;
 use super::network::RefinedCell;
+use super::network::guiding_curves::GuidingCurve;
+use biharmonic::{GridProblem, SolveOptions, SolveStart, SolveStats, solve_from};
 pub use constraints::{constrained_samples, curve_texels, on_outline};
 use constraints::{held_samples, pinned_patches, reached_by_constraints};
 use solve_grid::SolvedGrid;

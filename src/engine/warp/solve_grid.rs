@@ -4,9 +4,9 @@
 use glam::DVec2;
 use rayon::prelude::*;
 
-use super::super::biharmonic::GridProblem;
-use super::super::divisor::Divisor;
 use super::super::footprint::{Footprint, TexelSample};
+use super::super::texels::divisor::Divisor;
+use super::super::warp::biharmonic::GridProblem;
 use super::WarpOptions;
 use super::constraints::on_outline;
 

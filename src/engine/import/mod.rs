@@ -1,0 +1,13 @@
+//! Model import, the first stage: a glTF or GLB file checked before any reader trusts it
+//! ([`checks`], [`glb_container`]), `EXT_meshopt_compression` decoded ([`meshopt_streams`]), attributes of
+//! every component type read ([`accessors`]), and the default scene flattened into a
+//! [`super::scene::Scene`] ([`gltf_scene`]), with a third-party reader's panic turned into an
+//! error ([`panic_guard`]).
+
+pub mod accessors;
+pub mod checks;
+pub mod files;
+pub mod glb_container;
+pub mod gltf_scene;
+pub mod meshopt_streams;
+pub mod panic_guard;

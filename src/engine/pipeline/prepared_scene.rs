@@ -1,0 +1,81 @@
+//! A scene made ready for decals: what every decal's bake on it reads, built once per model.
+
+use glam::DVec3;
+
+use super::Detail;
+use crate::engine::scene::Scene;
+use crate::engine::scene::charts::{triangle_charts, welded_vertices};
+use crate::engine::visibility::bvh::Bvh;
+
+/// A scene with what every decal on it needs: the BVH, the UV charts, the welded vertices.
+pub struct PreparedScene {
+    /// The scene.
+    pub scene: Scene,
+    /// Triangles' BVH for visibility.
+    pub bvh: Bvh,
+    /// UV chart per triangle.
+    pub charts: Vec<u32>,
+    /// Welded vertex ids.
+    pub welded: Vec<u32>,
+    /// Scene scale.
+    pub diagonal: f64,
+    /// The middle of the scene's bounding box (the renderer's origin).
+    pub center: DVec3,
+    tangents: std::sync::OnceLock<crate::engine::scene::SceneTangents>,
+    /// The texels each material's triangles use, per texture size (the seam padding's).
+    pub used_texels: crate::engine::texels::seam_padding::UsedTexels,
+    /// The view grids of the frames last previewed.
+    pub view_grids: crate::engine::visibility::view_grid::GridMemo,
+}
+
+impl PreparedScene {
+    /// Builds the acceleration structures.
+    pub fn new(scene: Scene) -> Self {
+        let bvh = Bvh::new(&scene);
+        let charts = triangle_charts(&scene);
+        let welded = welded_vertices(&scene);
+        let (lo, hi) = scene.bounds();
+        let diagonal = if scene.positions.is_empty() {
+            0.0
+        } else {
+            (hi - lo).length()
+        };
+        Self {
+            scene,
+            bvh,
+            charts,
+            welded,
+            diagonal,
+            center: (lo + hi) * 0.5,
+            tangents: std::sync::OnceLock::new(),
+            used_texels: crate::engine::texels::seam_padding::UsedTexels::default(),
+            view_grids: crate::engine::visibility::view_grid::GridMemo::default(),
+        }
+    }
+
+    /// Every vertex's tangent, made on first use (MikkTSpace costs about 1.7 µs a triangle:
+    /// only normal decals, the lit viewport and `model.glb` need them).
+    pub fn tangents(&self) -> &crate::engine::scene::SceneTangents {
+        self.tangents.get_or_init(|| self.scene.complete_tangents())
+    }
+
+    /// Texture size of a material: its own texture's, else `resolution` square.
+    pub fn texture_size(&self, material: u32, resolution: u32) -> (u32, u32) {
+        match self
+            .scene
+            .materials
+            .get(material as usize)
+            .and_then(|m| m.texture.as_ref())
+        {
+            Some(t) => (t.width, t.height),
+            None => (resolution, resolution),
+        }
+    }
+
+    /// Size a bake at `detail` samples a material's texture at.
+    pub fn bake_size(&self, material: u32, resolution: u32, detail: Detail) -> (u32, u32) {
+        let (w, h) = self.texture_size(material, resolution);
+        let f = detail.reduction(w, h);
+        (w.div_ceil(f), h.div_ceil(f))
+    }
+}
