@@ -2,7 +2,10 @@
 //! `isodecal export`; each job has a generation id, so a reply is matched to the job it answers.
 
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{Receiver, TryRecvError, channel};
+use std::thread::JoinHandle;
 
 use crate::export::{ExportOptions, run_export};
 use crate::project::Project;
@@ -21,11 +24,16 @@ struct Running {
     generation: u64,
     dir: PathBuf,
     reply: Receiver<(u64, Result<usize, String>)>,
+    /// Set when a newer job replaces this one.
+    cancel: Arc<AtomicBool>,
+    thread: JoinHandle<()>,
 }
 
 impl ExportJob {
     /// Exports `project` (at `project_path`) into `dir`, with `model.glb` when `glb`; `wake` is
-    /// called when it is done. A job still running is superseded: its reply is ignored.
+    /// called when it is done. A job still running is superseded: it is asked to stop, the new
+    /// job waits for it to end before it starts (so two never write one folder, and the newer
+    /// files are the ones left), and its reply is ignored.
     pub fn start(
         &mut self,
         project: &Project,
@@ -38,8 +46,17 @@ impl ExportJob {
         let generation = self.generation;
         let (tx, reply) = channel();
         let (project, path, out) = (project.clone(), project_path.to_owned(), dir.to_owned());
-        std::thread::spawn(move || {
-            let result = export_now(&project, &path, &out, glb);
+        let before = self.running.take().map(|r| {
+            r.cancel.store(true, Ordering::Release);
+            r.thread
+        });
+        let cancel = Arc::new(AtomicBool::new(false));
+        let stop = Arc::clone(&cancel);
+        let thread = std::thread::spawn(move || {
+            if let Some(before) = before {
+                before.join().ok();
+            }
+            let result = export_cancellable(&project, &path, &out, glb, Some(stop));
             tx.send((generation, result)).ok();
             wake();
         });
@@ -47,6 +64,8 @@ impl ExportJob {
             generation,
             dir: dir.to_owned(),
             reply,
+            cancel,
+            thread,
         });
     }
 
@@ -75,11 +94,59 @@ impl ExportJob {
 /// # Errors
 /// The export's error, worded for the user.
 pub fn export_now(project: &Project, path: &Path, dir: &Path, glb: bool) -> Result<usize, String> {
+    export_cancellable(project, path, dir, glb, None)
+}
+
+/// As [`export_now`], stopped (nothing written) once `cancel` is set.
+fn export_cancellable(
+    project: &Project,
+    path: &Path,
+    dir: &Path,
+    glb: bool,
+    cancel: Option<Arc<AtomicBool>>,
+) -> Result<usize, String> {
     let options = ExportOptions {
         glb,
+        cancelled: cancel,
         ..ExportOptions::default()
     };
     run_export(project, path, dir, &options)
         .map(|e| e.files.len())
         .map_err(|e| e.to_string())
+}
+
+#[cfg(test)]
+mod tests {
+    use std::sync::Arc;
+    use std::sync::atomic::AtomicBool;
+
+    #[test]
+    fn a_cancelled_export_writes_nothing_and_a_newer_one_writes_its_files() {
+        let dir = tempfile::tempdir().expect("temp dir");
+        let project = crate::assets_gen::default_project();
+        let path = crate::assets_gen::default_project_path();
+        let out = dir.path().join("out");
+        let stopped = super::export_cancellable(
+            &project,
+            &path,
+            &out,
+            false,
+            Some(Arc::new(AtomicBool::new(true))),
+        );
+        assert_eq!(stopped, Err("cancelled".to_string()));
+        assert!(!out.exists(), "a cancelled export made its folder");
+        // A job started while another runs replaces it: the reply is the newer job's.
+        let mut job = super::ExportJob::default();
+        job.start(&project, &path, &out, false, || {});
+        job.start(&project, &path, &out, false, || {});
+        let outcome = loop {
+            if let Some(o) = job.poll() {
+                break o;
+            }
+            std::thread::sleep(std::time::Duration::from_millis(20));
+        };
+        let written = outcome.expect("the newer export succeeds");
+        assert!(written.starts_with("exported 3 files"), "{written}");
+        assert!(out.join("report.json").is_file());
+    }
 }

@@ -24,6 +24,7 @@ pub mod menus;
 pub mod path_kind;
 pub mod placement;
 mod properties_panel;
+mod quality;
 pub mod recent_files;
 pub mod recovery;
 pub mod shown_bake;

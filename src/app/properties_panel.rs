@@ -10,6 +10,7 @@ use super::commands::MenuChoice;
 use super::decal_list;
 use super::editor_state::EditorState;
 use super::gpu_views::current_bake;
+use super::quality::Quality;
 use super::view_settings::Overlay;
 use crate::bake::{BakeWarning, materials_needing_layout};
 use crate::engine::network::NetworkSpec;
@@ -178,43 +179,17 @@ fn decal_grid_ui(
         .data_mut(|m| m.insert_temp(advanced_id, advanced_on));
 }
 
-/// The quality as an artist picks it: Draft (a fixed 8×8 network), Good (the network chosen for
-/// 0.1%: about one decal pixel at 1024), Exact (each texel projected: the reference, slower on
-/// large textures); the technical fields say which under Advanced.
+/// The quality buttons ([`Quality`]), "custom" beside them for a network or tolerance of its own.
 fn quality_ui(ui: &mut egui::Ui, d: &mut DecalSpec) {
-    let now = match (d.method, d.network) {
-        (Method::Exact, _) => Some("Exact"),
-        (Method::Warp, NetworkSpec::Auto) if d.tolerance.is_none() => Some("Good"),
-        (Method::Warp, NetworkSpec::Uniform { n_r: 8, n_s: 8 }) => Some("Draft"),
-        _ => None,
-    };
+    let now = Quality::of(d);
     ui.horizontal(|ui| {
-        for (name, hint) in [
-            ("Draft", "Quick: a fixed network of 8 × 8 guiding curves"),
-            (
-                "Good",
-                "As many curves as it takes to stay within about one decal pixel",
-            ),
-            (
-                "Exact",
-                "Every texel projected exactly: the reference, and the slowest",
-            ),
-        ] {
+        for q in Quality::ALL {
             if ui
-                .selectable_label(now == Some(name), name)
-                .on_hover_text(hint)
+                .selectable_label(now == Some(q), q.name())
+                .on_hover_text(q.hint())
                 .clicked()
             {
-                match name {
-                    "Draft" => {
-                        (d.method, d.network) = (Method::Warp, NetworkSpec::DEFAULT);
-                    }
-                    "Good" => {
-                        (d.method, d.network, d.tolerance) =
-                            (Method::Warp, NetworkSpec::Auto, None);
-                    }
-                    _ => d.method = Method::Exact,
-                }
+                q.apply(d);
             }
         }
         if now.is_none() {

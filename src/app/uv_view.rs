@@ -7,10 +7,11 @@ use eframe::egui::{
 };
 
 use crate::bake::ProjectBake;
+use crate::engine::color::to_u8;
 use crate::engine::composite::decal_layers::Channel;
 use crate::engine::composite::error_heat::{heat_color, heat_texture};
 use crate::engine::network::guiding_curves::Family;
-use crate::engine::pipeline::MaterialBake;
+use crate::engine::pipeline::{MaterialBake, PreparedScene};
 use crate::engine::scene::Texture;
 
 /// The images and curves of one material, ready to draw.
@@ -20,8 +21,9 @@ pub struct UvImages {
     /// Texture size at full detail (a preview's images are drawn stretched over it).
     pub size: [u32; 2],
     base: TextureHandle,
-    /// The scene and material the base image shows (kept across bakes of the same model).
-    base_key: (usize, u32),
+    /// The scene and material the base image shows (kept across bakes of the same model; the
+    /// scene held weakly, so a newer scene cannot take its address while it is compared).
+    base_key: (std::sync::Weak<PreparedScene>, u32),
     warped: TextureHandle,
     outline: TextureHandle,
     /// The isometry error per texel (when the heat map is on).
@@ -140,11 +142,7 @@ fn channel_texture(export: &ProjectBake, m: u32, channel: Channel, w: u32, h: u3
 }
 
 fn color_image(t: &Texture) -> ColorImage {
-    let pixels: Vec<u8> = t
-        .texels
-        .iter()
-        .flat_map(|c| c.map(|v| ((u32::from(v) + 128) / 257) as u8))
-        .collect();
+    let pixels: Vec<u8> = t.texels.iter().flat_map(|c| c.map(to_u8)).collect();
     ColorImage::from_rgba_unmultiplied([t.width as usize, t.height as usize], &pixels)
 }
 
@@ -198,10 +196,10 @@ impl UvImages {
         let material = prepared.scene.materials.get(m.material as usize)?;
         let (w, h) = (m.footprint.width, m.footprint.height);
         let full = prepared.texture_size(m.material, export.resolution);
-        let base_key = (std::sync::Arc::as_ptr(prepared) as usize, m.material);
+        let base_key = (std::sync::Arc::downgrade(prepared), m.material);
         let opts = TextureOptions::LINEAR;
         let base = match previous {
-            Some(p) if p.base_key == base_key => p.base,
+            Some(p) if p.base_key.1 == base_key.1 && p.base_key.0.ptr_eq(&base_key.0) => p.base,
             _ => {
                 let image = material
                     .texture

@@ -311,6 +311,7 @@ pub fn run(args: &ExportArgs) -> Result<(), Failure> {
         progress: std::io::stderr()
             .is_terminal()
             .then_some(status_line as fn(&str)),
+        cancelled: None,
     };
     // The model is loaded once, for the search of `--unique-layout auto` and the export.
     let mut cache = SceneCache::new();

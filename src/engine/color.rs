@@ -59,6 +59,13 @@ pub fn encode_srgb8_fast(c: f32) -> u8 {
     table[(c.clamp(0.0, 1.0) * 4095.0 + 0.5) as usize]
 }
 
+/// A 16-bit code as the nearest 8-bit one (v · 255 / 65535, rounded): the exported PNGs, the
+/// viewport's textures and the parameter-space view all show the same byte for a texel.
+#[inline]
+pub fn to_u8(v: u16) -> u8 {
+    ((u32::from(v) + 128) / 257) as u8
+}
+
 /// A value in [0, 1] to 16 bits.
 #[inline]
 fn quantise16(v: f32) -> u16 {
@@ -204,6 +211,14 @@ mod tests {
             for c in back {
                 assert_eq!((f32::from(c) / 257.0).round() as u16, v);
             }
+        }
+    }
+
+    #[test]
+    fn a_16_bit_code_becomes_the_nearest_8_bit_one() {
+        for v in 0..=u16::MAX {
+            let exact = f64::from(v) * 255.0 / 65535.0;
+            assert_eq!(super::to_u8(v), exact.round() as u8, "{v}");
         }
     }
 }

@@ -3,6 +3,7 @@
 use image::codecs::png::{CompressionType, FilterType, PngEncoder};
 use image::{ExtendedColorType, ImageEncoder as _};
 
+use crate::engine::color::to_u8;
 use crate::engine::error::{Error, Result};
 use crate::engine::scene::Texture;
 
@@ -25,9 +26,7 @@ pub fn png(texture: &Texture, name: &str) -> Result<Vec<u8>> {
             .write_image(&bytes, w, h, ExtendedColorType::Rgba16)
             .map_err(|e| encode_error(name, &e))?;
     } else {
-        let bytes: Vec<u8> = channels(texture)
-            .map(|c| ((u32::from(c) + 128) / 257) as u8)
-            .collect();
+        let bytes: Vec<u8> = channels(texture).map(to_u8).collect();
         encoder
             .write_image(&bytes, w, h, ExtendedColorType::Rgba8)
             .map_err(|e| encode_error(name, &e))?;

@@ -3,6 +3,8 @@
 
 use std::collections::BTreeMap;
 use std::path::Path;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use rayon::prelude::*;
@@ -35,6 +37,18 @@ pub struct ExportOptions {
     /// Told each stage as the export enters it ("40% · decal 'door' (1 of 3): warp", "encoding
     /// 9 files" ...): the command line's status line.
     pub progress: Option<fn(&str)>,
+    /// Once set, the export stops at its next stage and writes nothing (the editor's export when
+    /// a newer one replaces it).
+    pub cancelled: Option<Arc<AtomicBool>>,
+}
+
+impl ExportOptions {
+    /// Whether the export was asked to stop.
+    fn is_cancelled(&self) -> bool {
+        self.cancelled
+            .as_ref()
+            .is_some_and(|c| c.load(Ordering::Acquire))
+    }
 }
 
 /// Files of an export: name and bytes, in the order they are written.
@@ -84,8 +98,10 @@ pub fn export_project_with(
         }
     };
     let told = |stage: &Stage<'_>| tell(&stage.to_string());
+    let cancelled = || options.is_cancelled();
     let control = BakeControl {
         progress: &told,
+        cancelled: &cancelled,
         ..BakeControl::full()
     };
     let bake = bake_project(project, project_path, cache, &bake_options, control)?;
@@ -314,6 +330,9 @@ pub fn run_export_with(
 ) -> Result<Export> {
     let export = export_project_with(project, project_path, options, cache)?;
     refuse_overwriting_inputs(project, project_path, out, &export.files)?;
+    if options.is_cancelled() {
+        return Err(Error::Cancelled);
+    }
     if let Some(progress) = options.progress {
         progress(&format!("writing {} files", export.files.len()));
     }

@@ -13,7 +13,7 @@ use crate::engine::error::Result;
 use crate::engine::scene::Texture;
 
 use super::glb_binary::floats;
-use super::model_glb::{ARRAY_BUFFER, FLOAT, Writer, array_mut};
+use super::glb_writer::{ARRAY_BUFFER, FLOAT, Writer, array_mut};
 
 /// One channel texture to reference, and whether it holds its factors (then set to 1).
 struct ChannelImage<'a> {
@@ -170,7 +170,7 @@ impl Writer<'_> {
             return;
         }
         let view = self.bin.push(&floats(tangents), Some(ARRAY_BUFFER));
-        let accessor = self.push_accessor_value(json!({
+        let accessor = self.push_accessor(json!({
             "bufferView": view, "componentType": FLOAT, "count": tangents.len(), "type": "VEC4"
         }));
         self.doc["meshes"][mesh]["primitives"][primitive]["attributes"]["TANGENT"] =

@@ -8,6 +8,8 @@ mod exr_zip;
 mod file_names;
 pub mod glb_binary;
 mod glb_channels;
+mod glb_relayout;
+mod glb_writer;
 mod model_glb;
 mod report;
 

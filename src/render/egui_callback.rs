@@ -66,7 +66,9 @@ pub struct ViewportResources {
     view_format: wgpu::TextureFormat,
     scene_generation: u64,
     texture_generation: u64,
-    lines: usize,
+    /// The overlay lines on the GPU: held weakly, so their address cannot be reused by newer
+    /// lines while it is compared (a plain address could be).
+    lines: std::sync::Weak<Vec<LineVertex>>,
 }
 
 impl ViewportResources {
@@ -131,7 +133,7 @@ impl ViewportResources {
             view_format,
             scene_generation: u64::MAX,
             texture_generation: u64::MAX,
-            lines: usize::MAX,
+            lines: std::sync::Weak::new(),
         };
         state.renderer.write().callback_resources.insert(resources);
     }
@@ -174,10 +176,9 @@ impl CallbackTrait for ViewportCallback {
             }
             r.texture_generation = up.generation;
         }
-        let key = Arc::as_ptr(&self.lines) as usize;
-        if key != r.lines {
+        if !std::sync::Weak::ptr_eq(&r.lines, &Arc::downgrade(&self.lines)) {
             r.renderer.set_lines(device, &self.lines);
-            r.lines = key;
+            r.lines = Arc::downgrade(&self.lines);
         }
         let view = View {
             size: self.size,

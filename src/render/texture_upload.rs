@@ -4,7 +4,7 @@
 use eframe::wgpu;
 use rayon::prelude::*;
 
-use crate::engine::color::{decode_srgb16, encode_srgb8_fast};
+use crate::engine::color::{decode_srgb16, encode_srgb8_fast, to_u8};
 use crate::engine::scene::Texture;
 
 /// How a texture's texels are read.
@@ -43,7 +43,7 @@ fn mip_chain(t: &Texture, encoding: Encoding) -> Vec<(u32, u32, Vec<u8>)> {
         .zip(t.texels.par_chunks(CHUNK))
         .for_each(|(bytes, texels)| {
             for (b, c) in bytes.chunks_exact_mut(4).zip(texels) {
-                b.copy_from_slice(&c.map(|v| (v >> 8) as u8));
+                b.copy_from_slice(&c.map(to_u8));
             }
         });
     let mut levels = vec![(t.width, t.height, level0)];
@@ -171,7 +171,7 @@ mod tests {
             Encoding::Srgb => decode_srgb16(c),
             Encoding::Linear => c.map(|v| f32::from(v) / 65535.0),
         };
-        let bytes0 = t.texels.iter().flat_map(|c| c.map(|v| (v >> 8) as u8));
+        let bytes0 = t.texels.iter().flat_map(|c| c.map(to_u8));
         let mut levels = vec![(t.width, t.height, bytes0.collect())];
         let (mut w, mut h) = (t.width, t.height);
         let mut values: Vec<[f32; 4]> = t.texels.iter().map(|&c| decode(c)).collect();

@@ -12,10 +12,30 @@ pub fn repo() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
-/// `../shared/models/<name>` when that folder exists.
+/// What a test does when an input it needs is missing: on a developer's machine it says so and
+/// passes as skipped; where the variable `require` names is set (`.ci/run` sets
+/// `ISODECAL_REQUIRE_ADAPTER`, and `ISODECAL_REQUIRE_MODELS` where `../shared` is checked out)
+/// it fails, so a check cannot pass there by not running.
+pub fn missing<T>(what: &str, require: &str) -> Option<T> {
+    assert!(
+        std::env::var_os(require).is_none(),
+        "{what} is missing, and {require} asks for it"
+    );
+    eprintln!("skipped: {what} is missing");
+    None
+}
+
+/// `../shared/models/<name>` when that folder has it (else [`missing`]).
 pub fn shared_model(name: &str) -> Option<PathBuf> {
     let p = repo().join("../shared/models").join(name);
-    p.exists().then_some(p)
+    if p.exists() {
+        Some(p)
+    } else {
+        missing(
+            &format!("../shared/models/{name}"),
+            "ISODECAL_REQUIRE_MODELS",
+        )
+    }
 }
 
 /// A one-material scene from a grid `(u, v) -> point`, with UV = (u, v) over `[0,1]²`.
@@ -184,8 +204,10 @@ pub fn render_along_shaded(
             stderr.contains("no graphics adapter"),
             "render failed: {stderr}"
         );
-        eprintln!("skipped: {stderr}");
-        return None;
+        return missing(
+            &format!("a graphics adapter ({})", stderr.trim()),
+            "ISODECAL_REQUIRE_ADAPTER",
+        );
     }
     Some(image::open(&out).expect("png").to_rgba8())
 }

@@ -59,18 +59,26 @@ fn reference(value: &Value, key: &str, array: &str, len: usize, at: &str) -> Res
     }
 }
 
-/// Bytes per component of an accessor's component type.
-fn component_size(component_type: u64) -> Option<u64> {
-    match component_type {
-        5120 | 5121 => Some(1),
-        5122 | 5123 => Some(2),
-        5125 | 5126 => Some(4),
+/// Bytes per component of an accessor's component type (the GL enums `gltf::json` names).
+pub(crate) fn component_size(component_type: u64) -> Option<u64> {
+    use gltf::json::accessor::{BYTE, FLOAT, SHORT, UNSIGNED_BYTE, UNSIGNED_INT, UNSIGNED_SHORT};
+    match u32::try_from(component_type).ok()? {
+        BYTE | UNSIGNED_BYTE => Some(1),
+        SHORT | UNSIGNED_SHORT => Some(2),
+        UNSIGNED_INT | FLOAT => Some(4),
         _ => None,
     }
 }
 
+/// Bytes per component and components per element of an accessor's JSON, where both are known.
+pub(crate) fn element_layout(accessor: &Value) -> Option<(usize, usize)> {
+    let size = component_size(accessor.get("componentType")?.as_u64()?)?;
+    let comps = components(accessor.get("type")?.as_str()?)?;
+    Some((size as usize, comps as usize))
+}
+
 /// Components per element of an accessor's type.
-fn components(kind: &str) -> Option<u64> {
+pub(crate) fn components(kind: &str) -> Option<u64> {
     match kind {
         "SCALAR" => Some(1),
         "VEC2" => Some(2),

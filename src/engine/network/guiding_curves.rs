@@ -22,6 +22,24 @@ pub enum Family {
     Horizontal,
 }
 
+impl Family {
+    /// The other family.
+    pub fn other(self) -> Family {
+        match self {
+            Family::Vertical => Family::Horizontal,
+            Family::Horizontal => Family::Vertical,
+        }
+    }
+
+    /// 0 for the vertical lines, 1 for the horizontal ones, to index a pair.
+    pub fn index(self) -> usize {
+        match self {
+            Family::Vertical => 0,
+            Family::Horizontal => 1,
+        }
+    }
+}
+
 /// A point of a guiding curve.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CurvePoint {

@@ -8,6 +8,7 @@ use glam::DVec2;
 use serde::{Deserialize, Serialize};
 
 use super::error::{Error, Result};
+use guiding_curves::Family;
 
 /// The positions of the network's lines, in frame fractions, sorted, boundaries included.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -97,6 +98,22 @@ pub struct NetworkLine {
 }
 
 impl Network {
+    /// The whole lines of a family: values of r of the vertical lines, of s of the horizontal.
+    pub fn family_lines(&self, family: Family) -> &[f64] {
+        match family {
+            Family::Vertical => &self.r_lines,
+            Family::Horizontal => &self.s_lines,
+        }
+    }
+
+    /// The whole lines of a family, to change.
+    pub fn family_lines_mut(&mut self, family: Family) -> &mut Vec<f64> {
+        match family {
+            Family::Vertical => &mut self.r_lines,
+            Family::Horizontal => &mut self.s_lines,
+        }
+    }
+
     /// `n_r × n_s` evenly spaced lines, each count at least 2.
     ///
     /// # Errors

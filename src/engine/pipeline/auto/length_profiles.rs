@@ -1,6 +1,7 @@
 //! Cumulative surface length across the frame along r and along s: where the search splits a
 //! band or a cell, so that lines go closer where the surface turns away from the view.
 
+use crate::engine::network::guiding_curves::Family;
 use glam::DVec2;
 
 use super::super::PreparedScene;
@@ -20,6 +21,15 @@ pub(super) struct LengthProfiles {
 }
 
 impl LengthProfiles {
+    /// The profile across a family's lines: along r for the vertical ones, along s for the
+    /// horizontal.
+    pub(super) fn across(&self, family: Family) -> &[f64] {
+        match family {
+            Family::Vertical => &self.r,
+            Family::Horizontal => &self.s,
+        }
+    }
+
     pub(super) fn new(prepared: &PreparedScene, footprints: &[Footprint], frame: &Frame) -> Self {
         let mut sums = [[0.0f64; PROFILE_BINS]; 2];
         let mut counts = [[0.0f64; PROFILE_BINS]; 2];

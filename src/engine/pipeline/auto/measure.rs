@@ -1,6 +1,7 @@
 //! A network measured on a sampling: its warps solved, then the isometry error of every covered
 //! texel the decal's limits keep, gathered per band and per leaf of the network.
 
+use crate::engine::network::guiding_curves::Family;
 use std::time::Instant;
 
 use glam::DVec2;
@@ -32,6 +33,14 @@ pub(super) struct Measure {
 }
 
 impl Measure {
+    /// The largest error in each band of a family's lines.
+    pub(super) fn bands(&self, family: Family) -> &[f64] {
+        match family {
+            Family::Vertical => &self.band_r,
+            Family::Horizontal => &self.band_s,
+        }
+    }
+
     pub(super) fn bad(bands: &[f64], tolerance: f64) -> Vec<bool> {
         bands.iter().map(|&e| e > tolerance).collect()
     }

@@ -27,6 +27,7 @@ use super::{
 use crate::engine::error::Result;
 use crate::engine::frame::Frame;
 use crate::engine::network::Network;
+use crate::engine::network::guiding_curves::Family;
 use crate::engine::warp::{WarpMap, WarpOptions};
 
 mod carried_start;
@@ -133,8 +134,8 @@ struct Search<'s> {
     control: BakeControl<'s>,
     rounds: usize,
     evaluations: usize,
-    /// The family (0: r, 1: s) the last refinement added to.
-    preferred: usize,
+    /// The family the last refinement added to.
+    preferred: Family,
     /// Refinement stops once the network's lines are longer than this (another network met
     /// the target with that length).
     length_budget: f64,
@@ -293,7 +294,11 @@ impl Search<'_> {
             }
             match best {
                 Some((gain, c, m)) if gain > 0.0 => {
-                    self.preferred = usize::from(c.r_lines.len() == network.r_lines.len());
+                    self.preferred = if c.r_lines.len() == network.r_lines.len() {
+                        Family::Horizontal
+                    } else {
+                        Family::Vertical
+                    };
                     network = c;
                     current = m;
                     // Lines that, gaining as the last did, would need more than the length
@@ -327,13 +332,8 @@ impl Search<'_> {
         target: f64,
     ) -> Option<(Network, Measure)> {
         // The family the search last refined is the likelier one.
-        let order = if self.preferred == 0 { [0, 1] } else { [1, 0] };
-        for family in order {
-            let (lines, bands) = if family == 0 {
-                (&network.r_lines, &current.band_r)
-            } else {
-                (&network.s_lines, &current.band_s)
-            };
+        for family in [self.preferred, self.preferred.other()] {
+            let (lines, bands) = (network.family_lines(family), current.bands(family));
             let now = lines.len() - 1;
             let wanted = ((now as f64) * (current.max / target).sqrt()).round() as usize;
             let least = wanted.max(now + 1);
@@ -344,12 +344,7 @@ impl Search<'_> {
                     break;
                 }
                 let mut c = network.clone();
-                let more = equidistributed(lines, bands, count);
-                if family == 0 {
-                    c.r_lines = more;
-                } else {
-                    c.s_lines = more;
-                }
+                *c.family_lines_mut(family) = equidistributed(lines, bands, count);
                 let m = self.measure(sampling, &c, Some(current));
                 if m.max <= target {
                     self.preferred = family;
@@ -390,17 +385,17 @@ impl Search<'_> {
             self.control.check()?;
             let r_first = network.r_lines.len() >= network.s_lines.len();
             let family = if (r_first && !stuck[0]) || stuck[1] {
-                0
+                Family::Vertical
             } else {
-                1
+                Family::Horizontal
             };
-            let (lines, profile, bands) = if family == 0 {
-                (&network.r_lines, &profiles.r, &current.band_r)
-            } else {
-                (&network.s_lines, &profiles.s, &current.band_s)
-            };
+            let (lines, profile, bands) = (
+                network.family_lines(family),
+                profiles.across(family),
+                current.bands(family),
+            );
             if lines.len() <= 2 {
-                stuck[family] = true;
+                stuck[family.index()] = true;
                 continue;
             }
             // One line fewer: where the measured errors would be even, spread as now, or at
@@ -414,11 +409,7 @@ impl Search<'_> {
             let mut taken = false;
             for fewer in options {
                 let mut candidate = network.clone();
-                if family == 0 {
-                    candidate.r_lines = fewer;
-                } else {
-                    candidate.s_lines = fewer;
-                }
+                *candidate.family_lines_mut(family) = fewer;
                 let m = self.measure(sampling, &candidate, Some(&current));
                 if m.max <= self.settings.tolerance {
                     network = candidate;
@@ -427,7 +418,7 @@ impl Search<'_> {
                     break;
                 }
             }
-            stuck[family] = !taken;
+            stuck[family.index()] = !taken;
         }
         Ok((network, current))
     }
@@ -464,7 +455,7 @@ pub fn bake_decal_auto(
         control,
         rounds: 0,
         evaluations: 0,
-        preferred: 1,
+        preferred: Family::Horizontal,
         length_budget: f64::INFINITY,
         memo: SamplingMemo::new(1.0, false),
         carried: None,
