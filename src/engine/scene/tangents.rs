@@ -59,7 +59,10 @@ impl bevy_mikktspace::Geometry for Mesh<'_> {
 }
 
 /// MikkTSpace tangents (xyz unit, w the bitangent's sign) of a triangle list. Vertices it
-/// leaves without one (degenerate, unreferenced) get a unit vector across their normal.
+/// leaves without one (unreferenced), or with one of no length (where the UVs of every triangle
+/// around it are degenerate, as at a pole where a UV row meets in one point), get a unit vector
+/// across their normal: glTF requires every TANGENT to be unit, and a viewer shades a zero one
+/// black or NaN.
 pub fn mikktspace_tangents(
     positions: &[DVec3],
     normals: &[DVec3],
@@ -85,12 +88,23 @@ pub fn mikktspace_tangents(
         .iter()
         .enumerate()
         .map(|(v, t)| {
-            t.unwrap_or_else(|| {
+            t.and_then(unit_tangent).unwrap_or_else(|| {
                 let normal = normals.get(v).copied().unwrap_or(DVec3::Z);
                 across(normal).extend(1.0).as_vec4().to_array()
             })
         })
         .collect()
+}
+
+/// `t` with its xyz made unit and w its sign, or `None` where xyz has no direction.
+fn unit_tangent(t: [f32; 4]) -> Option<[f32; 4]> {
+    let xyz = glam::Vec3::new(t[0], t[1], t[2]);
+    let len = xyz.length();
+    if !len.is_finite() || len < 1e-6 {
+        return None;
+    }
+    let unit = (xyz.as_dvec3() / f64::from(len)).as_vec3();
+    Some([unit.x, unit.y, unit.z, if t[3] < 0.0 { -1.0 } else { 1.0 }])
 }
 
 /// A unit vector perpendicular to `n` (any, for a zero `n`: x).
@@ -222,5 +236,33 @@ mod tests {
         let t = f.encode(world);
         assert!((t.length() - 1.0).abs() < 1e-12);
         assert!(f.decode(t).angle_between(world) < 1e-9);
+    }
+
+    /// A vertex whose normal lies along its surface's ∂P/∂u (the teapot lid's pole, where the
+    /// patch's normal is made from degenerate derivatives): MikkTSpace projects the tangent
+    /// onto the plane across the normal and gets nothing; the vertex still gets a unit tangent
+    /// across its normal (glTF requires it).
+    #[test]
+    fn a_normal_along_the_tangent_still_gets_a_unit_tangent() {
+        let positions = [
+            DVec3::new(0.0, 1.0, 0.0),
+            DVec3::new(1.0, 1.0, 0.0),
+            DVec3::new(1.0, 0.0, 0.0),
+            DVec3::new(0.0, 0.0, 0.0),
+        ];
+        let uvs = [
+            DVec2::new(0.0, 0.0),
+            DVec2::new(1.0, 0.0),
+            DVec2::new(1.0, 1.0),
+            DVec2::new(0.0, 1.0),
+        ];
+        let normals = [DVec3::X; 4];
+        let tris = [[0, 3, 2], [0, 2, 1]];
+        for t in mikktspace_tangents(&positions, &normals, &uvs, &tris) {
+            let xyz = glam::Vec3::new(t[0], t[1], t[2]);
+            assert!((xyz.length() - 1.0).abs() < 1e-5, "{t:?}");
+            assert!(xyz.dot(glam::Vec3::X).abs() < 1e-5, "{t:?}");
+            assert!(t[3] == 1.0 || t[3] == -1.0);
+        }
     }
 }
