@@ -758,3 +758,16 @@ fn another_model_asks_what_to_do_with_the_decals_and_fits_them() {
     let bake = h.state().baked().expect("baked on the teapot");
     assert!(bake.decals[0].bake.materials[0].texels_covered > 1000);
 }
+
+/// An editor left alone after its bake asks for no more passes: it repaints on input, a running
+/// bake or an animation only (it used to resend its title every pass, and each resend asked for
+/// the next pass: a whole core, idle).
+#[test]
+fn an_idle_editor_stops_repainting() {
+    let (_dir, _project, mut h) = started();
+    let steps = h.try_run();
+    assert!(
+        steps.is_ok(),
+        "the idle editor still asks for passes: {steps:?}"
+    );
+}

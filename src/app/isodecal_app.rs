@@ -37,6 +37,9 @@ pub struct IsodecalApp {
     uv: UvPanel,
     dialogs: FileDialogs,
     ctx: egui::Context,
+    /// The window title last sent: a viewport command asks egui for another pass, so sending
+    /// it every pass repainted an idle editor without end (a whole core).
+    shown_title: String,
 }
 
 impl IsodecalApp {
@@ -67,6 +70,7 @@ impl IsodecalApp {
             uv: UvPanel::default(),
             dialogs: FileDialogs::default(),
             ctx: cc.egui_ctx.clone(),
+            shown_title: String::new(),
         }
     }
 
@@ -328,6 +332,10 @@ impl eframe::App for IsodecalApp {
             ctx.request_repaint();
         }
         self.apply_all(commands);
-        ctx.send_viewport_cmd(egui::ViewportCommand::Title(self.state.title()));
+        let title = self.state.title();
+        if title != self.shown_title {
+            ctx.send_viewport_cmd(egui::ViewportCommand::Title(title.clone()));
+            self.shown_title = title;
+        }
     }
 }

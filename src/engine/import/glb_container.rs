@@ -1,4 +1,9 @@
 //! The GLB container: a JSON chunk and one binary chunk.
+//!
+//! Kept beside `gltf::binary::Glb` on purpose: these readers run on hostile files before the
+//! `gltf` crate sees them, and their errors say which chunk claims how many bytes past the end,
+//! where that crate's say "unknown chunk type" or "could not completely read the object". The
+//! writer is the one `model.glb` has always been written with (its bytes are pinned).
 
 use serde_json::Value;
 
