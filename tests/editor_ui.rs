@@ -771,3 +771,39 @@ fn an_idle_editor_stops_repainting() {
         "the idle editor still asks for passes: {steps:?}"
     );
 }
+
+/// Opening any example project changes nothing in it: with each of its decals selected in turn
+/// (the properties then show its fields) the project stays as the file has it and is not marked
+/// unsaved (the teapot lid's view straight down used to be rewritten to −89.9° on open).
+#[test]
+fn opening_an_example_project_leaves_it_unchanged() {
+    let repo = common::repo();
+    for name in ["wineglass", "teapot", "relief", "rock", "terrain"] {
+        let dir = tempfile::tempdir().expect("temp dir");
+        let project = dir.path().join(format!("{name}.ron"));
+        variant(
+            &repo.join(format!("projects/{name}.ron")),
+            &project,
+            "../assets/",
+            &format!("{}/assets/", repo.display()),
+        );
+        let on_disk = isodecal::project::load(&project).expect("the example loads");
+        let mut h = editor(&project);
+        settle(&mut h);
+        for decal in &on_disk.decals {
+            h.get_by_label(&decal.name).click();
+            h.run_steps(3);
+            assert!(
+                !h.state().unsaved(),
+                "{name}: marked unsaved with '{}'",
+                decal.name
+            );
+            assert_eq!(
+                h.state().project(),
+                &on_disk,
+                "{name}: changed with '{}'",
+                decal.name
+            );
+        }
+    }
+}

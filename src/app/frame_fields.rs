@@ -5,6 +5,7 @@
 use eframe::egui;
 use glam::DVec3;
 
+use super::placement::{rotation_about_view, up_at_rotation};
 use crate::project::DecalSpec;
 
 /// How long a refused value's message stays, seconds.
@@ -93,26 +94,10 @@ pub fn keep_valid_frame(ui: &egui::Ui, edited: &mut DecalSpec, before: &DecalSpe
     }
 }
 
-/// The up direction a decal looking along `view` has at rotation 0: the world's up (z where
-/// V is vertical) made perpendicular to V.
-fn upright(view: DVec3) -> DVec3 {
-    let reference = if view.y.abs() > 0.95 {
-        DVec3::Z
-    } else {
-        DVec3::Y
-    };
-    (reference - view * reference.dot(view)).normalize_or(DVec3::Y)
-}
-
 /// The rotation about V in degrees, editing `d.up` (counter-clockwise as the viewer sees it).
 pub fn rotation_ui(ui: &mut egui::Ui, d: &mut DecalSpec) {
-    let v = DVec3::from_array(d.view).normalize_or(DVec3::NEG_Z);
-    let up0 = upright(v);
-    let up = DVec3::from_array(d.up);
-    let up = (up - v * up.dot(v)).normalize_or(up0);
-    // Seen along V, counter-clockwise turns go from up0 toward −R = −(V × up0).
-    let left = -v.cross(up0);
-    let mut degrees = up.dot(left).atan2(up.dot(up0)).to_degrees();
+    let v = DVec3::from_array(d.view);
+    let mut degrees = rotation_about_view(v, DVec3::from_array(d.up)).to_degrees();
     let r = ui.add(
         egui::DragValue::new(&mut degrees)
             .speed(0.5)
@@ -121,19 +106,6 @@ pub fn rotation_ui(ui: &mut egui::Ui, d: &mut DecalSpec) {
             .max_decimals(1),
     );
     if r.changed() {
-        let a = degrees.to_radians();
-        d.up = (up0 * a.cos() + left * a.sin()).to_array();
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn upright_is_perpendicular_to_the_view_and_points_up() {
-        let v = DVec3::new(0.3, -0.2, -1.0).normalize();
-        let u = upright(v);
-        assert!(u.dot(v).abs() < 1e-12 && u.y > 0.9);
+        d.up = up_at_rotation(v, degrees.to_radians()).to_array();
     }
 }

@@ -70,14 +70,16 @@ fn on_plane(frame: &Frame, origin: DVec3, dir: DVec3) -> Option<DVec3> {
 }
 
 /// Moves `handle` of the decal to where the ray `origin + t·dir` meets its frame's plane:
-/// a corner sets the size (symmetric about the center), the knob sets the up direction.
-/// Returns whether the decal changed.
+/// a corner sets the size (symmetric about the center; with `lock_aspect`, scaled as a whole by
+/// the larger of the pointer's two reaches, so width : height stays), the knob sets the up
+/// direction. Returns whether the decal changed.
 pub fn drag(
     handle: FrameHandle,
     frame: &Frame,
     decal: &mut DecalSpec,
     origin: DVec3,
     dir: DVec3,
+    lock_aspect: bool,
 ) -> bool {
     let Some(p) = on_plane(frame, origin, dir) else {
         return false;
@@ -86,10 +88,14 @@ pub fn drag(
     match handle {
         FrameHandle::Corner(_) => {
             let min = MIN_SIZE * frame.width.max(frame.height);
-            let size = [
-                (2.0 * d.dot(frame.right).abs()).max(min),
-                (2.0 * d.dot(frame.up).abs()).max(min),
-            ];
+            let reach = [2.0 * d.dot(frame.right).abs(), 2.0 * d.dot(frame.up).abs()];
+            let size = if lock_aspect {
+                let scale = (reach[0] / frame.width).max(reach[1] / frame.height);
+                let scale = scale.max(min / frame.width.min(frame.height));
+                [frame.width * scale, frame.height * scale]
+            } else {
+                reach.map(|r| r.max(min))
+            };
             let changed = size != decal.size;
             decal.size = size;
             changed
@@ -127,7 +133,8 @@ mod tests {
             &frame,
             &mut decal,
             origin,
-            frame.view
+            frame.view,
+            false
         ));
         assert!((decal.size[0] - 1.6).abs() < 1e-12, "{:?}", decal.size);
         assert!((decal.size[1] - 0.6).abs() < 1e-12, "{:?}", decal.size);
@@ -148,7 +155,8 @@ mod tests {
             &frame,
             &mut decal,
             target - dir * 3.0,
-            dir
+            dir,
+            false
         ));
         let turned = Frame::new(&decal.frame_spec()).expect("frame");
         assert!(turned.up.distance(frame.right) < 1e-12);
@@ -171,5 +179,29 @@ mod tests {
             Some(FrameHandle::Rotate)
         );
         assert_eq!(hit(&frame, to_screen, DVec2::new(0.5, 0.5), 0.05), None);
+    }
+
+    /// With *lock aspect*, corner drags keep width : height whatever the pointer's path (two
+    /// drags off the diagonal used to take a 1.34 frame to 2.09 and then 1.50).
+    #[test]
+    fn corner_drags_keep_the_aspect_when_it_is_locked() {
+        let (mut decal, _) = setup();
+        decal.size = [1.34, 1.0];
+        for (x, y) in [(1.2, 0.3), (0.4, 0.9), (2.0, 2.0)] {
+            let frame = Frame::new(&decal.frame_spec()).expect("frame");
+            let target = frame.center + frame.right * x + frame.up * y;
+            assert!(drag(
+                FrameHandle::Corner(1),
+                &frame,
+                &mut decal,
+                target - frame.view * 2.0,
+                frame.view,
+                true
+            ));
+            let aspect = decal.size[0] / decal.size[1];
+            assert!((aspect - 1.34).abs() < 1e-9, "{:?}", decal.size);
+            // The pointer's larger reach sets the size: the corner is at or beyond it.
+            assert!(decal.size[0] >= 2.0 * x - 1e-9 && decal.size[1] >= 2.0 * y - 1e-9);
+        }
     }
 }

@@ -32,17 +32,45 @@ pub fn placed(
     } else {
         -normal
     };
-    let up = if view.y.abs() > 0.95 {
-        DVec3::Z
-    } else {
-        DVec3::Y
-    };
+    // The decal keeps its turn about V: the same angle from upright about the new view.
+    let turn = rotation_about_view(DVec3::from_array(decal.view), DVec3::from_array(decal.up));
+    let up = up_at_rotation(view, turn);
     let standoff = 0.5 * decal.size[0].max(decal.size[1]);
     let mut d = decal.clone();
     d.center = (hit - view * standoff).to_array();
     d.view = view.to_array();
     d.up = up.to_array();
     Some(d)
+}
+
+/// The up direction a decal looking along `view` has at rotation 0: the world's up (z where
+/// V is vertical) made perpendicular to V.
+pub fn upright(view: DVec3) -> DVec3 {
+    let reference = if view.y.abs() > 0.95 {
+        DVec3::Z
+    } else {
+        DVec3::Y
+    };
+    (reference - view * reference.dot(view)).normalize_or(DVec3::Y)
+}
+
+/// How far `up` is turned about `view` from [`upright`], radians, counter-clockwise as the
+/// viewer sees it (the properties' Rotation).
+pub fn rotation_about_view(view: DVec3, up: DVec3) -> f64 {
+    let v = view.normalize_or(DVec3::NEG_Z);
+    let up0 = upright(v);
+    let up = (up - v * up.dot(v)).normalize_or(up0);
+    // Seen along V, counter-clockwise turns go from up0 toward −R = −(V × up0).
+    let left = -v.cross(up0);
+    up.dot(left).atan2(up.dot(up0))
+}
+
+/// The up direction turned `angle` radians about `view` from [`upright`].
+pub fn up_at_rotation(view: DVec3, angle: f64) -> DVec3 {
+    let v = view.normalize_or(DVec3::NEG_Z);
+    let up0 = upright(v);
+    let left = -v.cross(up0);
+    up0 * angle.cos() + left * angle.sin()
 }
 
 /// `decal` moved in its frame's plane by `dx` widths and `dy` heights of [`NUDGE`].
@@ -74,5 +102,34 @@ mod tests {
         let moved = DVec3::from_array(n.center) - DVec3::from_array(d.center);
         assert!((moved.length() - NUDGE * frame.width).abs() < 1e-12);
         assert!(moved.dot(frame.view).abs() < 1e-12);
+    }
+
+    #[test]
+    fn upright_is_perpendicular_to_the_view_and_points_up() {
+        let v = DVec3::new(0.3, -0.2, -1.0).normalize();
+        let u = upright(v);
+        assert!(u.dot(v).abs() < 1e-12 && u.y > 0.9);
+    }
+
+    /// A decal turned 20° about its view keeps 20° when it is moved across the surface to where
+    /// the surface faces another way (the Shift-drag).
+    #[test]
+    fn a_turned_decal_keeps_its_turn_when_placed_elsewhere() {
+        let prepared = PreparedScene::new(crate::assets_gen::wineglass::scene(64, 48, 64));
+        let mut decal = crate::assets_gen::default_project().decals[0].clone();
+        let turn = 20f64.to_radians();
+        decal.up = up_at_rotation(DVec3::from_array(decal.view), turn).to_array();
+        // Onto the bowl's side, seen from the right and above.
+        let from = DVec3::new(10.0, 3.0, 3.0);
+        let dir = (DVec3::new(0.0, 1.3, 0.0) - from).normalize();
+        let moved = placed(&decal, &prepared, from, dir, false).expect("hits the glass");
+        let (v, up) = (DVec3::from_array(moved.view), DVec3::from_array(moved.up));
+        assert!(
+            v.dot(DVec3::from_array(decal.view)) < 0.9,
+            "the view changed: {v:?}"
+        );
+        let kept = rotation_about_view(v, up).to_degrees();
+        assert!((kept - 20.0).abs() < 1e-9, "{kept}°");
+        assert!(up.dot(v).abs() < 1e-12);
     }
 }

@@ -233,8 +233,11 @@ fn azimuth_elevation_ui(ui: &mut egui::Ui, d: &mut DecalSpec) {
                 .max_decimals(1),
         );
         let e = ui.add(
+            // A view straight down or up (the teapot lid's) is shown as ±90° and kept: only an
+            // edit is held to ±89.9° (where azimuth still means something).
             egui::DragValue::new(&mut el)
                 .range(-89.9..=89.9)
+                .clamp_existing_to_range(false)
                 .speed(0.5)
                 .suffix("°")
                 .max_decimals(1),

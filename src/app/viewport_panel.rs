@@ -187,7 +187,7 @@ impl ViewportPanel {
         if let (Some(handle), Some(p), Some(f)) = (self.handle_drag, pointer, frame.as_ref()) {
             let (o, d) = ray_at(p);
             if let Some(mut decal) = state.doc.decal().cloned() {
-                frame_handles::drag(handle, f, &mut decal, o, d);
+                frame_handles::drag(handle, f, &mut decal, o, d, state.view.lock_aspect);
                 commands.push(AppCommand::EditDecal {
                     index,
                     decal: Box::new(decal),
