@@ -50,6 +50,16 @@ settle() { sleep "${1:-4}"; }
 settle 12
 shot started
 
+# 0. Left alone after its first bake, the editor uses at most 3% of a core (it repaints on
+# input, a running bake or an animation only).
+ticks() { awk '{print $14 + $15}' "/proc/$editor/stat"; }
+t0=$(ticks)
+sleep 10
+t1=$(ticks)
+idle=$(( 100 * (t1 - t0) / $(getconf CLK_TCK) / 10 ))
+echo "idle editor: ${idle}% of a core over 10 s"
+[ "$idle" -le 3 ] || fail "the idle editor uses ${idle}% of a core"
+
 # The saved project's text, and one decal's centre.
 saved() { xdotool key --window "$win" ctrl+s; sleep 1.5; cat "$project"; }
 center_of() { grep -A6 "name: \"$1\"" "$project" | grep -m1 'center:' | tr -d ' '; }
@@ -77,7 +87,43 @@ saved >/dev/null
 nudged=$(center_of label)
 [ "$nudged" != "$placed" ] || fail "arrow keys did not nudge the frame"
 
-# 3. Shift-drag moves it.
+# The label's turn about its view, degrees (as the Rotation field shows it).
+rotation_of() {
+  python3 - "$project" <<'PY'
+import math, re, sys
+text = open(sys.argv[1]).read()
+decal = text[text.index('name: "label"'):]
+def vec(key):
+    return [float(x) for x in re.search(key + r": \(([^)]*)\)", decal).group(1).split(",")]
+def unit(a):
+    n = math.sqrt(sum(x * x for x in a))
+    return [x / n for x in a]
+def dot(a, b):
+    return sum(x * y for x, y in zip(a, b))
+def cross(a, b):
+    return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+v, up = unit(vec("view")), vec("up")
+ref = [0.0, 0.0, 1.0] if abs(v[1]) > 0.95 else [0.0, 1.0, 0.0]
+up0 = unit([r - x * dot(ref, v) for r, x in zip(ref, v)])
+up = unit([u - x * dot(up, v) for u, x in zip(up, v)])
+left = [-x for x in cross(v, up0)]
+print(f"{math.degrees(math.atan2(dot(up, left), dot(up, up0))):.2f}")
+PY
+}
+
+# 2b. The Rotation field turns the decal 20° about its view.
+xdotool mousemove 143 273 click 1
+sleep 0.5
+xdotool key --window "$win" ctrl+a
+xdotool type --window "$win" -- "20"
+xdotool key --window "$win" Return
+settle 2
+shot turned
+saved >/dev/null
+turned=$(rotation_of)
+python3 -c "import sys; sys.exit(abs($turned - 20) > 0.1)" || fail "the Rotation field gave ${turned}°"
+
+# 3. Shift-drag moves it, and it keeps its 20° turn.
 xdotool mousemove "$view_x" "$view_y" keydown shift mousedown 1
 for dx in 10 20 30 40; do xdotool mousemove $((view_x + dx)) "$view_y"; sleep 0.1; done
 xdotool mouseup 1 keyup shift
@@ -86,6 +132,9 @@ shot shift-dragged
 saved >/dev/null
 dragged=$(center_of label)
 [ "$dragged" != "$nudged" ] || fail "shift-drag did not move the frame"
+kept=$(rotation_of)
+echo "turn after the shift-drag: ${kept}° (was ${turned}°)"
+python3 -c "import sys; sys.exit(abs($kept - 20) > 1.5)" || fail "shift-drag turned the decal to ${kept}°"
 
 # 4. Three undos, then one redo (Ctrl+Shift+Z) lands one step after the third undo.
 for _ in 1 2 3; do xdotool key --window "$win" ctrl+z; sleep 0.5; done
