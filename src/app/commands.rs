@@ -234,11 +234,13 @@ impl EditorState {
             PathKind::SaveProjectAs => self.save_as(path),
             PathKind::ExportFolder | PathKind::ExportGlb => {
                 let wake = self.wake.clone();
+                let shown = self.shown.full_bake_of(&self.doc.project);
                 self.export.start(
                     &self.doc.project,
                     &self.doc.path,
                     path,
                     kind == PathKind::ExportGlb,
+                    shown,
                     move || wake(),
                 );
             }

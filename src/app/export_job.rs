@@ -7,7 +7,8 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{Receiver, TryRecvError, channel};
 use std::thread::JoinHandle;
 
-use crate::export::{ExportOptions, run_export};
+use crate::bake::ProjectBake;
+use crate::export::{ExportOptions, run_export, write_bake};
 use crate::project::Project;
 
 /// A finished export, for the status line or the error window.
@@ -30,8 +31,9 @@ struct Running {
 }
 
 impl ExportJob {
-    /// Exports `project` (at `project_path`) into `dir`, with `model.glb` when `glb`; `wake` is
-    /// called when it is done. A job still running is superseded: it is asked to stop, the new
+    /// Exports `project` (at `project_path`) into `dir`, with `model.glb` when `glb`, writing
+    /// `shown` (the full-detail bake of `project` on screen) when there is one rather than
+    /// baking again; `wake` is called when it is done. A job still running is superseded: it is asked to stop, the new
     /// job waits for it to end before it starts (so two never write one folder, and the newer
     /// files are the ones left), and its reply is ignored.
     pub fn start(
@@ -40,6 +42,7 @@ impl ExportJob {
         project_path: &Path,
         dir: &Path,
         glb: bool,
+        shown: Option<Arc<ProjectBake>>,
         wake: impl Fn() + Send + 'static,
     ) {
         self.generation += 1;
@@ -56,7 +59,10 @@ impl ExportJob {
             if let Some(before) = before {
                 before.join().ok();
             }
-            let result = export_cancellable(&project, &path, &out, glb, Some(stop));
+            let result = match shown {
+                Some(bake) => write_shown(&project, &path, &out, glb, &bake, stop),
+                None => export_cancellable(&project, &path, &out, glb, Some(stop)),
+            };
             tx.send((generation, result)).ok();
             wake();
         });
@@ -95,6 +101,24 @@ impl ExportJob {
 /// The export's error, worded for the user.
 pub fn export_now(project: &Project, path: &Path, dir: &Path, glb: bool) -> Result<usize, String> {
     export_cancellable(project, path, dir, glb, None)
+}
+
+/// The bake on screen written into `dir` as [`export_now`] would write it, stopped (nothing
+/// written) once `cancel` is set.
+fn write_shown(
+    project: &Project,
+    path: &Path,
+    dir: &Path,
+    glb: bool,
+    bake: &ProjectBake,
+    cancel: Arc<AtomicBool>,
+) -> Result<usize, String> {
+    let options = ExportOptions {
+        glb,
+        cancelled: Some(cancel),
+        ..ExportOptions::default()
+    };
+    write_bake(project, path, dir, bake, &options).map_err(|e| e.to_string())
 }
 
 /// As [`export_now`], stopped (nothing written) once `cancel` is set.
@@ -137,8 +161,8 @@ mod tests {
         assert!(!out.exists(), "a cancelled export made its folder");
         // A job started while another runs replaces it: the reply is the newer job's.
         let mut job = super::ExportJob::default();
-        job.start(&project, &path, &out, false, || {});
-        job.start(&project, &path, &out, false, || {});
+        job.start(&project, &path, &out, false, None, || {});
+        job.start(&project, &path, &out, false, None, || {});
         let outcome = loop {
             if let Some(o) = job.poll() {
                 break o;
@@ -148,5 +172,54 @@ mod tests {
         let written = outcome.expect("the newer export succeeds");
         assert!(written.starts_with("exported 3 files"), "{written}");
         assert!(out.join("report.json").is_file());
+    }
+
+    /// Writing the bake on screen gives the files a fresh export bakes and writes, byte for
+    /// byte (report.json but its timings).
+    #[test]
+    fn the_bake_on_screen_writes_what_an_export_writes() {
+        let dir = tempfile::tempdir().expect("temp dir");
+        let project = crate::assets_gen::default_project();
+        let path = crate::assets_gen::default_project_path();
+        let mut cache = crate::bake::SceneCache::new();
+        let bake = crate::bake::bake_project(
+            &project,
+            &path,
+            &mut cache,
+            &crate::bake::BakeOptions::default(),
+            crate::engine::pipeline::BakeControl::full(),
+        )
+        .expect("bakes");
+        let (shown, fresh) = (dir.path().join("shown"), dir.path().join("fresh"));
+        let stop = Arc::new(AtomicBool::new(false));
+        let n = super::write_shown(&project, &path, &shown, true, &bake, stop).expect("written");
+        assert_eq!(super::export_now(&project, &path, &fresh, true), Ok(n));
+        for entry in std::fs::read_dir(&fresh).expect("fresh export") {
+            let name = entry.expect("entry").file_name();
+            let read = |d: &std::path::Path| std::fs::read(d.join(&name)).expect("file");
+            let (a, b) = (read(&shown), read(&fresh));
+            if name == "report.json" {
+                let strip = |b: &[u8]| {
+                    let mut v: serde_json::Value = serde_json::from_slice(b).expect("json");
+                    strip_timings(&mut v);
+                    v
+                };
+                assert_eq!(strip(&a), strip(&b));
+            } else {
+                assert!(a == b, "{name:?} differs");
+            }
+        }
+    }
+
+    /// Every `timings` object and `*_ms` field taken out (they vary from run to run).
+    fn strip_timings(v: &mut serde_json::Value) {
+        match v {
+            serde_json::Value::Object(m) => {
+                m.retain(|k, _| k != "timings" && !k.ends_with("_ms"));
+                m.values_mut().for_each(strip_timings);
+            }
+            serde_json::Value::Array(a) => a.iter_mut().for_each(strip_timings),
+            _ => {}
+        }
     }
 }

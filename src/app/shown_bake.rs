@@ -71,6 +71,18 @@ impl ShownBake {
         self.requested.as_ref().is_some_and(|(p, _)| p == project)
     }
 
+    /// The bake on screen when it is the full-detail bake of `project` as it stands (an export
+    /// can then write it instead of baking again).
+    pub fn full_bake_of(&self, project: &Project) -> Option<Arc<ProjectBake>> {
+        let current = !self.busy()
+            && self.detail == Detail::Full
+            && self
+                .requested
+                .as_ref()
+                .is_some_and(|(p, d)| p == project && *d == Detail::Full);
+        self.bake.clone().filter(|_| current)
+    }
+
     /// Asks for a bake of `project` at `detail`.
     pub fn request(&mut self, project: &Project, path: &Path, detail: Detail) {
         self.generation += 1;

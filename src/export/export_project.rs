@@ -104,8 +104,11 @@ pub fn export_project_with(
         cancelled: &cancelled,
         ..BakeControl::full()
     };
-    let bake = bake_project(project, project_path, cache, &bake_options, control)?;
-    let bake = check_complete(bake)?;
+    let mut bake = bake_project(project, project_path, cache, &bake_options, control)?;
+    if !bake.left_out.is_empty() {
+        return Err(bake.left_out.swap_remove(0).error);
+    }
+    check_complete(&bake)?;
     tell("encoding the files");
     let model_path = Project::resolve(project_path, &project.model);
     let (files, report) = export_bake(project, &model_path, &bake, options, start)?;
@@ -118,9 +121,14 @@ pub fn export_project_with(
 
 /// An export needs every decal: the first one the bake left out, or one that decorates nothing,
 /// fails it.
-fn check_complete(mut bake: ProjectBake) -> Result<ProjectBake> {
-    if !bake.left_out.is_empty() {
-        return Err(bake.left_out.swap_remove(0).error);
+fn check_complete(bake: &ProjectBake) -> Result<()> {
+    // A bake that left a decal out (a missing image ...) is not exported; its error is worded
+    // again here, as errors are not copied.
+    if let Some(left) = bake.left_out.first() {
+        return Err(Error::InvalidParameter {
+            field: format!("decals[{}] ('{}')", left.project_index, left.name),
+            reason: left.error.to_string(),
+        });
     }
     let scene = &bake.model.prepared.scene;
     if let Some(d) = bake.decals.iter().find(|d| d.bake.materials.is_empty()) {
@@ -138,7 +146,7 @@ fn check_complete(mut bake: ProjectBake) -> Result<ProjectBake> {
             ),
         });
     }
-    Ok(bake)
+    Ok(())
 }
 
 /// The files of a bake and its report: textures, maps (per material, or per material and decal
@@ -329,15 +337,47 @@ pub fn run_export_with(
     cache: &mut SceneCache,
 ) -> Result<Export> {
     let export = export_project_with(project, project_path, options, cache)?;
-    refuse_overwriting_inputs(project, project_path, out, &export.files)?;
+    write_files(project, project_path, out, &export.files, options)?;
+    Ok(export)
+}
+
+/// Encodes `bake`, a full-detail bake of `project` made already (the one the editor shows),
+/// and writes it into `out` as [`run_export`] would have: the same checks, files and writes,
+/// without baking again. The number of files written.
+///
+/// # Errors
+/// As [`run_export`], but for baking.
+pub fn write_bake(
+    project: &Project,
+    project_path: &Path,
+    out: &Path,
+    bake: &ProjectBake,
+    options: &ExportOptions,
+) -> Result<usize> {
+    check_complete(bake)?;
+    let model_path = Project::resolve(project_path, &project.model);
+    let (files, _) = export_bake(project, &model_path, bake, options, Instant::now())?;
+    write_files(project, project_path, out, &files, options)?;
+    Ok(files.len())
+}
+
+/// The export's files written into `out`, all or nothing, unless they would replace an input
+/// or the export was cancelled.
+fn write_files(
+    project: &Project,
+    project_path: &Path,
+    out: &Path,
+    files: &Files,
+    options: &ExportOptions,
+) -> Result<()> {
+    refuse_overwriting_inputs(project, project_path, out, files)?;
     if options.is_cancelled() {
         return Err(Error::Cancelled);
     }
     if let Some(progress) = options.progress {
-        progress(&format!("writing {} files", export.files.len()));
+        progress(&format!("writing {} files", files.len()));
     }
-    crate::storage::write_all_or_nothing(out, &export.files)?;
-    Ok(export)
+    crate::storage::write_all_or_nothing(out, files)
 }
 
 /// An export into the folder of its own inputs must not replace them (`--out` beside the model

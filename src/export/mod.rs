@@ -15,7 +15,7 @@ mod report;
 
 pub use export_project::{
     Export, ExportOptions, bake_report, export_bake, export_project, export_project_with,
-    run_export, run_export_with,
+    run_export, run_export_with, write_bake,
 };
 pub use file_names::{UNIQUE_LAYOUT_REMEDY, file_safe};
 pub use report::{DecalReport, DecalTimings, LayoutReport, MaterialReport, Report};

@@ -199,10 +199,9 @@ pub fn barycentric(uv: [DVec2; 3], p: DVec2) -> [f64; 3] {
 mod tests {
     use super::*;
 
-    /// A quad in the xy plane facing +z, u along +x and v downward along −y (an image laid on
-    /// it upright): MikkTSpace's tangent is +x, its bitangent image-up +y.
-    #[test]
-    fn tangents_follow_u_and_image_up() {
+    /// MikkTSpace's tangents of a quad in the xy plane, u along +x and v downward along −y (an
+    /// image laid on it upright), every vertex normal `normal`.
+    fn quad_tangents(normal: DVec3) -> Vec<[f32; 4]> {
         let positions = [
             DVec3::new(0.0, 1.0, 0.0),
             DVec3::new(1.0, 1.0, 0.0),
@@ -215,10 +214,14 @@ mod tests {
             DVec2::new(1.0, 1.0),
             DVec2::new(0.0, 1.0),
         ];
-        let normals = [DVec3::Z; 4];
         let tris = [[0, 3, 2], [0, 2, 1]];
-        let t = mikktspace_tangents(&positions, &normals, &uvs, &tris);
-        for v in &t {
+        mikktspace_tangents(&positions, &[normal; 4], &uvs, &tris)
+    }
+
+    /// The quad facing +z: MikkTSpace's tangent is +x, its bitangent image-up +y.
+    #[test]
+    fn tangents_follow_u_and_image_up() {
+        for v in &quad_tangents(DVec3::Z) {
             assert!((v[0] - 1.0).abs() < 1e-5 && v[1].abs() < 1e-5, "{v:?}");
             // B = (N × T)·w = (z × x)·w = y·w: image-up is +y.
             assert_eq!(v[3], 1.0);
@@ -244,21 +247,7 @@ mod tests {
     /// across its normal (glTF requires it).
     #[test]
     fn a_normal_along_the_tangent_still_gets_a_unit_tangent() {
-        let positions = [
-            DVec3::new(0.0, 1.0, 0.0),
-            DVec3::new(1.0, 1.0, 0.0),
-            DVec3::new(1.0, 0.0, 0.0),
-            DVec3::new(0.0, 0.0, 0.0),
-        ];
-        let uvs = [
-            DVec2::new(0.0, 0.0),
-            DVec2::new(1.0, 0.0),
-            DVec2::new(1.0, 1.0),
-            DVec2::new(0.0, 1.0),
-        ];
-        let normals = [DVec3::X; 4];
-        let tris = [[0, 3, 2], [0, 2, 1]];
-        for t in mikktspace_tangents(&positions, &normals, &uvs, &tris) {
+        for t in quad_tangents(DVec3::X) {
             let xyz = glam::Vec3::new(t[0], t[1], t[2]);
             assert!((xyz.length() - 1.0).abs() < 1e-5, "{t:?}");
             assert!(xyz.dot(glam::Vec3::X).abs() < 1e-5, "{t:?}");
