@@ -187,3 +187,19 @@ fn unique_layout_naming_a_material_the_model_lost_is_left_out_with_a_warning() {
     );
     assert!(run.out_exists, "the rest of the project still exports");
 }
+
+/// A one-decal flag given with a project is refused, naming the flag, not ignored with exit 0
+/// (`export P.ron --size 1,2` used to write the project's own size).
+#[test]
+fn one_decal_flags_with_a_project() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let project = common::repo().join("projects/wineglass.ron");
+    let project = project.to_string_lossy();
+    for (flag, value) in [("--size", "1,2"), ("--view", "0,0,1"), ("--network", "4x4")] {
+        let run = export(&[&project, flag, value], dir.path());
+        assert_bad(&run, flag);
+    }
+    // What applies to a whole project is still taken.
+    let run = export(&[&project, "--tolerance", "0.2%"], dir.path());
+    assert_eq!(run.status, Some(0), "{}", run.stderr);
+}

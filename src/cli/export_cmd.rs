@@ -262,6 +262,24 @@ fn unique_layout(
     Ok(names)
 }
 
+/// The first one-decal flag that a project's export would otherwise ignore (the frame, network,
+/// method and limits belong to each of the project's decals; `--tolerance` and `--resolution`
+/// apply to a project as a whole).
+fn frame_flag_given(args: &ExportArgs) -> Option<&'static str> {
+    [
+        ("--center", args.center.is_some()),
+        ("--view", args.view.is_some()),
+        ("--up", args.up.is_some()),
+        ("--size", args.size.is_some()),
+        ("--network", args.network.is_some()),
+        ("--method", args.method.is_some()),
+        ("--depth-range", args.depth_range.is_some()),
+        ("--angle-limit", args.angle_limit.is_some()),
+    ]
+    .into_iter()
+    .find_map(|(flag, given)| given.then_some(flag))
+}
+
 /// Runs `export`.
 pub fn run(args: &ExportArgs) -> Result<(), Failure> {
     let (project, project_path) = match &args.project {
@@ -277,6 +295,11 @@ pub fn run(args: &ExportArgs) -> Result<(), Failure> {
                 return Err(bad(
                     "give either PROJECT.ron or --model/--decal, not both".into()
                 ));
+            }
+            if let Some(flag) = frame_flag_given(args) {
+                return Err(bad(format!(
+                    "{flag} describes the one-decal form (--model/--decal); with PROJECT.ron, set it on the project's decals"
+                )));
             }
             let mut project = project::load(path)?;
             if let Some(t) = tolerance(args.tolerance.as_ref())? {
