@@ -266,6 +266,9 @@ fn dragging_a_corner_previews_then_bakes_in_full_and_undoes_in_one_step() {
     use isodecal::app::{FrameHandle, PREVIEW_SIDE};
     use isodecal::engine::pipeline::Detail;
     let (_dir, _project, mut h) = started();
+    // Unlocked, the corner follows the pointer; locked (the default), see the end.
+    h.get_by_label("lock aspect").click();
+    h.run_steps(2);
     let before = h.state().project().decals[0].clone();
     let corner = h
         .state()
@@ -314,6 +317,24 @@ fn dragging_a_corner_previews_then_bakes_in_full_and_undoes_in_one_step() {
         before,
         "one drag, one undo step"
     );
+    // Locked, the same drag off the diagonal keeps width : height.
+    h.get_by_label("lock aspect").click();
+    h.run_steps(2);
+    pointer(&mut h, corner, None);
+    pointer(&mut h, corner, Some(true));
+    for k in 1..=8 {
+        pointer(
+            &mut h,
+            corner + eframe::egui::vec2(5.0 * k as f32, 4.0 * k as f32),
+            None,
+        );
+    }
+    pointer(&mut h, end, Some(false));
+    settle(&mut h);
+    let size = h.state().project().decals[0].size;
+    assert!(size[0] > before.size[0] * 1.05, "{size:?}");
+    let (aspect, was) = (size[0] / size[1], before.size[0] / before.size[1]);
+    assert!((aspect - was).abs() < 1e-9, "aspect {was} -> {aspect}");
 }
 
 #[test]
