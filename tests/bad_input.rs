@@ -203,3 +203,33 @@ fn one_decal_flags_with_a_project() {
     let run = export(&[&project, "--tolerance", "0.2%"], dir.path());
     assert_eq!(run.status, Some(0), "{}", run.stderr);
 }
+
+/// `--save-project` into a folder that takes no files is refused before the export is written
+/// (it used to write `--out` and then fail).
+#[test]
+fn save_project_where_nothing_can_be_written() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let mut args = one_decal(&glass(), "0,1.35,2", "0,0,-1", "0,1,0", "1.1,1.1");
+    args.extend([
+        "--save-project".to_string(),
+        "/proc/isodecal.ron".to_string(),
+    ]);
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    let run = export(&args, dir.path());
+    assert_bad(&run, "--save-project");
+}
+
+/// `--out` naming a file is bad input (exit 2, naming `--out`), found before the bake, and the
+/// file is left as it was.
+#[test]
+fn out_naming_a_file() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let file = dir.path().join("out");
+    std::fs::write(&file, b"not a folder").expect("write");
+    let args = one_decal(&glass(), "0,1.35,2", "0,0,-1", "0,1,0", "1.1,1.1");
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    let run = export(&args, dir.path());
+    assert_eq!(run.status, Some(2), "{}", run.stderr);
+    assert!(run.stderr.contains("--out"), "{}", run.stderr);
+    assert_eq!(std::fs::read(&file).expect("read"), b"not a folder");
+}

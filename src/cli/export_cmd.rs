@@ -282,6 +282,14 @@ fn frame_flag_given(args: &ExportArgs) -> Option<&'static str> {
 
 /// Runs `export`.
 pub fn run(args: &ExportArgs) -> Result<(), Failure> {
+    // Checked before anything is baked: a file in the way of the folder would otherwise fail
+    // only at the write, as an I/O error (exit 1).
+    if args.out.exists() && !args.out.is_dir() {
+        return Err(bad(format!(
+            "--out {}: a file of that name is in the way of the folder",
+            args.out.display()
+        )));
+    }
     let (project, project_path) = match &args.project {
         Some(path) => {
             let one_decal = [
@@ -389,6 +397,18 @@ fn check_save_path(save: &Path) -> Result<(), Failure> {
             folder.display()
         )));
     }
+    // A folder that exists may still refuse files (/proc, read-only, another user's): found out
+    // now, with a probe that is removed at once, not after the export was written.
+    tempfile::Builder::new()
+        .prefix(".isodecal-probe-")
+        .tempfile_in(folder)
+        .map_err(|e| {
+            bad(format!(
+                "--save-project {}: cannot write into {}: {e}",
+                save.display(),
+                folder.display()
+            ))
+        })?;
     Ok(())
 }
 
