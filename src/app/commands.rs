@@ -191,11 +191,13 @@ impl EditorState {
                 }
             }
             NewModelChoice::Remove => {
-                self.doc.project.decals.truncate(1);
-                if let Some(d) = self.doc.project.decals.first_mut() {
-                    d.name = "decal".into();
-                    d.depth_range = None;
-                }
+                let old = self.doc.project.decals.first().cloned().unwrap_or_default();
+                let aspect = old.image.as_ref().and_then(|image| {
+                    let path = crate::project::Project::resolve(&self.doc.path, image);
+                    let (w, h) = image::image_dimensions(path).ok()?;
+                    Some(f64::from(w) / f64::from(h.max(1)))
+                });
+                self.doc.project.decals = vec![decal_list::fresh_decal(&old, aspect)];
                 self.doc.selected = 0;
                 self.place_new_decal();
             }

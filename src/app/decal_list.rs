@@ -138,6 +138,25 @@ pub fn list_ui(ui: &mut egui::Ui, project: &Project, selected: usize) -> Option<
     action
 }
 
+/// The one decal left when the artist removes the decals for a new model: every setting at its
+/// default (no limits, channels, network or opacity carried over from `old`), only its colour
+/// image kept (a decal needs one; where `old` had none, its other images), and a frame of the
+/// image's aspect (`width / height`, 1 where unknown).
+pub fn fresh_decal(old: &DecalSpec, image_aspect: Option<f64>) -> DecalSpec {
+    let mut d = DecalSpec {
+        image: old.image.clone(),
+        ..DecalSpec::default()
+    };
+    if d.image.is_none() {
+        (d.normal, d.orm, d.emissive) = (old.normal.clone(), old.orm.clone(), old.emissive.clone());
+    }
+    let aspect = image_aspect
+        .filter(|a| a.is_finite() && *a > 0.0)
+        .unwrap_or(1.0);
+    d.size = [aspect, 1.0];
+    d
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -168,5 +187,25 @@ mod tests {
         apply(&mut p, 0, ListAction::Delete);
         let s = apply(&mut p, 0, ListAction::Delete);
         assert_eq!((s, p.decals.len()), (0, 1), "the last decal stays");
+    }
+
+    #[test]
+    fn a_fresh_decal_keeps_only_its_image_and_takes_its_aspect() {
+        let mut old = crate::assets_gen::default_project().decals[0].clone();
+        old.name = "logo".into();
+        old.angle_limit = Some(80.0);
+        old.depth_range = Some(0.2);
+        old.normal = Some("relief.png".into());
+        old.orm = Some("orm.png".into());
+        old.opacity = 0.5;
+        let d = super::fresh_decal(&old, Some(2.0));
+        assert_eq!(d.image, old.image);
+        assert_eq!(d.size, [2.0, 1.0]);
+        let expected = DecalSpec {
+            image: old.image.clone(),
+            size: [2.0, 1.0],
+            ..DecalSpec::default()
+        };
+        assert_eq!(d, expected);
     }
 }
