@@ -261,6 +261,19 @@ fn pointer(h: &mut Harness<'_, IsodecalApp>, pos: eframe::egui::Pos2, pressed: O
     h.run_steps(1);
 }
 
+/// Presses at `corner` and drags off the diagonal in eight steps, the button still held.
+fn press_and_drag(h: &mut Harness<'_, IsodecalApp>, corner: eframe::egui::Pos2) {
+    pointer(h, corner, None);
+    pointer(h, corner, Some(true));
+    for k in 1..=8 {
+        pointer(
+            h,
+            corner + eframe::egui::vec2(5.0 * k as f32, 4.0 * k as f32),
+            None,
+        );
+    }
+}
+
 #[test]
 fn dragging_a_corner_previews_then_bakes_in_full_and_undoes_in_one_step() {
     use isodecal::app::{FrameHandle, PREVIEW_SIDE};
@@ -274,15 +287,7 @@ fn dragging_a_corner_previews_then_bakes_in_full_and_undoes_in_one_step() {
         .state()
         .handle_position(FrameHandle::Corner(2))
         .expect("the bottom-right corner is on screen");
-    pointer(&mut h, corner, None);
-    pointer(&mut h, corner, Some(true));
-    for k in 1..=8 {
-        pointer(
-            &mut h,
-            corner + eframe::egui::vec2(5.0 * k as f32, 4.0 * k as f32),
-            None,
-        );
-    }
+    press_and_drag(&mut h, corner);
     // Still holding the button: what is on screen is the reduced preview.
     settle(&mut h);
     let grown = h.state().project().decals[0].size;
@@ -320,15 +325,7 @@ fn dragging_a_corner_previews_then_bakes_in_full_and_undoes_in_one_step() {
     // Locked, the same drag off the diagonal keeps width : height.
     h.get_by_label("lock aspect").click();
     h.run_steps(2);
-    pointer(&mut h, corner, None);
-    pointer(&mut h, corner, Some(true));
-    for k in 1..=8 {
-        pointer(
-            &mut h,
-            corner + eframe::egui::vec2(5.0 * k as f32, 4.0 * k as f32),
-            None,
-        );
-    }
+    press_and_drag(&mut h, corner);
     pointer(&mut h, end, Some(false));
     settle(&mut h);
     let size = h.state().project().decals[0].size;
