@@ -60,6 +60,15 @@ idle=$(( 100 * (t1 - t0) / $(getconf CLK_TCK) / 10 ))
 echo "idle editor: ${idle}% of a core over 10 s"
 [ "$idle" -le 3 ] || fail "the idle editor uses ${idle}% of a core"
 
+# Types `text` into the field at (x, y) of the properties, replacing what it held.
+type_into() {
+  xdotool mousemove "$1" "$2" click 1
+  sleep 0.5
+  xdotool key --window "$win" ctrl+a
+  xdotool type --window "$win" -- "$3"
+  xdotool key --window "$win" Return
+}
+
 # The saved project's text, and one decal's centre.
 saved() { xdotool key --window "$win" ctrl+s; sleep 1.5; cat "$project"; }
 center_of() { grep -A6 "name: \"$1\"" "$project" | grep -m1 'center:' | tr -d ' '; }
@@ -112,11 +121,7 @@ PY
 }
 
 # 2b. The Rotation field turns the decal 20° about its view.
-xdotool mousemove 143 273 click 1
-sleep 0.5
-xdotool key --window "$win" ctrl+a
-xdotool type --window "$win" -- "20"
-xdotool key --window "$win" Return
+type_into 143 273 20
 settle 2
 shot turned
 saved >/dev/null
@@ -164,11 +169,7 @@ menu_undone=$(center_of label)
 
 # 6. A negative width is refused with a message and never baked.
 size_before=$(grep -m1 'size:' "$project" | tr -d ' ')
-xdotool mousemove 149 247 click 1
-sleep 0.5
-xdotool key --window "$win" ctrl+a
-xdotool type --window "$win" -- "-1"
-xdotool key --window "$win" Return
+type_into 149 247 -1
 sleep 1
 shot negative-width
 xdotool mousemove "$view_x" 700
@@ -177,11 +178,7 @@ saved >/dev/null
 
 # 6b. A View made zero, one component after another, keeps its last non-zero one.
 for x in 144 193 243; do
-  xdotool mousemove "$x" 169 click 1
-  sleep 0.5
-  xdotool key --window "$win" ctrl+a
-  xdotool type --window "$win" -- "0"
-  xdotool key --window "$win" Return
+  type_into "$x" 169 0
   sleep 0.5
 done
 sleep 1

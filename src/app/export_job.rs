@@ -1,5 +1,6 @@
 //! The editor's export into a folder, on a background thread with the same code and output as
-//! `isodecal export`; each job has a generation id, so a reply is matched to the job it answers.
+//! `isodecal export`; each job has a reply channel of its own, so a superseded job's reply is
+//! never taken for the newer one's.
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -17,14 +18,12 @@ pub type ExportOutcome = Result<String, String>;
 /// The export under way, if any.
 #[derive(Default)]
 pub struct ExportJob {
-    generation: u64,
     running: Option<Running>,
 }
 
 struct Running {
-    generation: u64,
     dir: PathBuf,
-    reply: Receiver<(u64, Result<usize, String>)>,
+    reply: Receiver<Result<usize, String>>,
     /// Set when a newer job replaces this one.
     cancel: Arc<AtomicBool>,
     thread: JoinHandle<()>,
@@ -33,9 +32,9 @@ struct Running {
 impl ExportJob {
     /// Exports `project` (at `project_path`) into `dir`, with `model.glb` when `glb`, writing
     /// `shown` (the full-detail bake of `project` on screen) when there is one rather than
-    /// baking again; `wake` is called when it is done. A job still running is superseded: it is asked to stop, the new
-    /// job waits for it to end before it starts (so two never write one folder, and the newer
-    /// files are the ones left), and its reply is ignored.
+    /// baking again; `wake` is called when it is done. A job still running is superseded: it
+    /// is asked to stop, the new job waits for it to end before it starts (so two never write
+    /// one folder, and the newer files are the ones left), and its reply is dropped with it.
     pub fn start(
         &mut self,
         project: &Project,
@@ -45,8 +44,6 @@ impl ExportJob {
         shown: Option<Arc<ProjectBake>>,
         wake: impl Fn() + Send + 'static,
     ) {
-        self.generation += 1;
-        let generation = self.generation;
         let (tx, reply) = channel();
         let (project, path, out) = (project.clone(), project_path.to_owned(), dir.to_owned());
         let before = self.running.take().map(|r| {
@@ -63,11 +60,10 @@ impl ExportJob {
                 Some(bake) => write_shown(&project, &path, &out, glb, &bake, stop),
                 None => export_cancellable(&project, &path, &out, glb, Some(stop)),
             };
-            tx.send((generation, result)).ok();
+            tx.send(result).ok();
             wake();
         });
         self.running = Some(Running {
-            generation,
             dir: dir.to_owned(),
             reply,
             cancel,
@@ -84,9 +80,8 @@ impl ExportJob {
     pub fn poll(&mut self) -> Option<ExportOutcome> {
         let running = self.running.as_ref()?;
         let outcome = match running.reply.try_recv() {
-            Ok((generation, _)) if generation != running.generation => return None,
-            Ok((_, Ok(n))) => Ok(format!("exported {n} files into {}", running.dir.display())),
-            Ok((_, Err(e))) => Err(e),
+            Ok(Ok(n)) => Ok(format!("exported {n} files into {}", running.dir.display())),
+            Ok(Err(e)) => Err(e),
             Err(TryRecvError::Empty) => return None,
             Err(TryRecvError::Disconnected) => Err("the export stopped unexpectedly".into()),
         };
