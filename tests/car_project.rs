@@ -118,3 +118,47 @@ fn car_decals_land_where_their_frames_are_in_the_exported_glb() {
     );
     assert_eq!(original.materials.len(), scene.materials.len());
 }
+
+/// The example livery (`projects/car-livery.ron`): the text on the near door, mirrored across
+/// the car's middle onto the far door, reads the same from each door's own view (a readable
+/// twin, not a mirror image): the two renders along the decals agree, and one of them flipped
+/// left–right does not.
+#[test]
+fn the_mirrored_livery_reads_the_same_on_both_doors() {
+    let Some(car) = common::shared_model("car.glb") else {
+        return;
+    };
+    let dir = tempfile::tempdir().expect("temp dir");
+    let text = std::fs::read_to_string(common::repo().join("projects/car-livery.ron"))
+        .expect("the example");
+    let project = dir.path().join("car-livery.ron");
+    std::fs::write(
+        &project,
+        text.replace("../../shared/models/car.glb", &car.display().to_string()),
+    )
+    .expect("write");
+    let Some(near) = common::render_along(&project, "door", 240) else {
+        return;
+    };
+    let far = common::render_along(&project, "door-mirror", 240).expect("the twin renders");
+    let flipped = image::imageops::flip_horizontal(&far);
+    let differ = |a: &image::RgbaImage, b: &image::RgbaImage| {
+        a.pixels()
+            .zip(b.pixels())
+            .filter(|(p, q)| (0..3).any(|k| p[k].abs_diff(q[k]) > 48))
+            .count() as f64
+            / f64::from(a.width() * a.height())
+    };
+    let red = near.pixels().filter(|p| p[0] > 120 && p[1] < 80).count() as f64
+        / f64::from(near.width() * near.height());
+    let (same, mirrored) = (differ(&near, &far), differ(&near, &flipped));
+    println!(
+        "text covers {:.1}% of the view; the doors differ at {:.1}%, flipped {:.1}%",
+        red * 100.0,
+        same * 100.0,
+        mirrored * 100.0
+    );
+    assert!(red > 0.2, "the text shows: {red}");
+    assert!(same < 0.05, "{same}");
+    assert!(mirrored > 4.0 * same.max(0.02), "{mirrored} vs {same}");
+}

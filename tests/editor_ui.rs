@@ -5,38 +5,16 @@
 
 mod common;
 
+use common::editor::{editor, editor_recovering, settle};
+
 use std::path::Path;
 use std::process::Command;
-use std::time::{Duration, Instant};
 
 use eframe::egui::{Key, Modifiers};
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable as _;
 use isodecal::app::IsodecalApp;
 use isodecal::engine::network::NetworkSpec;
-
-fn editor(project: &Path) -> Harness<'static, IsodecalApp> {
-    // Recovery files of the tests' projects stay out of the user's state folder.
-    let folder = std::env::temp_dir().join(format!("isodecal-ui-recovery-{}", std::process::id()));
-    editor_recovering(project, &folder)
-}
-
-/// Steps until the background bake has caught up with the document.
-fn settle(h: &mut Harness<'_, IsodecalApp>) {
-    let start = Instant::now();
-    loop {
-        h.step();
-        if !h.state().busy() && (h.state().baked().is_some() || h.state().error().is_some()) {
-            break;
-        }
-        assert!(
-            start.elapsed() < Duration::from_secs(180),
-            "the bake did not finish"
-        );
-        std::thread::sleep(Duration::from_millis(20));
-    }
-    h.run_steps(2);
-}
 
 fn network(h: &Harness<'_, IsodecalApp>) -> String {
     h.state().project().decals[0].network.to_string()
@@ -647,18 +625,6 @@ fn a_bake_error_leaves_the_model_on_screen() {
     assert!(h.state().error().is_some_and(|e| e.contains("hidden")));
 }
 
-fn editor_recovering(project: &Path, folder: &Path) -> Harness<'static, IsodecalApp> {
-    let (path, folder) = (project.to_owned(), folder.to_owned());
-    Harness::builder()
-        .with_size([1480.0, 860.0])
-        .with_accessibility_check(false)
-        .wgpu()
-        .build_eframe(move |cc| {
-            let recovery = isodecal::app::recovery::Recovery::new(Some(folder));
-            IsodecalApp::with_recovery(cc, path, recovery)
-        })
-}
-
 #[test]
 fn unsaved_changes_are_recovered_after_the_editor_dies() {
     let dir = tempfile::tempdir().expect("temp dir");
@@ -796,7 +762,14 @@ fn an_idle_editor_stops_repainting() {
 #[test]
 fn opening_an_example_project_leaves_it_unchanged() {
     let repo = common::repo();
-    for name in ["wineglass", "teapot", "relief", "rock", "terrain"] {
+    for name in [
+        "wineglass",
+        "teapot",
+        "teapot-logo",
+        "relief",
+        "rock",
+        "terrain",
+    ] {
         let dir = tempfile::tempdir().expect("temp dir");
         let project = dir.path().join(format!("{name}.ron"));
         variant(

@@ -27,6 +27,10 @@ pub fn field_at(ctx: &egui::Context, pos: Option<egui::Pos2>) -> Option<ImageFie
 pub fn channel_fields_ui(ui: &mut egui::Ui, d: &mut DecalSpec, out: &mut Vec<MenuChoice>) {
     let mut zones = Vec::new();
     for field in ImageField::ALL {
+        // A text decal's colour is its text (the Source row).
+        if field == ImageField::Image && d.text.is_some() {
+            continue;
+        }
         let row = ui.horizontal(|ui| {
             ui.add_sized([118.0, 18.0], egui::Label::new(field.label()));
             let slot = field.slot(d);

@@ -135,6 +135,21 @@ impl Document {
         Frame::new(&self.decal()?.frame_spec()).ok()
     }
 
+    /// The frames of the decals' mirrored twins, each with its decal's index (hidden decals
+    /// have none shown).
+    pub fn twin_frames(&self) -> Vec<(usize, Frame)> {
+        self.project
+            .decals
+            .iter()
+            .enumerate()
+            .filter(|(_, d)| !d.hidden)
+            .filter_map(|(k, d)| {
+                let twin = project::twin(d).ok()??;
+                Some((k, Frame::new(&twin.frame_spec()).ok()?))
+            })
+            .collect()
+    }
+
     /// `path` as the project stores it: relative to the project's folder where possible.
     pub fn relative(&self, path: &Path) -> String {
         let base = self.path.parent().map(Path::to_owned).unwrap_or_default();

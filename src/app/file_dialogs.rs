@@ -30,7 +30,7 @@ impl PathKind {
         match self {
             PathKind::OpenProject => &["ron"],
             PathKind::Model => &["glb", "gltf"],
-            PathKind::DecalImage(_) => &["png", "jpg", "jpeg"],
+            PathKind::DecalImage(_) => &["png", "jpg", "jpeg", "svg"],
             PathKind::SaveProjectAs | PathKind::ExportFolder | PathKind::ExportGlb => &[],
         }
     }
@@ -111,7 +111,7 @@ impl FileDialogs {
             PathKind::OpenProject => dialog.add_filter("isodecal project", &["ron"]).pick_file(),
             PathKind::Model => dialog.add_filter("glTF", &["glb", "gltf"]).pick_file(),
             PathKind::DecalImage(_) => dialog
-                .add_filter("image", &["png", "jpg", "jpeg"])
+                .add_filter("image", &["png", "jpg", "jpeg", "svg"])
                 .pick_file(),
         };
         match picked {
@@ -205,7 +205,7 @@ pub fn dropped_files(ctx: &egui::Context) -> Vec<Result<AppCommand, String>> {
             )),
             Some(kind) => Ok(AppCommand::UsePath(kind, path)),
             None => Err(format!(
-                "{}: not a project (.ron), model (.glb, .gltf) or image (.png, .jpg)",
+                "{}: not a project (.ron), model (.glb, .gltf) or image (.png, .jpg, .svg)",
                 path.display()
             )),
         })

@@ -104,6 +104,17 @@ impl GpuViews {
             };
             lines.extend(frame_lines(&frame, surface, depth, origin));
         }
+        // The selected decal's twin moves with it: its frame shown where it meets the surface.
+        let twins = state.doc.twin_frames();
+        if let Some((_, twin)) = twins.iter().find(|(k, _)| *k == state.doc.selected) {
+            let surface = model.and_then(|m| {
+                m.prepared
+                    .bvh
+                    .first_hit(twin.center, twin.view)
+                    .map(|(t, _)| t)
+            });
+            lines.extend(frame_lines(twin, surface, 0.0, origin));
+        }
         if state.view.curves
             && let Some(d) = current_bake(state).and_then(|b| b.decal(state.doc.selected))
         {

@@ -129,6 +129,16 @@ impl IsodecalApp {
         self.viewport.handle_position(&self.state, handle)
     }
 
+    /// Where a world point shows in the 3D view, in points (as last drawn).
+    pub fn screen_position(&self, world: glam::DVec3) -> Option<egui::Pos2> {
+        self.viewport.screen_position(&self.state, world)
+    }
+
+    /// Puts the 3D view's camera where `camera` says.
+    pub fn set_camera(&mut self, camera: crate::project::OrbitCamera) {
+        self.state.view.camera = camera;
+    }
+
     /// Whether the document has unsaved changes.
     pub fn unsaved(&self) -> bool {
         self.state.doc.unsaved()

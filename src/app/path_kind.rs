@@ -44,7 +44,7 @@ impl PathKind {
         match ext.as_str() {
             "ron" => Some(PathKind::OpenProject),
             "glb" | "gltf" => Some(PathKind::Model),
-            "png" | "jpg" | "jpeg" => Some(PathKind::DecalImage(ImageField::Image)),
+            "png" | "jpg" | "jpeg" | "svg" => Some(PathKind::DecalImage(ImageField::Image)),
             _ => None,
         }
     }

@@ -10,7 +10,10 @@ use super::commands::MenuChoice;
 use super::decal_list;
 use super::editor_state::EditorState;
 use super::gpu_views::current_bake;
+use super::mirror_fields::mirror_ui;
 use super::quality::Quality;
+use super::receiver_fields::{parts_under, receivers_ui};
+use super::source_fields::source_ui;
 use super::view_settings::Overlay;
 use crate::bake::{BakeWarning, materials_needing_layout};
 use crate::engine::network::NetworkSpec;
@@ -44,7 +47,16 @@ pub fn properties_ui(ui: &mut egui::Ui, state: &EditorState) -> Vec<MenuChoice> 
             commands.push(AppCommand::LockAspect(lock));
         }
         ui.label(egui::RichText::new("Channels").strong());
+        source_ui(ui, &mut d, state.doc.path.parent());
         channel_fields_ui(ui, &mut d, &mut asks);
+        if let Some(model) = &state.shown.model {
+            let under = state
+                .doc
+                .frame()
+                .map(|f| parts_under(model, &f))
+                .unwrap_or_default();
+            receivers_ui(ui, &mut d, model, &under);
+        }
         if d != *decal {
             commands.push(AppCommand::EditDecal {
                 index: state.doc.selected,
@@ -154,6 +166,9 @@ fn decal_grid_ui(
             ui.label("Opacity");
             ui.add(egui::Slider::new(&mut d.opacity, 0.0..=1.0));
             ui.end_row();
+            ui.label("Mirror");
+            mirror_ui(ui, d, model_centre(state));
+            ui.end_row();
             ui.label("Depth range");
             optional_value(ui, &mut d.depth_range, 0.5, 1e-6..=1e9, "").on_hover_text(
                 "How far behind the first surface hit the decal reaches (the swept tube ends there)",
@@ -177,6 +192,14 @@ fn decal_grid_ui(
         });
     ui.ctx()
         .data_mut(|m| m.insert_temp(advanced_id, advanced_on));
+}
+
+/// The centre of the model's bounds (the origin before a model is loaded).
+fn model_centre(state: &EditorState) -> DVec3 {
+    state.shown.model.as_ref().map_or(DVec3::ZERO, |m| {
+        let (lo, hi) = m.prepared.scene.bounds();
+        0.5 * (lo + hi)
+    })
 }
 
 /// The quality buttons ([`Quality`]), "custom" beside them for a network or tolerance of its own.

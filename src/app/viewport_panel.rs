@@ -7,13 +7,14 @@ use eframe::egui_wgpu;
 use glam::{DVec2, DVec3};
 
 use super::commands::AppCommand;
+use super::decal_list::ListAction;
 use super::editor_state::EditorState;
 use super::frame_handles::{self, FrameHandle};
 use super::gpu_views::GpuViews;
 use super::placement::placed;
 use super::uv_view::heat_legend;
 use crate::engine::composite::error_heat::HEAT_TOP_PX;
-use crate::engine::frame::Frame;
+use crate::engine::frame::{Frame, inside_frame};
 use crate::project::OrbitCamera;
 use crate::render::egui_callback::ViewportCallback;
 
@@ -60,6 +61,12 @@ impl ViewportPanel {
     /// Where a handle of the selected frame shows in the window, in points.
     pub fn handle_position(&self, state: &EditorState, handle: FrameHandle) -> Option<egui::Pos2> {
         let p = to_screen(state.view.camera, self.rect)(handle.position(&state.doc.frame()?))?;
+        Some(egui::pos2(p.x as f32, p.y as f32))
+    }
+
+    /// Where a world point shows in the window, in points.
+    pub fn screen_position(&self, state: &EditorState, world: DVec3) -> Option<egui::Pos2> {
+        let p = to_screen(state.view.camera, self.rect)(world)?;
         Some(egui::pos2(p.x as f32, p.y as f32))
     }
 
@@ -205,7 +212,20 @@ impl ViewportPanel {
         {
             pan(&mut state.view.camera, response.drag_motion());
         }
+        let twin = |p: egui::Pos2| {
+            let (o, d) = ray_at(p);
+            twin_under(state, o, d)
+        };
         if response.clicked()
+            && let Some(p) = pointer
+            && hit(p).is_none()
+            && let Some(k) = twin(p)
+        {
+            // A twin is placed through its decal: a click on it selects that decal.
+            if k != index {
+                commands.push(AppCommand::List(ListAction::Select(k)));
+            }
+        } else if response.clicked()
             && let Some(p) = pointer
             && hit(p).is_none()
             && let Some(placed) = place(p)
@@ -262,6 +282,21 @@ impl ViewportPanel {
             }
         }
     }
+}
+
+/// The decal whose mirrored twin the ray from `origin` along `dir` clicks: its first surface hit
+/// lies inside the twin's frame and is where the twin lands (the first hit along the twin's V),
+/// not a surface in front of or behind it.
+fn twin_under(state: &EditorState, origin: DVec3, dir: DVec3) -> Option<usize> {
+    let bvh = &state.shown.model.as_ref()?.prepared.bvh;
+    let (t, _) = bvh.first_hit(origin, dir)?;
+    let p = origin + dir * t;
+    state.doc.twin_frames().into_iter().find_map(|(k, f)| {
+        let rs = f.frame_coords(p);
+        let (landing, _) = bvh.first_hit(f.point_at(rs), f.view)?;
+        let near = (landing - f.depth(p)).abs() <= 1e-6 * (1.0 + landing.abs()) + 1e-9;
+        (inside_frame(rs) && near).then_some(k)
+    })
 }
 
 /// The camera's target moved in the view's plane by a pointer motion.

@@ -5,6 +5,7 @@
 
 pub mod car;
 pub mod glb_writer;
+pub mod logo_svg;
 pub mod pictures;
 pub mod relief;
 pub mod rough;
@@ -109,6 +110,15 @@ pub fn files(repo: &Path) -> Result<Vec<(String, Vec<u8>)>, String> {
     ] {
         out.push((format!("assets/{name}.png"), pictures::png_bytes(&img)?));
     }
+    out.push(("assets/logo.svg".into(), logo_svg::logo_svg().into_bytes()));
+    for (name, project) in [
+        ("teapot-logo", teapot_logo_project()),
+        ("car-livery", car::car_livery_project()),
+    ] {
+        let ron = ron::ser::to_string_pretty(&project, ron::ser::PrettyConfig::new())
+            .map_err(|e| e.to_string())?;
+        out.push((format!("projects/{name}.ron"), ron.into_bytes()));
+    }
     let relief = ron::ser::to_string_pretty(&relief_project(), ron::ser::PrettyConfig::new())
         .map_err(|e| e.to_string())?;
     out.push(("projects/relief.ron".into(), relief.into_bytes()));
@@ -187,6 +197,49 @@ pub fn teapot_project() -> Project {
         model: "../assets/teapot.glb".into(),
         resolution: 1024,
         decals: vec![emblem, lid, glaze],
+        camera: None,
+        unique_layout: Vec::new(),
+    }
+}
+
+/// An SVG logo and a text label on the teapot's body, each with a twin on the far side (the
+/// mirror z = 0 through the spout and handle, the twins reading as their decals do), both
+/// limited to the body so that neither reaches the handle or the spout.
+pub fn teapot_logo_project() -> Project {
+    let logo = DecalSpec {
+        name: "logo".into(),
+        image: Some("../assets/logo.svg".into()),
+        center: [0.0, 1.6, 6.0],
+        view: [0.0, 0.0, -1.0],
+        up: [0.0, 1.0, 0.0],
+        size: [1.15, 1.15],
+        network: NetworkSpec::DEFAULT,
+        angle_limit: Some(80.0),
+        mirror: Some(crate::project::MirrorPlane {
+            normal: [0.0, 0.0, 1.0],
+            offset: 0.0,
+        }),
+        receivers: vec!["body".into()],
+        ..DecalSpec::default()
+    };
+    let label = DecalSpec {
+        name: "label".into(),
+        image: None,
+        text: Some(crate::engine::composite::text_layout::TextDecal {
+            weight: 700,
+            colour: [200, 55, 45, 255],
+            ..crate::engine::composite::text_layout::TextDecal::new("Earl Grey")
+        }),
+        center: [0.0, 0.72, 6.0],
+        // The text box's aspect in DejaVu Sans Bold (the editor's "Frame to the text's box").
+        size: [1.9, 0.33],
+        ..logo.clone()
+    };
+    Project {
+        version: PROJECT_VERSION,
+        model: "../assets/teapot.glb".into(),
+        resolution: 1024,
+        decals: vec![logo, label],
         camera: None,
         unique_layout: Vec::new(),
     }

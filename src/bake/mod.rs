@@ -14,6 +14,7 @@ mod material_textures;
 mod project_bake;
 mod scene_cache;
 mod shared_materials;
+mod shown_decals;
 
 pub use bake_warning::BakeWarning;
 pub use loaded_model::LoadedModel;

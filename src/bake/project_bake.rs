@@ -2,6 +2,7 @@
 //! `auto`, its limits applied) and composited in order into its materials' textures, then
 //! continued into the gutters beside their charts. The same computation for whoever asks.
 
+use std::borrow::Cow;
 use std::collections::BTreeMap;
 use std::path::Path;
 use std::sync::Arc;
@@ -14,12 +15,14 @@ use crate::engine::composite::decal_layers::{
 use crate::engine::composite::material_channels::base_channel_textures;
 use crate::engine::composite::resample::{CoveredTaps, gutter_taps};
 use crate::engine::composite::tap_bands::TapList;
+use crate::engine::composite::vector_image::needed_width;
 use crate::engine::error::{Error, Result};
 use crate::engine::frame::Frame;
 use crate::engine::memory_budget::{BAKE_BYTES_PER_TEXEL, MemoryBudget, TEXTURE_BYTES_PER_TEXEL};
 use crate::engine::network::{Network, NetworkSpec};
 use crate::engine::pipeline::auto::{AutoOutcome, AutoSettings, bake_decal_auto};
 use crate::engine::pipeline::decal_limits;
+use crate::engine::pipeline::receivers::Receivers;
 use crate::engine::pipeline::{
     BakeControl, DecalBake, Detail, Method, PreparedScene, Stage, bake_decal_under,
 };
@@ -27,7 +30,9 @@ use crate::engine::scene::Texture;
 use crate::engine::texels::seam_padding::gutter_region;
 use crate::project::{DecalSpec, Project};
 
+use super::decal_sources::DecalSources;
 use super::scene_cache::{BakeKey, CachedBake};
+use super::shown_decals::{ShownDecal, receivers, shown_decals};
 use super::{BakeWarning, LoadedModel, SceneCache};
 
 /// The largest side of a texture a project may ask for.
@@ -55,8 +60,10 @@ pub struct BakeTimings {
 
 /// One decal of the project, baked.
 pub struct BakedDecal {
-    /// Its index in the project's decals.
+    /// Its index in the project's decals (a mirrored twin's is its decal's).
     pub project_index: usize,
+    /// The mirrored twin of that decal, not the decal itself.
+    pub twin: bool,
     /// Its parameters as baked.
     pub spec: DecalSpec,
     /// Its curves and maps per material.
@@ -148,17 +155,6 @@ impl ProjectBake {
     }
 }
 
-/// The decal's index put before a field's name in a parameter error.
-fn field(i: usize, e: Error) -> Error {
-    match e {
-        Error::InvalidParameter { field, reason } => Error::InvalidParameter {
-            field: format!("decals[{i}].{field}"),
-            reason,
-        },
-        other => other,
-    }
-}
-
 /// The resolution of a bake: the option's, else the project's, checked.
 fn resolution(project: &Project, options: &BakeOptions) -> Result<u32> {
     let resolution = options.resolution.unwrap_or(project.resolution);
@@ -169,36 +165,6 @@ fn resolution(project: &Project, options: &BakeOptions) -> Result<u32> {
         });
     }
     Ok(resolution)
-}
-
-/// The shown decals of a project with their frames, every parameter checked before the
-/// expensive work.
-fn shown_decals<'p>(
-    project: &'p Project,
-    project_path: &Path,
-) -> Result<Vec<(usize, &'p DecalSpec, Frame)>> {
-    let project_error = |reason: &str| Error::Project {
-        path: project_path.to_owned(),
-        reason: reason.into(),
-    };
-    if project.decals.is_empty() {
-        return Err(project_error("the project has no decals"));
-    }
-    // Hidden decals stay in the project and out of the bake.
-    let mut shown = Vec::new();
-    for (i, d) in project.decals.iter().enumerate().filter(|(_, d)| !d.hidden) {
-        let frame = Frame::new(&d.frame_spec()).map_err(|e| field(i, e))?;
-        d.auto_tolerance().map_err(|e| field(i, e))?;
-        if let Some(n) = d.network.uniform_network() {
-            n.map_err(|e| field(i, e))?;
-        }
-        d.limits().map_err(|e| field(i, e))?;
-        shown.push((i, d, frame));
-    }
-    if shown.is_empty() {
-        return Err(project_error("every decal of the project is hidden"));
-    }
-    Ok(shown)
 }
 
 /// Bakes every shown decal of `project` (paths relative to `project_path`) at `control`'s detail,
@@ -231,16 +197,17 @@ pub fn bake_project(
         shown.len(),
         &budget,
     )?;
-    let specs: Vec<(usize, &DecalSpec)> = shown.iter().map(|(i, d, _)| (*i, *d)).collect();
-    let layers = super::decal_sources::decal_layers(cache, project_path, &specs, &budget);
+    let takes = receivers(&model.prepared, &shown)?;
+    let specs: Vec<(usize, &DecalSpec)> = shown.iter().map(|d| (d.index, &*d.spec)).collect();
+    let layers = super::decal_sources::decal_sources(cache, project_path, &specs, &budget);
     let mut left_out = Vec::new();
     let mut decals = Vec::new();
-    for ((i, d, frame), layers) in shown.into_iter().zip(layers) {
+    for ((d, layers), takes) in shown.into_iter().zip(layers).zip(takes) {
         match layers {
-            Ok(layers) => decals.push((i, d, frame, layers)),
+            Ok(sources) => decals.push((d, sources, takes)),
             Err(error) => left_out.push(LeftOutDecal {
-                project_index: i,
-                name: d.name.clone(),
+                project_index: d.index,
+                name: d.spec.name.clone(),
                 error,
             }),
         }
@@ -267,8 +234,15 @@ pub fn bake_project(
     let mut kept = Vec::new();
     let mut baked = Vec::new();
     let count = decals.len();
-    for (k, (i, d, frame, layers)) in decals.into_iter().enumerate() {
-        let key = BakeKey::new(d, control.detail, resolution);
+    for (k, (shown, sources, takes)) in decals.into_iter().enumerate() {
+        let ShownDecal {
+            index: i,
+            spec: d,
+            frame,
+            twin,
+            flipped,
+        } = shown;
+        let key = BakeKey::new(&d, control.detail, resolution);
         // Each decal's stages told with its name and the share of the whole bake done.
         let progress = |stage: &Stage<'_>| {
             control.report(&Stage::Decal {
@@ -284,11 +258,18 @@ pub fn bake_project(
         };
         let (decal, network, auto) = match cache.bake(&key) {
             Some(cached) => cached,
-            None => bake_decal(&prepared, i, d, &frame, resolution, told)?,
+            None => bake_decal(&prepared, i, &d, &frame, takes.as_ref(), resolution, told)?,
         };
         kept.push((key, (decal.clone(), network.clone(), auto.clone())));
+        let layers = drawn_layers(&sources, &decal, cache);
+        let layers = if flipped {
+            layers.flipped_left_right()
+        } else {
+            layers
+        };
         baked.push(Baked {
             index: i,
+            twin,
             spec: d,
             frame,
             layers,
@@ -303,6 +284,7 @@ pub fn bake_project(
     let mut all_layers = Vec::new();
     for Baked {
         index: i,
+        twin,
         spec: d,
         frame,
         layers,
@@ -326,7 +308,8 @@ pub fn bake_project(
         }
         bake.decals.push(BakedDecal {
             project_index: i,
-            spec: d.clone(),
+            twin,
+            spec: d.into_owned(),
             bake: decal,
             network,
             auto,
@@ -342,11 +325,25 @@ pub fn bake_project(
     Ok(bake)
 }
 
+/// A decal's layers, its SVG and text channels drawn at the density its texels need.
+fn drawn_layers(sources: &DecalSources, bake: &DecalBake, cache: &mut SceneCache) -> DecalLayers {
+    let width = sources.vector_aspect().map_or(0, |aspect| {
+        needed_width(
+            bake.materials
+                .iter()
+                .map(|m| CoveredTaps::new(&m.footprint, &m.map, &m.covered, &m.weights)),
+            aspect,
+        )
+    });
+    sources.realise(width, cache)
+}
+
 /// A decal baked and waiting to be composited: its project index and spec, frame, decoded
 /// layers, and the bake (fresh or cached) with its network.
 struct Baked<'a> {
     index: usize,
-    spec: &'a DecalSpec,
+    twin: bool,
+    spec: Cow<'a, DecalSpec>,
     frame: Frame,
     layers: DecalLayers,
     bake: Arc<DecalBake>,
@@ -529,6 +526,7 @@ fn bake_decal(
     i: usize,
     d: &DecalSpec,
     frame: &Frame,
+    receivers: Option<&Receivers>,
     resolution: u32,
     control: BakeControl<'_>,
 ) -> Result<CachedBake> {
@@ -565,6 +563,9 @@ fn bake_decal(
         for m in &mut bake.materials {
             decal_limits::apply(&limits, prepared, frame, first, m);
         }
+    }
+    if let Some(r) = receivers {
+        r.apply(&mut bake);
     }
     Ok((Arc::new(bake), used, auto))
 }

@@ -8,6 +8,8 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use crate::engine::composite::decal_image::{DecalImage, ImageKind};
+use crate::engine::composite::text_layout::{TextDecal, font_database, layout};
+use crate::engine::composite::vector_image::VectorImage;
 use crate::engine::error::{Error, Result};
 use crate::engine::import::gltf_scene;
 use crate::engine::memory_budget::MemoryBudget;
@@ -18,6 +20,7 @@ use crate::engine::scene::Scene;
 use crate::project::DecalSpec;
 
 use super::LoadedModel;
+use super::decal_sources::{Request, Source};
 
 /// A file's identity for the cache: its path and modification time.
 type FileKey = (PathBuf, Option<std::time::SystemTime>);
@@ -25,6 +28,41 @@ type FileKey = (PathBuf, Option<std::time::SystemTime>);
 fn file_key(path: &Path) -> FileKey {
     let modified = std::fs::metadata(path).and_then(|m| m.modified()).ok();
     (path.to_owned(), modified)
+}
+
+/// What an image is read from: a file, or a text and the folder its fonts may be in.
+#[derive(Clone, Debug, PartialEq, Eq, PartialOrd, Ord)]
+enum SourceKey {
+    File(FileKey),
+    Text(TextKey, FileKey),
+}
+
+/// A text decal, ordered by its fields.
+type TextKey = TextDecal;
+
+/// Whether a decal's file is an SVG (by its name: `.svg`, any case).
+fn is_svg(path: &Path) -> bool {
+    path.extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("svg"))
+}
+
+/// The vector image a request names: an SVG file parsed, or a text laid out.
+fn read_vector(request: &Request) -> Result<VectorImage> {
+    match request {
+        Request::File(path) => {
+            let bytes = crate::engine::import::files::read_regular_file_within(
+                path,
+                crate::engine::composite::vector_image::MAX_SVG_BYTES,
+            )
+            .map_err(|e| match e {
+                Error::Model { path, reason } => Error::Image { path, reason },
+                e => e,
+            })?;
+            VectorImage::parse(&bytes, path, font_database(path.parent()))
+        }
+        Request::Text(text, dir) => layout(text, font_database(Some(dir))),
+    }
 }
 
 /// A decal baked, with the network it used and how `auto` chose it.
@@ -47,6 +85,7 @@ impl BakeKey {
             // The composite only: the decal's images and how they blend over the texture.
             name: _,
             image: _,
+            text: _,
             normal: _,
             normal_green: _,
             normal_strength: _,
@@ -57,6 +96,9 @@ impl BakeKey {
             opacity: _,
             // A hidden decal is not baked at all.
             hidden: _,
+            // The twin is a decal of its own, with its own key.
+            mirror: _,
+            mirror_image: _,
             // The bake: where the decal lands and how its map is made.
             center,
             view,
@@ -67,6 +109,7 @@ impl BakeKey {
             method,
             depth_range,
             angle_limit,
+            receivers,
         } = d;
         let mut h = std::collections::hash_map::DefaultHasher::new();
         let floats = center
@@ -83,7 +126,7 @@ impl BakeKey {
         // Options are told apart from each other by their presence.
         (tolerance.is_some(), depth_range.is_some()).hash(&mut h);
         angle_limit.is_some().hash(&mut h);
-        (network, method, resolution).hash(&mut h);
+        (network, method, resolution, receivers).hash(&mut h);
         Self {
             parameters: h.finish(),
             detail,
@@ -99,7 +142,9 @@ pub struct SceneCache {
     file: Option<FileKey>,
     original: Option<Arc<Scene>>,
     model: Option<(LayoutKey, LoadedModel)>,
-    images: BTreeMap<(FileKey, ImageKind), Arc<DecalImage>>,
+    images: BTreeMap<(SourceKey, ImageKind), Arc<DecalImage>>,
+    vectors: BTreeMap<SourceKey, Arc<VectorImage>>,
+    drawn: Vec<(Arc<VectorImage>, ImageKind, u32, Arc<DecalImage>)>,
     bakes: Vec<(BakeKey, CachedBake)>,
 }
 
@@ -143,28 +188,79 @@ impl SceneCache {
         Ok(loaded)
     }
 
-    /// The decal images of `paths` (each read as its kind says), decoded where the cache does not hold them (each with its
-    /// own error); images no longer used are dropped.
+    /// The decal images `requests` ask for (each read as its kind says; SVG files and text as
+    /// vector images), read where the cache does not hold them (each with its own error);
+    /// images no longer used are dropped.
     pub(super) fn images(
         &mut self,
-        paths: &[(PathBuf, String, ImageKind)],
+        requests: &[(Request, String, ImageKind)],
         budget: &MemoryBudget,
-    ) -> Vec<Result<Arc<DecalImage>>> {
+    ) -> Vec<Result<Source>> {
         let mut kept = BTreeMap::new();
+        let mut kept_vectors = BTreeMap::new();
         let mut out = Vec::new();
-        for (path, field, kind) in paths {
-            let key = (file_key(path), *kind);
-            let image = match self.images.get(&key).or_else(|| kept.get(&key)) {
-                Some(i) => Ok(Arc::clone(i)),
-                None => DecalImage::load_as(path, budget, field, *kind).map(Arc::new),
+        for (request, field, kind) in requests {
+            let (key, vector) = match request {
+                Request::File(path) if is_svg(path) => (SourceKey::File(file_key(path)), true),
+                Request::File(path) => (SourceKey::File(file_key(path)), false),
+                Request::Text(text, dir) => (SourceKey::Text(text.clone(), file_key(dir)), true),
             };
-            if let Ok(i) = &image {
-                kept.insert(key, Arc::clone(i));
-            }
+            let image = if vector {
+                let found = self.vectors.get(&key).or_else(|| kept_vectors.get(&key));
+                let v = match found {
+                    Some(v) => Ok(Arc::clone(v)),
+                    None => read_vector(request).map(Arc::new),
+                };
+                if let Ok(v) = &v {
+                    kept_vectors.insert(key, Arc::clone(v));
+                }
+                v.map(Source::Vector)
+            } else {
+                let key = (key, *kind);
+                let image = match self.images.get(&key).or_else(|| kept.get(&key)) {
+                    Some(i) => Ok(Arc::clone(i)),
+                    None => match request {
+                        Request::File(path) => {
+                            DecalImage::load_as(path, budget, field, *kind).map(Arc::new)
+                        }
+                        Request::Text(..) => Err(Error::Cancelled),
+                    },
+                };
+                if let Ok(i) = &image {
+                    kept.insert(key, Arc::clone(i));
+                }
+                image.map(Source::Raster)
+            };
             out.push(image);
         }
         self.images = kept;
+        self.vectors = kept_vectors;
         out
+    }
+
+    /// `vector` drawn `width` pixels wide as `kind` reads it, drawn again only when the last
+    /// bake did not draw it so.
+    pub(super) fn drawn(
+        &mut self,
+        vector: &Arc<VectorImage>,
+        kind: ImageKind,
+        width: u32,
+    ) -> Arc<DecalImage> {
+        if let Some((_, _, _, image)) = self
+            .drawn
+            .iter()
+            .find(|(v, k, w, _)| Arc::ptr_eq(v, vector) && *k == kind && *w == width)
+        {
+            return Arc::clone(image);
+        }
+        let image = Arc::new(vector.draw(width, kind));
+        // The drawings of other vector images and widths stay while the cache holds them.
+        self.drawn.retain(|(v, k, _, _)| {
+            !(Arc::ptr_eq(v, vector) && *k == kind) && Arc::strong_count(v) > 1
+        });
+        self.drawn
+            .push((Arc::clone(vector), kind, width, Arc::clone(&image)));
+        image
     }
 
     pub(super) fn bake(&self, key: &BakeKey) -> Option<CachedBake> {

@@ -425,6 +425,11 @@ pub fn run(args: &BenchArgs) -> Result<(), Failure> {
     if "channels wineglass 1024".contains(args.only.as_str()) {
         println!("{}", super::bench_channels::channel_cost(args.repeat)?);
     }
+    if "svg decal wineglass 1024 4096".contains(args.only.as_str()) {
+        for row in super::bench_vector::vector_cost(args.repeat, args.quick)? {
+            println!("{row}");
+        }
+    }
     if wanted("car project 4096") {
         if args.only.is_empty() {
             car_in_own_process(args.repeat)?;

@@ -72,6 +72,17 @@ pub struct ExportArgs {
     /// over the 10 degrees below it.
     #[arg(long, allow_hyphen_values = true)]
     pub angle_limit: Option<f64>,
+    /// Add a mirrored twin reflected across the plane x·n = offset: nx,ny,nz[,offset] (offset
+    /// 0 when left out). The twin reads unmirrored from the reflected view.
+    #[arg(long, allow_hyphen_values = true)]
+    pub mirror: Option<String>,
+    /// Flip the twin's image left-right as well: a true mirror image.
+    #[arg(long)]
+    pub mirror_image: bool,
+    /// The material, mesh or node names that take the decal, comma-separated (default: every
+    /// surface). The others still hide what is behind them.
+    #[arg(long)]
+    pub receivers: Option<String>,
     /// Also write `<material>.error.png`: each covered texel's isometry error, 0 (blue) to 2
     /// (red) decal pixels, magenta above.
     #[arg(long)]
@@ -227,11 +238,55 @@ fn flags_project(args: &ExportArgs, project_path: &Path) -> Result<Project, Fail
             hidden: false,
             method: args.method.unwrap_or_default(),
             opacity: 1.0,
+            mirror: mirror(args)?,
+            mirror_image: args.mirror_image,
+            receivers: receivers(args.receivers.as_deref())?,
             ..DecalSpec::default()
         }],
         camera: None,
         unique_layout: Vec::new(),
     })
+}
+
+/// `--mirror nx,ny,nz[,offset]`, checked; `--mirror-image` without it is refused.
+fn mirror(args: &ExportArgs) -> Result<Option<project::MirrorPlane>, Failure> {
+    let Some(text) = &args.mirror else {
+        if args.mirror_image {
+            return Err(bad("--mirror-image needs --mirror nx,ny,nz[,offset]".into()));
+        }
+        return Ok(None);
+    };
+    let with_offset = text.split(',').count() == 4;
+    let plane = if with_offset {
+        let [x, y, z, offset] = numbers::<4>("mirror", Some(text))?;
+        project::MirrorPlane {
+            normal: [x, y, z],
+            offset,
+        }
+    } else {
+        project::MirrorPlane {
+            normal: numbers::<3>("mirror", Some(text))?,
+            offset: 0.0,
+        }
+    };
+    plane
+        .unit_normal()
+        .map_err(|e| bad(format!("--mirror '{text}': {e}")))?;
+    Ok(Some(plane))
+}
+
+/// `--receivers A,B`: the names, none empty.
+fn receivers(text: Option<&str>) -> Result<Vec<String>, Failure> {
+    let Some(text) = text else {
+        return Ok(Vec::new());
+    };
+    let names: Vec<String> = text.split(',').map(|n| n.trim().to_owned()).collect();
+    if names.iter().any(String::is_empty) {
+        return Err(bad(format!(
+            "--receivers '{text}': expected material, mesh or node names, comma-separated"
+        )));
+    }
+    Ok(names)
 }
 
 /// The materials `--unique-layout` names, or with `auto` those a decal finds shared.
@@ -275,6 +330,9 @@ fn frame_flag_given(args: &ExportArgs) -> Option<&'static str> {
         ("--method", args.method.is_some()),
         ("--depth-range", args.depth_range.is_some()),
         ("--angle-limit", args.angle_limit.is_some()),
+        ("--mirror", args.mirror.is_some()),
+        ("--mirror-image", args.mirror_image),
+        ("--receivers", args.receivers.is_some()),
     ]
     .into_iter()
     .find_map(|(flag, given)| given.then_some(flag))

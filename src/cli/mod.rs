@@ -3,6 +3,7 @@
 
 mod bench;
 mod bench_channels;
+mod bench_vector;
 mod export_cmd;
 #[cfg(feature = "gui")]
 mod render_cmd;

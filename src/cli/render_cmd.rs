@@ -62,15 +62,23 @@ pub fn run(args: &RenderArgs) -> Result<(), Failure> {
     let project = project::load(&args.project)?;
     let frame = match &args.along_decal {
         Some(name) => {
-            let d = project
-                .decals
-                .iter()
-                .find(|d| &d.name == name)
-                .ok_or_else(|| {
-                    bad(format!(
-                        "--along-decal '{name}': the project has no decal of that name"
-                    ))
-                })?;
+            // A mirrored twin goes by `<decal>-mirror`, as in report.json.
+            let mut named = None;
+            for d in &project.decals {
+                if &d.name == name {
+                    named = Some(d.clone());
+                } else if let Some(twin) = project::twin(d)?.filter(|t| &t.name == name) {
+                    named = Some(twin);
+                }
+                if named.is_some() {
+                    break;
+                }
+            }
+            let d = named.ok_or_else(|| {
+                bad(format!(
+                    "--along-decal '{name}': the project has no decal (or mirrored twin) of that name"
+                ))
+            })?;
             Some(Frame::new(&d.frame_spec())?)
         }
         None => None,

@@ -90,6 +90,12 @@ pub struct DecalReport {
     /// How `auto` chose the network: tolerance, error reached, whether it met it, time.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub auto: Option<AutoOutcome>,
+    /// The decal this one is the mirrored twin of.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mirror_of: Option<String>,
+    /// The material, mesh or node names that take the decal (absent: every surface).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub receivers: Vec<String>,
     /// What the user should know about the decal as a whole.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub warnings: Vec<String>,
@@ -242,6 +248,11 @@ pub(super) fn build_report(
                 cells_held: d.network.held_cells().count(),
                 network_lines: d.network.clone(),
                 auto: d.auto.clone(),
+                mirror_of: d
+                    .twin
+                    .then(|| project.decals.get(d.project_index).map(|p| p.name.clone()))
+                    .flatten(),
+                receivers: d.spec.receivers.clone(),
                 warnings,
                 curve_pieces: d.bake.curves.len(),
                 materials,

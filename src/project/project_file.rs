@@ -121,6 +121,9 @@ pub struct DecalSpec {
     /// file; may be left out when another channel is given.
     #[serde(default, with = "plain_path", skip_serializing_if = "Option::is_none")]
     pub image: Option<String>,
+    /// A line of text in place of `image` (SPEC "Text decals").
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub text: Option<crate::engine::composite::text_layout::TextDecal>,
     /// Tangent-space normal map of the decal's relief, in the decal's own frame.
     #[serde(default, with = "plain_path", skip_serializing_if = "Option::is_none")]
     pub normal: Option<String>,
@@ -176,6 +179,15 @@ pub struct DecalSpec {
     /// the 10° below it (off when absent).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub angle_limit: Option<f64>,
+    /// A twin reflected across this plane, baked right after the decal (SPEC "Mirrored twin").
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mirror: Option<super::MirrorPlane>,
+    /// The twin's image flipped left–right as well: a true mirror image, not a readable twin.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub mirror_image: bool,
+    /// Material, mesh or node names of the surfaces that take the decal (empty: every surface).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub receivers: Vec<String>,
 }
 
 impl Default for DecalSpec {
@@ -185,6 +197,7 @@ impl Default for DecalSpec {
         Self {
             name: "decal".into(),
             image: None,
+            text: None,
             normal: None,
             normal_green: NormalGreen::Up,
             normal_strength: 1.0,
@@ -203,6 +216,9 @@ impl Default for DecalSpec {
             hidden: false,
             depth_range: None,
             angle_limit: None,
+            mirror: None,
+            mirror_image: false,
+            receivers: Vec::new(),
         }
     }
 }
@@ -270,13 +286,17 @@ impl DecalSpec {
     /// # Errors
     /// The field at fault and why, as one line (`normal_strength: ...`).
     pub fn check_channels(&self) -> std::result::Result<(), String> {
+        if self.image.is_some() && self.text.is_some() {
+            return Err("text: give image or text, not both".into());
+        }
         if self.image.is_none()
+            && self.text.is_none()
             && self.normal.is_none()
             && self.orm.is_none()
             && self.emissive.is_none()
         {
             return Err(
-                "image: the decal has no image: give image, normal, orm or emissive".into(),
+                "image: the decal has no image: give image, text, normal, orm or emissive".into(),
             );
         }
         if !(self.normal_strength.is_finite() && (0.0..=100.0).contains(&self.normal_strength)) {
@@ -372,7 +392,10 @@ pub fn parse(text: &str, path: &Path) -> Result<Project> {
         path: path.to_owned(),
         reason,
     };
-    let mut project: Project = ron::from_str(text).map_err(|e| err(e.to_string()))?;
+    // Optional fields read with or without `Some(...)`: SPEC writes `text: (string: ...)`.
+    let options =
+        ron::Options::default().with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME);
+    let mut project: Project = options.from_str(text).map_err(|e| err(e.to_string()))?;
     if !(OLDEST_VERSION..=PROJECT_VERSION).contains(&project.version) {
         return Err(err(format!(
             "format version {} is not supported (this build reads versions {OLDEST_VERSION} to {PROJECT_VERSION})",
@@ -457,6 +480,13 @@ mod tests {
                 hidden: true,
                 method: Method::Exact,
                 opacity: 0.75,
+                text: None,
+                mirror: Some(super::super::MirrorPlane {
+                    normal: [1.0, 0.0, 0.0],
+                    offset: 0.25,
+                }),
+                mirror_image: true,
+                receivers: vec!["body".into(), "door_left".into()],
             }],
             camera: None,
             unique_layout: Vec::new(),
@@ -519,6 +549,25 @@ mod tests {
             .replace(r#"orm: "orm.png","#, "");
         let e = parse(&none, Path::new("v3.ron")).expect_err("no image");
         assert!(e.to_string().contains("decals[0].image"), "{e}");
+    }
+
+    #[test]
+    fn optional_fields_read_as_spec_writes_them_with_or_without_some() {
+        let text = r#"(version: 3, model: "m.glb", decals: [(name: "d", text: (string: "ACME",
+            font: "DejaVu Sans", weight: 700, colour: (200, 30, 30, 255), align: center),
+            mirror: Some((normal: (1.0, 0.0, 0.0), offset: 0.0)), depth_range: 0.3,
+            receivers: ["Monkey", "door_left"], center: (0, 0, 1), view: (0, 0, -1),
+            up: (0, 1, 0), size: (1, 1))])"#;
+        let p = parse(text, Path::new("t.ron")).expect("opens");
+        let d = &p.decals[0];
+        let t = d.text.as_ref().expect("text");
+        assert_eq!(
+            (t.string.as_str(), t.weight, t.colour),
+            ("ACME", 700, [200, 30, 30, 255])
+        );
+        assert_eq!(d.mirror.map(|m| m.normal), Some([1.0, 0.0, 0.0]));
+        assert_eq!(d.depth_range, Some(0.3));
+        assert_eq!(d.receivers, ["Monkey", "door_left"]);
     }
 
     #[test]

@@ -535,3 +535,6 @@ pub fn read_back_error(
     }
     out
 }
+
+#[cfg(feature = "gui")]
+pub mod editor;

@@ -108,20 +108,34 @@ impl DecalImage {
         // 8-bit values divided by 255, 16-bit by 65535; no colour-space chunk is applied.
         let rgba = img.to_rgba32f();
         let (w, h) = (rgba.width(), rgba.height());
-        let pixels = rgba.pixels().map(|p| p.0);
-        Ok(match kind {
-            ImageKind::Colour => Self::from_srgb_rgba(w, h, pixels.collect()),
-            ImageKind::Emissive => {
-                Self::from_srgb_rgba(w, h, pixels.map(|[r, g, b, _]| [r, g, b, 1.0]).collect())
-            }
-            ImageKind::Normal | ImageKind::Data => {
-                Self::from_pixels(w, h, pixels.map(|[r, g, b, _]| [r, g, b, 1.0]).collect())
-            }
+        Ok(Self::from_values(
+            w,
+            h,
+            rgba.pixels().map(|p| p.0).collect(),
+            kind,
+        ))
+    }
+
+    /// A decal from an image's values in [0, 1] (straight alpha), read as `kind` says.
+    pub fn from_values(width: u32, height: u32, values: Vec<[f32; 4]>, kind: ImageKind) -> Self {
+        let pixels = values.into_iter();
+        match kind {
+            ImageKind::Colour => Self::from_srgb_rgba(width, height, pixels.collect()),
+            ImageKind::Emissive => Self::from_srgb_rgba(
+                width,
+                height,
+                pixels.map(|[r, g, b, _]| [r, g, b, 1.0]).collect(),
+            ),
+            ImageKind::Normal | ImageKind::Data => Self::from_pixels(
+                width,
+                height,
+                pixels.map(|[r, g, b, _]| [r, g, b, 1.0]).collect(),
+            ),
             ImageKind::Mask => {
                 let grey = |[r, g, b, a]: [f32; 4]| (0.2126 * r + 0.7152 * g + 0.0722 * b) * a;
-                Self::from_pixels(w, h, pixels.map(|p| [grey(p); 4]).collect())
+                Self::from_pixels(width, height, pixels.map(|p| [grey(p); 4]).collect())
             }
-        })
+        }
     }
 
     /// The aspect ratio (width over height).
@@ -144,6 +158,19 @@ impl DecalImage {
             levels.push(next);
         }
         Self { levels }
+    }
+
+    /// The image flipped left–right, its mip levels made again from the flipped image (so they
+    /// are exactly those of a flipped file: a true mirror image's twin).
+    pub fn flipped_left_right(&self) -> Self {
+        let m = &self.levels[0];
+        let w = m.width as usize;
+        let pixels = m
+            .pixels
+            .chunks_exact(w)
+            .flat_map(|row| row.iter().rev().copied())
+            .collect();
+        Self::from_pixels(m.width, m.height, pixels)
     }
 
     /// A decal from sRGB-encoded straight-alpha RGBA in [0,1].

@@ -86,6 +86,22 @@ impl Channel {
 }
 
 impl DecalLayers {
+    /// Every layer flipped left–right (a mirrored twin's true mirror image).
+    pub fn flipped_left_right(&self) -> Self {
+        let flip = |i: &Arc<DecalImage>| Arc::new(i.flipped_left_right());
+        Self {
+            colour: self.colour.as_ref().map(flip),
+            normal: self.normal.as_ref().map(|n| NormalLayer {
+                image: flip(&n.image),
+                ..n.clone()
+            }),
+            orm: self.orm.as_ref().map(flip),
+            emissive: self.emissive.as_ref().map(|(i, s)| (flip(i), *s)),
+            mask: self.mask.as_ref().map(flip),
+            opacity: self.opacity,
+        }
+    }
+
     /// The first image given (base colour, normal, ORM, emissive): its width scales the error
     /// in decal pixels.
     pub fn main_image(&self) -> Option<&DecalImage> {

@@ -10,3 +10,5 @@ pub mod error_heat;
 pub mod material_channels;
 pub mod resample;
 pub mod tap_bands;
+pub mod text_layout;
+pub mod vector_image;

@@ -45,6 +45,16 @@ impl<'a> CoveredTaps<'a> {
         }
     }
 
+    /// Texels of the footprint's texture.
+    pub fn texel_count(&self) -> usize {
+        self.fp.width as usize * self.fp.height as usize
+    }
+
+    /// Texels of a row of the footprint's texture.
+    pub fn row_length(&self) -> usize {
+        self.fp.width as usize
+    }
+
     /// Whether sample `k` takes the decal.
     fn takes(&self, k: usize) -> bool {
         self.covered.get(k).copied().unwrap_or(false)

@@ -23,6 +23,21 @@ pub fn read_regular_file(path: &Path) -> Result<Vec<u8>> {
     std::fs::read(path).map_err(read_err)
 }
 
+/// As [`read_regular_file`], refusing a file over `max` bytes before reading it.
+///
+/// # Errors
+/// As [`read_regular_file`]; [`Error::Model`] for a file over `max`.
+pub fn read_regular_file_within(path: &Path, max: u64) -> Result<Vec<u8>> {
+    let len = std::fs::metadata(path).map(|m| m.len()).unwrap_or(0);
+    if len > max {
+        return Err(Error::Model {
+            path: path.to_owned(),
+            reason: format!("the file is {len} bytes, over the {max} this kind of file may have"),
+        });
+    }
+    read_regular_file(path)
+}
+
 /// The relative path a file URI of a glTF document names, percent-decoded as the `gltf` crate
 /// decodes it (so the file checked or embedded is the file that crate reads).
 ///

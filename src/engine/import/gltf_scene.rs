@@ -151,6 +151,16 @@ fn scene_from_bytes(path: &Path, bytes: &[u8]) -> Result<Scene> {
                 Error::Model { reason, .. } => model_err(reason),
                 e => e,
             })?,
+        parts: crate::engine::scene::PartNames {
+            nodes: doc
+                .nodes()
+                .map(|n| n.name().unwrap_or("").to_owned())
+                .collect(),
+            meshes: doc
+                .meshes()
+                .map(|m| m.name().unwrap_or("").to_owned())
+                .collect(),
+        },
         ..Default::default()
     };
     out.warnings.extend(outside);

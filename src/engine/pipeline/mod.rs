@@ -6,6 +6,7 @@ pub mod auto;
 mod control;
 pub mod decal_limits;
 mod prepared_scene;
+pub mod receivers;
 
 pub use control::{BakeControl, Detail, Method, Stage};
 pub use prepared_scene::PreparedScene;

@@ -193,6 +193,18 @@ pub struct Scene {
     pub warnings: Vec<super::warning::Warning>,
     /// Where each primitive's vertices and triangles lie, in the order they were appended.
     pub primitives: Vec<PrimitiveSpan>,
+    /// The file's node and mesh names, by index (empty where unnamed).
+    pub parts: PartNames,
+}
+
+/// The names of a file's nodes and meshes, by glTF index (empty where the file names none):
+/// what a decal's receivers name besides materials.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct PartNames {
+    /// Node names.
+    pub nodes: Vec<String>,
+    /// Mesh names.
+    pub meshes: Vec<String>,
 }
 
 /// One appended primitive: its vertex and triangle ranges and the glTF primitive it came from.

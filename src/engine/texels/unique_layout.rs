@@ -209,6 +209,7 @@ fn rebuild(scene: &Scene, tangents: &SceneTangents, layouts: &[MaterialLayout]) 
     let mut out = Scene {
         materials: scene.materials.clone(),
         warnings: scene.warnings.clone(),
+        parts: scene.parts.clone(),
         ..Default::default()
     };
     for (k, span) in scene.primitives.iter().enumerate() {

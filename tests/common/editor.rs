@@ -1,0 +1,44 @@
+//! The editor under egui_kittest with the wgpu renderer, for the UI tests.
+
+use std::path::Path;
+use std::time::{Duration, Instant};
+
+use egui_kittest::Harness;
+use isodecal::app::IsodecalApp;
+
+/// The editor on `project`, its recovery files in a folder of the test run's own.
+pub fn editor(project: &Path) -> Harness<'static, IsodecalApp> {
+    // Recovery files of the tests' projects stay out of the user's state folder.
+    let folder = std::env::temp_dir().join(format!("isodecal-ui-recovery-{}", std::process::id()));
+    editor_recovering(project, &folder)
+}
+
+/// Steps until the background bake has caught up with the document.
+pub fn settle(h: &mut Harness<'_, IsodecalApp>) {
+    let start = Instant::now();
+    loop {
+        h.step();
+        if !h.state().busy() && (h.state().baked().is_some() || h.state().error().is_some()) {
+            break;
+        }
+        assert!(
+            start.elapsed() < Duration::from_secs(180),
+            "the bake did not finish"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    h.run_steps(2);
+}
+
+/// The editor on `project`, keeping recovery files in `folder`.
+pub fn editor_recovering(project: &Path, folder: &Path) -> Harness<'static, IsodecalApp> {
+    let (path, folder) = (project.to_owned(), folder.to_owned());
+    Harness::builder()
+        .with_size([1480.0, 860.0])
+        .with_accessibility_check(false)
+        .wgpu()
+        .build_eframe(move |cc| {
+            let recovery = isodecal::app::recovery::Recovery::new(Some(folder));
+            IsodecalApp::with_recovery(cc, path, recovery)
+        })
+}
