@@ -34,7 +34,7 @@ pub struct BenchArgs {
     pub only: String,
 }
 
-fn fail(message: String) -> Failure {
+pub(super) fn fail(message: String) -> Failure {
     Failure { status: 1, message }
 }
 
@@ -50,7 +50,7 @@ fn network_spec(text: &str) -> Result<NetworkSpec, Failure> {
         .map_err(|e: crate::engine::Error| fail(e.to_string()))
 }
 
-fn median(mut v: Vec<f64>) -> f64 {
+pub(super) fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
     if v.is_empty() { 0.0 } else { v[v.len() / 2] }
 }
@@ -329,7 +329,7 @@ fn print_case(r: Value) {
     }
 }
 
-fn peak_memory_mib() -> Option<f64> {
+pub(super) fn peak_memory_mib() -> Option<f64> {
     let status = std::fs::read_to_string("/proc/self/status").ok()?;
     let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
     let kib: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
@@ -432,9 +432,16 @@ pub fn run(args: &BenchArgs) -> Result<(), Failure> {
     }
     if wanted("car project 4096") {
         if args.only.is_empty() {
-            car_in_own_process(args.repeat)?;
+            super::bench_car::car_in_own_process("car project 4096", args.repeat)?;
         } else {
-            car_export(4096)?;
+            super::bench_car::car_export(4096)?;
+        }
+    }
+    if wanted(super::bench_car::CAR_SHARED) {
+        if args.only.is_empty() {
+            super::bench_car::car_in_own_process(super::bench_car::CAR_SHARED, args.repeat)?;
+        } else {
+            super::bench_car::car_shared_layout(args.repeat)?;
         }
     }
     // About a million triangles: 708 × 708 quads.
@@ -500,88 +507,5 @@ fn rough_models(decal: &DecalImage, repeat: usize) -> Result<(), Failure> {
             );
         }
     }
-    Ok(())
-}
-
-/// The car case run as `bench --only "car project 4096"` in a process of its own, its line
-/// printed: its peak memory is the export's, not what the cases before it left behind.
-fn car_in_own_process(repeat: usize) -> Result<(), Failure> {
-    let exe = std::env::current_exe().map_err(|e| fail(format!("the bench's own program: {e}")))?;
-    let out = std::process::Command::new(exe)
-        .args(["bench", "--only", "car project 4096", "--repeat"])
-        .arg(repeat.to_string())
-        .stderr(std::process::Stdio::inherit())
-        .output()
-        .map_err(|e| fail(format!("running the car case: {e}")))?;
-    if !out.status.success() {
-        return Err(fail(format!("the car case failed ({})", out.status)));
-    }
-    let text = String::from_utf8_lossy(&out.stdout);
-    for line in text.lines().filter(|l| l.contains("\"car project")) {
-        println!("{line}");
-    }
-    Ok(())
-}
-
-/// The car project (three decals, `auto` networks, unique layouts found as `--unique-layout
-/// auto` finds them, `model.glb`) exported whole at `size`², with the report's stage figures.
-fn car_export(size: u32) -> Result<(), Failure> {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let car = root.join("../shared/models/car.glb");
-    if !car.exists() {
-        return Ok(());
-    }
-    let image = root.join("assets/decal-grid.png");
-    let mut project = crate::assets_gen::car::car_project(
-        &car.display().to_string(),
-        &image.display().to_string(),
-    );
-    project.resolution = size;
-    let path = std::env::temp_dir().join("isodecal-bench-car.ron");
-    let t = Instant::now();
-    // As `isodecal export --unique-layout auto --glb`: one cache for the search and the export.
-    let mut cache = crate::bake::SceneCache::new();
-    project.unique_layout = crate::bake::shared_materials(
-        &project,
-        &path,
-        &crate::bake::BakeOptions::default(),
-        &mut cache,
-    )
-    .map_err(|e| fail(e.to_string()))?;
-    let detect_ms = t.elapsed().as_secs_f64() * 1e3;
-    let options = crate::export::ExportOptions {
-        glb: true,
-        ..Default::default()
-    };
-    let t_export = Instant::now();
-    let export = crate::export::export_project_with(&project, &path, &options, &mut cache)
-        .map_err(|e| fail(e.to_string()))?;
-    let decals: Vec<Value> = export
-        .report
-        .decals
-        .iter()
-        .map(|d| {
-            json!({
-                "name": d.name, "network": d.network,
-                "auto_ms": d.auto.as_ref().map(|a| a.time_ms),
-                "stages_ms": d.timings_ms,
-                "materials": d.materials.len(),
-                "error_px_max": d.materials.iter().map(|m| m.error_px.max).fold(0.0, f64::max),
-            })
-        })
-        .collect();
-    println!(
-        "{}",
-        json!({
-            "case": format!("car project {size}"),
-            "unique_layout": project.unique_layout,
-            "detect_shared_ms": detect_ms,
-            "export_ms": export.report.timings_ms,
-            "decals": decals,
-            "total_ms": detect_ms + t_export.elapsed().as_secs_f64() * 1e3,
-            "peak_memory_mib": peak_memory_mib(),
-            "target": { "total_ms": 8000, "peak_memory_mib": 1536, "encode_ms": 800 },
-        })
-    );
     Ok(())
 }

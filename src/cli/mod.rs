@@ -2,6 +2,7 @@
 //! `bench`, and `generate-assets`. Exit status 0 success, 2 bad input, 1 anything else.
 
 mod bench;
+mod bench_car;
 mod bench_channels;
 mod bench_vector;
 mod export_cmd;

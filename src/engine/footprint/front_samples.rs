@@ -8,7 +8,7 @@
 use glam::DVec3;
 use rayon::prelude::*;
 
-use super::texel_slots::{BandSlots, Candidate, TexelGroup, flatten, merge};
+use super::texel_slots::{BandSlots, Candidate, GroupsSoFar, TexelGroup};
 use super::{
     FRAME_MARGIN, TexelSample, Visibility, barycentric_point, same_point_eps, texel_corners,
 };
@@ -184,12 +184,13 @@ impl<'a> FrontSamples<'a> {
             });
         }
         // Rare (overlap past a batch): the batches' groups merged into one texel-sorted list.
-        let mut groups = Vec::new();
+        let mut groups = GroupsSoFar::new(w as usize * h as usize, self.same_eps);
         for batch in &batches {
             let bands = band_pieces(self.scene, batch, w, h, skipped);
             let reduced = self.reduce(&bands, |slots| slots.groups().copied().collect());
-            groups = merge(groups, flatten(reduced), self.same_eps);
+            reduced.into_iter().for_each(|list| groups.absorb(list));
         }
+        let groups = groups.into_sorted();
         vec![groups.iter().filter_map(|g| self.sample(g)).collect()]
     }
 

@@ -4,6 +4,7 @@
 //! space the model reuses: mirrored halves, tiled UVs).
 
 use std::collections::{HashMap, HashSet};
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use glam::{DVec2, DVec3};
 use rayon::prelude::*;
@@ -228,41 +229,46 @@ fn footprint_batched(
     }
     let same_eps = same_point_eps(scene);
     // Pass B: the material's other triangles, wherever they land on the footprint's texels
-    // (one landing only on tiles that hold none of them is not rasterised).
-    let mut tiled = false;
+    // (one landing only on tiles that hold none of them is not rasterised). Once one of them
+    // spans the whole texture (tiled UVs) every texel is shared whatever the others cover, so
+    // the rest is not rasterised (the car's tiled material: 11 s of rasterising, for nothing).
     let columns = Divisor::new(w);
-    let hits: Vec<(Vec<u32>, bool)> = others
+    let huge = |t: usize| uv_area(scene.uv_corners(t)) >= 1.0;
+    let tiled_flag = AtomicBool::new(others.par_iter().any(|&t| huge(t)));
+    let hits: Vec<Vec<u32>> = others
         .par_iter()
         .map(|&t| {
-            let c = scene.corners(t);
             let mut out = Vec::new();
-            let huge = uv_area(scene.uv_corners(t)) >= 1.0;
-            let corners = texel_corners(scene, t, w, h);
-            if !huge && on_empty_tiles(&lookup, corners, w, h) {
-                return (out, false);
+            if tiled_flag.load(Ordering::Relaxed) {
+                return out;
             }
-            let ok = !huge
-                && rasterize(corners, w, h, tile, |texel, _, bary| {
-                    let (y, x) = columns.div_rem(texel);
-                    let k = lookup.at(x, y);
-                    if k != NONE
-                        && (samples[k as usize].point - barycentric_point(c, bary)).length()
-                            > same_eps
-                    {
-                        out.push(k);
-                    }
-                });
-            (out, !ok)
+            let c = scene.corners(t);
+            let corners = texel_corners(scene, t, w, h);
+            if on_empty_tiles(&lookup, corners, w, h) {
+                return out;
+            }
+            let ok = rasterize(corners, w, h, tile, |texel, _, bary| {
+                let (y, x) = columns.div_rem(texel);
+                let k = lookup.at(x, y);
+                if k != NONE
+                    && (samples[k as usize].point - barycentric_point(c, bary)).length() > same_eps
+                {
+                    out.push(k);
+                }
+            });
+            if !ok {
+                tiled_flag.store(true, Ordering::Relaxed);
+            }
+            out
         })
         .collect();
-    for (ks, over) in hits {
-        tiled |= over;
-        for k in ks {
-            samples[k as usize].shared = true;
-        }
-    }
+    let tiled = tiled_flag.into_inner();
     if tiled {
         samples.iter_mut().for_each(|s| s.shared = true);
+    } else {
+        for k in hits.into_iter().flatten() {
+            samples[k as usize].shared = true;
+        }
     }
     Some(Footprint {
         material,

@@ -129,34 +129,47 @@ impl BandSlots {
     }
 }
 
-/// Two texel-sorted group lists merged into one (earlier batches win ties).
-pub(super) fn merge(a: Vec<TexelGroup>, b: Vec<TexelGroup>, eps: f64) -> Vec<TexelGroup> {
-    let mut out = Vec::with_capacity(a.len().max(b.len()));
-    let (mut a, mut b) = (a.into_iter().peekable(), b.into_iter().peekable());
-    loop {
-        let next = match (a.peek(), b.peek()) {
-            (Some(x), Some(y)) if x.texel == y.texel => {
-                let (mut x, y) = (a.next(), b.next());
-                if let (Some(x), Some(y)) = (x.as_mut(), y) {
-                    x.absorb(&y, eps);
-                }
-                x
-            }
-            (Some(x), Some(y)) if x.texel < y.texel => a.next(),
-            (Some(_), Some(_)) | (None, Some(_)) => b.next(),
-            (Some(_), None) => a.next(),
-            (None, None) => break,
-        };
-        out.extend(next);
-    }
-    out
+/// The groups of texels met batch after batch, each texel's absorbed into its first group:
+/// one pass per batch. (Merging each batch's sorted list into the list so far moved that whole
+/// list once a batch: on the car's tiled UVs, 2048², half of an 11 s export.)
+pub(super) struct GroupsSoFar {
+    /// Per texel, its group's index in `groups` (`u32::MAX`: none yet).
+    index: Vec<u32>,
+    groups: Vec<TexelGroup>,
+    eps: f64,
 }
 
-/// One list of several, in order.
-pub(super) fn flatten(lists: Vec<Vec<TexelGroup>>) -> Vec<TexelGroup> {
-    let mut all = Vec::with_capacity(lists.iter().map(Vec::len).sum());
-    lists.into_iter().for_each(|list| all.extend(list));
-    all
+impl GroupsSoFar {
+    /// None yet, over a texture of `texels` texels; samples closer than `eps` are one point.
+    pub fn new(texels: usize, eps: f64) -> Self {
+        Self {
+            index: vec![u32::MAX; texels],
+            groups: Vec::new(),
+            eps,
+        }
+    }
+
+    /// A later batch's groups taken in (earlier batches win ties).
+    pub fn absorb(&mut self, later: Vec<TexelGroup>) {
+        for g in later {
+            let Some(slot) = self.index.get_mut(g.texel as usize) else {
+                continue;
+            };
+            match self.groups.get_mut(*slot as usize) {
+                Some(first) => first.absorb(&g, self.eps),
+                None => {
+                    *slot = self.groups.len() as u32;
+                    self.groups.push(g);
+                }
+            }
+        }
+    }
+
+    /// Every texel's group, in texel order.
+    pub fn into_sorted(mut self) -> Vec<TexelGroup> {
+        self.groups.sort_unstable_by_key(|g| g.texel);
+        self.groups
+    }
 }
 
 #[cfg(test)]
@@ -203,5 +216,28 @@ mod tests {
         // A new band: nothing of the last one is left.
         slots.begin(100, 4, 1e-3);
         assert_eq!((slots.groups().count(), slots.visible()), (0, 0));
+    }
+
+    #[test]
+    fn later_batches_are_absorbed_into_the_first_group_of_each_texel() {
+        let group = |texel: u32, c: Candidate| TexelGroup {
+            texel,
+            best: Some(c),
+            first: c.point,
+            differs: false,
+        };
+        let mut so_far = GroupsSoFar::new(16, 1e-3);
+        so_far.absorb(vec![group(3, at(5, 2.0, 0.0)), group(9, at(1, 1.0, 0.0))]);
+        so_far.absorb(vec![group(2, at(4, 1.0, 0.0)), group(3, at(6, 1.0, 1.0))]);
+        let got: Vec<(u32, Option<u32>, bool)> = so_far
+            .into_sorted()
+            .iter()
+            .map(|g| (g.texel, g.best.map(|b| b.tri), g.differs))
+            .collect();
+        // Texel 3: the later, nearer sample wins; its point lies apart from the first's.
+        assert_eq!(
+            got,
+            vec![(2, Some(4), false), (3, Some(6), true), (9, Some(1), false)]
+        );
     }
 }
