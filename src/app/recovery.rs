@@ -7,8 +7,11 @@ use std::time::{Duration, Instant, SystemTime};
 
 use serde::{Deserialize, Serialize};
 
+use crate::engine::import::files::read_regular_file_within;
 use crate::project::Project;
 
+/// The largest recovery file read back (a project is a few kilobytes).
+const MAX_RECOVERY_BYTES: u64 = 16 << 20;
 /// How often unsaved changes are written to the recovery file.
 pub const AUTOSAVE_EVERY: Duration = Duration::from_secs(20);
 
@@ -72,7 +75,9 @@ impl Recovery {
 
     /// The unsaved changes of `project_path` from an earlier run, when they differ from `on_disk`.
     pub fn offer(&self, project_path: &Path, on_disk: &Project) -> Option<Recovered> {
-        let text = std::fs::read_to_string(self.path(project_path)?).ok()?;
+        // Read only as a regular file of a sane size: a FIFO there hung the editor at start.
+        let bytes = read_regular_file_within(&self.path(project_path)?, MAX_RECOVERY_BYTES).ok()?;
+        let text = String::from_utf8(bytes).ok()?;
         let r: Recovered = ron::from_str(&text).ok()?;
         let same_file =
             std::path::absolute(&r.project_path).ok() == std::path::absolute(project_path).ok();
@@ -156,5 +161,25 @@ mod tests {
         assert!(r.offer(&dir.path().join("other.ron"), &on_disk).is_none());
         r.clear(&path);
         assert!(r.offer(&path, &on_disk).is_none());
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn a_recovery_file_that_is_a_fifo_is_passed_over_not_read() {
+        let dir = tempfile::tempdir().expect("temp dir");
+        let r = Recovery::new(Some(dir.path().to_owned()));
+        let project = dir.path().join("p.ron");
+        let fifo = r.path(&project).expect("a recovery path");
+        let made = std::process::Command::new("mkfifo").arg(&fifo).status();
+        if !made.is_ok_and(|s| s.success()) {
+            eprintln!("skipped: mkfifo is missing");
+            return;
+        }
+        let started = Instant::now();
+        assert!(
+            r.offer(&project, &crate::assets_gen::default_project())
+                .is_none()
+        );
+        assert!(started.elapsed() < Duration::from_secs(5));
     }
 }

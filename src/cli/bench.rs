@@ -19,6 +19,7 @@ use crate::engine::pipeline::{BakeControl, Method, PreparedScene, bake_decal};
 use crate::engine::scene::{Scene, Texture};
 
 use super::Failure;
+use super::bench_figures::{fail, median, peak_memory_mib};
 
 /// Arguments of `bench`.
 #[derive(Debug, Args)]
@@ -34,10 +35,6 @@ pub struct BenchArgs {
     pub only: String,
 }
 
-pub(super) fn fail(message: String) -> Failure {
-    Failure { status: 1, message }
-}
-
 fn with_texture_size(mut scene: Scene, texels: u32) -> Scene {
     for m in &mut scene.materials {
         m.texture = Some(Texture::filled(texels, texels, [0.8, 0.8, 0.8, 1.0]));
@@ -48,11 +45,6 @@ fn with_texture_size(mut scene: Scene, texels: u32) -> Scene {
 fn network_spec(text: &str) -> Result<NetworkSpec, Failure> {
     text.parse()
         .map_err(|e: crate::engine::Error| fail(e.to_string()))
-}
-
-pub(super) fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    if v.is_empty() { 0.0 } else { v[v.len() / 2] }
 }
 
 struct Case<'a> {
@@ -319,7 +311,7 @@ fn drag_bakes(
         times.push(ms);
         last = Some(baked);
     }
-    let baked = last.ok_or_else(|| fail("no bake".into()))?;
+    let baked = last.ok_or_else(|| fail("no bake"))?;
     Ok((median(times), baked))
 }
 
@@ -327,13 +319,6 @@ fn print_case(r: Value) {
     if !r.is_null() {
         println!("{r}");
     }
-}
-
-pub(super) fn peak_memory_mib() -> Option<f64> {
-    let status = std::fs::read_to_string("/proc/self/status").ok()?;
-    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
-    let kib: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
-    Some(kib / 1024.0)
 }
 
 static ONLY: std::sync::OnceLock<String> = std::sync::OnceLock::new();

@@ -9,7 +9,7 @@ use std::time::Instant;
 use serde_json::{Value, json};
 
 use super::Failure;
-use super::bench::{fail, median, peak_memory_mib};
+use super::bench_figures::{fail, median, peak_memory_mib};
 use crate::engine::network::NetworkSpec;
 
 /// The car case run as `bench --only "car project 4096"` in a process of its own, its line

@@ -13,11 +13,7 @@ use crate::bake::{BakeOptions, SceneCache, bake_project};
 use crate::engine::pipeline::BakeControl;
 
 use super::Failure;
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v.get(v.len() / 2).copied().unwrap_or(0.0)
-}
+use super::bench_figures::median;
 
 /// The medians of colour-only and four-channel bakes of the default project's label.
 pub fn channel_cost(repeat: usize) -> Result<Value, Failure> {

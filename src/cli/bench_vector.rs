@@ -19,17 +19,10 @@ use crate::engine::composite::vector_image::parse_tree;
 use crate::engine::pipeline::BakeControl;
 
 use super::Failure;
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v.get(v.len() / 2).copied().unwrap_or(0.0)
-}
+use super::bench_figures::median;
 
 fn failure(e: impl std::fmt::Display) -> Failure {
-    Failure {
-        status: 1,
-        message: e.to_string(),
-    }
+    super::bench_figures::fail(e.to_string())
 }
 
 /// The logo drawn by resvg at 1024² as PNG bytes.

@@ -4,6 +4,7 @@
 mod bench;
 mod bench_car;
 mod bench_channels;
+mod bench_figures;
 mod bench_vector;
 mod export_cmd;
 #[cfg(feature = "gui")]
