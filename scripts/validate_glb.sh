@@ -14,6 +14,12 @@ export GLTF_VALIDATOR="$work/npm/node_modules/gltf-validator"
 glbs=()
 for project in projects/*.ron; do
   name=$(basename "$project" .ron)
+  # An example on a model from ../shared (the car livery) needs that folder.
+  model=$(sed -n 's/^ *model: "\(.*\)",$/\1/p' "$project")
+  if [ ! -e "projects/$model" ]; then
+    echo "validate_glb: $name skipped, its model $model is not here" >&2
+    continue
+  fi
   "$bin" export "$project" --glb --out "$work/$name" >/dev/null
   glbs+=("$work/$name/model.glb")
 done
