@@ -8,7 +8,7 @@ mod common;
 
 use std::path::{Path, PathBuf};
 
-use common::editor::{editor, settle};
+use common::editor::{editor, pointer, settle};
 use eframe::egui::{Key, Modifiers};
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable as _;
@@ -171,16 +171,8 @@ fn the_mirror_adds_a_twin_that_a_click_selects_the_decal_through() {
 
 /// A click (press and release) at `pos`.
 fn click(h: &mut Harness<'_, IsodecalApp>, pos: eframe::egui::Pos2) {
-    h.event(eframe::egui::Event::PointerMoved(pos));
-    h.run_steps(1);
-    for pressed in [true, false] {
-        h.event(eframe::egui::Event::PointerButton {
-            pos,
-            button: eframe::egui::PointerButton::Primary,
-            pressed,
-            modifiers: Modifiers::NONE,
-        });
-        h.run_steps(1);
+    for pressed in [None, Some(true), Some(false)] {
+        pointer(h, pos, pressed);
     }
 }
 

@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::editor::{editor, editor_recovering, settle};
+use common::editor::{editor, editor_recovering, pointer, settle};
 
 use std::path::Path;
 use std::process::Command;
@@ -223,20 +223,6 @@ fn clicking_the_model_places_the_frame_facing_it() {
     h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
     settle(&mut h);
     assert_eq!(h.state().project().decals[0], before, "Ctrl+Z puts it back");
-}
-
-/// Moves the pointer to `pos`, then presses or releases the primary button there if asked.
-fn pointer(h: &mut Harness<'_, IsodecalApp>, pos: eframe::egui::Pos2, pressed: Option<bool>) {
-    h.event(eframe::egui::Event::PointerMoved(pos));
-    if let Some(pressed) = pressed {
-        h.event(eframe::egui::Event::PointerButton {
-            pos,
-            button: eframe::egui::PointerButton::Primary,
-            pressed,
-            modifiers: Modifiers::NONE,
-        });
-    }
-    h.run_steps(1);
 }
 
 /// Presses at `corner` and drags off the diagonal in eight steps, the button still held.

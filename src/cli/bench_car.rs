@@ -32,19 +32,25 @@ pub(super) fn car_in_own_process(case: &str, repeat: usize) -> Result<(), Failur
     Ok(())
 }
 
+/// The car project with the grid decal, when `../shared/models/car.glb` is there.
+fn car_project() -> Option<crate::project::Project> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let car = root.join("../shared/models/car.glb");
+    let image = root.join("assets/decal-grid.png");
+    car.exists().then(|| {
+        crate::assets_gen::car::car_project(
+            &car.display().to_string(),
+            &image.display().to_string(),
+        )
+    })
+}
+
 /// The car project (three decals, `auto` networks, unique layouts found as `--unique-layout
 /// auto` finds them, `model.glb`) exported whole at `size`², with the report's stage figures.
 pub(super) fn car_export(size: u32) -> Result<(), Failure> {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let car = root.join("../shared/models/car.glb");
-    if !car.exists() {
+    let Some(mut project) = car_project() else {
         return Ok(());
-    }
-    let image = root.join("assets/decal-grid.png");
-    let mut project = crate::assets_gen::car::car_project(
-        &car.display().to_string(),
-        &image.display().to_string(),
-    );
+    };
     project.resolution = size;
     let path = std::env::temp_dir().join("isodecal-bench-car.ron");
     let t = Instant::now();
@@ -102,16 +108,9 @@ pub(super) const CAR_SHARED: &str = "car shared layout 2048";
 /// project, the model's own layout (its UVs tile thousands of times), exported whole; median
 /// of `repeat` exports, the process's peak memory (run in a process of its own).
 pub(super) fn car_shared_layout(repeat: usize) -> Result<(), Failure> {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let car = root.join("../shared/models/car.glb");
-    if !car.exists() {
+    let Some(mut project) = car_project() else {
         return Ok(());
-    }
-    let image = root.join("assets/decal-grid.png");
-    let mut project = crate::assets_gen::car::car_project(
-        &car.display().to_string(),
-        &image.display().to_string(),
-    );
+    };
     project.decals.truncate(1);
     let d = &mut project.decals[0];
     (d.size, d.network, d.depth_range, d.angle_limit) =

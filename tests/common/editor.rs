@@ -42,3 +42,17 @@ pub fn editor_recovering(project: &Path, folder: &Path) -> Harness<'static, Isod
             IsodecalApp::with_recovery(cc, path, recovery)
         })
 }
+
+/// Moves the pointer to `pos`, then presses or releases the primary button there if asked.
+pub fn pointer(h: &mut Harness<'_, IsodecalApp>, pos: eframe::egui::Pos2, pressed: Option<bool>) {
+    h.event(eframe::egui::Event::PointerMoved(pos));
+    if let Some(pressed) = pressed {
+        h.event(eframe::egui::Event::PointerButton {
+            pos,
+            button: eframe::egui::PointerButton::Primary,
+            pressed,
+            modifiers: eframe::egui::Modifiers::NONE,
+        });
+    }
+    h.run_steps(1);
+}
