@@ -95,12 +95,8 @@ pub fn files(repo: &Path) -> Result<Vec<(String, Vec<u8>)>, String> {
         glb_writer::glb(&parts, &[teapot_mat]),
     ));
 
-    let project = ron::ser::to_string_pretty(&default_project(), ron::ser::PrettyConfig::new())
-        .map_err(|e| e.to_string())?;
-    out.push(("projects/wineglass.ron".into(), project.into_bytes()));
-    let teapot = ron::ser::to_string_pretty(&teapot_project(), ron::ser::PrettyConfig::new())
-        .map_err(|e| e.to_string())?;
-    out.push(("projects/teapot.ron".into(), teapot.into_bytes()));
+    out.push(project_file("wineglass", &default_project())?);
+    out.push(project_file("teapot", &teapot_project())?);
 
     for (name, img) in [
         ("panel-normal", relief::panel_normal(512, 0.02)),
@@ -115,13 +111,9 @@ pub fn files(repo: &Path) -> Result<Vec<(String, Vec<u8>)>, String> {
         ("teapot-logo", teapot_logo_project()),
         ("car-livery", car::car_livery_project()),
     ] {
-        let ron = ron::ser::to_string_pretty(&project, ron::ser::PrettyConfig::new())
-            .map_err(|e| e.to_string())?;
-        out.push((format!("projects/{name}.ron"), ron.into_bytes()));
+        out.push(project_file(name, &project)?);
     }
-    let relief = ron::ser::to_string_pretty(&relief_project(), ron::ser::PrettyConfig::new())
-        .map_err(|e| e.to_string())?;
-    out.push(("projects/relief.ron".into(), relief.into_bytes()));
+    out.push(project_file("relief", &relief_project())?);
     for (name, mesh, tint, project) in [
         (
             "rock",
@@ -146,11 +138,16 @@ pub fn files(repo: &Path) -> Result<Vec<(String, Vec<u8>)>, String> {
             format!("assets/{name}.glb"),
             glb_writer::glb(&[mesh], &[mat]),
         ));
-        let ron = ron::ser::to_string_pretty(&project, ron::ser::PrettyConfig::new())
-            .map_err(|e| e.to_string())?;
-        out.push((format!("projects/{name}.ron"), ron.into_bytes()));
+        out.push(project_file(name, &project)?);
     }
     Ok(out)
+}
+
+/// `projects/<name>.ron` holding `project`, as `isodecal` saves projects.
+fn project_file(name: &str, project: &Project) -> Result<(String, Vec<u8>), String> {
+    let text = ron::ser::to_string_pretty(project, ron::ser::PrettyConfig::new())
+        .map_err(|e| e.to_string())?;
+    Ok((format!("projects/{name}.ron"), text.into_bytes()))
 }
 
 /// A project of several decals over several parts: an emblem across the teapot's body and spout

@@ -9,7 +9,6 @@ use serde::{Deserialize, Serialize};
 use crate::engine::color::{decode_srgb16, encode_srgb16};
 use crate::engine::footprint::{Footprint, TexelSample};
 use crate::engine::frame::Frame;
-use crate::engine::isometry::ErrorStats;
 use crate::engine::pipeline::{MaterialBake, PreparedScene};
 use crate::engine::scene::Texture;
 
@@ -89,24 +88,14 @@ pub fn apply(
     first: f64,
     bake: &mut MaterialBake,
 ) {
-    let fp = &bake.footprint;
-    let mut distances = Vec::new();
-    let mut covered_count = 0;
-    for (k, s) in fp.samples.iter().enumerate() {
+    for (k, s) in bake.footprint.samples.iter().enumerate() {
         let w = sample_weight(limits, prepared, frame, first, s);
         bake.weights[k] = w;
         if w <= 0.0 {
             bake.covered[k] = false;
         }
-        if bake.covered[k] {
-            covered_count += 1;
-            if let Some(rs) = bake.map[k] {
-                distances.push((rs - s.exact).length());
-            }
-        }
     }
-    bake.texels_covered = covered_count;
-    bake.error = ErrorStats::of(distances);
+    bake.recount();
 }
 
 /// Colour of the hatching where the limits cut the decal off (linear RGBA): violet, apart from

@@ -68,6 +68,25 @@ pub struct MaterialBake {
     pub warnings: Vec<Warning>,
 }
 
+impl MaterialBake {
+    /// `texels_covered` and `error` counted again from `covered` and `map`, after a stage
+    /// uncovered texels (the limits, the receivers).
+    pub fn recount(&mut self) {
+        let mut distances = Vec::new();
+        let mut covered = 0;
+        for (k, s) in self.footprint.samples.iter().enumerate() {
+            if self.covered[k] {
+                covered += 1;
+                if let Some(rs) = self.map[k] {
+                    distances.push((rs - s.exact).length());
+                }
+            }
+        }
+        self.texels_covered = covered;
+        self.error = ErrorStats::of(distances);
+    }
+}
+
 /// Share of a decal's covered texels that other surface points use too, above which the
 /// material is worth a unique layout (and a warning says so).
 pub const SHARED_LIMIT: f64 = 0.01;

@@ -3,7 +3,6 @@
 //! scene) and keep their textures exactly as they were (their bakes are dropped).
 
 use crate::engine::error::{Error, Result};
-use crate::engine::isometry::ErrorStats;
 use crate::engine::pipeline::DecalBake;
 use crate::engine::scene::{PrimitiveSpan, Scene};
 
@@ -94,21 +93,12 @@ impl Receivers {
         bake.unmapped
             .retain(|&m| self.materials.get(m as usize).copied().unwrap_or(false));
         for m in &mut bake.materials {
-            let mut distances = Vec::new();
-            let mut covered = 0;
             for (k, s) in m.footprint.samples.iter().enumerate() {
                 if !self.takes(s.tri) {
                     m.covered[k] = false;
                 }
-                if m.covered[k] {
-                    covered += 1;
-                    if let Some(rs) = m.map[k] {
-                        distances.push((rs - s.exact).length());
-                    }
-                }
             }
-            m.texels_covered = covered;
-            m.error = ErrorStats::of(distances);
+            m.recount();
         }
     }
 }
