@@ -24,7 +24,7 @@ use crate::engine::pipeline::auto::{AutoOutcome, AutoSettings, bake_decal_auto};
 use crate::engine::pipeline::decal_limits;
 use crate::engine::pipeline::receivers::Receivers;
 use crate::engine::pipeline::{
-    BakeControl, DecalBake, Detail, Method, PreparedScene, Stage, bake_decal_under,
+    BakeControl, DecalBake, Detail, Method, PreparedScene, Stage, bake_decal_mapped,
 };
 use crate::engine::scene::Texture;
 use crate::engine::texels::seam_padding::gutter_region;
@@ -536,6 +536,7 @@ fn bake_decal(
             let settings = AutoSettings {
                 tolerance: d.auto_tolerance()?,
                 limits,
+                mapping: d.mapping,
                 ..AutoSettings::default()
             };
             bake_decal_auto(prepared, frame, settings, resolution, control)
@@ -546,7 +547,9 @@ fn bake_decal(
             let n = spec
                 .uniform_network()
                 .unwrap_or_else(|| Network::uniform(2, 2))?;
-            bake_decal_under(prepared, frame, &n, method, resolution, control).map(|b| (b, n, None))
+            let placement = (frame, d.mapping);
+            bake_decal_mapped(prepared, placement, &n, method, resolution, control)
+                .map(|b| (b, n, None))
         }
     };
     let (mut bake, used, auto) = baked.map_err(|e| match e {

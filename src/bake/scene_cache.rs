@@ -107,6 +107,7 @@ impl BakeKey {
             network,
             tolerance,
             method,
+            mapping,
             depth_range,
             angle_limit,
             receivers,
@@ -126,7 +127,7 @@ impl BakeKey {
         // Options are told apart from each other by their presence.
         (tolerance.is_some(), depth_range.is_some()).hash(&mut h);
         angle_limit.is_some().hash(&mut h);
-        (network, method, resolution, receivers).hash(&mut h);
+        (network, method, mapping, resolution, receivers).hash(&mut h);
         Self {
             parameters: h.finish(),
             detail,

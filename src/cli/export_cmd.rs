@@ -7,6 +7,7 @@ use clap::Args;
 
 use crate::bake::{BakeOptions, BakeWarning, SceneCache, shared_materials};
 use crate::engine::network::NetworkSpec;
+use crate::engine::geodesic::Mapping;
 use crate::engine::pipeline::Method;
 use crate::export::{ExportOptions, UNIQUE_LAYOUT_REMEDY, run_export_with};
 use crate::project::{self, DecalSpec, PROJECT_VERSION, Project};
@@ -62,6 +63,10 @@ pub struct ExportArgs {
     /// (no pre-warp, the baseline).
     #[arg(long)]
     pub method: Option<Method>,
+    /// projected (the decal reads true from its view, the default) or wrapped (laid on the
+    /// surface from where the frame's center meets it, as a sticker: true along the surface).
+    #[arg(long)]
+    pub mapping: Option<Mapping>,
     /// Size of textures created for materials without one.
     #[arg(long)]
     pub resolution: Option<u32>,
@@ -237,6 +242,7 @@ fn flags_project(args: &ExportArgs, project_path: &Path) -> Result<Project, Fail
             angle_limit: args.angle_limit,
             hidden: false,
             method: args.method.unwrap_or_default(),
+            mapping: args.mapping.unwrap_or_default(),
             opacity: 1.0,
             mirror: mirror(args)?,
             mirror_image: args.mirror_image,
@@ -328,6 +334,7 @@ fn frame_flag_given(args: &ExportArgs) -> Option<&'static str> {
         ("--size", args.size.is_some()),
         ("--network", args.network.is_some()),
         ("--method", args.method.is_some()),
+        ("--mapping", args.mapping.is_some()),
         ("--depth-range", args.depth_range.is_some()),
         ("--angle-limit", args.angle_limit.is_some()),
         ("--mirror", args.mirror.is_some()),

@@ -15,6 +15,7 @@ pub mod composite;
 pub mod error;
 pub mod footprint;
 pub mod frame;
+pub mod frame_map;
 pub mod geodesic;
 pub mod import;
 pub mod isometry;

@@ -71,6 +71,8 @@ pub struct DecalReport {
     pub name: String,
     /// `warp` or `exact`.
     pub method: String,
+    /// `projected` or `wrapped`.
+    pub mapping: String,
     /// The network used, `NxM` (for `auto`, the one chosen).
     pub network: String,
     /// The network asked for: `NxM` or `auto`.
@@ -240,6 +242,7 @@ pub(super) fn build_report(
             DecalReport {
                 name: d.spec.name.clone(),
                 method: d.spec.method.name().into(),
+                mapping: d.spec.mapping.name().into(),
                 network: d.network.label(),
                 network_requested: d.spec.network.to_string(),
                 curves: d.network.line_count(),

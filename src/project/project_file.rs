@@ -31,6 +31,7 @@ use serde::{Deserialize, Serialize};
 use crate::engine::error::{Error, Result};
 use crate::engine::frame::FrameSpec;
 use crate::engine::network::NetworkSpec;
+use crate::engine::geodesic::Mapping;
 use crate::engine::pipeline::Method;
 use crate::engine::pipeline::auto::DEFAULT_TOLERANCE;
 use crate::engine::pipeline::decal_limits::DecalLimits;
@@ -165,6 +166,10 @@ pub struct DecalSpec {
     /// Warp or exact projection.
     #[serde(default)]
     pub method: Method,
+    /// Projected along V (the default) or wrapped on the surface from its anchor (SPEC
+    /// "Wrapped decals").
+    #[serde(default, skip_serializing_if = "Mapping::is_projected")]
+    pub mapping: Mapping,
     /// Opacity in [0, 1].
     #[serde(default = "default_opacity")]
     pub opacity: f32,
@@ -212,6 +217,7 @@ impl Default for DecalSpec {
             network: NetworkSpec::default(),
             tolerance: None,
             method: Method::default(),
+            mapping: Mapping::Projected,
             opacity: 1.0,
             hidden: false,
             depth_range: None,

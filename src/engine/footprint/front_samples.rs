@@ -5,14 +5,14 @@
 //! model whose every quad covers the whole texture); within a batch, bands of rows go to the
 //! cores, each reduced in one worker's slots.
 
-use glam::DVec3;
+use glam::{DVec2, DVec3};
 use rayon::prelude::*;
 
 use super::texel_slots::{BandSlots, Candidate, GroupsSoFar, TexelGroup};
 use super::{
     FRAME_MARGIN, TexelSample, Visibility, barycentric_point, same_point_eps, texel_corners,
 };
-use crate::engine::frame::Frame;
+use crate::engine::frame_map::FrameMap;
 use crate::engine::scene::Scene;
 use crate::engine::texels::uv_raster::{rasterize_rows, texel_rows, uv_area};
 
@@ -116,8 +116,9 @@ const NEAR_SLACK: f64 = 1e-6;
 pub(super) struct FrontSamples<'a> {
     scene: &'a Scene,
     charts: &'a [u32],
-    visibility: &'a Visibility<'a>,
-    frame: &'a Frame,
+    /// The visibility rule (none for a wrapped decal).
+    visibility: Option<&'a Visibility<'a>>,
+    map: FrameMap<'a>,
     /// Texture width and height.
     size: (u32, u32),
     /// Per scene triangle: every point of it visible, so its texels need no ray.
@@ -132,8 +133,8 @@ impl<'a> FrontSamples<'a> {
     pub fn new(
         scene: &'a Scene,
         charts: &'a [u32],
-        visibility: &'a Visibility<'a>,
-        frame: &'a Frame,
+        visibility: Option<&'a Visibility<'a>>,
+        map: FrameMap<'a>,
         size: (u32, u32),
         candidates: &[usize],
     ) -> Self {
@@ -144,8 +145,10 @@ impl<'a> FrontSamples<'a> {
             .map(|&t| {
                 // A grid cell's walk costs about what a ray does; at most half as many cells.
                 let covered = uv_area(scene.uv_corners(t)) * texels;
-                covered >= PROOF_TEXELS
-                    && visibility.nothing_in_front(&scene.corners(t), 0.5 * covered)
+                visibility.is_none_or(|v| {
+                    covered >= PROOF_TEXELS
+                        && v.nothing_in_front(&scene.corners(t), 0.5 * covered)
+                })
             })
             .collect();
         let mut clear = vec![false; scene.triangles.len()];
@@ -157,7 +160,7 @@ impl<'a> FrontSamples<'a> {
             scene,
             charts,
             visibility,
-            frame,
+            map,
             size,
             clear,
             same_eps: same_point_eps(scene),
@@ -197,6 +200,7 @@ impl<'a> FrontSamples<'a> {
     /// The texel's sample: its front-most visible one, if any.
     fn sample(&self, g: &TexelGroup) -> Option<TexelSample> {
         let chosen = g.best?;
+        let exact = self.map.at(self.scene, chosen.tri, chosen.point)?;
         Some(TexelSample {
             texel: g.texel,
             tri: chosen.tri,
@@ -204,7 +208,7 @@ impl<'a> FrontSamples<'a> {
             tile: chosen.tile,
             patch: 0,
             point: chosen.point,
-            exact: self.frame.frame_coords(chosen.point),
+            exact,
             shared: g.differs,
         })
     }
@@ -240,24 +244,34 @@ impl<'a> FrontSamples<'a> {
     fn rasterize(&self, slots: &mut BandSlots, t: u32, rows: (i64, i64)) {
         let (w, h) = self.size;
         let (lo, hi) = (-FRAME_MARGIN, 1.0 + FRAME_MARGIN);
-        let frame = self.frame;
+        let frame = self.map.frame;
+        let Some(rs) = self.map.corners(self.scene, t as usize) else {
+            return;
+        };
         // Inside the frame and its margin, less `slack` each way.
-        let near = |p: DVec3, slack: f64| {
-            let rs = frame.frame_coords(p);
+        let near = |rs: DVec2, slack: f64| {
             let (lo, hi) = (lo + slack, hi - slack);
             rs.x >= lo && rs.x <= hi && rs.y >= lo && rs.y <= hi
         };
         let mut hint = None;
         let open = self.clear[t as usize];
         let c = self.scene.corners(t as usize);
-        // Frame coordinates are affine in the point: a triangle well inside the margin has
-        // every point inside, so its texels skip the test (and its two divisions).
-        let all_near = c.iter().all(|&p| near(p, NEAR_SLACK));
+        // Frame coordinates are affine across a triangle: one well inside the margin has every
+        // point inside, so its texels skip the test.
+        let all_near = rs.iter().all(|&p| near(p, NEAR_SLACK));
         let corners = texel_corners(self.scene, t as usize, w, h);
+        let projected = self.map.wrapped.is_none();
+        let point_rs = |point: DVec3, bary: [f64; 3]| {
+            if projected {
+                frame.frame_coords(point)
+            } else {
+                rs[0] * bary[0] + rs[1] * bary[1] + rs[2] * bary[2]
+            }
+        };
         rasterize_rows(corners, w, h, rows, |texel, tile, bary| {
             let point = barycentric_point(c, bary);
-            let seen = (all_near || near(point, 0.0))
-                && (open || self.visibility.visible_hinted(point, &mut hint));
+            let seen = (all_near || near(point_rs(point, bary), 0.0))
+                && (open || self.visibility.is_none_or(|v| v.visible_hinted(point, &mut hint)));
             let candidate = seen.then(|| Candidate {
                 depth: frame.depth(point),
                 tri: t,

@@ -9,7 +9,8 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use glam::{DVec2, DVec3};
 use rayon::prelude::*;
 
-use super::frame::{Frame, inside_frame};
+use super::frame::inside_frame;
+use super::frame_map::FrameMap;
 use super::scene::Scene;
 use super::texels::divisor::Divisor;
 use super::texels::uv_raster::{Landing, landing, rasterize, uv_area};
@@ -176,18 +177,19 @@ fn on_empty_tiles(lookup: &TexelLookup, corners_px: [DVec2; 3], w: u32, h: u32) 
 }
 
 /// The footprint of a frame on one material with a texture of `width × height`; `None` when
-/// no visible texel of it lies inside the frame.
+/// no visible texel of it lies inside the frame. `visibility` is the rule of a projected decal
+/// (`None` for a wrapped one, which goes round the back).
 pub fn footprint(
     scene: &Scene,
     charts: &[u32],
-    visibility: &Visibility,
-    frame: &Frame,
+    visibility: Option<&Visibility>,
+    map: FrameMap,
     material: u32,
     width: u32,
     height: u32,
 ) -> Option<Footprint> {
     let texture = (material, width, height);
-    footprint_batched(scene, charts, visibility, frame, texture, BATCH_TEXELS)
+    footprint_batched(scene, charts, visibility, map, texture, BATCH_TEXELS)
 }
 
 /// As [`footprint`] (`texture`: material, width, height), rasterising at most `batch_texels`
@@ -195,8 +197,8 @@ pub fn footprint(
 fn footprint_batched(
     scene: &Scene,
     charts: &[u32],
-    visibility: &Visibility,
-    frame: &Frame,
+    visibility: Option<&Visibility>,
+    map: FrameMap,
     texture: (u32, u32, u32),
     batch_texels: u64,
 ) -> Option<Footprint> {
@@ -209,7 +211,9 @@ fn footprint_batched(
     let lo = -FRAME_MARGIN;
     let hi = 1.0 + FRAME_MARGIN;
     let near_frame = |t: usize| {
-        let rs = scene.corners(t).map(|p| frame.frame_coords(p));
+        let Some(rs) = map.corners(scene, t) else {
+            return false;
+        };
         let mn = rs[0].min(rs[1]).min(rs[2]);
         let mx = rs[0].max(rs[1]).max(rs[2]);
         mx.x >= lo && mn.x <= hi && mx.y >= lo && mn.y <= hi
@@ -221,7 +225,7 @@ fn footprint_batched(
     }
     // Pass A: texels of the triangles near the frame, kept where visible and near the frame.
     let mut skipped_triangles = 0;
-    let pass = FrontSamples::new(scene, charts, visibility, frame, (w, h), &candidates);
+    let pass = FrontSamples::new(scene, charts, visibility, map, (w, h), &candidates);
     let per_band = pass.samples(&candidates, batch_texels, &mut skipped_triangles);
     let (lookup, mut samples) = chosen_samples(per_band, w, h);
     if !samples.iter().any(TexelSample::inside) {
@@ -288,8 +292,8 @@ fn footprint_batched(
 /// without a layout of their own.
 pub fn unmapped_under_frame(
     scene: &Scene,
-    visibility: &Visibility,
-    frame: &Frame,
+    visibility: Option<&Visibility>,
+    map: FrameMap,
     material: u32,
     width: u32,
     height: u32,
@@ -309,7 +313,8 @@ pub fn unmapped_under_frame(
                 return false;
             }
             let centroid = (c[0] + c[1] + c[2]) / 3.0;
-            inside_frame(frame.frame_coords(centroid)) && visibility.visible(centroid)
+            map.at(scene, t as u32, centroid).is_some_and(inside_frame)
+                && visibility.is_none_or(|v| v.visible(centroid))
         })
 }
 
@@ -325,7 +330,7 @@ impl Footprint {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::engine::frame::FrameSpec;
+    use crate::engine::frame::{Frame, FrameSpec};
     use crate::engine::pipeline::PreparedScene;
     use crate::engine::scene::Material;
 
@@ -376,8 +381,8 @@ mod tests {
             footprint_batched(
                 &prepared.scene,
                 &prepared.charts,
-                &vis,
-                &frame,
+                Some(&vis),
+                FrameMap::projected(&frame),
                 (0, 32, 32),
                 batch,
             )

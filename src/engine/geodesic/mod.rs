@@ -14,7 +14,7 @@ use super::frame::Frame;
 use super::scene::Scene;
 use super::visibility::bvh::Bvh;
 use mesh_edges::MeshEdges;
-use windows::{Walk, Window, propagate};
+use windows::{Walk, Window, fill_shadows, propagate};
 
 /// How a decal's frame meets the surface.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -35,12 +35,24 @@ impl Mapping {
         }
     }
 
-    /// From its command-line name.
-    pub fn parse(text: &str) -> Option<Self> {
-        match text {
-            "projected" => Some(Mapping::Projected),
-            "wrapped" => Some(Mapping::Wrapped),
-            _ => None,
+    /// Whether it is the default, projected.
+    pub fn is_projected(&self) -> bool {
+        *self == Mapping::Projected
+    }
+}
+
+impl std::str::FromStr for Mapping {
+    type Err = Error;
+
+    /// Parses `projected` or `wrapped` (the names of [`Mapping::name`]).
+    fn from_str(text: &str) -> Result<Self> {
+        match text.trim() {
+            "projected" => Ok(Mapping::Projected),
+            "wrapped" => Ok(Mapping::Wrapped),
+            _ => Err(Error::InvalidParameter {
+                field: "mapping".into(),
+                reason: format!("'{text}' is not one of projected or wrapped"),
+            }),
         }
     }
 }
@@ -154,6 +166,7 @@ impl WrappedMap {
             .corners(anchor.tri as usize)
             .map(|p| anchor.tangent(p));
         let (mut windows, truncated) = propagate(&walk, anchor.tri, q);
+        fill_shadows(&walk, &mut windows);
         windows.sort_by_key(|w| w.tri);
         let n = scene.triangles.len();
         let mut starts = vec![UNREACHED; n];
@@ -188,6 +201,21 @@ impl WrappedMap {
         })
     }
 
+    /// Debug: windows of t at p: (inside, |q|, miss, q).
+    pub fn debug_at(&self, scene: &Scene, t: u32, p: DVec3) -> Vec<(bool, f64, f64, DVec2, bool)> {
+        let (al, be) = Barycentric::of(scene, t as usize).at(p);
+        self.windows_of(t).iter().map(|w| {
+            let q = w.q[0] + (w.q[1] - w.q[0]) * al + (w.q[2] - w.q[0]) * be;
+            match w.cone() {
+                None => (true, q.length(), 0.0, q, w.entry.is_none()),
+                Some((a, b)) => {
+                    let miss = (-a.perp_dot(q) / (a.length() * q.length())).max(-q.perp_dot(b) / (b.length() * q.length()));
+                    (miss <= 1e-9, q.length(), miss, q, false)
+                }
+            }
+        }).collect()
+    }
+
     /// How many windows the walk made.
     pub fn window_count(&self) -> usize {
         self.windows.len()
@@ -213,39 +241,35 @@ impl WrappedMap {
         DVec2::new(q.x / self.width + 0.5, 0.5 - q.y / self.height)
     }
 
-    /// The index of the window whose shortest geodesic reaches `p` (a point of triangle `t`);
-    /// where rounding leaves `p` in no window's lines, the one it misses least.
+    /// The index of the window whose shortest geodesic reaches `p` (a point of triangle `t`).
+    /// A point that no window's lines reach (behind a saddle vertex, or missed by rounding) takes
+    /// the window of the shortest path bent once, at the end of a window's entry interval:
+    /// a path on the surface as well, and the geodesic where the end is a vertex.
     fn nearest_window(&self, scene: &Scene, t: u32, p: DVec3) -> Option<u32> {
         let start = *self.starts.get(t as usize)?;
         if start == UNREACHED {
             return None;
         }
-        let bary = Barycentric::of(scene, t as usize);
-        let (al, be) = bary.at(p);
-        let mut best: Option<(bool, f64, u32)> = None;
+        let (al, be) = Barycentric::of(scene, t as usize).at(p);
+        let mut best: Option<(f64, u32)> = None;
         for (k, w) in self.windows_of(t).iter().enumerate() {
             let q = w.q[0] + (w.q[1] - w.q[0]) * al + (w.q[2] - w.q[0]) * be;
-            let (inside, score) = match w.cone() {
-                None => (true, q.length()),
+            let length = match w.cone() {
+                None => q.length(),
                 Some((a, b)) => {
-                    let miss = (-a.perp_dot(q) / (a.length() * q.length()))
-                        .max(-q.perp_dot(b) / (b.length() * q.length()));
-                    if miss <= 1e-9 {
-                        (true, q.length())
+                    let inside = a.perp_dot(q) >= 0.0 && q.perp_dot(b) >= 0.0;
+                    if inside {
+                        q.length()
                     } else {
-                        (false, miss)
+                        (a.length() + (q - a).length()).min(b.length() + (q - b).length())
                     }
                 }
             };
-            let better = match best {
-                None => true,
-                Some((bi, bs, _)) => (inside && !bi) || (inside == bi && score < bs),
-            };
-            if better {
-                best = Some((inside, score, start + k as u32));
+            if best.is_none_or(|(l, _)| length < l) {
+                best = Some((length, start + k as u32));
             }
         }
-        best.map(|b| b.2)
+        best.map(|b| b.1)
     }
 
     /// The log map of `p`, a point of triangle `t`, in tangent coordinates (along R_c, U_c);

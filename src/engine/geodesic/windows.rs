@@ -297,3 +297,59 @@ fn pruned(mut n: Entry, list: &[u32], windows: &mut [Window], tol: f64) -> Optio
     }
     Some(n)
 }
+
+/// Triangles no straight line from the anchor reaches within the walk's reach (the shadows of
+/// saddle vertices and of holes, where shortest geodesics bend round a vertex) get the
+/// unfolding of a reached neighbour continued across their shared edge, nearest first. Within
+/// a shadow that is the map of one side of the vertex: off the log map by about the vertex's
+/// excess angle times the distance, instead of leaving its texels without the decal.
+pub fn fill_shadows(walk: &Walk, windows: &mut Vec<Window>) {
+    let n = walk.scene.triangles.len();
+    let mut reached = vec![false; n];
+    for w in windows.iter() {
+        reached[w.tri as usize] = true;
+    }
+    let mut heap = BinaryHeap::new();
+    let push_neighbours = |w: &Window, heap: &mut BinaryHeap<Pending>, out: &mut Vec<Window>| {
+        for (k, m) in [(0, 1), (1, 2), (2, 0)] {
+            for mut child in children(walk, w, k, m, (0.0, 1.0)) {
+                if reached[child.tri as usize] {
+                    continue;
+                }
+                child.entry = None;
+                let near = child.q.iter().map(|q| q.length()).fold(f64::INFINITY, f64::min);
+                if near <= walk.reach && out.len() < MAX_WINDOWS {
+                    heap.push(Pending(near, out.len() as u32));
+                    out.push(child);
+                }
+            }
+        }
+    };
+    let mut pending = Vec::new();
+    let seeds: Vec<Window> = windows.clone();
+    for w in &seeds {
+        push_neighbours(w, &mut heap, &mut pending);
+    }
+    let mut reached = reached;
+    while let Some(Pending(_, id)) = heap.pop() {
+        let w = pending[id as usize];
+        if reached[w.tri as usize] {
+            continue;
+        }
+        reached[w.tri as usize] = true;
+        windows.push(w);
+        for (k, m) in [(0, 1), (1, 2), (2, 0)] {
+            for mut child in children(walk, &w, k, m, (0.0, 1.0)) {
+                if reached[child.tri as usize] {
+                    continue;
+                }
+                child.entry = None;
+                let near = child.q.iter().map(|q| q.length()).fold(f64::INFINITY, f64::min);
+                if near <= walk.reach && pending.len() < MAX_WINDOWS {
+                    heap.push(Pending(near, pending.len() as u32));
+                    pending.push(child);
+                }
+            }
+        }
+    }
+}

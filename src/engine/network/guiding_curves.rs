@@ -10,7 +10,7 @@ use rayon::prelude::*;
 
 use super::NetworkLine;
 use crate::engine::footprint::Visibility;
-use crate::engine::frame::Frame;
+use crate::engine::frame_map::FrameMap;
 use crate::engine::scene::Scene;
 
 /// Which coordinate a curve holds constant.
@@ -94,11 +94,11 @@ pub struct SectionInput<'a> {
 /// of `lines`.
 pub fn curves_per_line(
     input: &SectionInput,
-    visibility: &Visibility,
-    frame: &Frame,
+    visibility: Option<&Visibility>,
+    map: FrameMap,
     lines: &[NetworkLine],
 ) -> Vec<Vec<GuidingCurve>> {
-    let segments = sections(input, frame, lines);
+    let segments = sections(input, map, lines);
     let mut by_line: Vec<Vec<Segment>> = vec![Vec::new(); lines.len()];
     for s in segments {
         by_line[s.line as usize].push(s);
@@ -117,13 +117,17 @@ pub fn curves_per_line(
 
 /// Plane sections: every triangle against the lines whose value its range spans and whose
 /// extent it reaches.
-fn sections(input: &SectionInput, frame: &Frame, lines: &[NetworkLine]) -> Vec<Segment> {
+fn sections(input: &SectionInput, map: FrameMap, lines: &[NetworkLine]) -> Vec<Segment> {
     let scene = input.scene;
-    let rs: Vec<DVec2> = scene
-        .positions
-        .par_iter()
-        .map(|p| frame.frame_coords(*p))
-        .collect();
+    // Projected: one projection per vertex; wrapped: per triangle, by the window it takes.
+    let rs: Vec<DVec2> = match map.wrapped {
+        None => scene
+            .positions
+            .par_iter()
+            .map(|p| map.frame.frame_coords(*p))
+            .collect(),
+        Some(_) => Vec::new(),
+    };
     // Per axis, the lines sorted by value (with their index), for a binary search per triangle.
     let by_axis: [Vec<(f64, usize)>; 2] = [0, 1].map(|axis| {
         let mut v: Vec<(f64, usize)> = lines
@@ -138,8 +142,13 @@ fn sections(input: &SectionInput, frame: &Frame, lines: &[NetworkLine]) -> Vec<S
     (0..scene.triangles.len())
         .into_par_iter()
         .fold(Vec::new, |mut out, t| {
-            let tri = scene.triangles[t];
-            let c = tri.map(|v| rs[v as usize]);
+            let c = if map.wrapped.is_none() {
+                scene.triangles[t].map(|v| rs[v as usize])
+            } else if let Some(c) = map.corners(scene, t) {
+                c
+            } else {
+                return out;
+            };
             let lo = c[0].min(c[1]).min(c[2]);
             let hi = c[0].max(c[1]).max(c[2]);
             if hi.x < 0.0 || lo.x > 1.0 || hi.y < 0.0 || lo.y > 1.0 {
@@ -275,7 +284,7 @@ fn stitch(segs: &[Segment]) -> Vec<Vec<(u32, End, End)>> {
 /// each.
 fn pieces(
     input: &SectionInput,
-    visibility: &Visibility,
+    visibility: Option<&Visibility>,
     line: NetworkLine,
     chain: &[(u32, End, End)],
 ) -> Vec<GuidingCurve> {
@@ -356,10 +365,13 @@ fn clip(
 
 /// The visible parts of a segment; a change of visibility is located by bisection.
 fn visible_parts(
-    visibility: &Visibility,
+    visibility: Option<&Visibility>,
     seg: Option<(CurvePoint, CurvePoint)>,
 ) -> Vec<(CurvePoint, CurvePoint)> {
     let Some((a, b)) = seg else { return Vec::new() };
+    let Some(visibility) = visibility else {
+        return vec![(a, b)];
+    };
     let (va, vb) = (visibility.visible(a.point), visibility.visible(b.point));
     match (va, vb) {
         (true, true) => vec![(a, b)],

@@ -11,6 +11,7 @@ pub mod receivers;
 pub use control::{BakeControl, Detail, Method, Stage};
 pub use prepared_scene::PreparedScene;
 
+use std::sync::Arc;
 use std::time::Instant;
 
 use glam::DVec2;
@@ -20,6 +21,8 @@ use serde::Serialize;
 use super::error::{Error, Result};
 use super::footprint::{Footprint, Visibility, footprint, unmapped_under_frame};
 use super::frame::{Frame, inside_frame};
+use super::frame_map::FrameMap;
+use super::geodesic::{Mapping, WrappedMap};
 use super::isometry::{ErrorStats, naive_affine_error, naive_affine_fit};
 use super::network::guiding_curves::{GuidingCurve, SectionInput, curves_per_line};
 use super::network::{Network, NetworkLine, RefinedCell};
@@ -141,7 +144,30 @@ pub fn bake_decal_under(
     resolution: u32,
     control: BakeControl<'_>,
 ) -> Result<DecalBake> {
-    let sampling = sample_decal(prepared, frame, resolution, control)?;
+    bake_decal_mapped(
+        prepared,
+        (frame, Mapping::Projected),
+        network,
+        method,
+        resolution,
+        control,
+    )
+}
+
+/// As [`bake_decal_under`] for a frame laid on the surface by `placement`'s mapping.
+///
+/// # Errors
+/// As [`bake_decal_under`].
+pub fn bake_decal_mapped(
+    prepared: &PreparedScene,
+    placement: (&Frame, Mapping),
+    network: &Network,
+    method: Method,
+    resolution: u32,
+    control: BakeControl<'_>,
+) -> Result<DecalBake> {
+    let (frame, mapping) = placement;
+    let sampling = sample_decal_mapped(prepared, frame, mapping, resolution, control)?;
     let warp = control.detail.warp_options();
     bake_sampled(prepared, sampling, frame, network, method, warp, control)
 }
@@ -149,8 +175,10 @@ pub fn bake_decal_under(
 /// What a decal's bake needs that does not depend on its network: visibility along V and the
 /// footprint on every material the frame reaches.
 pub struct DecalSampling<'a> {
-    /// The visibility rule for the frame's view.
-    pub visibility: Visibility<'a>,
+    /// The visibility rule for the frame's view (none for a wrapped decal).
+    pub visibility: Option<Visibility<'a>>,
+    /// A wrapped decal's map (none for a projected one).
+    pub wrapped: Option<Arc<WrappedMap>>,
     /// One footprint per material reached, in material order.
     pub footprints: Vec<Footprint>,
     /// Materials the frame sees whose UVs there cannot carry the decal (tiled too many times,
@@ -160,7 +188,17 @@ pub struct DecalSampling<'a> {
     pub timings: Timings,
 }
 
-/// The visibility maps and the footprints of a frame at `control`'s detail.
+impl DecalSampling<'_> {
+    /// How this sampling finds frame coordinates for `frame` (the frame it was made for).
+    pub fn map<'b>(&'b self, frame: &'b Frame) -> FrameMap<'b> {
+        FrameMap {
+            frame,
+            wrapped: self.wrapped.as_deref(),
+        }
+    }
+}
+
+/// The visibility maps and the footprints of a projected frame at `control`'s detail.
 ///
 /// # Errors
 /// [`Error::Cancelled`].
@@ -170,6 +208,24 @@ pub fn sample_decal<'a>(
     resolution: u32,
     control: BakeControl<'_>,
 ) -> Result<DecalSampling<'a>> {
+    sample_decal_mapped(prepared, frame, Mapping::Projected, resolution, control)
+}
+
+/// As [`sample_decal`] for a frame laid on the surface by `mapping`.
+///
+/// # Errors
+/// [`Error::Cancelled`]; [`Error::FrameHitsNothing`] when a wrapped frame's center sees no
+/// surface.
+pub fn sample_decal_mapped<'a>(
+    prepared: &'a PreparedScene,
+    frame: &Frame,
+    mapping: Mapping,
+    resolution: u32,
+    control: BakeControl<'_>,
+) -> Result<DecalSampling<'a>> {
+    if mapping == Mapping::Wrapped {
+        return sample_wrapped(prepared, frame, resolution, control);
+    }
     let mut timings = Timings::default();
     let t = Instant::now();
     control.report(&Stage::Visibility);
@@ -192,23 +248,58 @@ pub fn sample_decal<'a>(
     for m in 0..prepared.scene.materials.len() as u32 {
         control.check()?;
         let (w, h) = prepared.bake_size(m, resolution, control.detail);
-        if let Some(fp) = footprint(
-            &prepared.scene,
-            &prepared.charts,
-            &visibility,
-            frame,
-            m,
-            w,
-            h,
-        ) {
+        let map = FrameMap::projected(frame);
+        let (scene, vis) = (&prepared.scene, Some(&visibility));
+        if let Some(fp) = footprint(scene, &prepared.charts, vis, map, m, w, h) {
             footprints.push(fp);
-        } else if unmapped_under_frame(&prepared.scene, &visibility, frame, m, w, h) {
+        } else if unmapped_under_frame(scene, vis, map, m, w, h) {
             unmapped.push(m);
         }
     }
     timings.visibility = ms(t);
     Ok(DecalSampling {
-        visibility,
+        visibility: Some(visibility),
+        wrapped: None,
+        footprints,
+        unmapped,
+        timings,
+    })
+}
+
+/// The wrapped map of a frame and its footprints: no visibility rule, the texels the walk from
+/// the anchor reaches.
+fn sample_wrapped<'a>(
+    prepared: &'a PreparedScene,
+    frame: &Frame,
+    resolution: u32,
+    control: BakeControl<'_>,
+) -> Result<DecalSampling<'a>> {
+    let mut timings = Timings::default();
+    let t = Instant::now();
+    control.report(&Stage::Visibility);
+    let scene = &prepared.scene;
+    let edges = prepared.mesh_edges();
+    let wrapped = WrappedMap::new(scene, &prepared.bvh, &prepared.welded, edges, frame, &[])?;
+    control.check()?;
+    let map = FrameMap {
+        frame,
+        wrapped: Some(&wrapped),
+    };
+    let mut footprints = Vec::new();
+    let mut unmapped = Vec::new();
+    for m in 0..scene.materials.len() as u32 {
+        control.check()?;
+        let (w, h) = prepared.bake_size(m, resolution, control.detail);
+        if let Some(fp) = footprint(scene, &prepared.charts, None, map, m, w, h) {
+            footprints.push(fp);
+        } else if unmapped_under_frame(scene, None, map, m, w, h) {
+            unmapped.push(m);
+        }
+    }
+    timings.visibility = ms(t);
+    Ok(DecalSampling {
+        visibility: None,
+        wrapped: Some(Arc::new(wrapped)),
         footprints,
         unmapped,
         timings,
@@ -240,7 +331,12 @@ pub fn sampled_line_curves(
         charts: &prepared.charts,
         welded: &prepared.welded,
     };
-    curves_per_line(&input, &sampling.visibility, frame, lines)
+    curves_per_line(
+        &input,
+        sampling.visibility.as_ref(),
+        sampling.map(frame),
+        lines,
+    )
 }
 
 /// Finishes a bake on its sampling: the curves of `network`, the maps and their errors.

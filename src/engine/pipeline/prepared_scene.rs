@@ -22,6 +22,7 @@ pub struct PreparedScene {
     /// The middle of the scene's bounding box (the renderer's origin).
     pub center: DVec3,
     tangents: std::sync::OnceLock<crate::engine::scene::SceneTangents>,
+    mesh_edges: std::sync::OnceLock<crate::engine::geodesic::mesh_edges::MeshEdges>,
     /// The texels each material's triangles use, per texture size (the seam padding's).
     pub used_texels: crate::engine::texels::seam_padding::UsedTexels,
     /// The view grids of the frames last previewed.
@@ -48,6 +49,7 @@ impl PreparedScene {
             diagonal,
             center: (lo + hi) * 0.5,
             tangents: std::sync::OnceLock::new(),
+            mesh_edges: std::sync::OnceLock::new(),
             used_texels: crate::engine::texels::seam_padding::UsedTexels::default(),
             view_grids: crate::engine::visibility::view_grid::GridMemo::default(),
         }
@@ -57,6 +59,13 @@ impl PreparedScene {
     /// only normal decals, the lit viewport and `model.glb` need them).
     pub fn tangents(&self) -> &crate::engine::scene::SceneTangents {
         self.tangents.get_or_init(|| self.scene.complete_tangents())
+    }
+
+    /// The welded mesh's edges, made on first use (only wrapped decals walk the surface).
+    pub fn mesh_edges(&self) -> &crate::engine::geodesic::mesh_edges::MeshEdges {
+        self.mesh_edges.get_or_init(|| {
+            crate::engine::geodesic::mesh_edges::MeshEdges::new(&self.scene, &self.welded)
+        })
     }
 
     /// Texture size of a material: its own texture's, else `resolution` square.

@@ -30,12 +30,23 @@ impl LengthProfiles {
         }
     }
 
-    pub(super) fn new(prepared: &PreparedScene, footprints: &[Footprint], frame: &Frame) -> Self {
+    /// The profiles over `footprints` of `frame`; a wrapped decal's frame coordinates are
+    /// lengths along the surface already (`wrapped`), so its profiles are even.
+    pub(super) fn new(
+        prepared: &PreparedScene,
+        footprints: &[Footprint],
+        frame: &Frame,
+        wrapped: bool,
+    ) -> Self {
         let mut sums = [[0.0f64; PROFILE_BINS]; 2];
         let mut counts = [[0.0f64; PROFILE_BINS]; 2];
         for fp in footprints {
             for s in fp.samples.iter().filter(|s| s.inside()) {
-                let Some(g) = depth_gradient(prepared, frame, s.tri as usize) else {
+                let g = if wrapped {
+                    DVec2::ZERO
+                } else if let Some(g) = depth_gradient(prepared, frame, s.tri as usize) {
+                    g
+                } else {
                     continue;
                 };
                 // |∂P/∂r| / width = sqrt(1 + (∂d/∂r / width)²), likewise along s.

@@ -22,10 +22,11 @@ use serde::Serialize;
 use super::decal_limits::DecalLimits;
 use super::{
     BakeControl, DecalBake, DecalSampling, Detail, PreparedScene, Stage, Warped, bake_warped,
-    sample_decal,
+    sample_decal_mapped,
 };
 use crate::engine::error::Result;
 use crate::engine::frame::Frame;
+use crate::engine::geodesic::Mapping;
 use crate::engine::network::Network;
 use crate::engine::network::guiding_curves::Family;
 use crate::engine::warp::{WarpMap, WarpOptions};
@@ -65,6 +66,8 @@ pub struct AutoSettings {
     pub max_lines: usize,
     /// The decal's limits: texels they remove do not count (they never show the decal).
     pub limits: DecalLimits,
+    /// How the frame meets the surface.
+    pub mapping: Mapping,
 }
 
 impl Default for AutoSettings {
@@ -73,6 +76,7 @@ impl Default for AutoSettings {
             tolerance: DEFAULT_TOLERANCE,
             max_lines: DEFAULT_MAX_LINES,
             limits: DecalLimits::default(),
+            mapping: Mapping::Projected,
         }
     }
 }
@@ -222,7 +226,12 @@ impl Search<'_> {
         target: f64,
         growth: Growth,
     ) -> Result<(Network, Measure)> {
-        let profiles = LengthProfiles::new(self.prepared, &sampling.footprints, self.frame);
+        let profiles = LengthProfiles::new(
+            self.prepared,
+            &sampling.footprints,
+            self.frame,
+            sampling.wrapped.is_some(),
+        );
         let max_lines = self.settings.max_lines;
         let fits = move |n: &[f64]| n.len() <= max_lines;
         let mut current = self.measure(sampling, &network, None);
@@ -372,7 +381,12 @@ impl Search<'_> {
         if !network.cells.is_empty() {
             return Ok((network, current));
         }
-        let profiles = LengthProfiles::new(self.prepared, &sampling.footprints, self.frame);
+        let profiles = LengthProfiles::new(
+            self.prepared,
+            &sampling.footprints,
+            self.frame,
+            sampling.wrapped.is_some(),
+        );
         let mut stuck = [false; 2];
         // On the full textures each try is a full warp: a few, for the last lines grown.
         let mut tries = if thorough {
@@ -481,7 +495,7 @@ pub fn bake_decal_auto(
             cancelled: control.cancelled,
             progress: control.progress,
         };
-        let sampling = sample_decal(prepared, frame, resolution, reduced)?;
+        let sampling = sample_decal_mapped(prepared, frame, settings.mapping, resolution, reduced)?;
         search.memo = SamplingMemo::new(
             (f64::from(full_side) / f64::from(search_side)).powi(2),
             true,
@@ -513,7 +527,7 @@ pub fn bake_decal_auto(
         network = chosen.0;
         searched = Some((sampling, chosen.1.warped.warps));
     }
-    let sampling = sample_decal(prepared, frame, resolution, control)?;
+    let sampling = sample_decal_mapped(prepared, frame, settings.mapping, resolution, control)?;
     search.memo = SamplingMemo::new(1.0, false);
     search.carried = searched.map(|(coarse, warps)| carried_start(&coarse, &warps, &sampling));
     let evaluations_before = search.evaluations;
