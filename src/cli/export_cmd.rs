@@ -6,8 +6,8 @@ use std::path::{Path, PathBuf};
 use clap::Args;
 
 use crate::bake::{BakeOptions, BakeWarning, SceneCache, shared_materials};
-use crate::engine::network::NetworkSpec;
 use crate::engine::geodesic::Mapping;
+use crate::engine::network::NetworkSpec;
 use crate::engine::pipeline::Method;
 use crate::export::{ExportOptions, UNIQUE_LAYOUT_REMEDY, run_export_with};
 use crate::project::{self, DecalSpec, PROJECT_VERSION, Project};

@@ -30,8 +30,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::engine::error::{Error, Result};
 use crate::engine::frame::FrameSpec;
-use crate::engine::network::NetworkSpec;
 use crate::engine::geodesic::Mapping;
+use crate::engine::network::NetworkSpec;
 use crate::engine::pipeline::Method;
 use crate::engine::pipeline::auto::DEFAULT_TOLERANCE;
 use crate::engine::pipeline::decal_limits::DecalLimits;
@@ -485,6 +485,7 @@ mod tests {
                 angle_limit: Some(70.0),
                 hidden: true,
                 method: Method::Exact,
+                mapping: Mapping::Wrapped,
                 opacity: 0.75,
                 text: None,
                 mirror: Some(super::super::MirrorPlane {

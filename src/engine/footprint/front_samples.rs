@@ -146,8 +146,7 @@ impl<'a> FrontSamples<'a> {
                 // A grid cell's walk costs about what a ray does; at most half as many cells.
                 let covered = uv_area(scene.uv_corners(t)) * texels;
                 visibility.is_none_or(|v| {
-                    covered >= PROOF_TEXELS
-                        && v.nothing_in_front(&scene.corners(t), 0.5 * covered)
+                    covered >= PROOF_TEXELS && v.nothing_in_front(&scene.corners(t), 0.5 * covered)
                 })
             })
             .collect();
@@ -271,7 +270,10 @@ impl<'a> FrontSamples<'a> {
         rasterize_rows(corners, w, h, rows, |texel, tile, bary| {
             let point = barycentric_point(c, bary);
             let seen = (all_near || near(point_rs(point, bary), 0.0))
-                && (open || self.visibility.is_none_or(|v| v.visible_hinted(point, &mut hint)));
+                && (open
+                    || self
+                        .visibility
+                        .is_none_or(|v| v.visible_hinted(point, &mut hint)));
             let candidate = seen.then(|| Candidate {
                 depth: frame.depth(point),
                 tri: t,

@@ -27,7 +27,7 @@ pub fn edge_key(a: u32, b: u32) -> u64 {
 pub fn is_flat(scene: &Scene, t: usize, diagonal: f64) -> bool {
     let c = scene.corners(t);
     let area = 0.5 * (c[1] - c[0]).cross(c[2] - c[0]).length();
-    !(area > FLAT_AREA * diagonal * diagonal) || !area.is_finite()
+    !area.is_finite() || area <= FLAT_AREA * diagonal * diagonal
 }
 
 impl MeshEdges {

@@ -155,18 +155,21 @@ impl WrappedMap {
     ) -> Result<Self> {
         let anchor = Anchor::of(scene, bvh, frame, scene.diagonal())?;
         let reach = 0.5 * frame.width.hypot(frame.height) * (1.0 + REACH_MARGIN);
+        let half = DVec2::new(frame.width, frame.height) * (0.5 + REACH_MARGIN);
         let walk = Walk {
             scene,
             welded,
             edges,
             reach,
+            half,
             allowed,
         };
         let q = scene
             .corners(anchor.tri as usize)
             .map(|p| anchor.tangent(p));
-        let (mut windows, truncated) = propagate(&walk, anchor.tri, q);
-        fill_shadows(&walk, &mut windows);
+        let mut walked = propagate(&walk, anchor.tri, q);
+        fill_shadows(&walk, &mut walked);
+        let (mut windows, truncated) = (walked.windows, walked.truncated);
         windows.sort_by_key(|w| w.tri);
         let n = scene.triangles.len();
         let mut starts = vec![UNREACHED; n];
@@ -192,28 +195,12 @@ impl WrappedMap {
 
     /// The triangles the walk reached.
     pub fn triangles(&self) -> impl Iterator<Item = u32> + '_ {
-        let mut last = None;
-        self.windows.iter().filter_map(move |w| {
-            (last != Some(w.tri)).then(|| {
-                last = Some(w.tri);
-                w.tri
-            })
-        })
-    }
-
-    /// Debug: windows of t at p: (inside, |q|, miss, q).
-    pub fn debug_at(&self, scene: &Scene, t: u32, p: DVec3) -> Vec<(bool, f64, f64, DVec2, bool)> {
-        let (al, be) = Barycentric::of(scene, t as usize).at(p);
-        self.windows_of(t).iter().map(|w| {
-            let q = w.q[0] + (w.q[1] - w.q[0]) * al + (w.q[2] - w.q[0]) * be;
-            match w.cone() {
-                None => (true, q.length(), 0.0, q, w.entry.is_none()),
-                Some((a, b)) => {
-                    let miss = (-a.perp_dot(q) / (a.length() * q.length())).max(-q.perp_dot(b) / (b.length() * q.length()));
-                    (miss <= 1e-9, q.length(), miss, q, false)
-                }
-            }
-        }).collect()
+        // Windows are sorted by triangle: each run's first.
+        self.windows
+            .iter()
+            .enumerate()
+            .filter(|(k, w)| *k == 0 || self.windows[k - 1].tri != w.tri)
+            .map(|(_, w)| w.tri)
     }
 
     /// How many windows the walk made.

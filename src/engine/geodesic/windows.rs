@@ -88,13 +88,28 @@ pub struct Walk<'a> {
     pub edges: &'a MeshEdges,
     /// How far from the anchor the walk goes.
     pub reach: f64,
+    /// Half the frame's width and height with their margin, world units: lines from the anchor
+    /// (its center) that left this rectangle never come back into it.
+    pub half: DVec2,
     /// Which triangles the walk may enter (all when empty).
     pub allowed: &'a [bool],
 }
 
-/// The windows of a walk from a point of `anchor_tri` whose corners unfold to `q`; `true` with
-/// them when the walk stopped at [`MAX_WINDOWS`].
-pub fn propagate(walk: &Walk, anchor_tri: u32, q: [DVec2; 3]) -> (Vec<Window>, bool) {
+/// What a walk found: its windows; per scene triangle, whether straight lines from the anchor
+/// reach it at all (within the reach or past it); whether it stopped at [`MAX_WINDOWS`].
+pub struct Walked {
+    /// The windows, the anchor's triangle first.
+    pub windows: Vec<Window>,
+    /// Per scene triangle: some straight line from the anchor enters it.
+    pub lit: Vec<bool>,
+    /// The walk stopped at its window budget.
+    pub truncated: bool,
+}
+
+/// The windows of a walk from a point of `anchor_tri` whose corners unfold to `q`.
+pub fn propagate(walk: &Walk, anchor_tri: u32, q: [DVec2; 3]) -> Walked {
+    let mut lit = vec![false; walk.scene.triangles.len()];
+    lit[anchor_tri as usize] = true;
     let mut windows = vec![Window {
         tri: anchor_tri,
         q,
@@ -106,7 +121,11 @@ pub fn propagate(walk: &Walk, anchor_tri: u32, q: [DVec2; 3]) -> (Vec<Window>, b
     let tol = 1e-12 * walk.reach * walk.reach;
     while let Some(Pending(_, id)) = heap.pop() {
         if windows.len() >= MAX_WINDOWS {
-            return (windows, true);
+            return Walked {
+                windows,
+                lit,
+                truncated: true,
+            };
         }
         let w = windows[id as usize];
         if !w.alive() {
@@ -116,6 +135,7 @@ pub fn propagate(walk: &Walk, anchor_tri: u32, q: [DVec2; 3]) -> (Vec<Window>, b
             for child in children(walk, &w, k, m, (t0, t1)) {
                 let t = child.tri;
                 let e = child.entry.expect("children enter by an edge");
+                lit[t as usize] = true;
                 let key = (edge_key_of(walk, &child), t);
                 let list = on_edge.entry(key).or_default();
                 let Some(entry) = pruned(e, list, &mut windows, tol) else {
@@ -123,7 +143,10 @@ pub fn propagate(walk: &Walk, anchor_tri: u32, q: [DVec2; 3]) -> (Vec<Window>, b
                 };
                 let near = nearest(&entry);
                 // Slivers are rays through a vertex: they would circle it, window after window.
-                if near > walk.reach || entry.hi - entry.lo < 1e-9 * walk.reach {
+                if near > walk.reach
+                    || entry.hi - entry.lo < 1e-9 * walk.reach
+                    || !segment_meets_box(entry_ends(&child, &entry), walk.half)
+                {
                     continue;
                 }
                 list.push(windows.len() as u32);
@@ -135,7 +158,11 @@ pub fn propagate(walk: &Walk, anchor_tri: u32, q: [DVec2; 3]) -> (Vec<Window>, b
             }
         }
     }
-    (windows, false)
+    Walked {
+        windows,
+        lit,
+        truncated: false,
+    }
 }
 
 fn edge_key_of(walk: &Walk, w: &Window) -> u64 {
@@ -143,6 +170,39 @@ fn edge_key_of(walk: &Walk, w: &Window) -> u64 {
     let tri = walk.scene.triangles[w.tri as usize];
     let [a, b] = e.corners.map(|c| walk.welded[tri[c as usize] as usize]);
     edge_key(a, b)
+}
+
+/// The ends of an entry interval in the tangent plane.
+fn entry_ends(w: &Window, e: &Entry) -> (DVec2, DVec2) {
+    let (p0, p1) = (w.q[e.corners[0] as usize], w.q[e.corners[1] as usize]);
+    let dir = (p1 - p0) / (p1 - p0).length();
+    (p0 + dir * e.lo, p0 + dir * e.hi)
+}
+
+/// Whether segment `ab` meets the box `|x| ≤ half.x`, `|y| ≤ half.y` (Liang–Barsky).
+fn segment_meets_box((a, b): (DVec2, DVec2), half: DVec2) -> bool {
+    let d = b - a;
+    let (mut t0, mut t1) = (0.0f64, 1.0f64);
+    for (p, q) in [
+        (-d.x, a.x + half.x),
+        (d.x, half.x - a.x),
+        (-d.y, a.y + half.y),
+        (d.y, half.y - a.y),
+    ] {
+        if p == 0.0 {
+            if q < 0.0 {
+                return false;
+            }
+        } else {
+            let r = q / p;
+            if p < 0.0 {
+                t0 = t0.max(r);
+            } else {
+                t1 = t1.min(r);
+            }
+        }
+    }
+    t0 <= t1
 }
 
 /// The nearest distance from the anchor to an entry interval.
@@ -303,34 +363,14 @@ fn pruned(mut n: Entry, list: &[u32], windows: &mut [Window], tol: f64) -> Optio
 /// unfolding of a reached neighbour continued across their shared edge, nearest first. Within
 /// a shadow that is the map of one side of the vertex: off the log map by about the vertex's
 /// excess angle times the distance, instead of leaving its texels without the decal.
-pub fn fill_shadows(walk: &Walk, windows: &mut Vec<Window>) {
-    let n = walk.scene.triangles.len();
-    let mut reached = vec![false; n];
-    for w in windows.iter() {
-        reached[w.tri as usize] = true;
-    }
+pub fn fill_shadows(walk: &Walk, walked: &mut Walked) {
+    let windows = &mut walked.windows;
+    let reached = &mut walked.lit;
     let mut heap = BinaryHeap::new();
-    let push_neighbours = |w: &Window, heap: &mut BinaryHeap<Pending>, out: &mut Vec<Window>| {
-        for (k, m) in [(0, 1), (1, 2), (2, 0)] {
-            for mut child in children(walk, w, k, m, (0.0, 1.0)) {
-                if reached[child.tri as usize] {
-                    continue;
-                }
-                child.entry = None;
-                let near = child.q.iter().map(|q| q.length()).fold(f64::INFINITY, f64::min);
-                if near <= walk.reach && out.len() < MAX_WINDOWS {
-                    heap.push(Pending(near, out.len() as u32));
-                    out.push(child);
-                }
-            }
-        }
-    };
     let mut pending = Vec::new();
-    let seeds: Vec<Window> = windows.clone();
-    for w in &seeds {
-        push_neighbours(w, &mut heap, &mut pending);
+    for w in windows.iter() {
+        continue_into(walk, w, reached, &mut heap, &mut pending);
     }
-    let mut reached = reached;
     while let Some(Pending(_, id)) = heap.pop() {
         let w = pending[id as usize];
         if reached[w.tri as usize] {
@@ -338,17 +378,33 @@ pub fn fill_shadows(walk: &Walk, windows: &mut Vec<Window>) {
         }
         reached[w.tri as usize] = true;
         windows.push(w);
-        for (k, m) in [(0, 1), (1, 2), (2, 0)] {
-            for mut child in children(walk, &w, k, m, (0.0, 1.0)) {
-                if reached[child.tri as usize] {
-                    continue;
-                }
-                child.entry = None;
-                let near = child.q.iter().map(|q| q.length()).fold(f64::INFINITY, f64::min);
-                if near <= walk.reach && pending.len() < MAX_WINDOWS {
-                    heap.push(Pending(near, pending.len() as u32));
-                    pending.push(child);
-                }
+        continue_into(walk, &w, reached, &mut heap, &mut pending);
+    }
+}
+
+/// `w`'s unfolding continued across each of its edges into the triangles not `reached` that
+/// lie within the walk's box, queued nearest first.
+fn continue_into(
+    walk: &Walk,
+    w: &Window,
+    reached: &[bool],
+    heap: &mut BinaryHeap<Pending>,
+    pending: &mut Vec<Window>,
+) {
+    for (k, m) in [(0, 1), (1, 2), (2, 0)] {
+        for mut child in children(walk, w, k, m, (0.0, 1.0)) {
+            if reached[child.tri as usize] || pending.len() >= MAX_WINDOWS {
+                continue;
+            }
+            child.entry = None;
+            let q = child.q;
+            let near = q.iter().map(|q| q.length()).fold(f64::INFINITY, f64::min);
+            let in_box = [(q[0], q[1]), (q[1], q[2]), (q[2], q[0])]
+                .into_iter()
+                .any(|e| segment_meets_box(e, walk.half));
+            if near <= walk.reach && in_box {
+                heap.push(Pending(near, pending.len() as u32));
+                pending.push(child);
             }
         }
     }
