@@ -16,6 +16,7 @@ use super::receiver_fields::{parts_under, receivers_ui};
 use super::source_fields::source_ui;
 use super::view_settings::Overlay;
 use crate::bake::{BakeWarning, materials_needing_layout};
+use crate::engine::geodesic::Mapping;
 use crate::engine::network::NetworkSpec;
 use crate::engine::pipeline::Method;
 use crate::project::DecalSpec;
@@ -96,6 +97,25 @@ pub fn properties_ui(ui: &mut egui::Ui, state: &EditorState) -> Vec<MenuChoice> 
         .collect()
 }
 
+/// Projected (true from V) or wrapped (a sticker laid on the surface from where the frame's
+/// center meets it).
+fn mapping_ui(ui: &mut egui::Ui, d: &mut DecalSpec) {
+    let label = |m: Mapping| match m {
+        Mapping::Projected => "Projected",
+        Mapping::Wrapped => "Wrapped",
+    };
+    egui::ComboBox::from_id_salt("mapping")
+        .selected_text(label(d.mapping))
+        .show_ui(ui, |ui| {
+            ui.selectable_value(&mut d.mapping, Mapping::Projected, label(Mapping::Projected))
+                .on_hover_text("Reads true from the frame's view, like a projector");
+            ui.selectable_value(&mut d.mapping, Mapping::Wrapped, label(Mapping::Wrapped))
+                .on_hover_text(
+                    "Lies on the surface like a sticker: true along the surface, round the back",
+                );
+        });
+}
+
 /// The parameters' grid, editing `d`.
 fn decal_grid_ui(
     ui: &mut egui::Ui,
@@ -134,6 +154,9 @@ fn decal_grid_ui(
             ui.end_row();
             ui.label("Rotation");
             super::frame_fields::rotation_ui(ui, d);
+            ui.end_row();
+            ui.label("Mapping");
+            mapping_ui(ui, d);
             ui.end_row();
             ui.label("Quality");
             ui.vertical(|ui| {

@@ -48,6 +48,8 @@ fn decal_change(x: &DecalSpec, y: &DecalSpec) -> &'static str {
         || x.emissive_strength != y.emissive_strength
     {
         "Channels of"
+    } else if x.mapping != y.mapping {
+        "Mapping of"
     } else if x.network != y.network || x.method != y.method || x.tolerance != y.tolerance {
         "Quality of"
     } else if x.opacity != y.opacity {

@@ -11,6 +11,7 @@ pub mod relief;
 pub mod rough;
 pub mod teapot;
 pub mod wineglass;
+pub mod wrapped;
 
 use std::path::Path;
 
@@ -110,6 +111,8 @@ pub fn files(repo: &Path) -> Result<Vec<(String, Vec<u8>)>, String> {
     for (name, project) in [
         ("teapot-logo", teapot_logo_project()),
         ("car-livery", car::car_livery_project()),
+        ("wineglass-wrapped", wrapped::wineglass_label_project()),
+        ("teapot-wrapped", wrapped::teapot_sticker_project()),
     ] {
         out.push(project_file(name, &project)?);
     }

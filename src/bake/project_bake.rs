@@ -8,6 +8,7 @@ use std::path::Path;
 use std::sync::Arc;
 use std::time::Instant;
 
+use crate::engine::geodesic::Mapping;
 use crate::engine::composite::decal_image::DecalImage;
 use crate::engine::composite::decal_layers::{
     Channel, DecalLayers, LayerTextures, Surface, composite_layers,
@@ -361,6 +362,7 @@ fn surface<'a>(prepared: &'a PreparedScene, layers: &DecalLayers, frame: &'a Fra
             .as_ref()
             .map_or(&[], |_| prepared.tangents().world.as_slice()),
         frame,
+        wrapped: None,
     }
 }
 
@@ -508,12 +510,9 @@ fn pad_gutters(prepared: &PreparedScene, bake: &mut ProjectBake, layers: &[(Deca
                 .filter(|m| m.material == material)
             {
                 let taps = gutter_taps(&m.footprint, &m.map, &m.covered, &m.weights, &used);
-                composite_layers(
-                    &TapList::new(taps),
-                    layers,
-                    surface(prepared, layers, frame),
-                    &mut targets,
-                );
+                let mut on = surface(prepared, layers, frame);
+                on.wrapped = decal.bake.wrapped.as_deref();
+                composite_layers(&TapList::new(taps), layers, on, &mut targets);
             }
         }
         bake.put_back(material, targets);
@@ -530,7 +529,11 @@ fn bake_decal(
     resolution: u32,
     control: BakeControl<'_>,
 ) -> Result<CachedBake> {
-    let limits = d.limits()?;
+    let mut limits = d.limits()?;
+    // A wrapped decal goes where the surface takes it, facing V or not (SPEC "Wrapped decals").
+    if d.mapping == Mapping::Wrapped {
+        limits.angle_limit = None;
+    }
     let baked = match (d.network, d.method) {
         (NetworkSpec::Auto, Method::Warp) => {
             let settings = AutoSettings {

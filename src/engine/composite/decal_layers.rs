@@ -169,6 +169,18 @@ pub struct Surface<'a> {
     pub tangents: &'a [DVec4],
     /// The decal's frame (R and U).
     pub frame: &'a Frame,
+    /// A wrapped decal's map: its R_p and U_p follow the surface.
+    pub wrapped: Option<&'a crate::engine::geodesic::WrappedMap>,
+}
+
+impl Surface<'_> {
+    /// The decal's right and up at a point of triangle `tri` (SPEC "Material decals", "Wrapped
+    /// decals"), before their components along the normal are removed.
+    fn axes(&self, tri: u32) -> (DVec3, DVec3) {
+        self.wrapped
+            .and_then(|w| w.surface_axes(self.scene, tri))
+            .unwrap_or((self.frame.right, self.frame.up))
+    }
 }
 
 /// Composites every channel of `layers` at the taps of `taps` into
@@ -211,7 +223,7 @@ pub fn composite_layers(
                 let frame = tap_frame(surface.scene, surface.tangents, tap, w, h);
                 let d = decal_normal(layer, tap);
                 let current = frame.decode(decode_unit(tex[i]));
-                let n = relief_normal(d, current, surface.frame);
+                let n = relief_normal(d, current, surface.axes(tap.tri));
                 let baked = ((1.0 - f64::from(alpha)) * current + f64::from(alpha) * n)
                     .try_normalize()
                     .unwrap_or(current);
@@ -282,11 +294,12 @@ fn decal_normal(layer: &NormalLayer, tap: &Tap) -> DVec3 {
 }
 
 /// The world normal a decal normal `d` stands for on a surface of shading normal `n`:
-/// normalize(dz·N + dx·R_p + dy·U_p), R_p and U_p the frame's right and up with their
-/// components along N removed.
-pub fn relief_normal(d: DVec3, n: DVec3, frame: &Frame) -> DVec3 {
-    let rp = frame.right - frame.right.dot(n) * n;
-    let up = frame.up - frame.up.dot(n) * n;
+/// normalize(dz·N + dx·R_p + dy·U_p), R_p and U_p the decal's right and up there (`axes`: the
+/// frame's, or a wrapped decal's on the surface) with their components along N removed.
+pub fn relief_normal(d: DVec3, n: DVec3, axes: (DVec3, DVec3)) -> DVec3 {
+    let (right, up) = axes;
+    let rp = right - right.dot(n) * n;
+    let up = up - up.dot(n) * n;
     (d.z * n + d.x * rp + d.y * up).try_normalize().unwrap_or(n)
 }
 

@@ -280,6 +280,31 @@ impl WrappedMap {
     }
 }
 
+impl WrappedMap {
+    /// The surface directions of growing r and shrinking s on triangle `t` (R_p, U_p: the map's
+    /// own, unit length); `None` where the walk did not reach it.
+    pub fn surface_axes(&self, scene: &Scene, t: u32) -> Option<(DVec3, DVec3)> {
+        let b = *self.best.get(t as usize)?;
+        if b == UNREACHED {
+            return None;
+        }
+        let q = self.windows[b as usize].q;
+        let c = scene.corners(t as usize);
+        let (f1, f2) = (q[1] - q[0], q[2] - q[0]);
+        let det = f1.perp_dot(f2);
+        if det.abs() < 1e-300 {
+            return None;
+        }
+        // The 3D edge combination that unfolds to each tangent axis.
+        let along = |target: DVec2| {
+            let alpha = target.perp_dot(f2) / det;
+            let beta = f1.perp_dot(target) / det;
+            ((c[1] - c[0]) * alpha + (c[2] - c[0]) * beta).normalize_or_zero()
+        };
+        Some((along(DVec2::X), along(DVec2::Y)))
+    }
+}
+
 /// A triangle's dual basis: a point's coordinates along its two edges from corner 0.
 struct Barycentric {
     origin: DVec3,

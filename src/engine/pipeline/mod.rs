@@ -105,6 +105,8 @@ pub struct DecalBake {
     pub unmapped: Vec<u32>,
     /// Stage timings (resample is filled in by the caller, which composites).
     pub timings: Timings,
+    /// A wrapped decal's map (its relief's axes on the surface follow it).
+    pub wrapped: Option<Arc<WrappedMap>>,
 }
 
 fn ms(t: Instant) -> f64 {
@@ -386,6 +388,7 @@ pub fn bake_sampled(
         materials,
         unmapped,
         timings,
+        wrapped: sampling.wrapped,
     })
 }
 
@@ -426,6 +429,7 @@ pub fn bake_warped(sampling: DecalSampling<'_>, warped: Warped) -> Result<DecalB
         materials,
         unmapped: sampling.unmapped,
         timings,
+        wrapped: sampling.wrapped,
     })
 }
 
