@@ -107,8 +107,12 @@ fn mapping_ui(ui: &mut egui::Ui, d: &mut DecalSpec) {
     egui::ComboBox::from_id_salt("mapping")
         .selected_text(label(d.mapping))
         .show_ui(ui, |ui| {
-            ui.selectable_value(&mut d.mapping, Mapping::Projected, label(Mapping::Projected))
-                .on_hover_text("Reads true from the frame's view, like a projector");
+            ui.selectable_value(
+                &mut d.mapping,
+                Mapping::Projected,
+                label(Mapping::Projected),
+            )
+            .on_hover_text("Reads true from the frame's view, like a projector");
             ui.selectable_value(&mut d.mapping, Mapping::Wrapped, label(Mapping::Wrapped))
                 .on_hover_text(
                     "Lies on the surface like a sticker: true along the surface, round the back",

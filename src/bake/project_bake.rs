@@ -8,7 +8,6 @@ use std::path::Path;
 use std::sync::Arc;
 use std::time::Instant;
 
-use crate::engine::geodesic::Mapping;
 use crate::engine::composite::decal_image::DecalImage;
 use crate::engine::composite::decal_layers::{
     Channel, DecalLayers, LayerTextures, Surface, composite_layers,
@@ -19,6 +18,7 @@ use crate::engine::composite::tap_bands::TapList;
 use crate::engine::composite::vector_image::needed_width;
 use crate::engine::error::{Error, Result};
 use crate::engine::frame::Frame;
+use crate::engine::geodesic::Mapping;
 use crate::engine::memory_budget::{BAKE_BYTES_PER_TEXEL, MemoryBudget, TEXTURE_BYTES_PER_TEXEL};
 use crate::engine::network::{Network, NetworkSpec};
 use crate::engine::pipeline::auto::{AutoOutcome, AutoSettings, bake_decal_auto};
