@@ -183,6 +183,10 @@ fn editor_figures(repeat: usize) -> Result<(), Failure> {
     let glass_path = root.join("projects/wineglass.ron");
     let glass = crate::project::load(&glass_path).map_err(|e| fail(e.to_string()))?;
     editor_case(&gpu, "wineglass", &glass, &glass_path, repeat)?;
+    // The label wrapped round the bowl: its drag re-walks the surface from each new anchor.
+    let wrapped_path = root.join("projects/wineglass-wrapped.ron");
+    let wrapped = crate::project::load(&wrapped_path).map_err(|e| fail(e.to_string()))?;
+    editor_case(&gpu, "wineglass wrapped", &wrapped, &wrapped_path, repeat)?;
     let duck = root.join("../shared/models/duck.glb");
     if let Ok(scene) = gltf_scene::scene(&duck) {
         // A decal on the duck's side, 0.3 of its size, looking along -z.
