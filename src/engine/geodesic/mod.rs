@@ -170,7 +170,7 @@ impl WrappedMap {
         let mut walked = propagate(&walk, anchor.tri, q);
         fill_shadows(&walk, &mut walked);
         let (mut windows, truncated) = (walked.windows, walked.truncated);
-        windows.sort_by_key(|w| w.tri);
+        windows.sort_unstable_by_key(|w| w.tri);
         let n = scene.triangles.len();
         let mut starts = vec![UNREACHED; n];
         for (k, w) in windows.iter().enumerate().rev() {
@@ -233,12 +233,17 @@ impl WrappedMap {
     /// the window of the shortest path bent once, at the end of a window's entry interval:
     /// a path on the surface as well, and the geodesic where the end is a vertex.
     fn nearest_window(&self, scene: &Scene, t: u32, p: DVec3) -> Option<u32> {
+        self.nearest(scene, t, p).map(|n| n.0)
+    }
+
+    /// [`WrappedMap::nearest_window`] and `p` unfolded through it.
+    fn nearest(&self, scene: &Scene, t: u32, p: DVec3) -> Option<(u32, DVec2)> {
         let start = *self.starts.get(t as usize)?;
         if start == UNREACHED {
             return None;
         }
         let (al, be) = Barycentric::of(scene, t as usize).at(p);
-        let mut best: Option<(f64, u32)> = None;
+        let mut best: Option<(f64, u32, DVec2)> = None;
         for (k, w) in self.windows_of(t).iter().enumerate() {
             let q = w.q[0] + (w.q[1] - w.q[0]) * al + (w.q[2] - w.q[0]) * be;
             let length = match w.cone() {
@@ -252,19 +257,17 @@ impl WrappedMap {
                     }
                 }
             };
-            if best.is_none_or(|(l, _)| length < l) {
-                best = Some((length, start + k as u32));
+            if best.is_none_or(|(l, _, _)| length < l) {
+                best = Some((length, start + k as u32, q));
             }
         }
-        best.map(|b| b.1)
+        best.map(|b| (b.1, b.2))
     }
 
     /// The log map of `p`, a point of triangle `t`, in tangent coordinates (along R_c, U_c);
     /// `None` where the walk did not reach `t`.
     pub fn log_map(&self, scene: &Scene, t: u32, p: DVec3) -> Option<DVec2> {
-        let w = self.windows[self.nearest_window(scene, t, p)? as usize];
-        let (al, be) = Barycentric::of(scene, t as usize).at(p);
-        Some(w.q[0] + (w.q[1] - w.q[0]) * al + (w.q[2] - w.q[0]) * be)
+        self.nearest(scene, t, p).map(|n| n.1)
     }
 
     /// Frame coordinates (r, s) of `p`, a point of triangle `t`, by the log map.

@@ -11,6 +11,7 @@
 
 use std::cmp::Ordering;
 use std::collections::{BinaryHeap, HashMap};
+use std::hash::{BuildHasherDefault, Hasher};
 
 use glam::{DVec2, DVec3};
 
@@ -57,6 +58,32 @@ impl Window {
 
     fn alive(&self) -> bool {
         self.entry.is_none_or(|e| e.hi > e.lo)
+    }
+}
+
+/// A multiply-and-fold hasher for the walk's edge keys (welded ids and triangle indices, not
+/// chosen by anyone who could aim collisions at it beyond slowing their own walk): the
+/// default SipHash was a fifth of the walk.
+#[derive(Default)]
+struct EdgeHasher(u64);
+
+impl Hasher for EdgeHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.write_u64(u64::from(b));
+        }
+    }
+
+    fn write_u64(&mut self, v: u64) {
+        self.0 = (self.0.rotate_left(5) ^ v).wrapping_mul(0x517c_c1b7_2722_0a95);
+    }
+
+    fn write_u32(&mut self, v: u32) {
+        self.write_u64(u64::from(v));
     }
 }
 
@@ -115,7 +142,8 @@ pub fn propagate(walk: &Walk, anchor_tri: u32, q: [DVec2; 3]) -> Walked {
         q,
         entry: None,
     }];
-    let mut on_edge: HashMap<(u64, u32), Vec<u32>> = HashMap::new();
+    let mut on_edge: HashMap<(u64, u32), Vec<u32>, BuildHasherDefault<EdgeHasher>> =
+        HashMap::default();
     let mut heap = BinaryHeap::new();
     heap.push(Pending(0.0, 0));
     let tol = 1e-12 * walk.reach * walk.reach;
@@ -368,8 +396,12 @@ pub fn fill_shadows(walk: &Walk, walked: &mut Walked) {
     let reached = &mut walked.lit;
     let mut heap = BinaryHeap::new();
     let mut pending = Vec::new();
+    // One window per triangle continues it (the triangle's first).
+    let mut seeded = vec![false; reached.len()];
     for w in windows.iter() {
-        continue_into(walk, w, reached, &mut heap, &mut pending);
+        if !std::mem::replace(&mut seeded[w.tri as usize], true) {
+            continue_into(walk, w, reached, &mut heap, &mut pending);
+        }
     }
     while let Some(Pending(_, id)) = heap.pop() {
         let w = pending[id as usize];
@@ -391,7 +423,12 @@ fn continue_into(
     heap: &mut BinaryHeap<Pending>,
     pending: &mut Vec<Window>,
 ) {
+    let tri = walk.scene.triangles[w.tri as usize];
     for (k, m) in [(0, 1), (1, 2), (2, 0)] {
+        let (a, b) = (walk.welded[tri[k] as usize], walk.welded[tri[m] as usize]);
+        if walk.edges.triangles_of(a, b).all(|t| reached[t as usize]) {
+            continue;
+        }
         for mut child in children(walk, w, k, m, (0.0, 1.0)) {
             if reached[child.tri as usize] || pending.len() >= MAX_WINDOWS {
                 continue;

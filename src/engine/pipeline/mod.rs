@@ -281,7 +281,9 @@ fn sample_wrapped<'a>(
     control.report(&Stage::Visibility);
     let scene = &prepared.scene;
     let edges = prepared.mesh_edges();
-    let wrapped = WrappedMap::new(scene, &prepared.bvh, &prepared.welded, edges, frame, &[])?;
+    let wrapped = prepared.wrapped_map(frame, || {
+        WrappedMap::new(scene, &prepared.bvh, &prepared.welded, edges, frame, &[])
+    })?;
     control.check()?;
     let map = FrameMap {
         frame,
@@ -301,7 +303,7 @@ fn sample_wrapped<'a>(
     timings.visibility = ms(t);
     Ok(DecalSampling {
         visibility: None,
-        wrapped: Some(Arc::new(wrapped)),
+        wrapped: Some(wrapped),
         footprints,
         unmapped,
         timings,

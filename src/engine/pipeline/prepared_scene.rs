@@ -1,9 +1,16 @@
 //! A scene made ready for decals: what every decal's bake on it reads, built once per model.
 
+use std::sync::Arc;
+
 use glam::DVec3;
 
 use super::Detail;
+use crate::engine::frame::Frame;
+use crate::engine::geodesic::WrappedMap;
 use crate::engine::scene::Scene;
+
+/// A frame and its wrapped map.
+type WrappedMemo = (Frame, Arc<WrappedMap>);
 use crate::engine::scene::charts::{triangle_charts, welded_vertices};
 use crate::engine::visibility::bvh::Bvh;
 
@@ -23,6 +30,9 @@ pub struct PreparedScene {
     pub center: DVec3,
     tangents: std::sync::OnceLock<crate::engine::scene::SceneTangents>,
     mesh_edges: std::sync::OnceLock<crate::engine::geodesic::mesh_edges::MeshEdges>,
+    /// The wrapped map of the frame last wrapped: `auto`'s search and its full bake, and a drag's
+    /// last preview and its full bake, walk the surface once.
+    wrapped_memo: std::sync::Mutex<Option<WrappedMemo>>,
     /// The texels each material's triangles use, per texture size (the seam padding's).
     pub used_texels: crate::engine::texels::seam_padding::UsedTexels,
     /// The view grids of the frames last previewed.
@@ -50,6 +60,7 @@ impl PreparedScene {
             center: (lo + hi) * 0.5,
             tangents: std::sync::OnceLock::new(),
             mesh_edges: std::sync::OnceLock::new(),
+            wrapped_memo: std::sync::Mutex::new(None),
             used_texels: crate::engine::texels::seam_padding::UsedTexels::default(),
             view_grids: crate::engine::visibility::view_grid::GridMemo::default(),
         }
@@ -66,6 +77,29 @@ impl PreparedScene {
         self.mesh_edges.get_or_init(|| {
             crate::engine::geodesic::mesh_edges::MeshEdges::new(&self.scene, &self.welded)
         })
+    }
+
+    /// The wrapped map of `frame`: the last one made when it was for the same frame, else
+    /// `make`'s (kept for the next).
+    ///
+    /// # Errors
+    /// `make`'s.
+    pub fn wrapped_map(
+        &self,
+        frame: &Frame,
+        make: impl FnOnce() -> crate::engine::error::Result<WrappedMap>,
+    ) -> crate::engine::error::Result<Arc<WrappedMap>> {
+        let memo = |m: &mut Option<WrappedMemo>| {
+            m.as_ref().filter(|(f, _)| f == frame).map(|m| m.1.clone())
+        };
+        if let Some(map) = self.wrapped_memo.lock().ok().and_then(|mut m| memo(&mut m)) {
+            return Ok(map);
+        }
+        let map = Arc::new(make()?);
+        if let Ok(mut m) = self.wrapped_memo.lock() {
+            *m = Some((*frame, map.clone()));
+        }
+        Ok(map)
     }
 
     /// Texture size of a material: its own texture's, else `resolution` square.
