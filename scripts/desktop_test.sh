@@ -190,7 +190,7 @@ grep -m1 'view:' "$project" | grep -q 'view: (0.0, 0.0, -' || fail "the view's f
 
 # 7. Quality: Good picks the network for 0.1% (once the message above has gone).
 sleep 4
-xdotool mousemove 202 299
+xdotool mousemove 202 325
 sleep 0.5
 xdotool click 1
 settle 6
@@ -205,7 +205,7 @@ settle 2
 shot framed-decal
 
 # 9. Choose… without a desktop portal: the path window lists the images near the project.
-xdotool mousemove 261 500 click 1
+xdotool mousemove 261 575 click 1
 sleep 2
 shot path-window
 xdotool mousemove 339 33 click 1
