@@ -8,7 +8,7 @@ mod common;
 
 use std::path::{Path, PathBuf};
 
-use common::editor::{editor, pointer, settle};
+use common::editor::{click, editor, press, settle};
 use eframe::egui::{Key, Modifiers};
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable as _;
@@ -32,31 +32,6 @@ fn covered(bake: &ProjectBake, name: &str) -> usize {
         .flat_map(|d| &d.bake.materials)
         .map(|m| m.texels_covered)
         .sum()
-}
-
-/// The widget labelled (or, for a combo box, showing) `label`.
-fn widget<'h>(h: &'h Harness<'_, IsodecalApp>, label: &'h str) -> egui_kittest::Node<'h> {
-    h.query_by_label(label)
-        .or_else(|| h.query_by_value(label))
-        .unwrap_or_else(|| panic!("no widget '{label}'"))
-}
-
-/// Scrolls the widget labelled `label` into view and clicks it with the pointer.
-fn press(h: &mut Harness<'_, IsodecalApp>, label: &str) {
-    widget(h, label).scroll_to_me();
-    // The panel scrolls smoothly: wait until the widget has stayed put for a few frames.
-    let mut at = widget(h, label).rect().center();
-    let mut still = 0;
-    for _ in 0..240 {
-        h.run_steps(1);
-        let now = widget(h, label).rect().center();
-        still = if now == at { still + 1 } else { 0 };
-        at = now;
-        if still == 10 {
-            break;
-        }
-    }
-    click(h, at);
 }
 
 fn undo(h: &mut Harness<'_, IsodecalApp>) {
@@ -167,13 +142,6 @@ fn the_mirror_adds_a_twin_that_a_click_selects_the_decal_through() {
         covered(h.state().baked().expect("baked"), "emblem-mirror"),
         0
     );
-}
-
-/// A click (press and release) at `pos`.
-fn click(h: &mut Harness<'_, IsodecalApp>, pos: eframe::egui::Pos2) {
-    for pressed in [None, Some(true), Some(false)] {
-        pointer(h, pos, pressed);
-    }
 }
 
 #[test]

@@ -5,11 +5,8 @@
 
 mod common;
 
-use common::editor::{editor, pointer, settle};
+use common::editor::{editor, press, settle};
 use eframe::egui::{Key, Modifiers};
-use egui_kittest::Harness;
-use egui_kittest::kittest::Queryable as _;
-use isodecal::app::IsodecalApp;
 use isodecal::bake::ProjectBake;
 use isodecal::engine::geodesic::Mapping;
 
@@ -19,36 +16,6 @@ fn covered(bake: &ProjectBake) -> usize {
         .flat_map(|d| &d.bake.materials)
         .map(|m| m.texels_covered)
         .sum()
-}
-
-/// Clicks the widget labelled (or, for a combo box, showing) `label`, once it stays put.
-fn press(h: &mut Harness<'_, IsodecalApp>, label: &str) {
-    let at = |h: &Harness<'_, IsodecalApp>| {
-        h.query_by_label(label)
-            .or_else(|| h.query_by_value(label))
-            .unwrap_or_else(|| panic!("no widget '{label}'"))
-            .rect()
-            .center()
-    };
-    h.query_by_label(label)
-        .or_else(|| h.query_by_value(label))
-        .unwrap_or_else(|| panic!("no widget '{label}'"))
-        .scroll_to_me();
-    let mut last = at(h);
-    let mut still = 0;
-    for _ in 0..240 {
-        h.run_steps(1);
-        let now = at(h);
-        still = if now == last { still + 1 } else { 0 };
-        last = now;
-        if still == 10 {
-            break;
-        }
-    }
-    pointer(h, last, None);
-    pointer(h, last, Some(true));
-    pointer(h, last, Some(false));
-    h.run_steps(3);
 }
 
 #[test]
@@ -63,6 +30,7 @@ fn choosing_wrapped_bakes_the_label_as_a_sticker_and_undo_brings_it_back() {
     settle(&mut h);
     let projected = covered(h.state().baked().expect("baked"));
     press(&mut h, "Projected");
+    h.run_steps(3);
     press(&mut h, "Wrapped");
     settle(&mut h);
     let project = h.state().project().clone();

@@ -31,7 +31,8 @@ fn revolved(around: usize, along: usize, ring: impl Fn(f64) -> (f64, f64)) -> Me
         let (r, y) = ring(v);
         for i in 0..=around {
             let u = i as f64 / around as f64;
-            let phi = 2.0 * PI * u;
+            // The seam's two columns at the very same points (sin 2π is not 0 in floats).
+            let phi = 2.0 * PI * (i % around) as f64 / around as f64;
             m.positions
                 .push([(r * phi.sin()) as f32, y as f32, (r * phi.cos()) as f32]);
             m.normals.push([phi.sin() as f32, 0.0, phi.cos() as f32]);
@@ -106,6 +107,21 @@ fn export_and_measure(
     size: [f64; 2],
     exact: impl Fn(DVec3) -> DVec2,
 ) -> Measured {
+    let (_dir, out) = export_wrapped(mesh, center, size, ("--decal", decal_grid(512)));
+    let report = std::fs::read_to_string(out.join("report.json")).expect("report");
+    assert!(report.contains("\"mapping\": \"wrapped\""), "{report}");
+    measure(&out.join("surface.map.exr"), mesh, size, exact)
+}
+
+/// Exports `mesh` (one material, "surface", textured at [`TEXELS`]²) with a wrapped decal of
+/// `size` centred at `center`, viewed along −z, whose one channel is `image` given by `flag`;
+/// the folder it lives in and the export's.
+fn export_wrapped(
+    mesh: &MeshData,
+    center: [f64; 3],
+    size: [f64; 2],
+    (flag, image): (&str, image::RgbaImage),
+) -> (tempfile::TempDir, std::path::PathBuf) {
     let dir = tempfile::tempdir().expect("temp");
     let model = dir.path().join("surface.glb");
     let texture = png_bytes(&image::RgbaImage::from_pixel(
@@ -122,7 +138,7 @@ fn export_and_measure(
     };
     std::fs::write(&model, glb(std::slice::from_ref(mesh), &[material])).expect("model");
     let decal = dir.path().join("decal.png");
-    decal_grid(512).save(&decal).expect("decal");
+    image.save(&decal).expect("decal");
     let out = dir.path().join("out");
     let numbers = |v: &[f64]| {
         v.iter()
@@ -134,7 +150,7 @@ fn export_and_measure(
         .args(["export", "--mapping", "wrapped", "--network", "auto"])
         .arg("--model")
         .arg(&model)
-        .arg("--decal")
+        .arg(flag)
         .arg(&decal)
         .args([
             "--center",
@@ -154,9 +170,7 @@ fn export_and_measure(
         "{}",
         String::from_utf8_lossy(&run.stderr)
     );
-    let report = std::fs::read_to_string(out.join("report.json")).expect("report");
-    assert!(report.contains("\"mapping\": \"wrapped\""), "{report}");
-    measure(&out.join("surface.map.exr"), mesh, size, exact)
+    (dir, out)
 }
 
 fn measure(

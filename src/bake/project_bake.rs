@@ -18,7 +18,7 @@ use crate::engine::composite::tap_bands::TapList;
 use crate::engine::composite::vector_image::needed_width;
 use crate::engine::error::{Error, Result};
 use crate::engine::frame::Frame;
-use crate::engine::geodesic::Mapping;
+use crate::engine::geodesic::{Mapping, WrappedMap};
 use crate::engine::memory_budget::{BAKE_BYTES_PER_TEXEL, MemoryBudget, TEXTURE_BYTES_PER_TEXEL};
 use crate::engine::network::{Network, NetworkSpec};
 use crate::engine::pipeline::auto::{AutoOutcome, AutoSettings, bake_decal_auto};
@@ -302,7 +302,7 @@ pub fn bake_project(
             composite_layers(
                 &taps,
                 &layers,
-                surface(&prepared, &layers, &frame),
+                surface(&prepared, &layers, &frame, None),
                 &mut targets,
             );
             bake.put_back(m.material, targets);
@@ -352,9 +352,14 @@ struct Baked<'a> {
     auto: Option<AutoOutcome>,
 }
 
-/// Where a decal's layers land: the scene, its tangents (made only for a decal with relief) and
-/// the decal's frame.
-fn surface<'a>(prepared: &'a PreparedScene, layers: &DecalLayers, frame: &'a Frame) -> Surface<'a> {
+/// Where a decal's layers land: the scene, its tangents (made only for a decal with relief),
+/// the decal's frame and, for a wrapped decal, its map.
+fn surface<'a>(
+    prepared: &'a PreparedScene,
+    layers: &DecalLayers,
+    frame: &'a Frame,
+    wrapped: Option<&'a WrappedMap>,
+) -> Surface<'a> {
     Surface {
         scene: &prepared.scene,
         tangents: layers
@@ -362,7 +367,7 @@ fn surface<'a>(prepared: &'a PreparedScene, layers: &DecalLayers, frame: &'a Fra
             .as_ref()
             .map_or(&[], |_| prepared.tangents().world.as_slice()),
         frame,
-        wrapped: None,
+        wrapped,
     }
 }
 
@@ -510,8 +515,7 @@ fn pad_gutters(prepared: &PreparedScene, bake: &mut ProjectBake, layers: &[(Deca
                 .filter(|m| m.material == material)
             {
                 let taps = gutter_taps(&m.footprint, &m.map, &m.covered, &m.weights, &used);
-                let mut on = surface(prepared, layers, frame);
-                on.wrapped = decal.bake.wrapped.as_deref();
+                let on = surface(prepared, layers, frame, decal.bake.wrapped.as_deref());
                 composite_layers(&TapList::new(taps), layers, on, &mut targets);
             }
         }

@@ -25,11 +25,6 @@ impl<'a> FrameMap<'a> {
         }
     }
 
-    /// Whether the visibility rule applies (projected decals; a wrapped one goes round the back).
-    pub fn sees_along_view(&self) -> bool {
-        self.wrapped.is_none()
-    }
-
     /// Frame coordinates of triangle `t`'s corners, affine across it; `None` where a wrapped
     /// map did not reach it.
     #[inline]

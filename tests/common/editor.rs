@@ -4,6 +4,7 @@ use std::path::Path;
 use std::time::{Duration, Instant};
 
 use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable as _;
 use isodecal::app::IsodecalApp;
 
 /// The editor on `project`, its recovery files in a folder of the test run's own.
@@ -55,4 +56,36 @@ pub fn pointer(h: &mut Harness<'_, IsodecalApp>, pos: eframe::egui::Pos2, presse
         });
     }
     h.run_steps(1);
+}
+
+/// A click (press and release) at `pos`.
+pub fn click(h: &mut Harness<'_, IsodecalApp>, pos: eframe::egui::Pos2) {
+    for pressed in [None, Some(true), Some(false)] {
+        pointer(h, pos, pressed);
+    }
+}
+
+/// The widget labelled (or, for a combo box, showing) `label`.
+pub fn widget<'h>(h: &'h Harness<'_, IsodecalApp>, label: &'h str) -> egui_kittest::Node<'h> {
+    h.query_by_label(label)
+        .or_else(|| h.query_by_value(label))
+        .unwrap_or_else(|| panic!("no widget '{label}'"))
+}
+
+/// Scrolls the widget labelled `label` into view and clicks it with the pointer.
+pub fn press(h: &mut Harness<'_, IsodecalApp>, label: &str) {
+    widget(h, label).scroll_to_me();
+    // The panel scrolls smoothly: wait until the widget has stayed put for a few frames.
+    let mut at = widget(h, label).rect().center();
+    let mut still = 0;
+    for _ in 0..240 {
+        h.run_steps(1);
+        let now = widget(h, label).rect().center();
+        still = if now == at { still + 1 } else { 0 };
+        at = now;
+        if still == 10 {
+            break;
+        }
+    }
+    click(h, at);
 }

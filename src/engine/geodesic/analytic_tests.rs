@@ -21,7 +21,8 @@ fn revolved(around: usize, along: usize, ring: impl Fn(f64) -> (f64, f64)) -> Sc
         let (r, y) = ring(v);
         for i in 0..=around {
             let u = i as f64 / around as f64;
-            let phi = 2.0 * PI * u;
+            // The seam's two columns at the very same points (sin 2π is not 0 in floats).
+            let phi = 2.0 * PI * (i % around) as f64 / around as f64;
             positions.push(DVec3::new(r * phi.sin(), y, r * phi.cos()));
             uvs.push(DVec2::new(u, v));
         }

@@ -46,14 +46,13 @@ impl std::str::FromStr for Mapping {
 
     /// Parses `projected` or `wrapped` (the names of [`Mapping::name`]).
     fn from_str(text: &str) -> Result<Self> {
-        match text.trim() {
-            "projected" => Ok(Mapping::Projected),
-            "wrapped" => Ok(Mapping::Wrapped),
-            _ => Err(Error::InvalidParameter {
+        [Mapping::Projected, Mapping::Wrapped]
+            .into_iter()
+            .find(|m| m.name() == text.trim())
+            .ok_or_else(|| Error::InvalidParameter {
                 field: "mapping".into(),
                 reason: format!("'{text}' is not one of projected or wrapped"),
-            }),
-        }
+            })
     }
 }
 
@@ -77,9 +76,10 @@ impl Anchor {
     ///
     /// # Errors
     /// [`Error::FrameHitsNothing`] when the line through C misses the surface.
-    pub fn of(scene: &Scene, bvh: &Bvh, frame: &Frame, diagonal: f64) -> Result<Self> {
-        // The whole line through C: start far enough behind it to see every surface.
-        let back = 2.0 * diagonal + (frame.center - scene_middle(scene)).length() + 1.0;
+    pub fn of(scene: &Scene, bvh: &Bvh, frame: &Frame) -> Result<Self> {
+        // The whole line through C: start far enough behind it to see every triangle.
+        let (lo, hi) = bvh.bounds().ok_or(Error::FrameHitsNothing)?;
+        let back = 2.0 * (hi - lo).length() + (frame.center - (lo + hi) * 0.5).length() + 1.0;
         let origin = frame.center - frame.view * back;
         let (t, tri) = bvh
             .first_hit(origin, frame.view)
@@ -108,11 +108,6 @@ impl Anchor {
         let d = p - self.point;
         DVec2::new(d.dot(self.right), d.dot(self.up))
     }
-}
-
-fn scene_middle(scene: &Scene) -> DVec3 {
-    let (lo, hi) = scene.bounds();
-    (lo + hi) * 0.5
 }
 
 /// No window of a triangle.
@@ -153,7 +148,7 @@ impl WrappedMap {
         frame: &Frame,
         allowed: &[bool],
     ) -> Result<Self> {
-        let anchor = Anchor::of(scene, bvh, frame, scene.diagonal())?;
+        let anchor = Anchor::of(scene, bvh, frame)?;
         let reach = 0.5 * frame.width.hypot(frame.height) * (1.0 + REACH_MARGIN);
         let half = DVec2::new(frame.width, frame.height) * (0.5 + REACH_MARGIN);
         let walk = Walk {
@@ -201,11 +196,6 @@ impl WrappedMap {
             .enumerate()
             .filter(|(k, w)| *k == 0 || self.windows[k - 1].tri != w.tri)
             .map(|(_, w)| w.tri)
-    }
-
-    /// How many windows the walk made.
-    pub fn window_count(&self) -> usize {
-        self.windows.len()
     }
 
     fn windows_of(&self, t: u32) -> &[Window] {

@@ -49,10 +49,7 @@ impl Window {
     /// The entry interval's ends in the tangent plane, counter-clockwise as seen from the
     /// anchor.
     pub fn cone(&self) -> Option<(DVec2, DVec2)> {
-        let e = self.entry?;
-        let (p0, p1) = (self.q[e.corners[0] as usize], self.q[e.corners[1] as usize]);
-        let dir = (p1 - p0) / (p1 - p0).length();
-        let (a, b) = (p0 + dir * e.lo, p0 + dir * e.hi);
+        let (a, b) = entry_ends(self, &self.entry?);
         Some(if a.perp_dot(b) >= 0.0 { (a, b) } else { (b, a) })
     }
 

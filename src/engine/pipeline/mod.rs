@@ -225,33 +225,32 @@ pub fn sample_decal_mapped<'a>(
     resolution: u32,
     control: BakeControl<'_>,
 ) -> Result<DecalSampling<'a>> {
-    if mapping == Mapping::Wrapped {
-        return sample_wrapped(prepared, frame, resolution, control);
-    }
     let mut timings = Timings::default();
     let t = Instant::now();
     control.report(&Stage::Visibility);
-    // A preview's grid is kept for the bakes of its frame after it (the drag's end).
-    let preview = matches!(control.detail, Detail::Preview(_));
-    let grid = prepared
-        .view_grids
-        .grid(frame, preview, || Visibility::grid_of(&prepared.bvh, frame));
-    let visibility = Visibility::with_grid(
-        &prepared.bvh,
-        &prepared.scene,
-        frame,
-        prepared.diagonal,
-        control.detail.visibility_map_size(),
-        grid,
-    );
+    let (visibility, wrapped) = match mapping {
+        Mapping::Projected => (Some(projected_visibility(prepared, frame, control)), None),
+        // No visibility rule: the texels the walk from the anchor reaches.
+        Mapping::Wrapped => {
+            let wrapped = prepared.wrapped_map(frame, || {
+                let (scene, edges) = (&prepared.scene, prepared.mesh_edges());
+                WrappedMap::new(scene, &prepared.bvh, &prepared.welded, edges, frame, &[])
+            })?;
+            (None, Some(wrapped))
+        }
+    };
     control.check()?;
+    let map = FrameMap {
+        frame,
+        wrapped: wrapped.as_deref(),
+    };
+    let scene = &prepared.scene;
     let mut footprints = Vec::new();
     let mut unmapped = Vec::new();
-    for m in 0..prepared.scene.materials.len() as u32 {
+    for m in 0..scene.materials.len() as u32 {
         control.check()?;
         let (w, h) = prepared.bake_size(m, resolution, control.detail);
-        let map = FrameMap::projected(frame);
-        let (scene, vis) = (&prepared.scene, Some(&visibility));
+        let vis = visibility.as_ref();
         if let Some(fp) = footprint(scene, &prepared.charts, vis, map, m, w, h) {
             footprints.push(fp);
         } else if unmapped_under_frame(scene, vis, map, m, w, h) {
@@ -260,54 +259,33 @@ pub fn sample_decal_mapped<'a>(
     }
     timings.visibility = ms(t);
     Ok(DecalSampling {
-        visibility: Some(visibility),
-        wrapped: None,
+        visibility,
+        wrapped,
         footprints,
         unmapped,
         timings,
     })
 }
 
-/// The wrapped map of a frame and its footprints: no visibility rule, the texels the walk from
-/// the anchor reaches.
-fn sample_wrapped<'a>(
+/// The visibility rule along a projected frame's view at `control`'s detail.
+fn projected_visibility<'a>(
     prepared: &'a PreparedScene,
     frame: &Frame,
-    resolution: u32,
     control: BakeControl<'_>,
-) -> Result<DecalSampling<'a>> {
-    let mut timings = Timings::default();
-    let t = Instant::now();
-    control.report(&Stage::Visibility);
-    let scene = &prepared.scene;
-    let edges = prepared.mesh_edges();
-    let wrapped = prepared.wrapped_map(frame, || {
-        WrappedMap::new(scene, &prepared.bvh, &prepared.welded, edges, frame, &[])
-    })?;
-    control.check()?;
-    let map = FrameMap {
+) -> Visibility<'a> {
+    // A preview's grid is kept for the bakes of its frame after it (the drag's end).
+    let preview = matches!(control.detail, Detail::Preview(_));
+    let grid = prepared
+        .view_grids
+        .grid(frame, preview, || Visibility::grid_of(&prepared.bvh, frame));
+    Visibility::with_grid(
+        &prepared.bvh,
+        &prepared.scene,
         frame,
-        wrapped: Some(&wrapped),
-    };
-    let mut footprints = Vec::new();
-    let mut unmapped = Vec::new();
-    for m in 0..scene.materials.len() as u32 {
-        control.check()?;
-        let (w, h) = prepared.bake_size(m, resolution, control.detail);
-        if let Some(fp) = footprint(scene, &prepared.charts, None, map, m, w, h) {
-            footprints.push(fp);
-        } else if unmapped_under_frame(scene, None, map, m, w, h) {
-            unmapped.push(m);
-        }
-    }
-    timings.visibility = ms(t);
-    Ok(DecalSampling {
-        visibility: None,
-        wrapped: Some(wrapped),
-        footprints,
-        unmapped,
-        timings,
-    })
+        prepared.diagonal,
+        control.detail.visibility_map_size(),
+        grid,
+    )
 }
 
 /// The guiding curves of `network` over the sampled frame.

@@ -43,6 +43,11 @@ impl Bvh {
         Self { nodes, tris, order }
     }
 
+    /// The box around every triangle; `None` for a scene without triangles.
+    pub fn bounds(&self) -> Option<(DVec3, DVec3)> {
+        self.nodes.first().map(|n| (n.lo, n.hi))
+    }
+
     /// The triangles' corners, in the hierarchy's order.
     pub(crate) fn triangles(&self) -> &[[DVec3; 3]] {
         &self.tris
