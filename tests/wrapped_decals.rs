@@ -323,3 +323,31 @@ fn sphere_label_is_the_spheres_log_map_within_its_facets() {
     assert!(m.max < 1.5e-3, "{m:?}");
     assert_eq!((m.missed, m.extra), (0, 0), "{m:?}");
 }
+
+/// A relief wrapped round a cylinder tilts toward the sticker's own right everywhere (R_p the
+/// map's direction of growing r, SPEC "Wrapped decals"): the same tilt in tangent space in front
+/// and 60° round the side, where the frame's R seen from the front is half as long.
+#[test]
+fn relief_follows_the_sticker_round_the_cylinder() {
+    let mesh = revolved(256, 16, |v| (1.0, 4.0 * v - 2.0));
+    // Every decal normal tilted 30° toward the decal's right: (0.5, 0, 0.866).
+    let tilt = image::RgbaImage::from_pixel(64, 64, image::Rgba([191, 128, 238, 255]));
+    let (_dir, out) = export_wrapped(&mesh, [0.0, 0.2, 5.0], [4.0, 2.0], ("--decal-normal", tilt));
+    let normals = image::open(out.join("surface.normal.png"))
+        .expect("normal texture")
+        .to_rgba8();
+    // Texel centres at angle φ round the cylinder, at the anchor's height (v = 0.55).
+    let at = |phi: f64| {
+        let i = (phi / (2.0 * PI) * f64::from(TEXELS)) as u32;
+        normals.get_pixel(i, (0.55 * f64::from(TEXELS)) as u32).0
+    };
+    let (front, side) = (at(0.02), at(PI / 3.0));
+    println!("tangent-space normal in front {front:?}, 60° round {side:?}");
+    assert!((i32::from(front[0]) - 191).abs() <= 3, "{front:?}");
+    for k in 0..3 {
+        assert!(
+            (i32::from(front[k]) - i32::from(side[k])).abs() <= 3,
+            "{front:?} vs {side:?}"
+        );
+    }
+}

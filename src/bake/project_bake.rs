@@ -302,7 +302,7 @@ pub fn bake_project(
             composite_layers(
                 &taps,
                 &layers,
-                surface(&prepared, &layers, &frame, None),
+                surface(&prepared, &layers, &frame, decal.wrapped.as_deref()),
                 &mut targets,
             );
             bake.put_back(m.material, targets);
