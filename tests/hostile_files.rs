@@ -486,3 +486,43 @@ fn instances_past_the_triangle_limit_are_refused_before_the_scene_is_built() {
     assert!(e.to_string().contains("draws 50000000 triangles"), "{e}");
     assert!(t.elapsed() < Duration::from_secs(5), "{:?}", t.elapsed());
 }
+
+#[test]
+fn broken_model_images_are_named_by_their_index() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let good = common::gradient_png();
+    let mut bad_chunk = good.clone();
+    bad_chunk[37..41].copy_from_slice(b"z#zz");
+    let cases: [(&str, Vec<u8>, &str); 3] = [
+        (
+            "not-a-png",
+            b"GIF89a, or anything else".to_vec(),
+            "not a PNG or JPEG",
+        ),
+        ("cut-short", good[..good.len() / 2].to_vec(), "images[1]"),
+        ("bad-chunk", bad_chunk, "images[1]"),
+    ];
+    for (name, bytes, says) in cases {
+        let mut model = triangle();
+        let uri = |b: &[u8]| format!("data:image/png;base64,{}", common::base64(b));
+        // Image 0 is sound and unused; image 1, the material's, is broken.
+        model["images"] = json!([{"uri": uri(&good)}, {"uri": uri(&bytes)}]);
+        model["textures"] = json!([{"source": 1}]);
+        model["materials"] =
+            json!([{"name": "m", "pbrMetallicRoughness": {"baseColorTexture": {"index": 0}}}]);
+        model["meshes"][0]["primitives"][0]["material"] = json!(0);
+        let path = dir.path().join(format!("{name}.gltf"));
+        std::fs::write(&path, model.to_string()).expect("write");
+        let out = dir.path().join(format!("{name}-out"));
+        let run = export(&path, &out);
+        let stderr = String::from_utf8_lossy(&run.stderr);
+        assert_eq!(run.status.code(), Some(2), "{name}: {stderr}");
+        assert_eq!(stderr.trim().lines().count(), 1, "{name}: {stderr}");
+        assert!(
+            stderr.contains(&format!("{name}.gltf")) && stderr.contains("images[1] (data URI)"),
+            "{name}: {stderr}"
+        );
+        assert!(stderr.contains(says), "{name}: {stderr}");
+        assert!(!out.exists(), "{name}");
+    }
+}

@@ -1026,3 +1026,56 @@ fn mirrored_plane(path: &Path, material: MaterialData) {
     };
     std::fs::write(path, glb(&[mesh], &[material])).expect("write model");
 }
+
+#[test]
+fn materials_named_a_and_a_dot_normal_both_take_a_normal_decal() {
+    // Material `a`'s normal texture is `a.normal.png`: the material named `a.normal` writes
+    // under `a_normal` instead of failing the export on a shared name.
+    let dir = scratch("a-and-a-normal");
+    let grey = image::RgbaImage::from_pixel(64, 64, image::Rgba([180, 180, 180, 255]));
+    let half = |x0: f32, material: usize| MeshData {
+        name: format!("half{material}"),
+        positions: vec![
+            [x0, -1.0, 0.0],
+            [x0 + 1.0, -1.0, 0.0],
+            [x0, 1.0, 0.0],
+            [x0 + 1.0, 1.0, 0.0],
+        ],
+        normals: vec![[0.0, 0.0, 1.0]; 4],
+        uvs: vec![[0.0, 1.0], [1.0, 1.0], [0.0, 0.0], [1.0, 0.0]],
+        tangents: Vec::new(),
+        indices: vec![0, 1, 2, 1, 3, 2],
+        material,
+    };
+    let material = |name: &str| MaterialData {
+        name: name.into(),
+        png: png_bytes(&grey).expect("png"),
+        ..Default::default()
+    };
+    let model = dir.join("two.glb");
+    std::fs::write(
+        &model,
+        glb(
+            &[half(-1.0, 0), half(0.0, 1)],
+            &[material("a"), material("a.normal")],
+        ),
+    )
+    .expect("write model");
+    let out = dir.join("out");
+    export_one(&model, &relief_png(&dir, false), &out, [1.8, 1.8]);
+    for name in ["a.normal.png", "a_normal.normal.png", "model.glb"] {
+        assert!(out.join(name).is_file(), "{name} missing");
+    }
+    let report: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("report.json")).expect("report"))
+            .expect("report parses");
+    let mut names: Vec<&str> = report["decals"][0]["materials"]
+        .as_array()
+        .expect("materials")
+        .iter()
+        .filter_map(|m| m["material"].as_str())
+        .collect();
+    names.sort_unstable();
+    assert_eq!(names, ["a", "a_normal"]);
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -11,6 +11,7 @@ use std::time::Instant;
 
 use crate::bake::{BakeOptions, LoadedModel, ProjectBake, SceneCache, bake_project};
 use crate::engine::error::Error;
+use crate::engine::memory_budget::MemoryBudget;
 use crate::engine::pipeline::{BakeControl, Detail, Stage};
 use crate::project::Project;
 
@@ -164,7 +165,12 @@ fn run_job(
     };
     let model_path = Project::resolve(&job.project_path, &job.project.model);
     let p = &job.project;
-    match cache.model(&model_path, &p.unique_layout, p.resolution) {
+    match cache.model(
+        &model_path,
+        &p.unique_layout,
+        p.resolution,
+        MemoryBudget::of_machine(),
+    ) {
         Ok(model) => {
             let same = shown
                 .as_ref()

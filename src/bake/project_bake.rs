@@ -187,10 +187,10 @@ pub fn bake_project(
     let shown = shown_decals(project, project_path)?;
     let t = Instant::now();
     let model_path = Project::resolve(project_path, &project.model);
-    let model = cache.model(&model_path, &project.unique_layout, resolution)?;
     let budget = options
         .max_memory
         .map_or_else(MemoryBudget::of_machine, MemoryBudget::new);
+    let model = cache.model(&model_path, &project.unique_layout, resolution, budget)?;
     check_texture_budget(
         &model.prepared,
         resolution,
@@ -555,14 +555,16 @@ fn bake_decal(
                 .uniform_network()
                 .unwrap_or_else(|| Network::uniform(2, 2))?;
             let placement = (frame, d.mapping);
-            bake_decal_mapped(prepared, placement, &n, method, resolution, control)
-                .map(|b| (b, n, None))
+            bake_decal_mapped(prepared, placement, &n, method, resolution, control).map(|b| {
+                let used = b.network.clone();
+                (b, used, None)
+            })
         }
     };
     let (mut bake, used, auto) = baked.map_err(|e| match e {
-        Error::FrameHitsNothing => Error::InvalidParameter {
+        e @ (Error::FrameHitsNothing | Error::FrameEdgeOn) => Error::InvalidParameter {
             field: format!("decals[{i}] ('{}')", d.name),
-            reason: Error::FrameHitsNothing.to_string(),
+            reason: e.to_string(),
         },
         e => e,
     })?;

@@ -158,7 +158,8 @@ impl SceneCache {
         Self::default()
     }
 
-    /// The model at `path` with the layouts `unique_layout` asks for: read again only when its
+    /// The model at `path` with the layouts `unique_layout` asks for (its images decoded within
+    /// `budget`): read again only when its
     /// file changed, laid out again only when the layouts or the resolution changed.
     ///
     /// # Errors
@@ -168,10 +169,11 @@ impl SceneCache {
         path: &Path,
         unique_layout: &[String],
         resolution: u32,
+        budget: MemoryBudget,
     ) -> Result<LoadedModel> {
         let key = file_key(path);
         if self.file.as_ref() != Some(&key) || self.original.is_none() {
-            self.original = Some(Arc::new(gltf_scene::scene(path)?));
+            self.original = Some(Arc::new(gltf_scene::scene_within(path, budget)?));
             self.file = Some(key);
             self.model = None;
             self.bakes.clear();

@@ -43,6 +43,11 @@ pub enum Error {
         "the decal frame hits nothing: no visible surface of the model lies inside it along the view direction"
     )]
     FrameHitsNothing,
+    /// The frame reaches surface only seen edge-on along the view (its plane along V).
+    #[error(
+        "the decal frame sees the surface only edge-on: the view runs along it, so the decal would smear one row of its image across it; turn the view toward the surface"
+    )]
+    FrameEdgeOn,
     /// Writing the export failed.
     #[error("cannot write {path}: {reason}")]
     Write {
@@ -94,7 +99,13 @@ impl Error {
 /// Result with the engine's error.
 pub type Result<T> = std::result::Result<T, Error>;
 
-/// Bytes in GiB with two decimals, for messages.
+/// Bytes in GiB with two decimals for messages (MiB below a tenth of a GiB, which would read
+/// as 0.00).
 pub fn gib(bytes: u64) -> String {
-    format!("{:.2} GiB", bytes as f64 / f64::from(1u32 << 30))
+    let b = bytes as f64;
+    if bytes < (1u64 << 30) / 10 {
+        format!("{:.1} MiB", b / f64::from(1u32 << 20))
+    } else {
+        format!("{:.2} GiB", b / f64::from(1u32 << 30))
+    }
 }

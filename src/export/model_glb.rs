@@ -45,7 +45,10 @@ pub fn model_glb(
     // model's, meshopt streams decoded, would be held all session for the exports that ask for
     // model.glb), and the scene cache reloads the scene when the file's modification time
     // changes, so these are the bytes the scene was made from.
-    let decoded = crate::engine::import::gltf_scene::model_bytes(model_path)?;
+    let decoded = crate::engine::import::gltf_scene::model_bytes(
+        model_path,
+        crate::engine::memory_budget::MemoryBudget::of_machine(),
+    )?;
     // As the import reads it: integer attributes are carried as they are.
     let bytes = crate::engine::import::checks::without_required(
         &decoded,

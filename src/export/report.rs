@@ -157,15 +157,31 @@ pub struct MaterialReport {
 
 /// File-safe material names, made unique.
 pub(super) fn material_names(prepared: &PreparedScene) -> Vec<String> {
-    let mut seen = std::collections::HashSet::new();
-    prepared
+    let bases: Vec<String> = prepared
         .scene
         .materials
         .iter()
+        .map(|m| file_safe(&m.name))
+        .collect();
+    // Every file of material `a` is `a.<something>`: a material named `a.normal` would write
+    // `a`'s normal texture's name, so a name that begins with another's and a dot has its dots
+    // made `_`.
+    let lower: Vec<String> = bases
+        .iter()
+        .map(|b| format!("{}.", b.to_lowercase()))
+        .collect();
+    let mut seen = std::collections::HashSet::new();
+    bases
+        .iter()
         .enumerate()
-        .map(|(i, m)| {
+        .map(|(i, base)| {
+            let low = base.to_lowercase();
+            let base = if lower.iter().any(|prefix| low.starts_with(prefix.as_str())) {
+                base.replace('.', "_")
+            } else {
+                base.clone()
+            };
             // Unique whatever the case, as the file systems that ignore it need.
-            let base = file_safe(&m.name);
             let name = if seen.contains(&base.to_lowercase()) {
                 format!("{base}_{i}")
             } else {

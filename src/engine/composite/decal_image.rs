@@ -5,6 +5,7 @@ use std::path::Path;
 
 use crate::engine::color::srgb_to_linear;
 use crate::engine::error::{Error, Result};
+use crate::engine::import::image_decode;
 
 /// One mip level, row-major, premultiplied linear RGBA.
 #[derive(Clone, Debug)]
@@ -80,19 +81,17 @@ impl DecalImage {
             Error::Model { path, reason } => Error::Image { path, reason },
             e => e,
         })?;
-        let dimensions = image::ImageReader::new(std::io::Cursor::new(&bytes))
-            .with_guessed_format()
-            .ok()
-            .and_then(|r| r.into_dimensions().ok());
-        if let Some((w, h)) = dimensions {
+        if let Ok((w, h)) = image_decode::dimensions_of(&bytes, budget.bytes) {
             let need =
                 u64::from(w) * u64::from(h) * crate::engine::memory_budget::DECAL_BYTES_PER_PIXEL;
             budget.check(|| format!("{field} ({}, {w}×{h})", path.display()), need)?;
         }
-        let img = image::load_from_memory(&bytes).map_err(|e| Error::Image {
-            path: path.to_owned(),
-            reason: e.to_string(),
-        })?;
+        // The decoder's own allocations (an ICC profile, text chunks) within the budget too.
+        let img =
+            image_decode::decode_within(&bytes, budget.bytes).map_err(|reason| Error::Image {
+                path: path.to_owned(),
+                reason,
+            })?;
         if img.width() == 0 || img.height() == 0 {
             return Err(Error::Image {
                 path: path.to_owned(),

@@ -210,7 +210,11 @@ fn footprint_batched(
         .collect();
     let lo = -FRAME_MARGIN;
     let hi = 1.0 + FRAME_MARGIN;
+    // Triangles seen edge-on take no projected decal (they still hide what lies behind them).
     let near_frame = |t: usize| {
+        if map.edge_on(scene, t) {
+            return false;
+        }
         let Some(rs) = map.corners(scene, t) else {
             return false;
         };

@@ -10,6 +10,7 @@ use gltf::mesh::Mode;
 use super::accessors::read_components;
 use super::files::read_regular_file;
 use crate::engine::error::{Error, Result};
+use crate::engine::memory_budget::MemoryBudget;
 use crate::engine::scene::{Material, MaterialMaps, PrimitiveSource, Scene, Texture};
 use crate::engine::warning::Warning;
 
@@ -25,14 +26,22 @@ pub const MAX_TRIANGLES: usize = 40_000_000;
 /// without texture coordinates loads with all of them at (0, 0) and a warning: only a unique
 /// layout lets a decal onto it.
 pub fn scene(path: &Path) -> Result<Scene> {
+    scene_within(path, MemoryBudget::of_machine())
+}
+
+/// As [`scene`], the model's images decoded within `budget`.
+///
+/// # Errors
+/// As [`scene`]; [`Error::Model`] naming the image when the images need more than `budget`.
+pub fn scene_within(path: &Path, budget: MemoryBudget) -> Result<Scene> {
     let model_err = |reason: String| Error::Model {
         path: path.to_owned(),
         reason,
     };
-    let bytes = model_bytes(path)?;
+    let bytes = model_bytes(path, budget)?;
     // What the gltf crate would panic on is refused first; a panic it still has is caught.
     super::checks::check(&bytes).map_err(model_err)?;
-    super::panic_guard::guarded(|| scene_from_bytes(path, &bytes))
+    super::panic_guard::guarded(|| scene_from_bytes(path, &bytes, budget))
         .map_err(|panic| model_err(format!("the glTF reader failed: {panic}")))?
 }
 
@@ -111,10 +120,9 @@ fn drawn_triangles<'a>(roots: impl Iterator<Item = gltf::Node<'a>>) -> u64 {
 /// # Errors
 /// [`Error::Read`], or [`Error::Model`] for what is not a regular file or a stream that does not
 /// decode.
-pub fn model_bytes(path: &Path) -> Result<Vec<u8>> {
+pub fn model_bytes(path: &Path, budget: MemoryBudget) -> Result<Vec<u8>> {
     let bytes = read_regular_file(path)?;
     let base = path.parent().unwrap_or(Path::new("."));
-    let budget = crate::engine::memory_budget::MemoryBudget::of_machine();
     match super::meshopt_streams::decompressed(&bytes, base, budget) {
         Ok(Some(plain)) => Ok(plain),
         Ok(None) => Ok(bytes),
@@ -125,7 +133,7 @@ pub fn model_bytes(path: &Path) -> Result<Vec<u8>> {
     }
 }
 
-fn scene_from_bytes(path: &Path, bytes: &[u8]) -> Result<Scene> {
+fn scene_from_bytes(path: &Path, bytes: &[u8], budget: MemoryBudget) -> Result<Scene> {
     let model_err = |reason: String| Error::Model {
         path: path.to_owned(),
         reason,
@@ -138,8 +146,13 @@ fn scene_from_bytes(path: &Path, bytes: &[u8]) -> Result<Scene> {
         check_external_files(&gltf.document, base.unwrap_or(Path::new("."))).map_err(model_err)?;
     let buffers = gltf::import_buffers(&gltf.document, base, gltf.blob.clone())
         .map_err(|e| model_err(describe(&e)))?;
-    let images =
-        gltf::import_images(&gltf.document, base, &buffers).map_err(|e| model_err(describe(&e)))?;
+    let images = super::model_images::decoded(
+        &gltf.document,
+        base.unwrap_or(Path::new(".")),
+        &buffers,
+        budget,
+    )
+    .map_err(model_err)?;
     let doc = &gltf.document;
 
     let mut out = Scene {
@@ -401,7 +414,7 @@ fn primitive_triangles(
     Ok(Some(tris))
 }
 
-fn material(m: &gltf::Material, images: &[gltf::image::Data]) -> Result<Material> {
+fn material(m: &gltf::Material, images: &[Texture]) -> Result<Material> {
     let name = m.name().map_or_else(
         || format!("material{}", m.index().unwrap_or(0)),
         str::to_owned,
@@ -409,13 +422,9 @@ fn material(m: &gltf::Material, images: &[gltf::image::Data]) -> Result<Material
     let pbr = m.pbr_metallic_roughness();
     let load = |t: gltf::Texture| -> Result<Texture> {
         let index = t.source().index();
-        let data = images.get(index).ok_or_else(|| Error::Model {
+        images.get(index).cloned().ok_or_else(|| Error::Model {
             path: Default::default(),
             reason: format!("material '{name}' names image {index}, which does not exist"),
-        })?;
-        texture(data).map_err(|reason| Error::Model {
-            path: Default::default(),
-            reason: format!("material '{name}': {reason}"),
         })
     };
     let texture = pbr
@@ -457,54 +466,6 @@ fn material(m: &gltf::Material, images: &[gltf::image::Data]) -> Result<Material
                 .map(|f| f * m.emissive_strength().unwrap_or(1.0)),
         },
         name,
-    })
-}
-
-fn texture(d: &gltf::image::Data) -> std::result::Result<Texture, String> {
-    use gltf::image::Format as F;
-    let n = d.width as usize * d.height as usize;
-    let u8x = |v: u8| u16::from(v) * 257;
-    let u16_at = |i: usize| u16::from_ne_bytes([d.pixels[2 * i], d.pixels[2 * i + 1]]);
-    let f32_at = |i: usize| {
-        let b = &d.pixels[4 * i..4 * i + 4];
-        let v = f32::from_ne_bytes([b[0], b[1], b[2], b[3]]);
-        (crate::engine::color::linear_to_srgb(v) * 65535.0 + 0.5) as u16
-    };
-    let (channels, bytes) = match d.format {
-        F::R8 => (1, 1),
-        F::R8G8 => (2, 1),
-        F::R8G8B8 => (3, 1),
-        F::R8G8B8A8 => (4, 1),
-        F::R16 => (1, 2),
-        F::R16G16 => (2, 2),
-        F::R16G16B16 => (3, 2),
-        F::R16G16B16A16 => (4, 2),
-        F::R32G32B32FLOAT => (3, 4),
-        F::R32G32B32A32FLOAT => (4, 4),
-    };
-    if d.pixels.len() < n * channels * bytes {
-        return Err("image data is shorter than its size".into());
-    }
-    let texels = (0..n)
-        .map(|p| {
-            let c = |k: usize| match bytes {
-                1 => u8x(d.pixels[p * channels + k]),
-                2 => u16_at(p * channels + k),
-                _ => f32_at(p * channels + k),
-            };
-            match channels {
-                1 => [c(0), c(0), c(0), u16::MAX],
-                2 => [c(0), c(0), c(0), c(1)],
-                3 => [c(0), c(1), c(2), u16::MAX],
-                _ => [c(0), c(1), c(2), c(3)],
-            }
-        })
-        .collect();
-    Ok(Texture {
-        width: d.width,
-        height: d.height,
-        texels,
-        sixteen_bit: bytes > 1,
     })
 }
 

@@ -135,6 +135,27 @@ impl Network {
         })
     }
 
+    /// The network laid over the part `r` × `s` of the frame: every line's place across the
+    /// frame taken as its place across those ranges (the whole network when they are [0, 1]).
+    pub fn fitted(&self, r: [f64; 2], s: [f64; 2]) -> Self {
+        let at = |range: [f64; 2]| move |v: f64| range[0] + (range[1] - range[0]) * v;
+        let (fr, fs) = (at(r), at(s));
+        Self {
+            r_lines: self.r_lines.iter().map(|&v| fr(v)).collect(),
+            s_lines: self.s_lines.iter().map(|&v| fs(v)).collect(),
+            cells: self
+                .cells
+                .iter()
+                .map(|c| RefinedCell {
+                    r: c.r.map(fr),
+                    s: c.s.map(fs),
+                    r_line: c.r_line.map(fr),
+                    s_line: c.s_line.map(fs),
+                })
+                .collect(),
+        }
+    }
+
     /// The whole lines, then every refined cell's two lines, in that order.
     pub fn lines(&self) -> Vec<NetworkLine> {
         let whole = |axis: usize| {

@@ -5,6 +5,7 @@
 pub mod auto;
 mod control;
 pub mod decal_limits;
+mod occupied;
 mod prepared_scene;
 pub mod receivers;
 
@@ -107,6 +108,9 @@ pub struct DecalBake {
     pub timings: Timings,
     /// A wrapped decal's map (its relief's axes on the surface follow it).
     pub wrapped: Option<Arc<WrappedMap>>,
+    /// The network the curves were laid on: the one asked for, over the part of the frame the
+    /// surface fills ([`DecalSampling::occupied`]).
+    pub network: Network,
 }
 
 fn ms(t: Instant) -> f64 {
@@ -217,7 +221,7 @@ pub fn sample_decal<'a>(
 ///
 /// # Errors
 /// [`Error::Cancelled`]; [`Error::FrameHitsNothing`] when a wrapped frame's center sees no
-/// surface.
+/// surface; [`Error::FrameEdgeOn`] when the frame sees surface only edge-on.
 pub fn sample_decal_mapped<'a>(
     prepared: &'a PreparedScene,
     frame: &Frame,
@@ -258,6 +262,9 @@ pub fn sample_decal_mapped<'a>(
         }
     }
     timings.visibility = ms(t);
+    if footprints.is_empty() && unmapped.is_empty() && map.sees_edge_on(scene) {
+        return Err(Error::FrameEdgeOn);
+    }
     Ok(DecalSampling {
         visibility,
         wrapped,
@@ -337,6 +344,8 @@ pub fn bake_sampled(
     let mut timings = sampling.timings;
     let t = Instant::now();
     control.report(&Stage::GuidingCurves);
+    let (r, s) = sampling.occupied();
+    let network = &network.fitted(r, s);
     let curves = if method == Method::Warp {
         sampled_curves(prepared, &sampling, frame, network)
     } else {
@@ -369,6 +378,7 @@ pub fn bake_sampled(
         unmapped,
         timings,
         wrapped: sampling.wrapped,
+        network: network.clone(),
     })
 }
 
@@ -386,11 +396,15 @@ pub struct Warped {
     pub warp_ms: f64,
 }
 
-/// Finishes a warp bake on its sampling from curves and warps already made.
+/// Finishes a warp bake on its sampling from curves and warps already made on `network`.
 ///
 /// # Errors
 /// [`Error::FrameHitsNothing`] when no texel is covered.
-pub fn bake_warped(sampling: DecalSampling<'_>, warped: Warped) -> Result<DecalBake> {
+pub fn bake_warped(
+    sampling: DecalSampling<'_>,
+    warped: Warped,
+    network: &Network,
+) -> Result<DecalBake> {
     let mut timings = sampling.timings;
     timings.sections = warped.sections_ms;
     timings.warp = warped.warp_ms;
@@ -410,6 +424,7 @@ pub fn bake_warped(sampling: DecalSampling<'_>, warped: Warped) -> Result<DecalB
         unmapped: sampling.unmapped,
         timings,
         wrapped: sampling.wrapped,
+        network: network.clone(),
     })
 }
 

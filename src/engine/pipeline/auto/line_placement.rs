@@ -10,7 +10,7 @@ pub(super) fn equidistributed(lines: &[f64], band_max: &[f64], n: usize) -> Vec<
     let top = band_max.iter().copied().fold(0.0, f64::max).max(1e-300);
     let weights: Vec<f64> = band_max.iter().map(|&e| e.max(1e-3 * top).sqrt()).collect();
     let total: f64 = weights.iter().sum();
-    let mut out = vec![0.0];
+    let mut out = vec![lines[0]];
     let (mut band, mut before) = (0, 0.0);
     for k in 1..n - 1 {
         let want = total * k as f64 / (n - 1) as f64;
@@ -21,20 +21,21 @@ pub(super) fn equidistributed(lines: &[f64], band_max: &[f64], n: usize) -> Vec<
         let f = ((want - before) / weights[band]).clamp(0.0, 1.0);
         out.push(lines[band] + (lines[band + 1] - lines[band]) * f);
     }
-    out.push(1.0);
+    out.push(lines[lines.len() - 1]);
     out
 }
 
-/// `n` lines at equal surface length across the frame (a cumulative length profile).
-pub(super) fn equal_length(profile: &[f64], n: usize) -> Vec<f64> {
+/// `n` lines at equal surface length across the frame (a cumulative length profile), the first
+/// and last at `ends` (the network's outer lines).
+pub(super) fn equal_length(profile: &[f64], n: usize, ends: [f64; 2]) -> Vec<f64> {
     let mut lines: Vec<f64> = (0..n)
         .map(|k| {
             let x = k as f64 / (n - 1) as f64;
             LengthProfiles::split_at(profile, x)
         })
         .collect();
-    lines[0] = 0.0;
-    lines[n - 1] = 1.0;
+    lines[0] = ends[0];
+    lines[n - 1] = ends[1];
     lines
 }
 

@@ -41,6 +41,16 @@ impl Measure {
         }
     }
 
+    /// One texel's error `e`, in band `i` of r, band `j` of s and `leaf`.
+    fn add(&mut self, e: f64, [i, j, leaf]: [u32; 3]) {
+        let (i, j, leaf) = (i as usize, j as usize, leaf as usize);
+        self.max = self.max.max(e);
+        self.band_r[i] = self.band_r[i].max(e);
+        self.band_s[j] = self.band_s[j].max(e);
+        self.leaf_max[leaf] = self.leaf_max[leaf].max(e);
+        self.leaf_texels[leaf] += 1;
+    }
+
     pub(super) fn bad(bands: &[f64], tolerance: f64) -> Vec<bool> {
         bands.iter().map(|&e| e > tolerance).collect()
     }
@@ -132,29 +142,42 @@ pub(super) fn measured(
         warped: Warped::default(),
     };
     let kept = memo.kept(input.prepared, sampling, input.frame, input.limits);
+    // Texels inside the frame that no curve reaches, where they fall.
+    let mut unreached: Vec<[u32; 3]> = Vec::new();
     for ((fp, warp), kept) in sampling.footprints.iter().zip(&warped.warps).zip(kept) {
         // Each covered texel's error and where it falls, in parallel (finding the leaf is most
-        // of the work), then gathered.
+        // of the work), then gathered; NaN for a texel the warp does not reach.
         let errors: Vec<Option<(f64, [u32; 3])>> = fp
             .samples
             .par_iter()
             .zip(&warp.rs)
             .zip(kept)
             .map(|((s, map), &kept)| {
-                let rs = map.filter(|&rs| kept && inside_frame(rs))?;
+                let e = match map {
+                    Some(rs) if kept && inside_frame(*rs) => (*rs - s.exact).length(),
+                    None if kept && s.inside() => f64::NAN,
+                    _ => return None,
+                };
                 let x = s.exact.clamp(DVec2::ZERO, DVec2::ONE);
                 let (i, j) = (band(&network.r_lines, x.x), band(&network.s_lines, x.y));
                 let at = [i, j, m.leaves.locate(x)].map(|v| v as u32);
-                Some(((rs - s.exact).length(), at))
+                Some((e, at))
             })
             .collect();
-        for (e, [i, j, leaf]) in errors.into_iter().flatten() {
-            let (i, j, leaf) = (i as usize, j as usize, leaf as usize);
-            m.max = m.max.max(e);
-            m.band_r[i] = m.band_r[i].max(e);
-            m.band_s[j] = m.band_s[j].max(e);
-            m.leaf_max[leaf] = m.leaf_max[leaf].max(e);
-            m.leaf_texels[leaf] += 1;
+        for (e, at) in errors.into_iter().flatten() {
+            if e.is_nan() {
+                unreached.push(at);
+            } else {
+                m.add(e, at);
+            }
+        }
+    }
+    // No line reaches the surface (a frame far wider than the model, laid on the bounds of
+    // what it sees, has its boundary lines just off the surface): an error of the whole frame
+    // wherever the surface is. (Parts that only some lines miss stay uncovered, as in a bake.)
+    if m.leaf_texels.iter().all(|&n| n == 0) {
+        for at in unreached {
+            m.add(1.0, at);
         }
     }
     m.warped = warped;

@@ -418,7 +418,7 @@ impl Search<'_> {
             let mut options = vec![equidistributed(lines, bands, n)];
             if thorough {
                 options.push(respaced(lines, n));
-                options.push(equal_length(profile, n));
+                options.push(equal_length(profile, n, [lines[0], lines[n]]));
             }
             let mut taken = false;
             for fewer in options {
@@ -538,7 +538,7 @@ pub fn bake_decal_auto(
     }
     let error_max = current.max;
     // The last measure is of this network on these textures: its warps are the bake's.
-    let bake = bake_warped(sampling, current.warped)?;
+    let bake = bake_warped(sampling, current.warped, &network)?;
     let outcome = AutoOutcome {
         tolerance: tol,
         network,
