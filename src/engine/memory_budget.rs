@@ -17,6 +17,20 @@ const DEFAULT_SHARE: f64 = 0.75;
 /// The budget where the memory available cannot be read.
 const FALLBACK: u64 = 8 << 30;
 
+/// The share of the address-space limit (`ulimit -v`) a bake may take by default.
+const AS_SHARE: f64 = 0.5;
+
+/// The process's address-space limit in bytes (`RLIMIT_AS`), where it has one.
+#[cfg(target_os = "linux")]
+fn address_space_limit() -> Option<u64> {
+    rustix::process::getrlimit(rustix::process::Resource::As).current
+}
+
+#[cfg(not(target_os = "linux"))]
+fn address_space_limit() -> Option<u64> {
+    None
+}
+
 /// A memory budget in bytes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct MemoryBudget {
@@ -31,7 +45,8 @@ impl MemoryBudget {
     }
 
     /// Three quarters of the memory this machine had available when first asked (Linux's
-    /// `MemAvailable`), or 8 GiB where that cannot be read. Read once a process: every bake
+    /// `MemAvailable`), or 8 GiB where that cannot be read; at most half the process's
+    /// address-space limit. Read once a process: every bake
     /// (each drag step of the editor) asks, and what the process itself holds by then must not
     /// shrink its own budget.
     pub fn of_machine() -> Self {
@@ -42,7 +57,11 @@ impl MemoryBudget {
                 let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
                 Some(kib * 1024)
             });
-            available.map_or(FALLBACK, |a| (a as f64 * DEFAULT_SHARE) as u64)
+            let memory = available.map_or(FALLBACK, |a| (a as f64 * DEFAULT_SHARE) as u64);
+            // Under `ulimit -v` an allocation past the limit aborts the process: the budget
+            // stays well inside it (threads' stacks and the allocator's arenas take address
+            // space that holds no data).
+            address_space_limit().map_or(memory, |l| memory.min((l as f64 * AS_SHARE) as u64))
         }))
     }
 

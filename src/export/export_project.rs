@@ -141,7 +141,7 @@ fn check_complete(bake: &ProjectBake) -> Result<()> {
         return Err(Error::InvalidParameter {
             field: format!("decals[{}] ('{}')", d.project_index, d.spec.name),
             reason: format!(
-                "the frame sees only material {} whose texture coordinates cannot carry a decal (missing, collapsed or tiled too many times); give it a unique layout (--unique-layout auto)",
+                "the frame sees only material {} whose texture coordinates cannot carry a decal (missing, collapsed, or tiled or overlapping too many times); give it a unique layout (--unique-layout auto)",
                 names.join(", ")
             ),
         });

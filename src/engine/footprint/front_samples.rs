@@ -19,6 +19,39 @@ use crate::engine::texels::uv_raster::{rasterize_rows, texel_rows, uv_area};
 /// Most texels rasterised in one batch of pass A (about 100 MB of samples).
 pub(super) const BATCH_TEXELS: u64 = 1 << 21;
 
+/// Texels of UV bounding box one triangle rasterised by pass A spans: its box's (more than
+/// four textures' worth are left out of it, see [`band_pieces`]).
+fn box_texels(scene: &Scene, t: usize, w: u32, h: u32) -> u64 {
+    let c = texel_corners(scene, t, w, h);
+    let size = c[0].max(c[1]).max(c[2]) - c[0].min(c[1]).min(c[2]);
+    let n = (size.x.max(0.0) + 1.0) * (size.y.max(0.0) + 1.0);
+    if n.is_finite() { n as u64 } else { u64::MAX }
+}
+
+/// The most textures' worth of UV bounding box pass A rasterises for one footprint: past it
+/// the triangles overlap in texture space so often that no texel can tell them apart (a mesh
+/// whose every quad maps to the whole texture: thousands, which ran for minutes and then took
+/// no decal), and the material needs a layout of its own. The car's tiled door spans 42.
+const MAX_OVERLAP: u64 = 256;
+
+/// The most texels of UV bounding box pass A rasterises for one footprint (about 20 s), or
+/// eight textures' worth where that is more (the largest textures).
+const MAX_BOX_TEXELS: u64 = 1 << 30;
+
+/// Whether `tris` together span more UV bounding box than pass A rasterises on a `w × h`
+/// texture ([`MAX_OVERLAP`] textures, at most [`MAX_BOX_TEXELS`]), counting the triangles it
+/// rasterises (not those left out as tiled past four textures).
+pub(super) fn overlap_too_much(scene: &Scene, tris: &[usize], w: u32, h: u32) -> bool {
+    let texture = u64::from(w) * u64::from(h);
+    let limit = (MAX_OVERLAP * texture).min(MAX_BOX_TEXELS.max(8 * texture));
+    let total = tris
+        .par_iter()
+        .map(|&t| box_texels(scene, t, w, h))
+        .filter(|&n| n <= 4 * texture)
+        .reduce(|| 0, u64::saturating_add);
+    total > limit
+}
+
 /// The candidate triangles in batches of at most [`BATCH_TEXELS`] texels of UV bounding box
 /// (one batch where they all fit together, as on any ordinary model).
 pub(super) fn batches(
@@ -28,13 +61,10 @@ pub(super) fn batches(
     h: u32,
     batch_texels: u64,
 ) -> Vec<Vec<usize>> {
-    let texels = |t: usize| {
-        let c = texel_corners(scene, t, w, h);
-        let size = c[0].max(c[1]).max(c[2]) - c[0].min(c[1]).min(c[2]);
-        let n = (size.x.max(0.0) + 1.0) * (size.y.max(0.0) + 1.0);
-        if n.is_finite() { n as u64 } else { u64::MAX }
-    };
-    let sizes: Vec<u64> = tris.par_iter().map(|&t| texels(t)).collect();
+    let sizes: Vec<u64> = tris
+        .par_iter()
+        .map(|&t| box_texels(scene, t, w, h))
+        .collect();
     let total = sizes.iter().fold(0u64, |a, &b| a.saturating_add(b));
     // Up to four times the texture (any ordinary model) the samples all fit at once.
     let at_once = if batch_texels == BATCH_TEXELS {

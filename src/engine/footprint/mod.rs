@@ -224,7 +224,7 @@ fn footprint_batched(
     };
     let (candidates, others): (Vec<usize>, Vec<usize>) =
         tris.par_iter().partition(|&&t| near_frame(t));
-    if candidates.is_empty() {
+    if candidates.is_empty() || front_samples::overlap_too_much(scene, &candidates, w, h) {
         return None;
     }
     // Pass A: texels of the triangles near the frame, kept where visible and near the frame.
@@ -303,6 +303,9 @@ pub fn unmapped_under_frame(
     height: u32,
 ) -> bool {
     let texels = f64::from(width) * f64::from(height);
+    if overlapping_under_frame(scene, map, material, width, height) {
+        return true;
+    }
     (0..scene.triangles.len())
         .into_par_iter()
         .filter(|&t| scene.triangle_material[t] == material)
@@ -320,6 +323,32 @@ pub fn unmapped_under_frame(
             map.at(scene, t as u32, centroid).is_some_and(inside_frame)
                 && visibility.is_none_or(|v| v.visible(centroid))
         })
+}
+
+/// Whether the material's triangles under the frame overlap in texture space past what a
+/// footprint rasterises (every quad mapped to the whole texture): [`footprint`] leaves such a
+/// material out, and it needs a layout of its own.
+fn overlapping_under_frame(
+    scene: &Scene,
+    map: FrameMap,
+    material: u32,
+    width: u32,
+    height: u32,
+) -> bool {
+    let under: Vec<usize> = (0..scene.triangles.len())
+        .into_par_iter()
+        .filter(|&t| {
+            scene.triangle_material[t] == material
+                && map.corners(scene, t).is_some_and(|rs| {
+                    let (lo, hi) = (rs[0].min(rs[1]).min(rs[2]), rs[0].max(rs[1]).max(rs[2]));
+                    hi.x >= -FRAME_MARGIN
+                        && lo.x <= 1.0 + FRAME_MARGIN
+                        && hi.y >= -FRAME_MARGIN
+                        && lo.y <= 1.0 + FRAME_MARGIN
+                })
+        })
+        .collect();
+    front_samples::overlap_too_much(scene, &under, width, height)
 }
 
 impl Footprint {

@@ -28,6 +28,9 @@ pub fn rasterize(
 /// when it covers no texel centre), or `None` when its bounding box spans more than
 /// `max_texels` texels.
 pub fn texel_rows(corners_px: [DVec2; 3], max_texels: u64) -> Option<(i64, i64)> {
+    if beyond_texel_range(corners_px) {
+        return None;
+    }
     let Some((i0, i1, j0, j1)) = texel_box(corners_px) else {
         return Some((0, -1));
     };
@@ -37,12 +40,24 @@ pub fn texel_rows(corners_px: [DVec2; 3], max_texels: u64) -> Option<(i64, i64)>
     Some((j0, j1))
 }
 
+/// Unwrapped texel coordinates past this magnitude are refused (2^40: a million repetitions of
+/// a 16384² texture): their rows and columns would overflow the sums that walk them (UVs read
+/// from misaligned bytes reach 1e38).
+const MAX_TEXEL_COORD: f64 = (1u64 << 40) as f64;
+
+/// Whether a corner lies past [`MAX_TEXEL_COORD`] (or is not a number).
+fn beyond_texel_range(corners_px: [DVec2; 3]) -> bool {
+    corners_px
+        .iter()
+        .any(|c| !(c.x.abs() <= MAX_TEXEL_COORD && c.y.abs() <= MAX_TEXEL_COORD))
+}
+
 /// The unwrapped texel columns and rows `(i0, i1, j0, j1)` (inclusive) whose centres lie in the
 /// triangle's bounding box; `None` when none do or a corner is not finite.
 pub fn texel_box(corners_px: [DVec2; 3]) -> Option<(i64, i64, i64, i64)> {
     let [a, b, c] = corners_px;
     let (lo, hi) = (a.min(b).min(c), a.max(b).max(c));
-    if !(lo.is_finite() && hi.is_finite()) {
+    if !(lo.is_finite() && hi.is_finite()) || beyond_texel_range(corners_px) {
         return None;
     }
     let (i0, i1) = ((lo.x - 0.5).ceil() as i64, (hi.x - 0.5).floor() as i64);

@@ -24,6 +24,10 @@ pub fn curve_texels(fp: &Footprint, curves: &[GuidingCurve]) -> Vec<u32> {
     out
 }
 
+/// Curve segments longer than this many times the texture's width and height together are not
+/// walked (see [`for_each_curve_texel`]).
+const LONGEST_SEGMENT_TEXTURES: f64 = 8.0;
+
 /// Calls `mark` with each sample whose texel (of the sample's chart and tile) a curve of the
 /// footprint's material crosses.
 fn for_each_curve_texel(fp: &Footprint, curves: &[GuidingCurve], mut mark: impl FnMut(u32)) {
@@ -45,11 +49,19 @@ fn for_each_curve_texel(fp: &Footprint, curves: &[GuidingCurve], mut mark: impl 
             mark(k);
         }
     };
+    // A segment lies in one triangle: one crossing the texture more than this many times lies
+    // in a triangle the footprint left out (tiled past its limit, or UVs of garbage: walking
+    // those took minutes), and none of its texels can hold a sample.
+    let longest = LONGEST_SEGMENT_TEXTURES * (w + h);
     for c in curves.iter().filter(|c| c.material == fp.material) {
         for pair in c.points.windows(2) {
             let (a, b) = (pair[0].uv * DVec2::new(w, h), pair[1].uv * DVec2::new(w, h));
+            let length = (b - a).length();
+            if length.is_nan() || length > longest {
+                continue;
+            }
             // Steps of a quarter texel touch every texel the segment crosses but corner cuts.
-            let steps = ((b - a).length() * 4.0).ceil().clamp(1.0, 1e7) as usize;
+            let steps = (length * 4.0).ceil().max(1.0) as usize;
             let mut last = (f64::NAN, f64::NAN);
             for k in 0..=steps {
                 let p = a.lerp(b, k as f64 / steps as f64);
