@@ -125,3 +125,120 @@ fn a_transformed_texture_takes_the_decal_where_the_transformed_uvs_put_it() {
         "the check could not tell them apart"
     );
 }
+
+/// A PNG of one colour, 256².
+fn solid_png(rgba: [u8; 4]) -> Vec<u8> {
+    let img = image::RgbaImage::from_pixel(256, 256, image::Rgba(rgba));
+    let mut png = Vec::new();
+    img.write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
+        .expect("png");
+    png
+}
+
+/// The half cylinder with a flat normal texture and a metallic-roughness texture, both reading
+/// through `slot_transform` when given (its base colour through none).
+fn half_cylinder_with_slots(path: &Path, slot_transform: Option<serde_json::Value>) {
+    half_cylinder(path, |p| p * 0.9 + DVec2::splat(0.05), None);
+    let mut doc: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(path).expect("read")).expect("json");
+    let uri = |png: Vec<u8>| format!("data:image/png;base64,{}", common::base64(&png));
+    doc["images"].as_array_mut().expect("images").extend([
+        json!({"uri": uri(solid_png([128, 128, 255, 255]))}),
+        json!({"uri": uri(solid_png([0, 140, 30, 255]))}),
+    ]);
+    doc["textures"] = json!([{"source": 0}, {"source": 1}, {"source": 2}]);
+    let slot = |index: u32| {
+        let mut info = json!({ "index": index });
+        if let Some(t) = &slot_transform {
+            info["extensions"] = json!({ "KHR_texture_transform": t });
+        }
+        info
+    };
+    doc["materials"][0]["normalTexture"] = slot(1);
+    doc["materials"][0]["pbrMetallicRoughness"]["metallicRoughnessTexture"] = slot(2);
+    std::fs::write(path, doc.to_string()).expect("write");
+}
+
+/// `isodecal export` of a relief and an ORM decal on the half cylinder, with `model.glb`.
+fn export_relief(model: &Path, dir: &Path, out: &Path) {
+    let relief = image::RgbaImage::from_fn(64, 64, |x, y| {
+        image::Rgba([(64 + 2 * x) as u8, (64 + 2 * y) as u8, 230, 255])
+    });
+    let (normal, orm) = (dir.join("relief.png"), dir.join("orm.png"));
+    relief.save(&normal).expect("relief");
+    image::RgbaImage::from_pixel(64, 64, image::Rgba([255, 40, 220, 255]))
+        .save(&orm)
+        .expect("orm");
+    let run = std::process::Command::new(env!("CARGO_BIN_EXE_isodecal"))
+        .args(["export", "--model"])
+        .arg(model)
+        .arg("--decal-normal")
+        .arg(&normal)
+        .arg("--decal-orm")
+        .arg(&orm)
+        .args([
+            "--center",
+            "0,0.5,3",
+            "--view=0,0,-1",
+            "--up",
+            "0,1,0",
+            "--size",
+            "0.8,0.6",
+        ])
+        .args(["--glb", "--out"])
+        .arg(out)
+        .output()
+        .expect("isodecal runs");
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+}
+
+#[test]
+fn normal_and_orm_slots_take_the_decal_through_their_own_transform() {
+    // Both slots read their UVs shifted by half the texture (Blender writes the extension on
+    // every slot; here the base colour has none): their decal texels lie 128 columns over
+    // from where the same model without the shift puts them, and nothing else differs.
+    let dir = tempfile::tempdir().expect("temp dir");
+    let (plain, shifted) = (
+        dir.path().join("plain.gltf"),
+        dir.path().join("shifted.gltf"),
+    );
+    half_cylinder_with_slots(&plain, None);
+    half_cylinder_with_slots(&shifted, Some(json!({ "offset": [0.5, 0.0] })));
+    let (a, b) = (dir.path().join("a"), dir.path().join("b"));
+    export_relief(&plain, dir.path(), &a);
+    export_relief(&shifted, dir.path(), &b);
+    for file in ["skin.normal.png", "skin.metallic_roughness.png"] {
+        let read = |d: &Path| image::open(d.join(file)).expect(file).to_rgba16();
+        let (pa, pb) = (read(&a), read(&b));
+        assert_eq!(pa.dimensions(), (256, 256));
+        let flat = pa.get_pixel(5, 5);
+        let changed = pa.pixels().filter(|p| *p != flat).count();
+        assert!(changed > 2_000, "{file}: {changed} texels took the decal");
+        let mut differ = 0;
+        for (x, y, p) in pa.enumerate_pixels() {
+            if pb.get_pixel((x + 128) % 256, y) != p {
+                differ += 1;
+            }
+        }
+        assert_eq!(differ, 0, "{file}: {differ} texels off their shifted place");
+    }
+    // model.glb keeps each slot's transform (its texture lies on the slot's own UVs).
+    let glb = std::fs::read(b.join("model.glb")).expect("model.glb");
+    let json_len = u32::from_le_bytes([glb[12], glb[13], glb[14], glb[15]]) as usize;
+    let doc: serde_json::Value = serde_json::from_slice(&glb[20..20 + json_len]).expect("json");
+    let m = &doc["materials"][0];
+    for slot in [
+        &m["normalTexture"],
+        &m["pbrMetallicRoughness"]["metallicRoughnessTexture"],
+    ] {
+        assert_eq!(
+            slot["extensions"]["KHR_texture_transform"]["offset"],
+            json!([0.5, 0.0]),
+            "{slot}"
+        );
+    }
+}

@@ -35,6 +35,17 @@ pub enum Warning {
         /// The URI as the model gives it.
         uri: String,
     },
+    /// A material's channel texture reads another texture-coordinate set than its base colour.
+    SlotReadsOtherSet {
+        /// The material.
+        material: String,
+        /// The slot (`normal`, `occlusion` ...).
+        slot: String,
+        /// The set it reads.
+        set: u32,
+        /// The set the base colour reads.
+        base_set: u32,
+    },
     /// Part of the visible footprint the guiding curves do not reach.
     CurvesMissFootprint {
         /// Share of the visible footprint.
@@ -64,6 +75,14 @@ impl Warning {
             ),
             Warning::FileOutsideModel { what, uri } => format!(
                 "{what} reads '{uri}', a file outside the model's folder (check that you meant it: it is read, and embedded in model.glb)"
+            ),
+            Warning::SlotReadsOtherSet {
+                material,
+                slot,
+                set,
+                base_set,
+            } => format!(
+                "material '{material}': its {slot} texture reads TEXCOORD_{set} where its base colour reads TEXCOORD_{base_set}; decals reach it through the base colour's coordinates"
             ),
             Warning::CurvesMissFootprint { fraction } => format!(
                 "{:.1}% of the visible footprint is not reached by the guiding curves: refine the network",

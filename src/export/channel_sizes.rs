@@ -6,7 +6,7 @@
 
 use std::collections::BTreeMap;
 
-use glam::DVec3;
+use glam::{DMat3, DVec2, DVec3};
 use rayon::prelude::*;
 
 use crate::bake::ProjectBake;
@@ -41,25 +41,30 @@ pub fn written_channels(bake: &ProjectBake) -> BTreeMap<u32, WrittenChannels> {
 fn written(material: &Material, layers: &LayerTextures) -> WrittenChannels {
     let maps = &material.maps;
     let size = |t: Option<&Texture>| t.map(|t| (t.width, t.height));
+    let slots = &maps.slot_uv;
     let normal = layers.normal.as_ref().map(|t| {
         let own = size(maps.normal.as_ref().map(|n| &n.0));
-        at_own_size(material, t, own, Channel::Normal, layers.emissive_scale)
+        let slot = (own, slots.normal);
+        at_own_size(material, t, slot, Channel::Normal, layers.emissive_scale)
     });
-    let orm = |own: Option<(u32, u32)>| {
+    let orm = |slot: (Option<(u32, u32)>, DMat3)| {
         layers
             .orm
             .as_ref()
-            .map(|t| at_own_size(material, t, own, Channel::Roughness, layers.emissive_scale))
+            .map(|t| at_own_size(material, t, slot, Channel::Roughness, layers.emissive_scale))
     };
-    let metallic_roughness = orm(size(maps.metallic_roughness.as_ref()));
+    let metallic_roughness = orm((
+        size(maps.metallic_roughness.as_ref()),
+        slots.metallic_roughness,
+    ));
     let occlusion = if maps.orm_shared {
         metallic_roughness.clone()
     } else {
-        orm(size(maps.occlusion.as_ref().map(|o| &o.0)))
+        orm((size(maps.occlusion.as_ref().map(|o| &o.0)), slots.occlusion))
     };
     let emissive = layers.emissive.as_ref().map(|t| {
-        let own = size(maps.emissive.as_ref());
-        at_own_size(material, t, own, Channel::Emissive, layers.emissive_scale)
+        let slot = (size(maps.emissive.as_ref()), slots.emissive);
+        at_own_size(material, t, slot, Channel::Emissive, layers.emissive_scale)
     });
     WrittenChannels {
         normal,
@@ -70,19 +75,26 @@ fn written(material: &Material, layers: &LayerTextures) -> WrittenChannels {
     }
 }
 
-/// `baked` (at the base colour's size) on the source texture's own `own` size: the source's
-/// texels (factors folded) where no decal reached, the baked ones resampled where one did.
+/// `baked` (at the base colour's size, on its UVs) on the source texture's own size and UVs
+/// (`slot`: its size, and the map from the base colour's UVs to its own): the source's texels
+/// (factors folded) where no decal reached, the baked ones resampled where one did. A slot
+/// the source lacks keeps the base colour's size and UVs.
 fn at_own_size(
     material: &Material,
     baked: &Texture,
-    own: Option<(u32, u32)>,
+    slot: (Option<(u32, u32)>, DMat3),
     channel: Channel,
     emissive_scale: f32,
 ) -> Texture {
     let (w, h) = (baked.width, baked.height);
-    let Some((ow, oh)) = own.filter(|&s| s != (w, h)) else {
+    let (own, map) = slot;
+    let Some((ow, oh)) = own.filter(|&s| s != (w, h) || map != DMat3::IDENTITY) else {
         return baked.clone();
     };
+    // From the slot's UVs back to the base colour's (a map that cannot be undone reads as is).
+    let back = Some(map.inverse())
+        .filter(DMat3::is_finite)
+        .unwrap_or(DMat3::IDENTITY);
     let pick = |t: LayerTextures| match channel {
         Channel::Normal => t.normal,
         Channel::Emissive => t.emissive,
@@ -117,8 +129,16 @@ fn at_own_size(
         .enumerate()
         .for_each(|(k, texel)| {
             let (i, j) = (k as u32 % ow, k as u32 / ow);
-            let x = (f64::from(i) + 0.5) / f64::from(ow) * f64::from(w) - 0.5;
-            let y = (f64::from(j) + 0.5) / f64::from(oh) * f64::from(h) - 0.5;
+            let uv = DVec2::new(
+                (f64::from(i) + 0.5) / f64::from(ow),
+                (f64::from(j) + 0.5) / f64::from(oh),
+            );
+            let (mut x, mut y) = (uv.x * f64::from(w) - 0.5, uv.y * f64::from(h) - 0.5);
+            if map != DMat3::IDENTITY {
+                let base = back.transform_point2(uv);
+                x = (base.x * f64::from(w) - 0.5).rem_euclid(f64::from(w));
+                y = (base.y * f64::from(h) - 0.5).rem_euclid(f64::from(h));
+            }
             if let Some(v) = bilinear_where_touched(baked, &touched, x, y) {
                 *texel = if channel == Channel::Normal {
                     let n = decode_unit(v).try_normalize().unwrap_or(DVec3::Z);

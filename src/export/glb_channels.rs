@@ -86,8 +86,27 @@ impl Writer<'_> {
         // Occlusion and metallic-roughness in one image where the source had them so.
         let shared_orm = model.prepared.scene.materials[m as usize].maps.orm_shared
             || matches!((&c.metallic_roughness, &c.occlusion), (Some(a), Some(b)) if std::ptr::eq(a.texture, b.texture));
+        // A slot the source has keeps its own texCoord and transform (its texture was written
+        // on its own UVs); one made anew reads like the base colour.
+        let own = |key: &[&str]| {
+            let mut v = (!relaid)
+                .then(|| self.material_field(index, key))
+                .flatten()?;
+            if let Some(o) = v.as_object_mut() {
+                for k in ["index", "scale", "strength"] {
+                    o.remove(k);
+                }
+            }
+            Some(v)
+        };
+        let normal_info = own(&["normalTexture"]).unwrap_or_else(|| info.clone());
+        let mr_template = own(&["pbrMetallicRoughness", "metallicRoughnessTexture"])
+            .unwrap_or_else(|| info.clone());
+        let occlusion_info = own(&["occlusionTexture"]).unwrap_or_else(|| info.clone());
+        let emissive_info = own(&["emissiveTexture"]).unwrap_or_else(|| info.clone());
         if let Some(n) = &c.normal {
-            let mut i = self.texture_info(n.texture, &format!("{name}.normal"), info, sampler)?;
+            let mut i =
+                self.texture_info(n.texture, &format!("{name}.normal"), &normal_info, sampler)?;
             if !n.folded
                 && let Some(scale) = self.material_field(index, &["normalTexture", "scale"])
             {
@@ -100,7 +119,7 @@ impl Writer<'_> {
             let i = self.texture_info(
                 mr.texture,
                 &format!("{name}.metallic_roughness"),
-                info,
+                &mr_template,
                 sampler,
             )?;
             mr_info = Some(i.clone());
@@ -116,7 +135,12 @@ impl Writer<'_> {
         if let Some(o) = &c.occlusion {
             let mut i = match (&mr_info, shared_orm) {
                 (Some(mr), true) => mr.clone(),
-                _ => self.texture_info(o.texture, &format!("{name}.occlusion"), info, sampler)?,
+                _ => self.texture_info(
+                    o.texture,
+                    &format!("{name}.occlusion"),
+                    &occlusion_info,
+                    sampler,
+                )?,
             };
             if !o.folded
                 && let Some(s) = self.material_field(index, &["occlusionTexture", "strength"])
@@ -126,7 +150,12 @@ impl Writer<'_> {
             self.doc["materials"][index]["occlusionTexture"] = i;
         }
         if let Some(e) = &c.emissive {
-            let i = self.texture_info(e.texture, &format!("{name}.emissive"), info, sampler)?;
+            let i = self.texture_info(
+                e.texture,
+                &format!("{name}.emissive"),
+                &emissive_info,
+                sampler,
+            )?;
             let material = &mut self.doc["materials"][index];
             material["emissiveTexture"] = i;
             if e.folded {

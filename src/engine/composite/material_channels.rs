@@ -2,7 +2,7 @@
 //! composite into them: at the base colour texture's size (the warp map's), factors and the
 //! normal scale folded into the texels, flat textures where the material has none.
 
-use glam::DVec3;
+use glam::{DMat3, DVec2, DVec3};
 use rayon::prelude::*;
 
 use super::decal_layers::{Channel, LayerTextures, decode_unit, encode_unit};
@@ -25,7 +25,7 @@ pub fn base_channel_textures(
     let wants = |c: Channel| channels.contains(&c);
     let normal = wants(Channel::Normal).then(|| match &maps.normal {
         Some((t, scale)) => {
-            let mut t = resized(t, w, h);
+            let mut t = resized_through(t, w, h, maps.slot_uv.normal);
             fold_normal_scale(&mut t, *scale);
             t
         }
@@ -48,7 +48,7 @@ pub fn base_channel_textures(
         };
         match &maps.emissive {
             Some(t) => {
-                let mut t = resized(t, w, h);
+                let mut t = resized_through(t, w, h, maps.slot_uv.emissive);
                 let identity = factor == [1.0; 3] && emissive_scale == 1.0;
                 if !identity {
                     t.texels
@@ -81,8 +81,14 @@ fn orm_texture(material: &Material, w: u32, h: u32) -> Texture {
             [u16::MAX, q(maps.roughness), q(maps.metallic), u16::MAX],
         );
     }
-    let occlusion = maps.occlusion.as_ref().map(|(t, s)| (resized(t, w, h), *s));
-    let mr = maps.metallic_roughness.as_ref().map(|t| resized(t, w, h));
+    let occlusion = maps
+        .occlusion
+        .as_ref()
+        .map(|(t, s)| (resized_through(t, w, h, maps.slot_uv.occlusion), *s));
+    let mr = maps
+        .metallic_roughness
+        .as_ref()
+        .map(|t| resized_through(t, w, h, maps.slot_uv.metallic_roughness));
     let n = w as usize * h as usize;
     let texels = (0..n)
         .map(|i| {
@@ -148,6 +154,36 @@ pub fn resized(t: &Texture, w: u32, h: u32) -> Texture {
             bilinear_raw(t, x, y)
         })
         .collect();
+    Texture {
+        width: w,
+        height: h,
+        texels,
+        sixteen_bit: t.sixteen_bit,
+    }
+}
+
+/// `t` as the texels of a `w`×`h` texture read it through `map` (their UVs to `t`'s, a slot's
+/// `KHR_texture_transform` relative to the base colour's), bilinear on raw values, repeating;
+/// [`resized`] where `map` is the identity.
+pub fn resized_through(t: &Texture, w: u32, h: u32, map: DMat3) -> Texture {
+    if map == DMat3::IDENTITY {
+        return resized(t, w, h);
+    }
+    let mut texels = Vec::new();
+    (0..w as usize * h as usize)
+        .into_par_iter()
+        .map(|k| {
+            let (i, j) = (k as u32 % w, k as u32 / w);
+            let uv = DVec2::new(
+                (f64::from(i) + 0.5) / f64::from(w),
+                (f64::from(j) + 0.5) / f64::from(h),
+            );
+            let at = map.transform_point2(uv) * DVec2::new(f64::from(t.width), f64::from(t.height));
+            let x = (at.x - 0.5).rem_euclid(f64::from(t.width));
+            let y = (at.y - 0.5).rem_euclid(f64::from(t.height));
+            bilinear_raw(t, x, y)
+        })
+        .collect_into_vec(&mut texels);
     Texture {
         width: w,
         height: h,

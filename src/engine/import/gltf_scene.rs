@@ -9,6 +9,7 @@ use gltf::mesh::Mode;
 
 use super::accessors::read_components;
 use super::files::read_regular_file;
+use super::slot_transforms::texture_transform_matrix;
 use crate::engine::error::{Error, Result};
 use crate::engine::memory_budget::MemoryBudget;
 use crate::engine::scene::{Material, MaterialMaps, PrimitiveSource, Scene, Texture};
@@ -83,19 +84,6 @@ fn check_external_files(
     Ok(warnings)
 }
 
-/// The UV map of a `KHR_texture_transform`: translation × rotation × scale, as the extension's
-/// GLSL has it (`uv' = T R S uv`, the rotation counter-clockwise by `rotation` radians).
-pub fn texture_transform_matrix(t: &gltf::texture::TextureTransform<'_>) -> DMat3 {
-    let [ox, oy] = t.offset().map(f64::from);
-    let [sx, sy] = t.scale().map(f64::from);
-    let r = f64::from(t.rotation());
-    let translation = DMat3::from_translation(DVec2::new(ox, oy));
-    let rotation =
-        DMat3::from_cols_array(&[r.cos(), r.sin(), 0.0, -r.sin(), r.cos(), 0.0, 0.0, 0.0, 1.0]);
-    let scale = DMat3::from_scale(DVec2::new(sx, sy));
-    translation * rotation * scale
-}
-
 /// Triangles the nodes draw, their children's and every instance's counted, from the accessors'
 /// counts alone (the node graph is a forest: [`super::checks`] made sure).
 fn drawn_triangles<'a>(roots: impl Iterator<Item = gltf::Node<'a>>) -> u64 {
@@ -156,14 +144,7 @@ fn scene_from_bytes(path: &Path, bytes: &[u8], budget: MemoryBudget) -> Result<S
     let doc = &gltf.document;
 
     let mut out = Scene {
-        materials: doc
-            .materials()
-            .map(|m| material(&m, &images))
-            .collect::<Result<_>>()
-            .map_err(|e| match e {
-                Error::Model { reason, .. } => model_err(reason),
-                e => e,
-            })?,
+        materials: Vec::new(),
         parts: crate::engine::scene::PartNames {
             nodes: doc
                 .nodes()
@@ -177,6 +158,14 @@ fn scene_from_bytes(path: &Path, bytes: &[u8], budget: MemoryBudget) -> Result<S
         ..Default::default()
     };
     out.warnings.extend(outside);
+    for m in doc.materials() {
+        let (m, warnings) = material(&m, &images).map_err(|e| match e {
+            Error::Model { reason, .. } => model_err(reason),
+            e => e,
+        })?;
+        out.materials.push(m);
+        out.warnings.extend(warnings);
+    }
     let default_material = out.materials.len() as u32;
     let mut uses_default = false;
 
@@ -414,7 +403,8 @@ fn primitive_triangles(
     Ok(Some(tris))
 }
 
-fn material(m: &gltf::Material, images: &[Texture]) -> Result<Material> {
+fn material(m: &gltf::Material, images: &[Texture]) -> Result<(Material, Vec<Warning>)> {
+    let (slot_uv, warnings) = super::slot_transforms::slot_transforms(m);
     let name = m.name().map_or_else(
         || format!("material{}", m.index().unwrap_or(0)),
         str::to_owned,
@@ -449,10 +439,11 @@ fn material(m: &gltf::Material, images: &[Texture]) -> Result<Material> {
         .emissive_texture()
         .map(|i| load(i.texture()))
         .transpose()?;
-    Ok(Material {
+    let material = Material {
         base_color_factor: pbr.base_color_factor(),
         texture,
         maps: MaterialMaps {
+            slot_uv,
             normal,
             metallic_roughness,
             occlusion,
@@ -466,7 +457,8 @@ fn material(m: &gltf::Material, images: &[Texture]) -> Result<Material> {
                 .map(|f| f * m.emissive_strength().unwrap_or(1.0)),
         },
         name,
-    })
+    };
+    Ok((material, warnings))
 }
 
 /// A one-line description of a file that failed validation: the unsupported required

@@ -14,3 +14,4 @@ pub mod image_decode;
 pub mod meshopt_streams;
 mod model_images;
 pub mod panic_guard;
+mod slot_transforms;

@@ -153,6 +153,34 @@ pub struct MaterialMaps {
     pub roughness: f32,
     /// `emissiveFactor` (linear).
     pub emissive_factor: [f32; 3],
+    /// Where each channel texture reads, from the UVs the scene holds (the base colour's).
+    pub slot_uv: SlotTransforms,
+}
+
+/// Per channel texture, the affine map from the base colour's UVs (which the scene holds) to
+/// that texture's own (`KHR_texture_transform` on its slot, after the base colour's undone):
+/// the identity where both read alike.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SlotTransforms {
+    /// The normal texture's.
+    pub normal: glam::DMat3,
+    /// The metallic-roughness texture's.
+    pub metallic_roughness: glam::DMat3,
+    /// The occlusion texture's.
+    pub occlusion: glam::DMat3,
+    /// The emissive texture's.
+    pub emissive: glam::DMat3,
+}
+
+impl Default for SlotTransforms {
+    fn default() -> Self {
+        Self {
+            normal: glam::DMat3::IDENTITY,
+            metallic_roughness: glam::DMat3::IDENTITY,
+            occlusion: glam::DMat3::IDENTITY,
+            emissive: glam::DMat3::IDENTITY,
+        }
+    }
 }
 
 impl Default for MaterialMaps {
@@ -166,6 +194,7 @@ impl Default for MaterialMaps {
             metallic: 1.0,
             roughness: 1.0,
             emissive_factor: [0.0; 3],
+            slot_uv: SlotTransforms::default(),
         }
     }
 }

@@ -325,16 +325,25 @@ fn rebake_with(
 /// the old UVs, on the new layout (raw values; the factors stay as they were).
 fn rebake_maps(old: &Scene, new: &Scene, material: u32, side: u32) -> MaterialMaps {
     let m = &old.materials[material as usize].maps;
-    let again = |t: &Texture| {
+    // Each read through its slot's own UVs; on the new layout every slot reads alike.
+    let again = |t: &Texture, slot: glam::DMat3| {
         rebake_with(old, new, material, side, t.sixteen_bit, |uv| {
-            sample_bilinear_raw(t, uv)
+            sample_bilinear_raw(t, slot.transform_point2(uv))
         })
     };
+    let slots = m.slot_uv;
     MaterialMaps {
-        normal: m.normal.as_ref().map(|(t, s)| (again(t), *s)),
-        metallic_roughness: m.metallic_roughness.as_ref().map(again),
-        occlusion: m.occlusion.as_ref().map(|(t, s)| (again(t), *s)),
-        emissive: m.emissive.as_ref().map(again),
+        normal: m.normal.as_ref().map(|(t, s)| (again(t, slots.normal), *s)),
+        metallic_roughness: m
+            .metallic_roughness
+            .as_ref()
+            .map(|t| again(t, slots.metallic_roughness)),
+        occlusion: m
+            .occlusion
+            .as_ref()
+            .map(|(t, s)| (again(t, slots.occlusion), *s)),
+        emissive: m.emissive.as_ref().map(|t| again(t, slots.emissive)),
+        slot_uv: crate::engine::scene::SlotTransforms::default(),
         ..m.clone()
     }
 }
