@@ -348,3 +348,39 @@ fn an_export_into_the_working_folder_keeps_what_is_written_after_it() {
     assert!(files.contains(&"p.ron".to_string()), "{files:?}");
     assert!(files.contains(&"report.json".to_string()), "{files:?}");
 }
+
+#[test]
+fn files_an_earlier_export_left_are_named_and_kept() {
+    // The teapot's decals renamed: the first export's per-decal maps are not the second's.
+    let dir = tempfile::tempdir().expect("temp dir");
+    let out = dir.path().join("out");
+    let first = teapot_named(dir.path(), ["one", "two", "three"]);
+    assert!(export_into(&first, &out).status.success());
+    let before = listing(&out);
+    let second = teapot_named(dir.path(), ["four", "five", "six"]);
+    let run = export_into(&second, &out);
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(run.status.success(), "{stderr}");
+    let stale: Vec<&String> = before.iter().filter(|f| f.contains(".one.")).collect();
+    assert!(!stale.is_empty(), "{before:?}");
+    assert!(
+        stderr.contains("note:") && stderr.contains("3 file(s) this export did not write"),
+        "{stderr}"
+    );
+    for f in stale {
+        assert!(
+            stderr.contains(f.as_str()) && out.join(f).is_file(),
+            "{f}: {stderr}"
+        );
+    }
+    // They stay named on every later export; a fresh folder gets no note.
+    let again = export_into(&second, &out);
+    let stderr = String::from_utf8_lossy(&again.stderr);
+    assert!(
+        stderr.contains("3 file(s)"),
+        "the old maps are still there: {stderr}"
+    );
+    let fresh = dir.path().join("fresh");
+    let clean = export_into(&second, &fresh);
+    assert!(!String::from_utf8_lossy(&clean.stderr).contains("note:"));
+}

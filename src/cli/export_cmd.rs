@@ -520,6 +520,37 @@ fn summary(export: &crate::export::Export, out: &Path) {
         eprintln!("warning: {}", cli_words(&w));
     }
     println!("wrote {} files into {}", export.files.len(), out.display());
+    let others = files_not_written(out, &export.files);
+    if !others.is_empty() {
+        let shown: Vec<&str> = others.iter().take(5).map(String::as_str).collect();
+        let more = if others.len() > shown.len() {
+            ", …"
+        } else {
+            ""
+        };
+        eprintln!(
+            "note: {} also holds {} file(s) this export did not write (an earlier export's, or put there): {}{more}; they were left as they were",
+            out.display(),
+            others.len(),
+            shown.join(", ")
+        );
+    }
+}
+
+/// The files in `out` (not hidden ones) that are not among `written`, sorted: left from an
+/// earlier export with other materials or decals, which a pipeline might take for this one's.
+fn files_not_written(out: &Path, written: &crate::export::Files) -> Vec<String> {
+    let Ok(entries) = std::fs::read_dir(out) else {
+        return Vec::new();
+    };
+    let mut others: Vec<String> = entries
+        .filter_map(Result::ok)
+        .filter(|e| e.file_type().is_ok_and(|t| t.is_file()))
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| !n.starts_with('.') && !written.iter().any(|(w, _)| w == n))
+        .collect();
+    others.sort();
+    others
 }
 
 /// A warning as the command line words it: the remedy is its flag.

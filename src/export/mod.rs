@@ -14,7 +14,7 @@ mod model_glb;
 mod report;
 
 pub use export_project::{
-    Export, ExportOptions, bake_report, export_bake, export_project, export_project_with,
+    Export, ExportOptions, Files, bake_report, export_bake, export_project, export_project_with,
     run_export, run_export_with, write_bake,
 };
 pub use file_names::{UNIQUE_LAYOUT_REMEDY, file_safe};
