@@ -25,7 +25,8 @@ for project in projects/*.ron; do
 done
 models=../shared/models
 if [ -d "$models" ]; then
-  # Relief, ORM and emission on models made by others (the duck and the car on unique layouts).
+  # Relief, ORM and emission on models made by others (the duck and the car on unique layouts;
+  # the car's on its near door: a frame at its middle met only a floor seen edge-on).
   "$bin" export --model "$models/duck.glb" --decal-normal assets/panel-normal.png \
     --decal-orm assets/panel-orm.png --center 2,0.55,0 --view -1,0,0 --up 0,1,0 --size 0.5,0.5 \
     --unique-layout auto --glb --out "$work/duck" >/dev/null
@@ -34,7 +35,7 @@ if [ -d "$models" ]; then
     --size 0.04,0.06 --glb --out "$work/can" >/dev/null
   "$bin" export --model "$models/car.glb" --decal assets/sign.png \
     --decal-normal assets/panel-normal.png --decal-emissive assets/sign-emissive.png \
-    --center 0,0,3 --view 0,0,-1 --up 0,1,0 --size 1.2,0.6 --unique-layout auto --glb \
+    --center 20,70,300 --view 0,0,-1 --up 0,1,0 --size 60,30 --unique-layout auto --glb \
     --out "$work/car" >/dev/null
   glbs+=("$work/duck/model.glb" "$work/can/model.glb" "$work/car/model.glb")
 fi
