@@ -56,12 +56,18 @@ impl<'a> FrameMap<'a> {
     /// Whether some triangle inside the frame is seen edge-on (asked when none takes the
     /// decal, to say why).
     pub fn sees_edge_on(&self, scene: &Scene) -> bool {
-        (0..scene.triangles.len()).into_par_iter().any(|t| {
-            self.edge_on(scene, t)
-                && self.corners(scene, t).is_some_and(|rs| {
-                    let (lo, hi) = (rs[0].min(rs[1]).min(rs[2]), rs[0].max(rs[1]).max(rs[2]));
-                    hi.x >= 0.0 && lo.x <= 1.0 && hi.y >= 0.0 && lo.y <= 1.0
-                })
+        (0..scene.triangles.len())
+            .into_par_iter()
+            .any(|t| self.edge_on(scene, t) && self.reaches(scene, t, 0.0))
+    }
+
+    /// Whether triangle `t`'s box in frame coordinates meets the frame widened by `margin`
+    /// (frame fractions) each way; `false` where the map did not reach it.
+    pub fn reaches(&self, scene: &Scene, t: usize, margin: f64) -> bool {
+        let (lo, hi) = (-margin, 1.0 + margin);
+        self.corners(scene, t).is_some_and(|rs| {
+            let (mn, mx) = (rs[0].min(rs[1]).min(rs[2]), rs[0].max(rs[1]).max(rs[2]));
+            mx.x >= lo && mn.x <= hi && mx.y >= lo && mn.y <= hi
         })
     }
 

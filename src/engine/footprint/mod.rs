@@ -208,20 +208,8 @@ fn footprint_batched(
     let tris: Vec<usize> = (0..scene.triangles.len())
         .filter(|&t| scene.triangle_material[t] == material)
         .collect();
-    let lo = -FRAME_MARGIN;
-    let hi = 1.0 + FRAME_MARGIN;
     // Triangles seen edge-on take no projected decal (they still hide what lies behind them).
-    let near_frame = |t: usize| {
-        if map.edge_on(scene, t) {
-            return false;
-        }
-        let Some(rs) = map.corners(scene, t) else {
-            return false;
-        };
-        let mn = rs[0].min(rs[1]).min(rs[2]);
-        let mx = rs[0].max(rs[1]).max(rs[2]);
-        mx.x >= lo && mn.x <= hi && mx.y >= lo && mn.y <= hi
-    };
+    let near_frame = |t: usize| !map.edge_on(scene, t) && map.reaches(scene, t, FRAME_MARGIN);
     let (candidates, others): (Vec<usize>, Vec<usize>) =
         tris.par_iter().partition(|&&t| near_frame(t));
     if candidates.is_empty() || front_samples::overlap_too_much(scene, &candidates, w, h) {
@@ -337,16 +325,7 @@ fn overlapping_under_frame(
 ) -> bool {
     let under: Vec<usize> = (0..scene.triangles.len())
         .into_par_iter()
-        .filter(|&t| {
-            scene.triangle_material[t] == material
-                && map.corners(scene, t).is_some_and(|rs| {
-                    let (lo, hi) = (rs[0].min(rs[1]).min(rs[2]), rs[0].max(rs[1]).max(rs[2]));
-                    hi.x >= -FRAME_MARGIN
-                        && lo.x <= 1.0 + FRAME_MARGIN
-                        && hi.y >= -FRAME_MARGIN
-                        && lo.y <= 1.0 + FRAME_MARGIN
-                })
-        })
+        .filter(|&t| scene.triangle_material[t] == material && map.reaches(scene, t, FRAME_MARGIN))
         .collect();
     front_samples::overlap_too_much(scene, &under, width, height)
 }
